@@ -188,36 +188,41 @@ def gap(x, b):
     return x - np.clip(x, -b, b)
 
 
-def mesh_normal_coords(p: dict[str, float]) -> np.ndarray:
+def mesh_normal_coords(p: dict) -> list:
     """Coefficients c with x_n + e_m cos(...) = c . (x1 y1 z1 x2 y2 z2 th)."""
-    return np.array([p["a1"], p["a2"], -p["a3"], -p["a1"], -p["a2"], p["a3"], 1.0])
+    return [p["a1"], p["a2"], -p["a3"], -p["a1"], -p["a2"], p["a3"], 1.0]
 
 
-def static_equilibrium(p: dict[str, float]) -> np.ndarray:
+def static_equilibrium(p: dict) -> np.ndarray:
     """Rest state of the mean system (eps, e_m, f_a set to zero): the mesh
     carries f_g, each bearing the matching share, velocities zero.
 
     With f_g > 0 the mesh closes on its drive side: f(x_n; b) = f_g/k_m, so
     x_n = b + f_g/k_m. A bearing carrying load L sits at -sign(L)(b_j + |L|/k);
-    an unloaded one at 0 (inside its clearance).
+    an unloaded one at 0 (inside its clearance). ``p`` maps names to floats or
+    to equal-length arrays (one entry per trajectory); the result has shape
+    ``(14,)`` or ``(n, 14)`` accordingly. Stiffnesses that carry load must be
+    positive (the spec checks this before we get here).
     """
-    load = p["f_g"]
-    if p["k_m"] <= 0.0 and load != 0.0:
-        raise ValueError("static equilibrium needs k_m > 0 when f_g != 0")
-    xn = 0.0 if load == 0.0 else math.copysign(p["b"] + abs(load) / p["k_m"], load)
-    # Bearing loads: mu_i * a_j * F with the sign of each equation's F term.
-    terms = {
-        "x1": p["mu1"] * p["a1"], "y1": p["mu1"] * p["a2"], "z1": -p["mu1"] * p["a3"],
-        "x2": -p["mu2"] * p["a1"], "y2": -p["mu2"] * p["a2"], "z2": p["mu2"] * p["a3"],
+    q = {name: np.asarray(p[name], dtype=float) for name in PARAM_NAMES}
+    shape = np.broadcast_shapes(*(v.shape for v in q.values()))
+    load = q["f_g"]
+
+    def offset(force, gap_width, stiffness):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            return np.where(force == 0.0, 0.0,
+                            np.sign(force) * (gap_width + np.abs(force) / stiffness))
+
+    xn = offset(load, q["b"], q["k_m"])
+    # the F term of each translational equation is +/- mu a F; at rest
+    # k f(q; b_j) = -(that term), so the bearing sits on the opposite side
+    share = {
+        "x1": q["mu1"] * q["a1"], "y1": q["mu1"] * q["a2"], "z1": -q["mu1"] * q["a3"],
+        "x2": -q["mu2"] * q["a1"], "y2": -q["mu2"] * q["a2"], "z2": q["mu2"] * q["a3"],
     }
-    state = np.zeros(N_STATE)
+    state = np.zeros(shape + (N_STATE,))
     for i, name in enumerate(("x1", "y1", "z1", "x2", "y2", "z2")):
-        force = terms[name] * load          # k f(q; b_j) = -force
-        k = p[f"k{name[1]}{name[0]}"]
-        if force != 0.0:
-            if k <= 0.0:
-                raise ValueError(f"static equilibrium needs k{name} > 0")
-            state[i] = -math.copysign(p["b_j"] + abs(force) / k, force)
-    coords = mesh_normal_coords(p)
-    state[6] = xn - coords[:6] @ state[:6]
+        state[..., i] = -offset(share[name] * load, q["b_j"], q[f"k{name[1]}{name[0]}"])
+    coords = mesh_normal_coords(q)
+    state[..., 6] = xn - sum(coords[i] * state[..., i] for i in range(6))
     return state

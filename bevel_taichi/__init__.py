@@ -1,0 +1,32 @@
+"""bevel-taichi: nonlinear dynamics of bevel-gear transmissions.
+
+A study (YAML) names a grid of model parameters; Taichi kernels integrate
+one trajectory per grid point; the results land in ``OUT/results.zarr`` and
+``OUT/summary.json``. Public API::
+
+    import bevel_taichi as bt
+    study = bt.load_study("studies/quickstart.yaml")
+    ds = bt.run_study(study, out="runs/quickstart")   # xarray.Dataset
+
+``bt.init(arch=...)`` chooses the Taichi backend (default: the study's arch,
+cpu unless it says otherwise); nothing initialises Taichi at import time.
+"""
+
+__version__ = "0.1.0"
+
+import os as _os
+
+# Taichi prints a banner on import; a CLI tool's stdout is for its own output.
+_os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
+_os.environ.setdefault("TI_LOG_LEVEL", "warn")
+
+from .engine import init  # noqa: E402
+from .errors import BevelError, InputError, RunError, SpecError  # noqa: E402
+from .model import DEFAULTS, PARAM_NAMES, PhysicalData  # noqa: E402
+from .pipeline import run_study  # noqa: E402
+from .spec import Study, load_study  # noqa: E402
+
+__all__ = [
+    "BevelError", "DEFAULTS", "InputError", "PARAM_NAMES", "PhysicalData", "RunError",
+    "SpecError", "Study", "init", "load_study", "run_study", "__version__",
+]

@@ -1,0 +1,42 @@
+"""``bevel-taichi run STUDY.yaml [-o OUT] [--arch ...] [--quiet]``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from ..engine import ARCHS
+from ..pipeline import run_study
+from ..spec import Study, load_study
+from ..store import SUMMARY
+
+
+def default_out(study: Study) -> Path:
+    """The spec's ``output`` if it has one, else ``runs/<name>`` in the CWD."""
+    return study.output_dir or Path("runs") / study.name
+
+
+def run(path, out=None, *, arch: str | None = None, quiet: bool = False) -> Path:
+    """Run the study at ``path`` into ``out`` (default :func:`default_out`);
+    return the results directory."""
+    study = load_study(path)
+    out = Path(out) if out is not None else default_out(study)
+    run_study(study, out, arch=arch, quiet=quiet)
+    return out
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("study", help="study spec (YAML)")
+    parser.add_argument("-o", "--out", help="results directory (default: the spec's output, else runs/<name>/)")
+    parser.add_argument("--arch", choices=ARCHS, help="Taichi backend (default: the spec's arch, cpu)")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def main(args) -> int:
+    out = run(args.study, args.out, arch=args.arch, quiet=args.quiet)
+    s = json.loads((out / SUMMARY).read_text())
+    rate = f"{s['steps_per_s'] / 1e6:.1f} M RK steps/s" if s["steps_per_s"] else "n/a"
+    print(f"{s['study']}: {s['trajectories']} trajectories on {s['arch']} in {s['seconds']:.2f} s "
+          f"kernel time ({rate}; compile {s['compile_seconds']:.1f} s), {s['diverged']} diverged")
+    print(f"results: {out / 'results.zarr'}  summary: {out / SUMMARY}")
+    return 0

@@ -1,0 +1,88 @@
+"""From a study's axes to per-trajectory parameter arrays.
+
+A grid is the Cartesian product of the sweep axes (in spec order), plus a
+``direction`` axis when a continuation runs both ways. Trajectories are the
+grid's points flattened in C order; :meth:`Grid.parameters` gives the
+``(n, len(PARAM_NAMES))`` array the kernels read.
+
+Continuation runs along ``omega``: every other axis (and each direction) is a
+*line*, the lines run in parallel, and the omega steps run one after another
+(each point starts from the previous point's final state). :meth:`Grid.line_order`
+gives, for each omega step, the flat trajectory index of every line.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .model import PARAM_INDEX, PARAM_NAMES
+
+
+@dataclass(frozen=True)
+class Grid:
+    axes: dict[str, np.ndarray]        # sweep axes in spec order
+    base: dict[str, float]             # every parameter's value off the axes
+    directions: tuple[str, ...] = ()   # () for independent runs; ("up",), ("down",), ("up", "down")
+
+    @classmethod
+    def from_study(cls, study) -> "Grid":
+        integ = study.integration
+        directions: tuple[str, ...] = ()
+        if integ.mode == "continuation":
+            directions = ("up", "down") if integ.direction == "both" else (integ.direction,)
+        return cls(dict(study.axes), dict(study.base_parameters), directions)
+
+    @property
+    def dims(self) -> tuple[str, ...]:
+        """Dimension names of gridded results (without ``sample``)."""
+        return tuple(self.axes) + (("direction",) if len(self.directions) > 1 else ())
+
+    @property
+    def shape(self) -> tuple[int, ...]:
+        return tuple(len(v) for v in self.axes.values()) + (
+            (len(self.directions),) if len(self.directions) > 1 else ())
+
+    @property
+    def size(self) -> int:
+        return int(np.prod(self.shape, dtype=np.int64))
+
+    def coords(self) -> dict[str, np.ndarray]:
+        out = {name: np.asarray(v, dtype=float) for name, v in self.axes.items()}
+        if len(self.directions) > 1:
+            out["direction"] = np.array(self.directions)
+        return out
+
+    def parameters(self) -> np.ndarray:
+        """(size, n_params) float64: row i holds trajectory i's parameters."""
+        table = np.tile(np.array([self.base[n] for n in PARAM_NAMES]), (self.size, 1))
+        axis_shape = tuple(len(v) for v in self.axes.values())
+        mesh = np.meshgrid(*self.axes.values(), indexing="ij") if self.axes else []
+        reps = len(self.directions) if len(self.directions) > 1 else 1
+        for name, values in zip(self.axes, mesh):
+            flat = values.reshape(axis_shape).reshape(-1)
+            table[:, PARAM_INDEX[name]] = np.repeat(flat, reps)
+        return table
+
+    def direction_of(self) -> np.ndarray:
+        """Direction name of each flat trajectory ('' for independent runs)."""
+        if not self.directions:
+            return np.full(self.size, "")
+        return np.resize(np.array(self.directions), self.size)
+
+    def line_order(self) -> np.ndarray:
+        """(n_omega, n_lines) flat indices: column j is one continuation line,
+        row k its k-th point in the line's own direction (omega ascending for
+        'up', descending for 'down')."""
+        if "omega" not in self.axes:
+            raise ValueError("continuation needs omega as a sweep axis")
+        index = np.arange(self.size).reshape(self.shape)
+        w = list(self.axes).index("omega")
+        index = np.moveaxis(index, w, 0)                      # omega first
+        if len(self.directions) > 1:
+            up, down = index[..., 0], index[..., 1][::-1]
+            lines = [up.reshape(len(index), -1), down.reshape(len(index), -1)]
+            return np.concatenate(lines, axis=1)
+        lines = index.reshape(len(index), -1)
+        return lines[::-1] if self.directions == ("down",) else lines

@@ -1,0 +1,1 @@
+"""Taichi kernels: the model's right-hand side, RK tableaus and sweep kernels."""

@@ -1,0 +1,75 @@
+"""The model's right-hand side, written as expression builders.
+
+These are plain Python functions over Taichi expressions (scalars or
+``ti.types.vector(L)`` lanes): a kernel calls them while it is compiled, so
+the 14 state components stay separate scalars in registers and no loop over
+components survives into the machine code. They use only arithmetic,
+``ti.min``/``ti.max`` and ``ti.select``, so they are branch-free and work on
+whole lane vectors at once.
+
+The forcing enters through the angle ``theta = omega t`` as the pair
+``(C, S) = (cos theta, sin theta)``; every phase shift is an angle addition
+with the per-trajectory constants from :func:`coefficients`. A fixed-step
+kernel reads (C, S) from a table shared by all trajectories (omega t is the
+same fraction of a period for every trajectory at the same step), an
+adaptive one computes them.
+
+Equations: see :mod:`bevel_taichi.model` and docs/model.md.
+"""
+
+from __future__ import annotations
+
+import taichi as ti
+
+
+def gap(x, b):
+    """f(x; b) = x - clamp(x, -b, b): zero inside the gap, x -/+ b outside."""
+    return x - ti.min(ti.max(x, -b), b)
+
+
+def coefficients(p: dict):
+    """Per-trajectory constants derived once per launch from the raw
+    parameters ``p`` (name -> expression): products that the right-hand side
+    would otherwise recompute at every stage."""
+    c = dict(p)
+    for name in ("psi1", "phi", "phi_a"):
+        c["cos_" + name] = ti.cos(p[name])
+        c["sin_" + name] = ti.sin(p[name])
+    for name in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z", "xi_p"):
+        c["two_" + name] = 2.0 * p[name]
+    c["e_m_omega"] = p["e_m"] * p["omega"]
+    c["k_m_eps"] = p["k_m"] * p["eps"]
+    c["mu1a1"], c["mu1a2"], c["mu1a3"] = p["mu1"] * p["a1"], p["mu1"] * p["a2"], p["mu1"] * p["a3"]
+    c["mu2a1"], c["mu2a2"], c["mu2a3"] = p["mu2"] * p["a1"], p["mu2"] * p["a2"], p["mu2"] * p["a3"]
+    return c
+
+
+def mesh(s, c, C, S):
+    """(x_n, v_n, F): mesh deflection, its rate and the dynamic mesh force at
+    state ``s`` (14 expressions) and forcing angle (C, S) = (cos, sin)(omega t)."""
+    cos_psi = C * c["cos_psi1"] - S * c["sin_psi1"]
+    sin_psi = S * c["cos_psi1"] + C * c["sin_psi1"]
+    cos_phi = C * c["cos_phi"] - S * c["sin_phi"]
+    x_n = (c["a1"] * (s[0] - s[3]) + c["a2"] * (s[1] - s[4]) - c["a3"] * (s[2] - s[5])
+           + s[6] - c["e_m"] * cos_psi)
+    v_n = (c["a1"] * (s[7] - s[10]) + c["a2"] * (s[8] - s[11]) - c["a3"] * (s[9] - s[12])
+           + s[13] + c["e_m_omega"] * sin_psi)
+    force = c["two_xi_p"] * v_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * gap(x_n, c["b"])
+    return x_n, v_n, force
+
+
+def derivative(s, c, C, S):
+    """ds/dt for the 14-component state ``s`` (list of expressions)."""
+    _, _, force = mesh(s, c, C, S)
+    bj = c["b_j"]
+    cos_pa = C * c["cos_phi_a"] - S * c["sin_phi_a"]
+    return [
+        s[7], s[8], s[9], s[10], s[11], s[12], s[13],
+        -c["two_xi1x"] * s[7] - c["k1x"] * gap(s[0], bj) - c["mu1a1"] * force,
+        -c["two_xi1y"] * s[8] - c["k1y"] * gap(s[1], bj) - c["mu1a2"] * force,
+        -c["two_xi1z"] * s[9] - c["k1z"] * gap(s[2], bj) + c["mu1a3"] * force,
+        -c["two_xi2x"] * s[10] - c["k2x"] * gap(s[3], bj) + c["mu2a1"] * force,
+        -c["two_xi2y"] * s[11] - c["k2y"] * gap(s[4], bj) + c["mu2a2"] * force,
+        -c["two_xi2z"] * s[12] - c["k2z"] * gap(s[5], bj) - c["mu2a3"] * force,
+        c["f_g"] - c["f_a"] * cos_pa - force,
+    ]

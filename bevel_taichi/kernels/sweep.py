@@ -1,0 +1,293 @@
+"""Taichi sweep kernels: many trajectories of the model integrated at once.
+
+Two kernel families share one right-hand side (:mod:`.rhs`) and read their
+method from a Butcher tableau (:mod:`.tableaus`):
+
+* :func:`fixed_step_kernel` -- h = T/steps_per_period, T = 2 pi/omega. Every
+  trajectory is at the same fraction of its period at the same step, so the
+  forcing's cos/sin at each stage come from one table shared by all threads
+  (no trig calls in the loop), and ``lanes`` trajectories run in one thread
+  as ``ti.types.vector(lanes)`` expressions (SIMD across trajectories).
+* :func:`adaptive_kernel` -- an embedded pair with per-trajectory step-size
+  control; steps are clipped so each Poincaré time (a multiple of T) is hit
+  exactly.
+
+Both integrate ``n_periods`` periods starting at global period ``period0``
+and leave the state in ``state``, so a sweep runs in chunks of periods
+between launches (progress, Ctrl-C). Observers, only inside the recording
+window (periods >= ``transient``):
+
+* ``poincare[i, r, k]``: variable ``rec_codes[r]`` at t = (transient + k) T;
+* ``stats[i]``: time-weighted accumulators of x_n and F over the window
+  (min, max, sum of w*v^2, sum of w; see :data:`STATS_FIELDS`).
+
+``status[i]`` is a code from :data:`STATUS` (errors are data, not
+exceptions): a trajectory whose |state|_1 leaves ``bound`` or turns
+non-finite is marked, its time stored in ``fail_time[i]``, its state reset to
+zero so its lane stays harmless, and its outputs are masked by the caller.
+"""
+
+# no "from __future__ import annotations": Taichi reads kernel annotations as objects
+
+import functools
+import math
+import warnings
+
+import numpy as np
+import taichi as ti
+
+from ..model import N_STATE, PARAM_NAMES, RECORDABLE
+from . import rhs
+from .tableaus import ButcherTableau
+
+#: Status codes written by the kernels.
+STATUS = {0: "ok", 1: "diverged", 2: "step_budget", 3: "step_underflow"}
+#: Columns of the ``stats`` array.
+STATS_FIELDS = ("x_n_min", "x_n_max", "x_n_sumsq", "F_min", "F_max", "F_sumsq", "weight")
+N_PARAMS = len(PARAM_NAMES)
+#: Index of each recordable quantity in ``rec_codes``.
+RECORD_CODES = {name: i for i, name in enumerate(RECORDABLE)}
+
+f64 = ti.f64
+arr1 = ti.types.ndarray(dtype=f64, ndim=1)
+arr2 = ti.types.ndarray(dtype=f64, ndim=2)
+arr3 = ti.types.ndarray(dtype=f64, ndim=3)
+iarr1 = ti.types.ndarray(dtype=ti.i32, ndim=1)
+
+
+def forcing_table(steps_per_period: int, tableau: ButcherTableau) -> np.ndarray:
+    """(C, S) = (cos, sin)(2 pi (n + c_s)/N) for step n and stage s: the
+    forcing angle omega t at every stage of every step of one period."""
+    n = np.arange(steps_per_period)[:, None] + np.asarray(tableau.c)[None, :]
+    theta = 2.0 * np.pi * n / steps_per_period
+    return np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+
+
+def init_outputs(n: int, n_record: int, record_periods: int):
+    """Fresh (poincare, stats, status, fail_time) arrays for n trajectories."""
+    stats = np.zeros((n, len(STATS_FIELDS)))
+    stats[:, [0, 3]] = np.inf
+    stats[:, [1, 4]] = -np.inf
+    return (np.full((n, n_record, record_periods), np.nan), stats,
+            np.zeros(n, np.int32), np.full(n, np.nan))
+
+
+def _recordables(s, c, C, S):
+    """Every quantity a study may record, in RECORDABLE order."""
+    x_n, v_n, force = rhs.mesh(s, c, C, S)
+    return [x_n, v_n, force] + list(s)
+
+
+def _stage_state(s, ks, a_row, h):
+    """y = s + h * sum_j a_row[j] k_j, skipping zero coefficients."""
+    out = []
+    for comp in range(N_STATE):
+        acc = s[comp]
+        for j, a in enumerate(a_row):
+            if a != 0.0:
+                acc = acc + (h * a) * ks[j][comp]
+        out.append(acc)
+    return out
+
+
+def _combine(s, ks, weights, h):
+    """s + h * sum_j weights[j] k_j (the step's solution or error estimate)."""
+    return _stage_state(s, ks, weights, h)
+
+
+def _quiet_compile(kernel):
+    """Taichi warns when a kernel calls a plain Python function; ours do on
+    purpose (expression builders inlined at compile time)."""
+    @functools.wraps(kernel)
+    def call(*args):
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*non-taichi function.*")
+            return kernel(*args)
+    return call
+
+
+@functools.cache
+def fixed_step_kernel(tableau: ButcherTableau, lanes: int):
+    """Build (once per process and arch) the fixed-step sweep kernel.
+
+    Arguments: state (n, 14), params (n, N_PARAMS), table (N, stages, 2),
+    period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
+    stats (n, 7), status (n,), fail_time (n,), bound. n is a multiple of
+    ``lanes``.
+    """
+    L = lanes
+    vec = ti.types.vector(L, f64)
+    n_codes = len(RECORDABLE)
+    two_pi = 2.0 * math.pi
+
+    @ti.kernel
+    def sweep(state: arr2, params: arr2, table: arr3, period0: ti.i32, n_periods: ti.i32,
+              transient: ti.i32, rec_codes: iarr1, poincare: arr3, stats: arr2,
+              status: iarr1, fail_time: arr1, bound: f64):
+        n_steps = table.shape[0]
+        for g in range(state.shape[0] // L):
+            base = g * L
+            s = [vec([state[base + l, k] for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
+            p = {name: vec([params[base + l, j] for l in ti.static(range(L))])
+                 for j, name in ti.static(enumerate(PARAM_NAMES))}
+            c = rhs.coefficients(p)
+            period = two_pi / p["omega"]
+            h = period / n_steps
+            weight = 1.0 / n_steps
+            for q in range(period0, period0 + n_periods):
+                recording = q >= transient
+                for n in range(n_steps):
+                    if recording:
+                        C0, S0 = table[n, 0, 0], table[n, 0, 1]
+                        x_n, _, force = rhs.mesh(s, c, C0, S0)
+                        for l in ti.static(range(L)):
+                            i = base + l
+                            stats[i, 0] = ti.min(stats[i, 0], x_n[l])
+                            stats[i, 1] = ti.max(stats[i, 1], x_n[l])
+                            stats[i, 2] += weight * x_n[l] * x_n[l]
+                            stats[i, 3] = ti.min(stats[i, 3], force[l])
+                            stats[i, 4] = ti.max(stats[i, 4], force[l])
+                            stats[i, 5] += weight * force[l] * force[l]
+                            stats[i, 6] += weight
+                        if n == 0:
+                            values = _recordables(s, c, C0, S0)
+                            for r in range(rec_codes.shape[0]):
+                                code = rec_codes[r]
+                                for m in ti.static(range(n_codes)):
+                                    if code == m:
+                                        for l in ti.static(range(L)):
+                                            poincare[base + l, r, q - transient] = values[m][l]
+                    ks = []
+                    for st in ti.static(range(tableau.stages)):
+                        y = _stage_state(s, ks, tableau.a[st], h)
+                        ks.append(rhs.derivative(y, c, table[n, st, 0], table[n, st, 1]))
+                    s_new = _combine(s, ks, tableau.b, h)
+                    for k in ti.static(range(N_STATE)):
+                        s[k] = s_new[k]
+                # divergence check once per period: |s|_1 <= bound, NaN-safe
+                norm = ti.abs(s[0])
+                for k in ti.static(range(1, N_STATE)):
+                    norm += ti.abs(s[k])
+                ok = norm <= bound
+                for l in ti.static(range(L)):
+                    if not ok[l] and status[base + l] == 0:
+                        status[base + l] = 1
+                        fail_time[base + l] = (q + 1) * period[l]
+                for k in ti.static(range(N_STATE)):
+                    s[k] = ti.select(ok, s[k], 0.0)
+            for k in ti.static(range(N_STATE)):
+                for l in ti.static(range(L)):
+                    state[base + l, k] = s[k][l]
+
+    return _quiet_compile(sweep)
+
+
+def _error_norm(s, s_new, err, rtol, atol):
+    """RMS of err_k / (atol + rtol max(|s_k|, |s_new_k|)) (Hairer's norm)."""
+    acc = 0.0
+    for comp in range(N_STATE):
+        scale = atol + rtol * ti.max(ti.abs(s[comp]), ti.abs(s_new[comp]))
+        acc = acc + (err[comp] / scale) ** 2
+    return ti.sqrt(acc / N_STATE)
+
+
+@functools.cache
+def adaptive_kernel(tableau: ButcherTableau):
+    """Build the adaptive (embedded pair) sweep kernel, one trajectory per
+    thread. ``tableau`` must have ``b_error`` and be FSAL (Dormand–Prince).
+
+    Arguments: state, params, period0, n_periods, transient, rec_codes,
+    poincare, stats, status, fail_time, bound (as the fixed-step kernel),
+    then step (n,) in/out (last step size, <= 0 for "start at T/h0_div"),
+    steps (n,) in/out (attempted steps, float), h0_div, rtol, atol,
+    max_steps.
+    """
+    if tableau.b_error is None or not tableau.fsal:
+        raise ValueError(f"{tableau.name}: adaptive kernel needs an FSAL embedded pair")
+    n_codes = len(RECORDABLE)
+    two_pi = 2.0 * math.pi
+    order = tableau.order - 1  # the error estimate's order sets the controller exponent
+    last = tableau.stages - 1
+
+    @ti.kernel
+    def sweep(state: arr2, params: arr2, period0: ti.i32, n_periods: ti.i32, transient: ti.i32,
+              rec_codes: iarr1, poincare: arr3, stats: arr2, status: iarr1, fail_time: arr1,
+              bound: f64, step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64,
+              max_steps: f64):
+        for i in range(state.shape[0]):
+            s = [state[i, k] for k in ti.static(range(N_STATE))]
+            p = {name: params[i, j] for j, name in ti.static(enumerate(PARAM_NAMES))}
+            c = rhs.coefficients(p)
+            omega = p["omega"]
+            period = two_pi / omega
+            h = step[i]
+            if h <= 0.0:
+                h = period / h0_div
+            k1 = rhs.derivative(s, c, 1.0, 0.0)   # omega t = 0 mod 2 pi at a period start
+            n_taken = steps[i]
+            for q in range(period0, period0 + n_periods):
+                if status[i] == 0:
+                    recording = q >= transient
+                    if recording:
+                        values = _recordables(s, c, 1.0, 0.0)
+                        for r in range(rec_codes.shape[0]):
+                            code = rec_codes[r]
+                            for m in ti.static(range(n_codes)):
+                                if code == m:
+                                    poincare[i, r, q - transient] = values[m]
+                    tau = 0.0
+                    while tau < period and status[i] == 0:
+                        hh = ti.min(h, period - tau)
+                        hits_end = hh >= period - tau
+                        theta = omega * tau
+                        x_n, _, force = rhs.mesh(s, c, ti.cos(theta), ti.sin(theta))
+                        ks = [k1]
+                        for st in ti.static(range(1, tableau.stages)):
+                            y = _stage_state(s, ks, tableau.a[st], hh)
+                            th_s = omega * (tau + tableau.c[st] * hh)
+                            ks.append(rhs.derivative(y, c, ti.cos(th_s), ti.sin(th_s)))
+                        s_new = _combine(s, ks, tableau.b, hh)
+                        err = _combine([0.0] * N_STATE, ks, tableau.b_error, hh)
+                        e = _error_norm(s, s_new, err, rtol, atol)
+                        n_taken += 1.0
+                        if e <= 1.0:
+                            if recording:
+                                w = hh / period
+                                stats[i, 0] = ti.min(stats[i, 0], x_n)
+                                stats[i, 1] = ti.max(stats[i, 1], x_n)
+                                stats[i, 2] += w * x_n * x_n
+                                stats[i, 3] = ti.min(stats[i, 3], force)
+                                stats[i, 4] = ti.max(stats[i, 4], force)
+                                stats[i, 5] += w * force * force
+                                stats[i, 6] += w
+                            if hits_end:
+                                tau = period
+                            else:
+                                tau += hh
+                            for k in ti.static(range(N_STATE)):
+                                s[k] = s_new[k]
+                                k1[k] = ks[last][k]
+                            h = hh * ti.min(5.0, 0.9 * (e + 1e-10) ** (-1.0 / (order + 1)))
+                        else:
+                            h = hh * ti.max(0.2, 0.9 * e ** (-1.0 / (order + 1)))
+                            if not (e == e):   # NaN error: the state is no longer finite
+                                h = 0.0
+                        if n_taken > max_steps:
+                            status[i] = 2
+                            fail_time[i] = q * period + tau
+                        elif h < 1e-13 * period:
+                            status[i] = 3
+                            fail_time[i] = q * period + tau
+                    if status[i] == 0:
+                        norm = 0.0
+                        for k in ti.static(range(N_STATE)):
+                            norm += ti.abs(s[k])
+                        if not norm <= bound:
+                            status[i] = 1
+                            fail_time[i] = (q + 1) * period
+            for k in ti.static(range(N_STATE)):
+                state[i, k] = s[k]
+            step[i] = h
+            steps[i] = n_taken
+
+    return _quiet_compile(sweep)

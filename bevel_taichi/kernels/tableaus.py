@@ -1,0 +1,69 @@
+"""Explicit Runge–Kutta methods as data (Butcher tableaus).
+
+One stepper (:mod:`bevel_taichi.kernels.sweep`) reads these; adding a method
+means adding a tableau, not a kernel. References: Hairer, Nørsett & Wanner,
+*Solving ODEs I*, Table II.1.1 (classic RK4) and Table II.5.2 (Dormand–Prince
+5(4), the coefficients of scipy's RK45 / MATLAB's ode45).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True)
+class ButcherTableau:
+    """c (nodes), a (strictly lower triangular rows), b (solution weights);
+    ``b_error`` = b - b_hat for an embedded pair (None for fixed-step only)."""
+
+    name: str
+    order: int
+    c: tuple[float, ...]
+    a: tuple[tuple[float, ...], ...]
+    b: tuple[float, ...]
+    b_error: tuple[float, ...] | None = None
+    fsal: bool = False  # last stage equals the first stage of the next step
+
+    @property
+    def stages(self) -> int:
+        return len(self.c)
+
+    def __post_init__(self):
+        s = len(self.c)
+        if len(self.a) != s or len(self.b) != s or any(len(r) != i for i, r in enumerate(self.a)):
+            raise ValueError(f"{self.name}: tableau shapes do not match {s} stages")
+        for i, row in enumerate(self.a):
+            if abs(sum(row) - self.c[i]) > 1e-14:
+                raise ValueError(f"{self.name}: row {i} of a does not sum to c[{i}]")
+
+
+RK4 = ButcherTableau(
+    name="rk4",
+    order=4,
+    c=(0.0, 0.5, 0.5, 1.0),
+    a=((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0)),
+    b=(1 / 6, 1 / 3, 1 / 3, 1 / 6),
+)
+
+_DP_B = (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0)
+_DP_BHAT = (5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40)
+
+DOPRI5 = ButcherTableau(
+    name="rk45",
+    order=5,
+    c=(0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0),
+    a=(
+        (),
+        (1 / 5,),
+        (3 / 40, 9 / 40),
+        (44 / 45, -56 / 15, 32 / 9),
+        (19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729),
+        (9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656),
+        (35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84),
+    ),
+    b=_DP_B,
+    b_error=tuple(b - bh for b, bh in zip(_DP_B, _DP_BHAT)),
+    fsal=True,
+)
+
+METHODS: dict[str, ButcherTableau] = {t.name: t for t in (RK4, DOPRI5)}

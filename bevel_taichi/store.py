@@ -1,0 +1,136 @@
+"""Results on disk: ``OUT/results.zarr`` (an xarray Dataset) and
+``OUT/summary.json``, both written atomically (temporary name, then rename),
+so a failed run never leaves a half-written result in place.
+
+Layout of results.zarr: one dimension per sweep axis in spec order (values as
+coordinates), ``direction`` when a continuation runs both ways, ``sample``
+for Poincaré samples and ``state`` for final states. Variables:
+``poincare_<var>`` per recorded variable, ``x_n_min/max/rms``,
+``F_min/max/rms``, ``diverged`` (bool), ``status`` (code, see
+``attrs['status_codes']``), ``fail_time`` and ``final_state``. Attributes: the
+resolved spec (JSON), its hash, package and Taichi versions, arch, timings.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from . import __version__
+from .errors import RunError
+from .model import STATE_NAMES
+
+RESULTS = "results.zarr"
+SUMMARY = "summary.json"
+#: Zarr v2 on disk: its string and consolidated-metadata encodings are
+#: stable, where zarr v3 still flags both as unspecified.
+ZARR_FORMAT = 2
+
+
+def to_dataset(study, grid, run, arch: str) -> xr.Dataset:
+    """Gridded xarray Dataset of one run (``run`` is an engine.Integration)."""
+    import taichi as ti
+
+    from .kernels.sweep import STATUS
+
+    dims, shape = grid.dims, grid.shape
+    coords = grid.coords()
+    coords["sample"] = np.arange(study.integration.record_periods)
+    coords["state"] = list(STATE_NAMES)
+    data = {}
+    for r, name in enumerate(study.record):
+        data[f"poincare_{name}"] = (dims + ("sample",), run.poincare[:, r, :].reshape(shape + (-1,)))
+    st = run.stats
+    with np.errstate(invalid="ignore", divide="ignore"):
+        data["x_n_min"] = (dims, st[:, 0].reshape(shape))
+        data["x_n_max"] = (dims, st[:, 1].reshape(shape))
+        data["x_n_rms"] = (dims, np.sqrt(st[:, 2] / st[:, 6]).reshape(shape))
+        data["F_min"] = (dims, st[:, 3].reshape(shape))
+        data["F_max"] = (dims, st[:, 4].reshape(shape))
+        data["F_rms"] = (dims, np.sqrt(st[:, 5] / st[:, 6]).reshape(shape))
+    data["diverged"] = (dims, (run.status != 0).reshape(shape))
+    data["status"] = (dims, run.status.reshape(shape))
+    data["fail_time"] = (dims, run.fail_time.reshape(shape))
+    data["final_state"] = (dims + ("state",), run.final_state.reshape(shape + (-1,)))
+    ds = xr.Dataset(data, coords=coords)
+    ds.attrs.update({
+        "study": study.name,
+        "spec": json.dumps(study.to_dict()),
+        "spec_hash": study.hash,
+        "bevel_taichi_version": __version__,
+        "taichi_version": ".".join(map(str, ti.__version__)),
+        "arch": arch,
+        "status_codes": json.dumps(STATUS),
+        "rk_steps": run.rk_steps,
+        "kernel_seconds": run.seconds,
+        "compile_seconds": run.compile_seconds,
+    })
+    return ds
+
+
+def summary(study, grid, run, arch: str) -> dict:
+    """The summary.json mapping of one run."""
+    return {
+        "study": study.name,
+        "spec_hash": study.hash,
+        "arch": arch,
+        "method": study.integration.method,
+        "grid_shape": list(grid.shape),
+        "dims": list(grid.dims),
+        "trajectories": int(grid.size),
+        "rk_steps": float(run.rk_steps),
+        "seconds": run.seconds,
+        "steps_per_s": run.rk_steps / run.seconds if run.seconds > 0 else None,
+        "compile_seconds": run.compile_seconds,
+        "wall_seconds": run.timings.get("wall_seconds"),
+        "diverged": int((run.status != 0).sum()),
+        "version": __version__,
+    }
+
+
+def _check_writable(out: Path) -> None:
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise RunError(f"cannot create output directory {out}: {exc.strerror or exc}") from exc
+    if not os.access(out, os.W_OK):
+        raise RunError(f"output directory {out} is not writable")
+
+
+def write(out: str | os.PathLike, ds: xr.Dataset, summary_: dict) -> Path:
+    """Write results.zarr and summary.json into ``out`` atomically: each is
+    built under a temporary name in ``out`` and renamed into place, replacing
+    an older result only once the new one is complete."""
+    out = Path(out)
+    _check_writable(out)
+    tmp = Path(tempfile.mkdtemp(prefix=".results-", dir=out))
+    try:
+        ds.to_zarr(tmp / RESULTS, mode="w", consolidated=True, zarr_format=ZARR_FORMAT)
+        (tmp / SUMMARY).write_text(json.dumps(summary_, indent=2, allow_nan=False, default=float) + "\n")
+        target = out / RESULTS
+        if target.exists():
+            old = out / f".old-{tmp.name}"
+            os.replace(target, old)
+            os.replace(tmp / RESULTS, target)
+            shutil.rmtree(old, ignore_errors=True)
+        else:
+            os.replace(tmp / RESULTS, target)
+        os.replace(tmp / SUMMARY, out / SUMMARY)
+    except OSError as exc:
+        raise RunError(f"writing results to {out} failed: {exc.strerror or exc}") from exc
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return out
+
+
+def read(out: str | os.PathLike) -> tuple[xr.Dataset, dict]:
+    """(Dataset, summary) of a results directory, loaded into memory."""
+    out = Path(out)
+    ds = xr.open_zarr(out / RESULTS, consolidated=True).load()
+    return ds, json.loads((out / SUMMARY).read_text())

@@ -1,0 +1,103 @@
+"""Independent references for the kernels: the model written out again from
+the equations (issue "Engine", docs/model.md) with numpy and scipy, sharing
+no code with bevel_taichi's kernels, plus the closed-form periodic response
+of the linear time-invariant case."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+
+def f_gap(x, b):
+    if x > b:
+        return x - b
+    if x < -b:
+        return x + b
+    return 0.0
+
+
+def model_rhs(t, s, p):
+    """Right-hand side with th as the 7th coordinate (the engine's form)."""
+    x1, y1, z1, x2, y2, z2, th, vx1, vy1, vz1, vx2, vy2, vz2, vth = s
+    w = p["omega"]
+    x_n = (p["a1"] * (x1 - x2) + p["a2"] * (y1 - y2) - p["a3"] * (z1 - z2) + th
+           - p["e_m"] * np.cos(w * t + p["psi1"]))
+    v_n = (p["a1"] * (vx1 - vx2) + p["a2"] * (vy1 - vy2) - p["a3"] * (vz1 - vz2) + vth
+           + p["e_m"] * w * np.sin(w * t + p["psi1"]))
+    F = 2 * p["xi_p"] * v_n + p["k_m"] * (1 + p["eps"] * np.cos(w * t + p["phi"])) * f_gap(x_n, p["b"])
+    bj = p["b_j"]
+    return np.array([
+        vx1, vy1, vz1, vx2, vy2, vz2, vth,
+        -2 * p["xi1x"] * vx1 - p["k1x"] * f_gap(x1, bj) - p["mu1"] * p["a1"] * F,
+        -2 * p["xi1y"] * vy1 - p["k1y"] * f_gap(y1, bj) - p["mu1"] * p["a2"] * F,
+        -2 * p["xi1z"] * vz1 - p["k1z"] * f_gap(z1, bj) + p["mu1"] * p["a3"] * F,
+        -2 * p["xi2x"] * vx2 - p["k2x"] * f_gap(x2, bj) + p["mu2"] * p["a1"] * F,
+        -2 * p["xi2y"] * vy2 - p["k2y"] * f_gap(y2, bj) + p["mu2"] * p["a2"] * F,
+        -2 * p["xi2z"] * vz2 - p["k2z"] * f_gap(z2, bj) - p["mu2"] * p["a3"] * F,
+        p["f_g"] - p["f_a"] * np.cos(w * t + p["phi_a"]) - F,
+    ])
+
+
+def x_n_of(t, s, p):
+    return (p["a1"] * (s[0] - s[3]) + p["a2"] * (s[1] - s[4]) - p["a3"] * (s[2] - s[5]) + s[6]
+            - p["e_m"] * np.cos(p["omega"] * t + p["psi1"]))
+
+
+def article_rhs(t, u, p):
+    """The article's form: x_n is the 7th coordinate,
+    x_n'' - a1(x1''-x2'') - a2(y1''-y2'') + a3(z1''-z2'') + F
+        = f_g + e_m w^2 cos(w t + psi1) - f_a cos(w t + phi_a)."""
+    x1, y1, z1, x2, y2, z2, xn, vx1, vy1, vz1, vx2, vy2, vz2, vn = u
+    w = p["omega"]
+    F = 2 * p["xi_p"] * vn + p["k_m"] * (1 + p["eps"] * np.cos(w * t + p["phi"])) * f_gap(xn, p["b"])
+    bj = p["b_j"]
+    acc = np.array([
+        -2 * p["xi1x"] * vx1 - p["k1x"] * f_gap(x1, bj) - p["mu1"] * p["a1"] * F,
+        -2 * p["xi1y"] * vy1 - p["k1y"] * f_gap(y1, bj) - p["mu1"] * p["a2"] * F,
+        -2 * p["xi1z"] * vz1 - p["k1z"] * f_gap(z1, bj) + p["mu1"] * p["a3"] * F,
+        -2 * p["xi2x"] * vx2 - p["k2x"] * f_gap(x2, bj) + p["mu2"] * p["a1"] * F,
+        -2 * p["xi2y"] * vy2 - p["k2y"] * f_gap(y2, bj) + p["mu2"] * p["a2"] * F,
+        -2 * p["xi2z"] * vz2 - p["k2z"] * f_gap(z2, bj) - p["mu2"] * p["a3"] * F,
+    ])
+    xn_dd = (p["f_g"] + p["e_m"] * w ** 2 * np.cos(w * t + p["psi1"]) - p["f_a"] * np.cos(w * t + p["phi_a"])
+             - F + p["a1"] * (acc[0] - acc[3]) + p["a2"] * (acc[1] - acc[4]) - p["a3"] * (acc[2] - acc[5]))
+    return np.concatenate([u[7:], acc, [xn_dd]])
+
+
+def poincare(p, s0, periods, *, rhs=model_rhs, rtol=1e-12, atol=1e-13):
+    """States at t = k T, k = 0..periods, integrated period by period with
+    DOP853 so every Poincaré time is hit exactly."""
+    T = 2 * np.pi / p["omega"]
+    out = [np.asarray(s0, float)]
+    for k in range(periods):
+        sol = solve_ivp(rhs, (k * T, (k + 1) * T), out[-1], method="DOP853",
+                        rtol=rtol, atol=atol, args=(p,))
+        assert sol.success, sol.message
+        out.append(sol.y[:, -1])
+    return np.array(out)
+
+
+def linear_periodic_response(p):
+    """Exact periodic solution of the linear case (b = b_j = 0, eps = 0, f_a = 0):
+    q(t) = q_s + Re(X exp(i w t)). Returns a function t -> 14-state."""
+    c = np.array([p["a1"], p["a2"], -p["a3"], -p["a1"], -p["a2"], p["a3"], 1.0])
+    s_f = np.array([p["mu1"] * p["a1"], p["mu1"] * p["a2"], -p["mu1"] * p["a3"],
+                    -p["mu2"] * p["a1"], -p["mu2"] * p["a2"], p["mu2"] * p["a3"], 1.0])
+    ks = [p[k] for k in ("k1x", "k1y", "k1z", "k2x", "k2y", "k2z")] + [0.0]
+    xs = [p[k] for k in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z")] + [0.0]
+    D = np.diag(2 * np.array(xs)) + 2 * p["xi_p"] * np.outer(s_f, c)
+    K = np.diag(ks) + p["k_m"] * np.outer(s_f, c)
+    g = np.zeros(7)
+    g[6] = p["f_g"]
+    w = p["omega"]
+    q_s = np.linalg.solve(K, g)
+    # TE enters as u = -e_m cos(w t + psi1): -(2 xi_p u' + k_m u) = Re[(k_m + 2i w xi_p) e_m e^{i(wt+psi1)}]
+    rhs = s_f * (p["k_m"] + 2j * w * p["xi_p"]) * p["e_m"] * np.exp(1j * p["psi1"])
+    X = np.linalg.solve(-w ** 2 * np.eye(7) + 1j * w * D + K, rhs)
+
+    def state(t):
+        z = X * np.exp(1j * w * t)
+        return np.concatenate([q_s + z.real, (1j * w * z).real])
+
+    return state

@@ -1,0 +1,47 @@
+"""Shared fixtures: one Taichi CPU runtime per test session (initialised
+through the package's own entry point, never at import time) and small
+study builders."""
+
+from __future__ import annotations
+
+import copy
+import sys
+from pathlib import Path
+
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))  # tests/reference.py
+
+import bevel_taichi as bt  # noqa: E402
+
+TINY = {
+    "name": "tiny",
+    "sweep": {"omega": [0.5, 1.0]},
+    "integration": {"steps_per_period": 32, "transient_periods": 4, "record_periods": 4},
+}
+
+
+@pytest.fixture(scope="session", autouse=True)
+def taichi_cpu():
+    """Taichi on the CPU in float64 for the whole session; tests that need
+    another arch must restore cpu themselves."""
+    bt.init("cpu")
+    yield
+    bt.init("cpu")
+
+
+def study_dict(base: dict | None = None, **sections) -> dict:
+    """A spec mapping: ``base`` (default TINY) with whole sections replaced
+    or, for dict sections, updated."""
+    spec = copy.deepcopy(base or TINY)
+    for key, value in sections.items():
+        if isinstance(value, dict) and isinstance(spec.get(key), dict) and key != "sweep":
+            spec[key].update(value)
+        else:
+            spec[key] = value
+    return spec
+
+
+def run(spec: dict):
+    """Run a spec mapping in memory; the results Dataset."""
+    return bt.run_study(bt.load_study(spec))

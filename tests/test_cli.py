@@ -1,0 +1,307 @@
+"""Tests of the ``bevel-taichi`` command line (bevel_taichi.cli and commands).
+
+The CLI is called in-process through :func:`bevel_taichi.cli.main`; studies
+are tiny (a few trajectories, a few periods) so the file runs in seconds.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import bevel_taichi
+from bevel_taichi import engine, store
+from bevel_taichi.cli import main
+from bevel_taichi.spec import load_study
+
+REPO = Path(__file__).resolve().parents[1]
+
+STEPS, TRANSIENT, RECORD = 32, 4, 4
+
+TINY = f"""\
+name: tiny_cli
+model: {{xi_p: 0.08, b: 1.0, b_j: 1.0}}
+sweep:
+  omega: [0.5, 0.9, 1.3, 1.7]
+integration:
+  method: rk4
+  steps_per_period: {STEPS}
+  transient_periods: {TRANSIENT}
+  record_periods: {RECORD}
+record: [x_n]
+"""
+
+#: steps_per_period below its minimum (line 5) and an unknown key (line 6).
+INVALID = """\
+name: broken
+sweep:
+  omega: [0.5, 1.0]
+integration:
+  steps_per_period: 4
+  bogus_key: 1
+"""
+
+#: One healthy point (xi_p = 0.08) and one blowing up (negative mesh damping).
+DIVERGING = f"""\
+name: diverging
+sweep:
+  omega: [1.0]
+  xi_p: [0.08, -2.0]
+integration: {{method: rk4, steps_per_period: {STEPS}, transient_periods: {TRANSIENT}, record_periods: {RECORD}}}
+record: [x_n, v_n]
+"""
+
+ISSUE_LINE = re.compile(r"^(?P<file>.+):(?P<line>\d+):(?P<col>\d+): (?P<path>[\w.\[\]]+): (?P<msg>.+)$")
+
+
+def write_spec(folder: Path, text: str, name: str = "study.yaml") -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / name
+    path.write_text(textwrap.dedent(text))
+    return path
+
+
+def run_cli(capsys, *argv) -> tuple[int, str, str]:
+    rc = main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return rc, captured.out, captured.err
+
+
+@pytest.fixture
+def tiny(tmp_path) -> Path:
+    return write_spec(tmp_path / "specs", TINY)
+
+
+@pytest.fixture
+def forget_taichi_arch():
+    """After the test, make the next run re-initialise Taichi from scratch.
+
+    Works around the engine.init bug shown by
+    test_cpu_run_after_failed_cuda_request: a refused GPU arch resets Taichi
+    but leaves engine._state["arch"] set, which would break every later run
+    in this process.
+    """
+    yield
+    engine._state["arch"] = None
+
+
+# --- validate -----------------------------------------------------------------
+
+def test_validate_valid_spec(capsys, tiny):
+    rc, out, err = run_cli(capsys, "validate", tiny)
+    assert rc == 0, err
+    assert "'tiny_cli'" in out
+    assert re.search(r"grid\s+4 \(omega\) = 4 trajectories", out), out
+    assert load_study(tiny).hash[:16] in out
+    assert "Traceback" not in err
+
+
+def test_validate_counts_both_continuation_directions(capsys, tmp_path):
+    spec = write_spec(tmp_path, TINY.replace("record_periods: 4",
+                                             "record_periods: 4\n  mode: continuation\n  direction: both"))
+    rc, out, err = run_cli(capsys, "validate", spec)
+    assert rc == 0, err
+    assert "= 8 trajectories" in out
+
+
+def test_validate_invalid_spec_reports_every_problem(capsys, tmp_path):
+    spec = write_spec(tmp_path, INVALID)
+    rc, out, err = run_cli(capsys, "validate", spec)
+    assert rc == 2
+    assert "Traceback" not in err
+    lines = [line for line in err.splitlines() if line.strip()]
+    assert len(lines) == 2, err
+    parsed = [ISSUE_LINE.match(line) for line in lines]
+    assert all(parsed), err
+    assert {m["file"] for m in parsed} == {str(spec)}
+    by_path = {m["path"]: m for m in parsed}
+    assert set(by_path) == {"integration.steps_per_period", "integration.bogus_key"}
+    assert by_path["integration.steps_per_period"]["line"] == "5"
+    assert ">= 8" in by_path["integration.steps_per_period"]["msg"]
+    assert by_path["integration.bogus_key"]["line"] == "6"
+    assert "unknown key" in by_path["integration.bogus_key"]["msg"]
+    assert "valid study" not in out
+
+
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_missing_spec_file(capsys, tmp_path, command):
+    missing = tmp_path / "nope.yaml"
+    rc, out, err = run_cli(capsys, command, missing, *(["-o", tmp_path / "out"] if command == "run" else []))
+    assert rc == 2
+    assert str(missing) in err and "cannot read" in err
+    assert "Traceback" not in err
+    assert not (tmp_path / "out").exists()
+
+
+def test_python_dash_m_validate(tiny):
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    proc = subprocess.run([sys.executable, "-m", "bevel_taichi", "validate", str(tiny)],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "valid study 'tiny_cli'" in proc.stdout
+
+
+# --- run ----------------------------------------------------------------------
+
+def test_run_end_to_end(capsys, tiny, tmp_path):
+    out = tmp_path / "out"
+    rc, stdout, err = run_cli(capsys, "run", tiny, "-o", out, "--quiet")
+    assert rc == 0, err
+    assert (out / "results.zarr").is_dir()
+    assert (out / "summary.json").is_file()
+    s = json.loads((out / "summary.json").read_text())
+    for key in ("study", "grid_shape", "trajectories", "rk_steps", "seconds", "steps_per_s",
+                "compile_seconds", "diverged"):
+        assert key in s, key
+    n = 4
+    assert s["study"] == "tiny_cli"
+    assert s["grid_shape"] == [n]
+    assert s["trajectories"] == n
+    assert s["rk_steps"] == n * (TRANSIENT + RECORD) * STEPS
+    assert s["seconds"] >= 0 and s["compile_seconds"] >= 0
+    assert s["steps_per_s"] is None or s["steps_per_s"] > 0
+    assert s["diverged"] == 0
+    assert s["spec_hash"] == load_study(tiny).hash
+    assert str(out / "results.zarr") in stdout
+    assert "4 trajectories" in stdout
+    assert "Traceback" not in err
+
+
+def test_run_default_output_is_runs_name_in_cwd(capsys, tiny, tmp_path, monkeypatch):
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    rc, stdout, err = run_cli(capsys, "run", tiny, "--quiet")
+    assert rc == 0, err
+    assert (cwd / "runs" / "tiny_cli" / "results.zarr").is_dir()
+    assert (cwd / "runs" / "tiny_cli" / "summary.json").is_file()
+    assert not (tiny.parent / "runs").exists()
+
+
+def test_run_output_key_is_relative_to_the_spec_folder(capsys, tmp_path, monkeypatch):
+    spec = write_spec(tmp_path / "specs", TINY + "output: results/here\n")
+    cwd = tmp_path / "cwd"
+    cwd.mkdir()
+    monkeypatch.chdir(cwd)
+    rc, stdout, err = run_cli(capsys, "run", spec, "--quiet")
+    assert rc == 0, err
+    target = tmp_path / "specs" / "results" / "here"
+    assert (target / "results.zarr").is_dir()
+    assert json.loads((target / "summary.json").read_text())["study"] == "tiny_cli"
+    assert not (cwd / "results").exists() and not (cwd / "runs").exists()
+
+
+def test_run_explicit_out_overrides_output_key(capsys, tmp_path):
+    spec = write_spec(tmp_path / "specs", TINY + "output: results/here\n")
+    out = tmp_path / "explicit"
+    rc, _, err = run_cli(capsys, "run", spec, "-o", out, "--quiet")
+    assert rc == 0, err
+    assert (out / "summary.json").is_file()
+    assert not (tmp_path / "specs" / "results").exists()
+
+
+@pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
+def test_run_arch_cuda_without_gpu(capsys, tiny, tmp_path, forget_taichi_arch):
+    out = tmp_path / "out"
+    rc, _, err = run_cli(capsys, "run", tiny, "-o", out, "--arch", "cuda", "--quiet")
+    assert rc == 2
+    assert "cuda" in err.lower()
+    assert "bevel-taichi run: error:" in err
+    assert "Traceback" not in err
+    assert not (out / "results.zarr").exists()
+
+
+@pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
+@pytest.mark.xfail(strict=True, raises=bevel_taichi.RunError, reason=(
+    "engine.init bug: a refused GPU arch calls ti.reset() but keeps engine._state['arch'] == 'cpu', "
+    "so the next cpu run skips ti.init and fails with 'kernel launch failed: AttributeError'"))
+def test_cpu_run_after_failed_cuda_request(capsys, tiny, tmp_path, forget_taichi_arch):
+    assert run_cli(capsys, "run", tiny, "-o", tmp_path / "a", "--quiet")[0] == 0   # Taichi now on cpu
+    assert run_cli(capsys, "run", tiny, "-o", tmp_path / "b", "--arch", "cuda", "--quiet")[0] == 2
+    bevel_taichi.run_study(load_study(tiny), tmp_path / "c")
+    assert (tmp_path / "c" / "summary.json").is_file()
+
+
+def test_run_output_parent_is_a_file(capsys, tiny, tmp_path):
+    blocker = tmp_path / "some_file"
+    blocker.write_text("not a directory\n")
+    out = blocker / "out"
+    rc, _, err = run_cli(capsys, "run", tiny, "-o", out, "--quiet")
+    assert rc == 1
+    assert str(out) in err
+    assert "Traceback" not in err
+    assert blocker.read_text() == "not a directory\n"
+
+
+def test_run_output_directory_read_only(capsys, tiny, tmp_path):
+    locked = tmp_path / "locked"
+    locked.mkdir()
+    locked.chmod(0o500)
+    try:
+        if os.access(locked, os.W_OK):
+            pytest.skip("running as root: a 0o500 directory is still writable")
+        rc, _, err = run_cli(capsys, "run", tiny, "-o", locked, "--quiet")
+        assert rc == 1
+        assert str(locked) in err
+        assert "Traceback" not in err
+        assert os.listdir(locked) == []
+    finally:
+        locked.chmod(0o700)
+
+
+def test_run_with_diverging_trajectory(capsys, tmp_path):
+    spec = write_spec(tmp_path, DIVERGING)
+    out = tmp_path / "out"
+    rc, stdout, err = run_cli(capsys, "run", spec, "-o", out, "--quiet")
+    assert rc == 0, err
+    assert "Traceback" not in err
+    summary = json.loads((out / "summary.json").read_text())
+    ds, _ = store.read(out)
+    assert ds["diverged"].dims == ("omega", "xi_p")
+    expected = np.broadcast_to(ds["xi_p"].values < 0, ds["diverged"].shape)
+    assert summary["diverged"] == int(expected.sum()) >= 1
+    assert ds["diverged"].dtype == bool
+    np.testing.assert_array_equal(ds["diverged"].values, expected)
+    for var in ("poincare_x_n", "poincare_v_n"):
+        bad = ds[var].sel(xi_p=-2.0).values
+        good = ds[var].sel(xi_p=0.08).values
+        assert np.isnan(bad).all(), var
+        assert np.isfinite(good).all(), var
+    assert f"{summary['diverged']} diverged" in stdout
+
+
+# --- top-level options ----------------------------------------------------------
+
+def test_version(capsys):
+    rc, out, err = run_cli(capsys, "--version")
+    assert rc == 0
+    assert bevel_taichi.__version__ in out
+
+
+@pytest.mark.parametrize("argv", [["--help"], ["run", "--help"], ["validate", "--help"]])
+def test_help(capsys, argv):
+    rc, out, err = run_cli(capsys, *argv)
+    assert rc == 0
+    assert "usage: bevel-taichi" in out
+    if argv == ["--help"]:
+        assert "validate" in out and "run" in out
+    elif argv[0] == "run":
+        assert "--arch" in out and "--quiet" in out
+
+
+def test_usage_error_returns_2(capsys):
+    rc, out, err = run_cli(capsys, "frobnicate")
+    assert rc == 2
+    assert "usage:" in err
+    rc, out, err = run_cli(capsys, "run", "x.yaml", "--arch", "tpu")
+    assert rc == 2
+    assert "--arch" in err

@@ -49,6 +49,7 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
         if arch in (_state["arch"], "auto"):
             return _state["arch"]
         ti.reset()
+        _state["arch"] = None
     targets = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "auto": ti.gpu}
     threads = threads or int(os.environ.get("BEVEL_TAICHI_THREADS", os.cpu_count() or 1))
     with contextlib.redirect_stdout(io.StringIO()):  # ti.init prints "Starting on arch=..."
@@ -57,7 +58,7 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
     used = {ti.x64: "cpu", ti.arm64: "cpu", ti.cuda: "cuda", ti.vulkan: "vulkan"}.get(
         ti.lang.impl.current_cfg().arch, str(ti.lang.impl.current_cfg().arch))
     if arch != "auto" and used != arch:
-        ti.reset()
+        ti.reset()  # leaves Taichi uninitialised: the next init() starts afresh
         raise InputError(f"--arch {arch}: Taichi found no usable {arch} backend on this machine "
                          f"(use --arch cpu, or --arch auto to fall back to the CPU)")
     if arch == "auto" and used not in ("cpu", "cuda", "vulkan"):

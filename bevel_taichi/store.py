@@ -104,28 +104,34 @@ def _check_writable(out: Path) -> None:
 
 
 def write(out: str | os.PathLike, ds: xr.Dataset, summary_: dict) -> Path:
-    """Write results.zarr and summary.json into ``out`` atomically: each is
-    built under a temporary name in ``out`` and renamed into place, replacing
-    an older result only once the new one is complete."""
+    """Write results.zarr and summary.json into ``out`` atomically: both are
+    built under a temporary name in ``out`` and renamed into place; an older
+    result is moved aside first and put back if any rename fails, so ``out``
+    holds either the old pair or the new pair, never a mix."""
     out = Path(out)
     _check_writable(out)
     tmp = Path(tempfile.mkdtemp(prefix=".results-", dir=out))
+    target, old = out / RESULTS, out / (".old-" + tmp.name.removeprefix(".results-"))
     try:
         ds.to_zarr(tmp / RESULTS, mode="w", consolidated=True, zarr_format=ZARR_FORMAT)
         (tmp / SUMMARY).write_text(json.dumps(summary_, indent=2, allow_nan=False, default=float) + "\n")
-        target = out / RESULTS
-        if target.exists():
-            old = out / f".old-{tmp.name}"
+        had_old = target.exists()
+        if had_old:
             os.replace(target, old)
+        try:
             os.replace(tmp / RESULTS, target)
-            shutil.rmtree(old, ignore_errors=True)
-        else:
-            os.replace(tmp / RESULTS, target)
-        os.replace(tmp / SUMMARY, out / SUMMARY)
+            os.replace(tmp / SUMMARY, out / SUMMARY)
+        except OSError:
+            if had_old:
+                if target.exists():
+                    shutil.rmtree(target, ignore_errors=True)
+                os.replace(old, target)
+            raise
     except OSError as exc:
         raise RunError(f"writing results to {out} failed: {exc.strerror or exc}") from exc
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+        shutil.rmtree(old, ignore_errors=True)
     return out
 
 

@@ -83,15 +83,11 @@ def tiny(tmp_path) -> Path:
 
 @pytest.fixture
 def forget_taichi_arch():
-    """After the test, make the next run re-initialise Taichi from scratch.
-
-    Works around the engine.init bug shown by
-    test_cpu_run_after_failed_cuda_request: a refused GPU arch resets Taichi
-    but leaves engine._state["arch"] set, which would break every later run
-    in this process.
-    """
+    """After the test, re-initialise Taichi on the cpu from scratch, as
+    tests/conftest.py expects (a refused GPU arch leaves Taichi reset)."""
     yield
     engine._state["arch"] = None
+    bevel_taichi.init("cpu")
 
 
 # --- validate -----------------------------------------------------------------
@@ -221,9 +217,6 @@ def test_run_arch_cuda_without_gpu(capsys, tiny, tmp_path, forget_taichi_arch):
 
 
 @pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
-@pytest.mark.xfail(strict=True, raises=bevel_taichi.RunError, reason=(
-    "engine.init bug: a refused GPU arch calls ti.reset() but keeps engine._state['arch'] == 'cpu', "
-    "so the next cpu run skips ti.init and fails with 'kernel launch failed: AttributeError'"))
 def test_cpu_run_after_failed_cuda_request(capsys, tiny, tmp_path, forget_taichi_arch):
     assert run_cli(capsys, "run", tiny, "-o", tmp_path / "a", "--quiet")[0] == 0   # Taichi now on cpu
     assert run_cli(capsys, "run", tiny, "-o", tmp_path / "b", "--arch", "cuda", "--quiet")[0] == 2

@@ -191,3 +191,25 @@ def test_write_into_missing_nested_directory(tmp_path):
     bevel_taichi.run_study(make_study(sweep={"omega": [1.0]}), out)
     assert (out / store.RESULTS).is_dir() and (out / store.SUMMARY).is_file()
     assert leftovers(out) == []
+
+
+def test_failed_rename_keeps_previous_results(tmp_path, monkeypatch):
+    first = make_study(name="first")
+    ds1 = bevel_taichi.run_study(first, tmp_path)
+    real_replace = os.replace
+
+    def replace(src, dst):
+        if ".results-" in str(src) and str(dst) == str(tmp_path / store.RESULTS):
+            raise OSError(28, "No space left on device")
+        return real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace)
+    with pytest.raises(RunError):
+        bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8, 1.2]}), tmp_path)
+    monkeypatch.undo()
+
+    assert (tmp_path / store.RESULTS).is_dir()
+    back, summary = store.read(tmp_path)
+    assert summary["spec_hash"] == first.hash
+    xr.testing.assert_equal(back, ds1)
+    assert leftovers(tmp_path) == []

@@ -1,11 +1,20 @@
-"""Running a study's trajectories on a Taichi backend.
+"""Running trajectories on a Taichi backend.
 
 :func:`init` is the one place ``ti.init`` is called (never at import time).
 :func:`integrate` runs every trajectory of a :class:`~bevel_taichi.grid.Grid`
-with the study's method, in chunks of periods between kernel launches so a
-progress bar updates and Ctrl-C (KeyboardInterrupt) stops between chunks;
-continuation runs launch once per omega step with all lines in parallel.
-The kernels are compiled once per process and method, never per point.
+(or any set of parameter rows, see :func:`integrate_rows`) with the study's
+method, in chunks of periods between kernel launches so a progress bar
+updates and Ctrl-C (KeyboardInterrupt) stops between chunks; continuation
+runs launch once per omega step with all lines in parallel. The kernels are
+compiled once per process, method and variant, never per point.
+
+With ``lyapunov`` on, the last ``align + record`` periods run the tangent
+variant of the kernel: the tangent vector aligns with the most expanding
+direction during ``align`` periods, then the log of its per-period growth is
+summed over the recorded window, lle = sum / (record_periods T) (Benettin et
+al. 1980). :func:`monodromy` and :func:`lyapunov_spectrum` drive 14 tangent
+vectors (as 14 copies of a trajectory) for Floquet multipliers and the full
+spectrum (QR re-orthonormalisation on the host, once per period).
 """
 
 from __future__ import annotations
@@ -31,6 +40,9 @@ LANES = 1
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
 _STEPS_PER_LAUNCH = 1.0e7
+#: Initial tangent vector (unit, every direction excited).
+_TANGENT0 = np.full(model.N_STATE, 1.0 / np.sqrt(model.N_STATE))
+_NEVER = 2**30  # a period index no run reaches
 
 
 def init(arch: str = "cpu", *, threads: int | None = None) -> str:
@@ -56,13 +68,11 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
         ti.init(arch=targets[arch], default_fp=ti.f64, default_ip=ti.i32,
                 cpu_max_num_threads=threads)
     used = {ti.x64: "cpu", ti.arm64: "cpu", ti.cuda: "cuda", ti.vulkan: "vulkan"}.get(
-        ti.lang.impl.current_cfg().arch, str(ti.lang.impl.current_cfg().arch))
+        ti.lang.impl.current_cfg().arch, "cpu")
     if arch != "auto" and used != arch:
         ti.reset()  # leaves Taichi uninitialised: the next init() starts afresh
         raise InputError(f"--arch {arch}: Taichi found no usable {arch} backend on this machine "
                          f"(use --arch cpu, or --arch auto to fall back to the CPU)")
-    if arch == "auto" and used not in ("cpu", "cuda", "vulkan"):
-        used = "cpu"
     _state["arch"] = used
     return used
 
@@ -72,18 +82,38 @@ def current_arch() -> str | None:
 
 
 @dataclass
-class Integration:
-    """Raw outputs of one run, flat over trajectories (grid order)."""
+class Batch:
+    """All per-trajectory arrays of one set of trajectories (kernel in/out)."""
 
-    poincare: np.ndarray        # (n, n_record, record_periods)
-    stats: np.ndarray           # (n, len(STATS_FIELDS))
-    status: np.ndarray          # (n,) int32, codes of kernels.sweep.STATUS
-    fail_time: np.ndarray       # (n,) time of failure, NaN when ok
-    final_state: np.ndarray     # (n, 14)
-    rk_steps: float
-    seconds: float              # kernel time
-    compile_seconds: float
-    timings: dict = field(default_factory=dict)
+    state: np.ndarray
+    params: np.ndarray
+    poincare: np.ndarray
+    stats: np.ndarray
+    status: np.ndarray
+    fail_time: np.ndarray
+    tangent: np.ndarray
+    lyap: np.ndarray
+    step: np.ndarray
+    steps: np.ndarray
+
+    @classmethod
+    def new(cls, params: np.ndarray, states: np.ndarray, n_record: int, record_periods: int,
+            lanes: int = 1) -> "Batch":
+        from .kernels import sweep
+
+        n = -(-params.shape[0] // lanes) * lanes
+        pad = lambda a: _pad(a, n)  # noqa: E731
+        out = sweep.init_outputs(n, n_record, record_periods)
+        return cls(pad(states), pad(params), *out, np.tile(_TANGENT0, (n, 1)),
+                   np.zeros(n), np.zeros(n), np.zeros(n))
+
+
+def _pad(a: np.ndarray, n: int) -> np.ndarray:
+    """Rows padded to n by repeating the last row (lanes must be full)."""
+    a = np.ascontiguousarray(a, dtype=np.float64)
+    if a.shape[0] == n:
+        return a.copy()
+    return np.ascontiguousarray(np.concatenate([a, np.repeat(a[-1:], n - a.shape[0], axis=0)]))
 
 
 def initial_states(study, params: np.ndarray) -> np.ndarray:
@@ -98,141 +128,235 @@ def initial_states(study, params: np.ndarray) -> np.ndarray:
     return np.tile(np.asarray(choice, dtype=float), (n, 1))
 
 
-class _Runner:
-    """Launches one method's kernel over a set of trajectories, chunked."""
+class Runner:
+    """Launches one study's kernels (plain and tangent variants), chunked,
+    timing kernel time and compile time separately."""
 
-    def __init__(self, study, n_total_periods: int, progress):
+    def __init__(self, study, progress=None):
         from .kernels import sweep, tableaus
 
-        self.sweep = sweep
         self.integ = study.integration
         self.tableau = tableaus.METHODS[self.integ.method]
         self.codes = np.array([sweep.RECORD_CODES[r] for r in study.record], np.int32)
+        self.n_record = len(study.record)
         self.progress = progress
-        self.n_total_periods = n_total_periods
         self.kernel_seconds = 0.0
         self.compile_seconds = 0.0
-        self.compiled = False
-        if self.integ.method == "rk4":
-            self.kernel = sweep.fixed_step_kernel(self.tableau, LANES)
+        self.rk_steps = 0.0
+        self._compiled = set()
+        self.fixed = self.integ.method == "rk4"
+        self.lanes = LANES if self.fixed else 1
+        if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
+            self._kernels = {t: sweep.fixed_step_kernel(self.tableau, self.lanes, t) for t in (False, True)}
         else:
-            self.kernel = sweep.adaptive_kernel(self.tableau)
+            self._kernels = {t: sweep.adaptive_kernel(self.tableau, t) for t in (False, True)}
 
-    def chunk_periods(self, n: int) -> int:
+    def batch(self, params: np.ndarray, states: np.ndarray) -> Batch:
+        return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes)
+
+    def _chunk(self, n: int) -> int:
         if self.integ.chunk_periods:
             return self.integ.chunk_periods
-        work = max(n, 1) * self.integ.steps_per_period * (1 if self.integ.method == "rk4" else 3)
+        work = max(n, 1) * self.integ.steps_per_period * (1 if self.fixed else 3)
         return max(1, int(_STEPS_PER_LAUNCH / work))
 
-    def run(self, state, params, out, period0: int, n_periods: int, transient: int, extra):
-        """Integrate periods [period0, period0 + n_periods) of these trajectories."""
-        poincare, stats, status, fail_time = out
-        bound = self.integ.divergence_bound
-        if self.integ.method == "rk4":
-            args = (state, params, self.table)
-        else:
-            args = (state, params)
-        tail = (transient, self.codes, poincare, stats, status, fail_time, bound)
-        if self.integ.method != "rk4":
-            step, steps = extra
-            tail = tail + (step, steps, float(self.integ.steps_per_period),
-                           self.integ.rtol, self.integ.atol, float(self.integ.max_steps))
-        if not self.compiled:  # a zero-period launch compiles without doing work
+    def _launch(self, kernel, b: Batch, period0: int, n_periods: int, transient: int,
+                lyap_from: int, renormalize: bool):
+        integ = self.integ
+        head = (b.state, b.params) + ((self.table,) if self.fixed else ())
+        tail = (transient, self.codes, b.poincare, b.stats, b.status, b.fail_time,
+                integ.divergence_bound, b.tangent, b.lyap, lyap_from, int(renormalize))
+        if not self.fixed:
+            tail += (b.step, b.steps, float(integ.steps_per_period), integ.rtol, integ.atol,
+                     float(integ.max_steps))
+        kernel(*head, period0, n_periods, *tail)
+
+    def advance(self, b: Batch, period0: int, n_periods: int, transient: int, *,
+                tangent: bool = False, lyap_from: int = _NEVER, renormalize: bool = True) -> None:
+        """Integrate periods [period0, period0 + n_periods) of batch ``b``."""
+        if n_periods <= 0:
+            return
+        kernel = self._kernels[tangent]
+        if tangent not in self._compiled:  # a zero-period launch compiles without doing work
             t0 = time.perf_counter()
-            self.kernel(*args, period0, 0, *tail)
-            self.compile_seconds = time.perf_counter() - t0
-            self.compiled = True
-        chunk = self.chunk_periods(state.shape[0])
+            self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)
+            self.compile_seconds += time.perf_counter() - t0
+            self._compiled.add(tangent)
+        chunk = self._chunk(b.state.shape[0])
+        steps_before = b.steps.sum()
         q = period0
         while q < period0 + n_periods:
             m = min(chunk, period0 + n_periods - q)
             t0 = time.perf_counter()
-            self.kernel(*args, q, m, *tail)
+            self._launch(kernel, b, q, m, transient, lyap_from, renormalize)
             self.kernel_seconds += time.perf_counter() - t0
             q += m
             if self.progress is not None:
-                self.progress.update(state.shape[0] * m)
+                self.progress.update(b.state.shape[0] * m)
+        if self.fixed:
+            self.rk_steps += float(b.state.shape[0]) * n_periods * self.integ.steps_per_period
+        else:
+            self.rk_steps += float(b.steps.sum() - steps_before)
+
+    def run_window(self, b: Batch, *, lyapunov: bool, align: int | None = None) -> None:
+        """Transient plus recorded window for batch ``b``; with ``lyapunov``,
+        the tangent variant for the last ``align + record`` periods."""
+        transient, record = self.integ.transient_periods, self.integ.record_periods
+        if not lyapunov:
+            self.advance(b, 0, transient + record, transient)
+            return
+        align = min(transient, record if align is None else align)
+        start = transient - align
+        self.advance(b, 0, start, transient)
+        self.advance(b, start, align + record, transient, tangent=True, lyap_from=transient)
 
 
-def _pad(a: np.ndarray, n: int) -> np.ndarray:
-    """Rows padded to n by repeating the last row (lanes must be full)."""
-    if a.shape[0] == n:
-        return np.ascontiguousarray(a)
-    return np.ascontiguousarray(np.concatenate([a, np.repeat(a[-1:], n - a.shape[0], axis=0)]))
+@dataclass
+class Integration:
+    """Raw outputs of one run, flat over trajectories (grid order)."""
+
+    poincare: np.ndarray        # (n, n_record, record_periods)
+    stats: np.ndarray           # (n, len(STATS_FIELDS))
+    status: np.ndarray          # (n,) int32, codes of kernels.sweep.STATUS
+    fail_time: np.ndarray       # (n,) time of failure, NaN when ok
+    final_state: np.ndarray     # (n, 14)
+    lle: np.ndarray | None      # (n,) largest Lyapunov exponent per unit t, or None
+    rk_steps: float
+    seconds: float              # kernel time
+    compile_seconds: float
+    timings: dict = field(default_factory=dict)
 
 
-def integrate(study, grid: Grid | None = None, *, progress=None) -> Integration:
+def _finish(b: Batch, n: int, record_periods: int, lyapunov: bool):
+    """Trim padding, compute lle, mask failed trajectories."""
+    lle = None
+    if lyapunov:
+        period = 2 * np.pi / b.params[:n, model.PARAM_INDEX["omega"]]
+        lle = b.lyap[:n] / (record_periods * period)
+    out = dict(poincare=b.poincare[:n], stats=b.stats[:n], status=b.status[:n],
+               fail_time=b.fail_time[:n], final_state=b.state[:n], lle=lle)
+    bad = out["status"] != 0
+    out["poincare"][bad] = np.nan
+    out["stats"][bad] = np.nan
+    if lle is not None:
+        lle[bad] = np.nan
+    return out
+
+
+def _guard(fn, *args, **kwargs):
+    """Run ``fn``; a Taichi/LLVM failure becomes a RunError (no traceback)."""
+    try:
+        return fn(*args, **kwargs)
+    except (KeyboardInterrupt, RunError):
+        raise
+    except Exception as exc:
+        raise RunError(f"kernel launch failed: {type(exc).__name__}: {exc}") from exc
+
+
+def integrate_rows(study, params: np.ndarray, states: np.ndarray | None = None, *,
+                   lyapunov: bool = False, runner: Runner | None = None) -> dict:
+    """Integrate arbitrary parameter rows (independently, each from its own
+    state, default the study's initial state): the building block of
+    refinement. Returns the :class:`Integration` fields as a dict."""
+    if _state["arch"] is None:
+        init(study.arch)
+    runner = runner or Runner(study)
+    states = initial_states(study, params) if states is None else states
+    b = runner.batch(params, states)
+    _guard(runner.run_window, b, lyapunov=lyapunov)
+    return _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
+
+
+def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool = False) -> Integration:
     """Integrate every trajectory of the study's grid; see module docs."""
-    from .kernels import sweep
-
     if _state["arch"] is None:
         init(study.arch)
     grid = grid or Grid.from_study(study)
-    integ = study.integration
     params = grid.parameters()
-    n = params.shape[0]
-    transient, record = integ.transient_periods, integ.record_periods
-    periods = transient + record
-    lanes = LANES if integ.method == "rk4" else 1
-
-    runner = _Runner(study, periods, progress)
-    t_start = time.perf_counter()
-    try:
-        if integ.mode == "continuation":
-            outs = _continuation(study, grid, params, runner, lanes)
-        else:
-            npad = -(-n // lanes) * lanes
-            state = _pad(initial_states(study, params), npad)
-            p = _pad(params, npad)
-            out = sweep.init_outputs(npad, len(study.record), record)
-            extra = (np.zeros(npad), np.zeros(npad))
-            runner.run(state, p, out, 0, periods, transient, extra)
-            outs = [a[:n] for a in out] + [state[:n], extra[1][:n]]
-    except KeyboardInterrupt:
-        raise
-    except Exception as exc:  # a Taichi/LLVM failure is a run failure, not a traceback
-        raise RunError(f"kernel launch failed: {type(exc).__name__}: {exc}") from exc
-    poincare, stats, status, fail_time, final, steps = outs
-    if integ.method == "rk4":
-        rk_steps = float(n) * periods * integ.steps_per_period
+    runner = Runner(study, progress)
+    t0 = time.perf_counter()
+    if study.integration.mode == "continuation":
+        out = _guard(_continuation, study, grid, params, runner, lyapunov)
     else:
-        rk_steps = float(steps.sum())
-    bad = status != 0
-    poincare[bad] = np.nan
-    stats[bad] = np.nan
-    return Integration(poincare, stats, status, fail_time, final, rk_steps,
-                       runner.kernel_seconds, runner.compile_seconds,
-                       {"wall_seconds": time.perf_counter() - t_start})
+        out = integrate_rows(study, params, lyapunov=lyapunov, runner=runner)
+    return Integration(**out, rk_steps=runner.rk_steps, seconds=runner.kernel_seconds,
+                       compile_seconds=runner.compile_seconds,
+                       timings={"wall_seconds": time.perf_counter() - t0})
 
 
-def _continuation(study, grid: Grid, params, runner: _Runner, lanes: int):
+def _continuation(study, grid: Grid, params, runner: Runner, lyapunov: bool) -> dict:
     """One launch family per omega step; every line advances together, each
-    point starting from its predecessor's final state on the same line."""
+    point starting from its predecessor's final state on the same line. A
+    point that fails restarts its line from the initial state."""
     from .kernels import sweep
 
-    integ = study.integration
-    transient, record = integ.transient_periods, integ.record_periods
+    record = study.integration.record_periods
     order = grid.line_order()                    # (n_omega, n_lines)
     n, n_lines = params.shape[0], order.shape[1]
-    npad = -(-n_lines // lanes) * lanes
     poincare, stats, status, fail_time = sweep.init_outputs(n, len(study.record), record)
     final = np.zeros((n, model.N_STATE))
-    steps_all = np.zeros(n)
-    state = _pad(initial_states(study, params[order[0]]), npad)
-    step = np.zeros(npad)
+    lle = np.full(n, np.nan) if lyapunov else None
+    state = initial_states(study, params[order[0]])
     for row in order:
-        p = _pad(params[row], npad)
-        out = sweep.init_outputs(npad, len(study.record), record)
-        steps = np.zeros(npad)
-        runner.run(state, p, out, 0, transient + record, transient, (step, steps))
-        poincare[row], stats[row], status[row], fail_time[row] = (a[:n_lines] for a in out)
-        final[row] = state[:n_lines]
-        steps_all[row] = steps[:n_lines]
-        # a diverged point restarts its line from the initial state
-        failed = out[2] != 0
+        b = runner.batch(params[row], state)
+        runner.run_window(b, lyapunov=lyapunov)
+        out = _finish(b, n_lines, record, lyapunov)
+        poincare[row], stats[row], status[row], fail_time[row] = (
+            out["poincare"], out["stats"], out["status"], out["fail_time"])
+        final[row] = out["final_state"]
+        if lyapunov:
+            lle[row] = out["lle"]
+        state = out["final_state"].copy()
+        failed = out["status"] != 0
         if failed.any():
-            fresh = _pad(initial_states(study, p), npad)
-            state[failed] = fresh[failed]
-            step[failed] = 0.0
-    return [poincare, stats, status, fail_time, final, steps_all]
+            state[failed] = initial_states(study, params[row][failed])
+    return dict(poincare=poincare, stats=stats, status=status, fail_time=fail_time,
+                final_state=final, lle=lle)
+
+
+def _tangent_copies(study, params_rows: np.ndarray, states: np.ndarray, runner: Runner):
+    """A batch of 14 copies of each trajectory, copy j carrying e_j."""
+    k = model.N_STATE
+    b = runner.batch(np.repeat(params_rows, k, axis=0), np.repeat(states, k, axis=0))
+    b.tangent[: len(params_rows) * k] = np.tile(np.eye(k), (len(params_rows), 1))
+    return b
+
+
+def monodromy(study, params_rows: np.ndarray, states: np.ndarray, periods: int) -> np.ndarray:
+    """(m, 14, 14) monodromy matrices over ``periods`` periods, starting from
+    ``states`` at a period start: column j is the image of e_j under the
+    linearised flow. Their eigenvalues are the Floquet multipliers."""
+    if _state["arch"] is None:
+        init(study.arch)
+    runner = Runner(study)
+    m, k = len(params_rows), model.N_STATE
+    b = _tangent_copies(study, params_rows, states, runner)
+    _guard(runner.advance, b, 0, periods, _NEVER, tangent=True, renormalize=False)
+    cols = b.tangent[: m * k].reshape(m, k, k)          # [point, copy j, component]
+    out = np.transpose(cols, (0, 2, 1))
+    out[b.status[: m * k].reshape(m, k).any(axis=1)] = np.nan
+    return out
+
+
+def lyapunov_spectrum(study, params_row: np.ndarray, state: np.ndarray, periods: int,
+                      align: int = 20) -> np.ndarray:
+    """All 14 Lyapunov exponents (descending, per unit t) of one trajectory:
+    14 tangent vectors advanced one period at a time and re-orthonormalised by
+    QR on the host; log|R_ii| summed over ``periods`` periods after ``align``."""
+    if _state["arch"] is None:
+        init(study.arch)
+    runner = Runner(study)
+    k = model.N_STATE
+    b = _tangent_copies(study, params_row[None, :], state[None, :], runner)
+    sums = np.zeros(k)
+    for q in range(align + periods):
+        _guard(runner.advance, b, q, 1, _NEVER, tangent=True, renormalize=False)
+        if b.status[:k].any():
+            return np.full(k, np.nan)
+        qm, r = np.linalg.qr(b.tangent[:k].T)
+        if q >= align:
+            sums += np.log(np.abs(np.diag(r)))
+        b.tangent[:k] = qm.T
+    T = 2 * np.pi / params_row[model.PARAM_INDEX["omega"]]
+    return np.sort(sums / (periods * T))[::-1]

@@ -39,7 +39,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     integ = study.integration
     bar = _progress_bar(grid.size * (integ.transient_periods + integ.record_periods), quiet, study.name)
     try:
-        run = engine.integrate(study, grid, progress=bar)
+        run = engine.integrate(study, grid, progress=bar, lyapunov=study.analysis.lyapunov)
     finally:
         if bar is not None:
             bar.close()

@@ -33,7 +33,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from .errors import SpecError, SpecIssue
 from .model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, PhysicalData, parameters
 
-__all__ = ["IntegrationSpec", "Linspace", "PhysicalSpec", "Study", "StudySpec", "load_study"]
+__all__ = ["AnalysisSpec", "IntegrationSpec", "Linspace", "PhysicalSpec", "Study", "StudySpec", "load_study"]
 
 #: Largest number of points one linspace axis may ask for (a memory guard:
 #: the axis is materialised when the spec loads).
@@ -160,6 +160,23 @@ class IntegrationSpec(_Strict):
     chunk_periods: Annotated[Int, Field(ge=1)] | None = None  # None: automatic
 
 
+class AnalysisSpec(_Strict):
+    """What is computed from the trajectories (bevel_taichi.analysis)."""
+
+    lyapunov: bool = True                        # largest exponent per point (tangent kernel)
+    max_period: Annotated[Int, Field(ge=1)] = 32
+    period_rtol: Positive = 1e-3                 # period tolerance, relative to the attractor's size
+    chaos_threshold: Annotated[Float, Field(ge=0)] = 1e-3   # lle above this (per unit t) is chaos
+    floquet: bool = True                         # multipliers of every periodic point
+    refine: bool = True                          # locate bifurcation points by parallel bisection
+    refine_tol: Positive = 1e-4
+    refine_points: Annotated[Int, Field(ge=1, le=64)] = 7   # new integrations per bracket and round
+    max_brackets: Annotated[Int, Field(ge=0)] = 200
+    jump_threshold: Positive = 0.1               # amplitude discontinuity, relative to b
+    spectrum_at: list[dict[ParamName, Float]] = Field(default_factory=list)
+    spectrum_periods: Annotated[Int, Field(ge=1)] = 200
+
+
 class StudySpec(_Strict):
     """The root of a study spec, as written (before resolution)."""
 
@@ -169,6 +186,7 @@ class StudySpec(_Strict):
     model: dict[ParamName, Float] = Field(default_factory=dict)
     sweep: Annotated[dict[ParamName, Axis], AfterValidator(_sweep_not_empty)]
     integration: IntegrationSpec = Field(default_factory=IntegrationSpec)
+    analysis: AnalysisSpec = Field(default_factory=AnalysisSpec)
     record: Annotated[list[RecordName], Field(min_length=1)] = ["x_n"]
     arch: Literal["cpu", "cuda", "vulkan", "auto"] = "cpu"
     output: Annotated[str, Field(min_length=1)] | None = None
@@ -192,6 +210,7 @@ class Study:
     name = property(lambda self: self.spec.name)
     description = property(lambda self: self.spec.description)
     integration = property(lambda self: self.spec.integration)
+    analysis = property(lambda self: self.spec.analysis)
     record = property(lambda self: tuple(self.spec.record))
     arch = property(lambda self: self.spec.arch)
 
@@ -323,7 +342,8 @@ _MESSAGES = {
     "axis_kind": "{msg}, got {got}", "state_kind": "{msg}, got {got}", "value_error": "{error}",
 }
 #: The model validating the mapping at a loc, for did-you-mean hints (sweep.<axis>: Linspace).
-_MODEL_AT = {(): StudySpec, ("physical",): PhysicalSpec, ("integration",): IntegrationSpec}
+_MODEL_AT = {(): StudySpec, ("physical",): PhysicalSpec, ("integration",): IntegrationSpec,
+             ("analysis",): AnalysisSpec}
 
 
 def _pydantic_problems(exc: ValidationError) -> list[tuple[tuple, str, bool]]:

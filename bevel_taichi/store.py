@@ -6,7 +6,10 @@ Layout of results.zarr: one dimension per sweep axis in spec order (values as
 coordinates), ``direction`` when a continuation runs both ways, ``sample``
 for Poincaré samples and ``state`` for final states. Variables:
 ``poincare_<var>`` per recorded variable, ``x_n_min/max/rms``,
-``F_min/max/rms``, ``diverged`` (bool), ``status`` (code, see
+``F_min/max/rms``, ``separation_fraction`` (share of the window with
+|x_n| <= b), ``bearing_gap_min`` (per bearing coordinate, min |q| - b_j:
+<= 0 means contact loss inside the clearance), ``lle`` (when computed),
+``diverged`` (bool), ``status`` (code, see
 ``attrs['status_codes']``), ``fail_time`` and ``final_state``. Attributes: the
 resolved spec (JSON), its hash, package and Taichi versions, arch, timings.
 """
@@ -37,12 +40,13 @@ def to_dataset(study, grid, run, arch: str) -> xr.Dataset:
     """Gridded xarray Dataset of one run (``run`` is an engine.Integration)."""
     import taichi as ti
 
-    from .kernels.sweep import STATUS
+    from .kernels.sweep import BEARING_COORDS, STATUS
 
     dims, shape = grid.dims, grid.shape
     coords = grid.coords()
     coords["sample"] = np.arange(study.integration.record_periods)
     coords["state"] = list(STATE_NAMES)
+    coords["bearing"] = list(BEARING_COORDS)
     data = {}
     for r, name in enumerate(study.record):
         data[f"poincare_{name}"] = (dims + ("sample",), run.poincare[:, r, :].reshape(shape + (-1,)))
@@ -54,6 +58,10 @@ def to_dataset(study, grid, run, arch: str) -> xr.Dataset:
         data["F_min"] = (dims, st[:, 3].reshape(shape))
         data["F_max"] = (dims, st[:, 4].reshape(shape))
         data["F_rms"] = (dims, np.sqrt(st[:, 5] / st[:, 6]).reshape(shape))
+        data["separation_fraction"] = (dims, (st[:, 7] / st[:, 6]).reshape(shape))
+    data["bearing_gap_min"] = (dims + ("bearing",), st[:, 8:].reshape(shape + (-1,)))
+    if run.lle is not None:
+        data["lle"] = (dims, run.lle.reshape(shape))
     data["diverged"] = (dims, (run.status != 0).reshape(shape))
     data["status"] = (dims, run.status.reshape(shape))
     data["fail_time"] = (dims, run.fail_time.reshape(shape))

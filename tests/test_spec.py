@@ -308,3 +308,14 @@ def test_any_yaml_raises_only_spec_error(tmp_path, text):
         load_study(path)
     except SpecError as exc:
         _check(exc.issues, need_line=True)
+
+
+def test_analysis_block_defaults_and_errors(tmp_path):
+    study = load_study(write(tmp_path, MINIMAL))
+    assert study.analysis.lyapunov and study.analysis.max_period == 32 and study.analysis.spectrum_at == []
+    path = write(tmp_path, MINIMAL + "analysis:\n  refine_tol: -1\n  spectrum_at: [{omega: 1.3, xi_q: 0.1}]\n"
+                 "  max_perod: 4\n")
+    messages = [str(i) for i in issues_of(path)]
+    assert any("analysis.refine_tol: must be > 0" in m for m in messages)
+    assert any("analysis.spectrum_at.0" in m and "did you mean 'xi_p'" in m for m in messages)
+    assert any("analysis.max_perod" in m and "did you mean 'max_period'" in m for m in messages)

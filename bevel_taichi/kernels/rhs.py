@@ -20,6 +20,16 @@ Equations: see :mod:`bevel_taichi.model` and docs/model.md.
 from __future__ import annotations
 
 import taichi as ti
+from taichi.lang.impl import expr_init
+
+
+def _let(value):
+    """Bind ``value`` to a kernel-local variable. A plain Python function's
+    intermediate is an expression *tree*: used k times it is copied k times,
+    and through the RK stages the copies multiply (compile time and memory
+    blow up). A variable is referenced, not copied. (``expr_init`` is what
+    Taichi's own ``name = value`` does inside a kernel.)"""
+    return expr_init(value)
 
 
 def gap(x, b):
@@ -31,7 +41,7 @@ def coefficients(p: dict):
     """Per-trajectory constants derived once per launch from the raw
     parameters ``p`` (name -> expression): products that the right-hand side
     would otherwise recompute at every stage."""
-    c = dict(p)
+    c = {name: _let(value) for name, value in p.items()}
     for name in ("psi1", "phi", "phi_a"):
         c["cos_" + name] = ti.cos(p[name])
         c["sin_" + name] = ti.sin(p[name])
@@ -41,7 +51,7 @@ def coefficients(p: dict):
     c["k_m_eps"] = p["k_m"] * p["eps"]
     c["mu1a1"], c["mu1a2"], c["mu1a3"] = p["mu1"] * p["a1"], p["mu1"] * p["a2"], p["mu1"] * p["a3"]
     c["mu2a1"], c["mu2a2"], c["mu2a3"] = p["mu2"] * p["a1"], p["mu2"] * p["a2"], p["mu2"] * p["a3"]
-    return c
+    return {name: _let(value) for name, value in c.items()}
 
 
 def mesh(s, c, C, S):
@@ -50,11 +60,11 @@ def mesh(s, c, C, S):
     cos_psi = C * c["cos_psi1"] - S * c["sin_psi1"]
     sin_psi = S * c["cos_psi1"] + C * c["sin_psi1"]
     cos_phi = C * c["cos_phi"] - S * c["sin_phi"]
-    x_n = (c["a1"] * (s[0] - s[3]) + c["a2"] * (s[1] - s[4]) - c["a3"] * (s[2] - s[5])
-           + s[6] - c["e_m"] * cos_psi)
-    v_n = (c["a1"] * (s[7] - s[10]) + c["a2"] * (s[8] - s[11]) - c["a3"] * (s[9] - s[12])
-           + s[13] + c["e_m_omega"] * sin_psi)
-    force = c["two_xi_p"] * v_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * gap(x_n, c["b"])
+    x_n = _let(c["a1"] * (s[0] - s[3]) + c["a2"] * (s[1] - s[4]) - c["a3"] * (s[2] - s[5])
+               + s[6] - c["e_m"] * cos_psi)
+    v_n = _let(c["a1"] * (s[7] - s[10]) + c["a2"] * (s[8] - s[11]) - c["a3"] * (s[9] - s[12])
+               + s[13] + c["e_m_omega"] * sin_psi)
+    force = _let(c["two_xi_p"] * v_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * gap(x_n, c["b"]))
     return x_n, v_n, force
 
 
@@ -72,4 +82,38 @@ def derivative(s, c, C, S):
         -c["two_xi2y"] * s[11] - c["k2y"] * gap(s[4], bj) + c["mu2a2"] * force,
         -c["two_xi2z"] * s[12] - c["k2z"] * gap(s[5], bj) - c["mu2a3"] * force,
         c["f_g"] - c["f_a"] * cos_pa - force,
+    ]
+
+
+def _contact(x, b):
+    """d f(x; b)/dx: 1 outside the gap, 0 inside (the kink itself, a set of
+    measure zero, counts as inside)."""
+    return ti.select(ti.abs(x) > b, 1.0, 0.0)
+
+
+def tangent(s, d, c, C, S):
+    """J(s, t) d: the variational equation's right-hand side.
+
+    The field is piecewise linear in the state, so its Jacobian is exact and
+    piecewise constant in s: every gap function f(X; B) contributes
+    H(|X| - B) dX, the mesh force dF = 2 xi_p dv_n + k_m[1 + eps cos(omega t
+    + phi)] H(|x_n| - b) dx_n, and the forcing drops out. Because the field is
+    continuous (no jumps across the kinks), no saltation correction is needed
+    where a trajectory crosses one.
+    """
+    x_n, _, _ = mesh(s, c, C, S)
+    cos_phi = C * c["cos_phi"] - S * c["sin_phi"]
+    dx_n = c["a1"] * (d[0] - d[3]) + c["a2"] * (d[1] - d[4]) - c["a3"] * (d[2] - d[5]) + d[6]
+    dv_n = c["a1"] * (d[7] - d[10]) + c["a2"] * (d[8] - d[11]) - c["a3"] * (d[9] - d[12]) + d[13]
+    dforce = _let(c["two_xi_p"] * dv_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * _contact(x_n, c["b"]) * dx_n)
+    bj = c["b_j"]
+    return [
+        d[7], d[8], d[9], d[10], d[11], d[12], d[13],
+        -c["two_xi1x"] * d[7] - c["k1x"] * _contact(s[0], bj) * d[0] - c["mu1a1"] * dforce,
+        -c["two_xi1y"] * d[8] - c["k1y"] * _contact(s[1], bj) * d[1] - c["mu1a2"] * dforce,
+        -c["two_xi1z"] * d[9] - c["k1z"] * _contact(s[2], bj) * d[2] + c["mu1a3"] * dforce,
+        -c["two_xi2x"] * d[10] - c["k2x"] * _contact(s[3], bj) * d[3] + c["mu2a1"] * dforce,
+        -c["two_xi2y"] * d[11] - c["k2y"] * _contact(s[4], bj) * d[4] + c["mu2a2"] * dforce,
+        -c["two_xi2z"] * d[12] - c["k2z"] * _contact(s[5], bj) * d[5] - c["mu2a3"] * dforce,
+        -dforce,
     ]

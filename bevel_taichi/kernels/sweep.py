@@ -18,8 +18,14 @@ between launches (progress, Ctrl-C). Observers, only inside the recording
 window (periods >= ``transient``):
 
 * ``poincare[i, r, k]``: variable ``rec_codes[r]`` at t = (transient + k) T;
-* ``stats[i]``: time-weighted accumulators of x_n and F over the window
-  (min, max, sum of w*v^2, sum of w; see :data:`STATS_FIELDS`).
+* ``stats[i]``: accumulators over the window, columns :data:`STATS_FIELDS`.
+
+Built with ``tangent=True`` a kernel also carries one tangent vector per
+trajectory (``tangent`` array) through the same stages, using the exact
+piecewise Jacobian (:func:`.rhs.tangent`). With ``renormalize`` set it is
+rescaled to unit length at every period end and, from period ``lyap_from``
+on, ``log`` of its growth is added to ``lyap[i]`` (Benettin's method); with
+``renormalize`` off it is left to grow (monodromy columns).
 
 ``status[i]`` is a code from :data:`STATUS` (errors are data, not
 exceptions): a trajectory whose |state|_1 leaves ``bound`` or turns
@@ -42,8 +48,14 @@ from .tableaus import ButcherTableau
 
 #: Status codes written by the kernels.
 STATUS = {0: "ok", 1: "diverged", 2: "step_budget", 3: "step_underflow"}
-#: Columns of the ``stats`` array.
-STATS_FIELDS = ("x_n_min", "x_n_max", "x_n_sumsq", "F_min", "F_max", "F_sumsq", "weight")
+#: Bearing coordinates whose clearance is watched (state indices 0..5).
+BEARING_COORDS = ("x1", "y1", "z1", "x2", "y2", "z2")
+#: Columns of the ``stats`` array: x_n and F extremes and weighted sums of
+#: squares, the total weight (1 per recorded period), the weight of time the
+#: teeth are separated (|x_n| <= b), and per bearing coordinate the minimum of
+#: |q| - b_j (<= 0: that bearing lost contact inside its clearance).
+STATS_FIELDS = ("x_n_min", "x_n_max", "x_n_sumsq", "F_min", "F_max", "F_sumsq", "weight",
+                "separated") + tuple(f"{q}_gap_min" for q in BEARING_COORDS)
 N_PARAMS = len(PARAM_NAMES)
 #: Index of each recordable quantity in ``rec_codes``.
 RECORD_CODES = {name: i for i, name in enumerate(RECORDABLE)}
@@ -68,6 +80,7 @@ def init_outputs(n: int, n_record: int, record_periods: int):
     stats = np.zeros((n, len(STATS_FIELDS)))
     stats[:, [0, 3]] = np.inf
     stats[:, [1, 4]] = -np.inf
+    stats[:, 8:] = np.inf
     return (np.full((n, n_record, record_periods), np.nan), stats,
             np.zeros(n, np.int32), np.full(n, np.nan))
 
@@ -78,21 +91,37 @@ def _recordables(s, c, C, S):
     return [x_n, v_n, force] + list(s)
 
 
-def _stage_state(s, ks, a_row, h):
-    """y = s + h * sum_j a_row[j] k_j, skipping zero coefficients."""
+def _stage_state(s, ks, weights, h):
+    """s + h * sum_j weights[j] k_j, skipping zero weights (a stage's input,
+    a step's solution or its error estimate)."""
     out = []
     for comp in range(N_STATE):
         acc = s[comp]
-        for j, a in enumerate(a_row):
-            if a != 0.0:
-                acc = acc + (h * a) * ks[j][comp]
+        for j, w in enumerate(weights):
+            if w != 0.0:
+                acc = acc + (h * w) * ks[j][comp]
         out.append(acc)
     return out
 
 
-def _combine(s, ks, weights, h):
-    """s + h * sum_j weights[j] k_j (the step's solution or error estimate)."""
-    return _stage_state(s, ks, weights, h)
+@ti.func
+def _accumulate(stats: ti.template(), i, w, x_n, force, b, bj, x1, y1, z1, x2, y2, z2):
+    """Add one observation with weight ``w`` to the window statistics."""
+    stats[i, 0] = ti.min(stats[i, 0], x_n)
+    stats[i, 1] = ti.max(stats[i, 1], x_n)
+    stats[i, 2] += w * x_n * x_n
+    stats[i, 3] = ti.min(stats[i, 3], force)
+    stats[i, 4] = ti.max(stats[i, 4], force)
+    stats[i, 5] += w * force * force
+    stats[i, 6] += w
+    if ti.abs(x_n) <= b:
+        stats[i, 7] += w
+    stats[i, 8] = ti.min(stats[i, 8], ti.abs(x1) - bj)
+    stats[i, 9] = ti.min(stats[i, 9], ti.abs(y1) - bj)
+    stats[i, 10] = ti.min(stats[i, 10], ti.abs(z1) - bj)
+    stats[i, 11] = ti.min(stats[i, 11], ti.abs(x2) - bj)
+    stats[i, 12] = ti.min(stats[i, 12], ti.abs(y2) - bj)
+    stats[i, 13] = ti.min(stats[i, 13], ti.abs(z2) - bj)
 
 
 def _quiet_compile(kernel):
@@ -107,13 +136,14 @@ def _quiet_compile(kernel):
 
 
 @functools.cache
-def fixed_step_kernel(tableau: ButcherTableau, lanes: int):
+def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False):
     """Build (once per process and arch) the fixed-step sweep kernel.
 
     Arguments: state (n, 14), params (n, N_PARAMS), table (N, stages, 2),
     period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
-    stats (n, 7), status (n,), fail_time (n,), bound. n is a multiple of
-    ``lanes``.
+    stats (n, len(STATS_FIELDS)), status (n,), fail_time (n,), bound, then
+    tangent (n, 14), lyap (n,), lyap_from, renormalize (ignored unless built
+    with ``tangent``). n is a multiple of ``lanes``.
     """
     L = lanes
     vec = ti.types.vector(L, f64)
@@ -123,11 +153,14 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int):
     @ti.kernel
     def sweep(state: arr2, params: arr2, table: arr3, period0: ti.i32, n_periods: ti.i32,
               transient: ti.i32, rec_codes: iarr1, poincare: arr3, stats: arr2,
-              status: iarr1, fail_time: arr1, bound: f64):
+              status: iarr1, fail_time: arr1, bound: f64,
+              tangent_vec: arr2, lyap: arr1, lyap_from: ti.i32, renormalize: ti.i32):
         n_steps = table.shape[0]
         for g in range(state.shape[0] // L):
             base = g * L
             s = [vec([state[base + l, k] for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
+            d = [vec([tangent_vec[base + l, k] if ti.static(tangent) else 0.0
+                      for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
             p = {name: vec([params[base + l, j] for l in ti.static(range(L))])
                  for j, name in ti.static(enumerate(PARAM_NAMES))}
             c = rhs.coefficients(p)
@@ -141,14 +174,8 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int):
                         C0, S0 = table[n, 0, 0], table[n, 0, 1]
                         x_n, _, force = rhs.mesh(s, c, C0, S0)
                         for l in ti.static(range(L)):
-                            i = base + l
-                            stats[i, 0] = ti.min(stats[i, 0], x_n[l])
-                            stats[i, 1] = ti.max(stats[i, 1], x_n[l])
-                            stats[i, 2] += weight * x_n[l] * x_n[l]
-                            stats[i, 3] = ti.min(stats[i, 3], force[l])
-                            stats[i, 4] = ti.max(stats[i, 4], force[l])
-                            stats[i, 5] += weight * force[l] * force[l]
-                            stats[i, 6] += weight
+                            _accumulate(stats, base + l, weight, x_n[l], force[l], p["b"][l],
+                                        p["b_j"][l], s[0][l], s[1][l], s[2][l], s[3][l], s[4][l], s[5][l])
                         if n == 0:
                             values = _recordables(s, c, C0, S0)
                             for r in range(rec_codes.shape[0]):
@@ -157,27 +184,51 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int):
                                     if code == m:
                                         for l in ti.static(range(L)):
                                             poincare[base + l, r, q - transient] = values[m][l]
-                    ks = []
+                    ks, kds = [], []
                     for st in ti.static(range(tableau.stages)):
                         y = _stage_state(s, ks, tableau.a[st], h)
-                        ks.append(rhs.derivative(y, c, table[n, st, 0], table[n, st, 1]))
-                    s_new = _combine(s, ks, tableau.b, h)
+                        C, S = table[n, st, 0], table[n, st, 1]
+                        k_st = rhs.derivative(y, c, C, S)   # assigned: kernel variables, not trees
+                        ks.append(k_st)
+                        if ti.static(tangent):
+                            yd = _stage_state(d, kds, tableau.a[st], h)
+                            kd_st = rhs.tangent(y, yd, c, C, S)
+                            kds.append(kd_st)
+                    s_new = _stage_state(s, ks, tableau.b, h)
                     for k in ti.static(range(N_STATE)):
                         s[k] = s_new[k]
+                    if ti.static(tangent):
+                        d_new = _stage_state(d, kds, tableau.b, h)
+                        for k in ti.static(range(N_STATE)):
+                            d[k] = d_new[k]
+                if ti.static(tangent):
+                    if renormalize:
+                        norm2 = d[0] * d[0]
+                        for k in ti.static(range(1, N_STATE)):
+                            norm2 += d[k] * d[k]
+                        norm = ti.sqrt(norm2)
+                        if q >= lyap_from:
+                            for l in ti.static(range(L)):
+                                lyap[base + l] += ti.log(norm[l])
+                        for k in ti.static(range(N_STATE)):
+                            d[k] = d[k] / norm
                 # divergence check once per period: |s|_1 <= bound, NaN-safe
-                norm = ti.abs(s[0])
+                norm1 = ti.abs(s[0])
                 for k in ti.static(range(1, N_STATE)):
-                    norm += ti.abs(s[k])
-                ok = norm <= bound
+                    norm1 += ti.abs(s[k])
+                ok = norm1 <= bound
                 for l in ti.static(range(L)):
                     if not ok[l] and status[base + l] == 0:
                         status[base + l] = 1
                         fail_time[base + l] = (q + 1) * period[l]
                 for k in ti.static(range(N_STATE)):
                     s[k] = ti.select(ok, s[k], 0.0)
+                    d[k] = ti.select(ok, d[k], 0.0)
             for k in ti.static(range(N_STATE)):
                 for l in ti.static(range(L)):
                     state[base + l, k] = s[k][l]
+                    if ti.static(tangent):
+                        tangent_vec[base + l, k] = d[k][l]
 
     return _quiet_compile(sweep)
 
@@ -192,30 +243,30 @@ def _error_norm(s, s_new, err, rtol, atol):
 
 
 @functools.cache
-def adaptive_kernel(tableau: ButcherTableau):
+def adaptive_kernel(tableau: ButcherTableau, tangent: bool = False):
     """Build the adaptive (embedded pair) sweep kernel, one trajectory per
     thread. ``tableau`` must have ``b_error`` and be FSAL (Dormand–Prince).
 
-    Arguments: state, params, period0, n_periods, transient, rec_codes,
-    poincare, stats, status, fail_time, bound (as the fixed-step kernel),
-    then step (n,) in/out (last step size, <= 0 for "start at T/h0_div"),
-    steps (n,) in/out (attempted steps, float), h0_div, rtol, atol,
-    max_steps.
+    Arguments: as the fixed-step kernel without ``table``, then step (n,)
+    in/out (last step size, <= 0 for "start at T/h0_div"), steps (n,) in/out
+    (attempted steps, float), h0_div, rtol, atol, max_steps. The tangent
+    vector, if any, rides along the accepted steps (not in the error norm).
     """
     if tableau.b_error is None or not tableau.fsal:
         raise ValueError(f"{tableau.name}: adaptive kernel needs an FSAL embedded pair")
     n_codes = len(RECORDABLE)
     two_pi = 2.0 * math.pi
-    order = tableau.order - 1  # the error estimate's order sets the controller exponent
+    exponent = -1.0 / tableau.order  # the error estimate is of order p-1: h ~ err^(-1/p)
     last = tableau.stages - 1
 
     @ti.kernel
     def sweep(state: arr2, params: arr2, period0: ti.i32, n_periods: ti.i32, transient: ti.i32,
               rec_codes: iarr1, poincare: arr3, stats: arr2, status: iarr1, fail_time: arr1,
-              bound: f64, step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64,
-              max_steps: f64):
+              bound: f64, tangent_vec: arr2, lyap: arr1, lyap_from: ti.i32, renormalize: ti.i32,
+              step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64, max_steps: f64):
         for i in range(state.shape[0]):
             s = [state[i, k] for k in ti.static(range(N_STATE))]
+            d = [tangent_vec[i, k] if ti.static(tangent) else 0.0 for k in ti.static(range(N_STATE))]
             p = {name: params[i, j] for j, name in ti.static(enumerate(PARAM_NAMES))}
             c = rhs.coefficients(p)
             omega = p["omega"]
@@ -245,21 +296,27 @@ def adaptive_kernel(tableau: ButcherTableau):
                         for st in ti.static(range(1, tableau.stages)):
                             y = _stage_state(s, ks, tableau.a[st], hh)
                             th_s = omega * (tau + tableau.c[st] * hh)
-                            ks.append(rhs.derivative(y, c, ti.cos(th_s), ti.sin(th_s)))
-                        s_new = _combine(s, ks, tableau.b, hh)
-                        err = _combine([0.0] * N_STATE, ks, tableau.b_error, hh)
+                            k_st = rhs.derivative(y, c, ti.cos(th_s), ti.sin(th_s))
+                            ks.append(k_st)
+                        s_new = _stage_state(s, ks, tableau.b, hh)
+                        err = _stage_state([0.0] * N_STATE, ks, tableau.b_error, hh)
                         e = _error_norm(s, s_new, err, rtol, atol)
                         n_taken += 1.0
                         if e <= 1.0:
                             if recording:
-                                w = hh / period
-                                stats[i, 0] = ti.min(stats[i, 0], x_n)
-                                stats[i, 1] = ti.max(stats[i, 1], x_n)
-                                stats[i, 2] += w * x_n * x_n
-                                stats[i, 3] = ti.min(stats[i, 3], force)
-                                stats[i, 4] = ti.max(stats[i, 4], force)
-                                stats[i, 5] += w * force * force
-                                stats[i, 6] += w
+                                _accumulate(stats, i, hh / period, x_n, force, p["b"], p["b_j"],
+                                            s[0], s[1], s[2], s[3], s[4], s[5])
+                            if ti.static(tangent):
+                                kds = []
+                                for st in ti.static(range(tableau.stages)):
+                                    y = _stage_state(s, ks, tableau.a[st], hh)
+                                    th_s = omega * (tau + tableau.c[st] * hh)
+                                    yd = _stage_state(d, kds, tableau.a[st], hh)
+                                    kd_st = rhs.tangent(y, yd, c, ti.cos(th_s), ti.sin(th_s))
+                                    kds.append(kd_st)
+                                d_new = _stage_state(d, kds, tableau.b, hh)
+                                for k in ti.static(range(N_STATE)):
+                                    d[k] = d_new[k]
                             if hits_end:
                                 tau = period
                             else:
@@ -267,9 +324,9 @@ def adaptive_kernel(tableau: ButcherTableau):
                             for k in ti.static(range(N_STATE)):
                                 s[k] = s_new[k]
                                 k1[k] = ks[last][k]
-                            h = hh * ti.min(5.0, 0.9 * (e + 1e-10) ** (-1.0 / (order + 1)))
+                            h = hh * ti.min(5.0, 0.9 * (e + 1e-10) ** exponent)
                         else:
-                            h = hh * ti.max(0.2, 0.9 * e ** (-1.0 / (order + 1)))
+                            h = hh * ti.max(0.2, 0.9 * e ** exponent)
                             if not (e == e):   # NaN error: the state is no longer finite
                                 h = 0.0
                         if n_taken > max_steps:
@@ -279,14 +336,26 @@ def adaptive_kernel(tableau: ButcherTableau):
                             status[i] = 3
                             fail_time[i] = q * period + tau
                     if status[i] == 0:
-                        norm = 0.0
+                        norm1 = 0.0
                         for k in ti.static(range(N_STATE)):
-                            norm += ti.abs(s[k])
-                        if not norm <= bound:
+                            norm1 += ti.abs(s[k])
+                        if not norm1 <= bound:
                             status[i] = 1
                             fail_time[i] = (q + 1) * period
+                        if ti.static(tangent):
+                            if renormalize:
+                                norm2 = 0.0
+                                for k in ti.static(range(N_STATE)):
+                                    norm2 += d[k] * d[k]
+                                norm = ti.sqrt(norm2)
+                                if q >= lyap_from:
+                                    lyap[i] += ti.log(norm)
+                                for k in ti.static(range(N_STATE)):
+                                    d[k] = d[k] / norm
             for k in ti.static(range(N_STATE)):
                 state[i, k] = s[k]
+                if ti.static(tangent):
+                    tangent_vec[i, k] = d[k]
             step[i] = h
             steps[i] = n_taken
 

@@ -8,6 +8,7 @@ import sys
 import xarray as xr
 
 from . import engine, store
+from .analyze import analyze
 from .grid import Grid
 
 
@@ -21,13 +22,17 @@ def _progress_bar(total: int, quiet: bool, label: str):
 
 
 def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None = None,
-              quiet: bool = True) -> xr.Dataset:
+              quiet: bool = True, analysis: bool = True) -> xr.Dataset:
     """Integrate every grid point of ``study`` (a :class:`~bevel_taichi.spec.Study`,
     or anything :func:`~bevel_taichi.spec.load_study` accepts) and return the
     results as an xarray Dataset (layout in :mod:`bevel_taichi.store`).
 
     With ``out``, also write ``out/results.zarr`` and ``out/summary.json``
-    (atomically). ``arch`` overrides the study's arch. ``quiet=False`` shows a
+    (atomically). ``arch`` overrides the study's arch. ``analysis`` (default
+    on) classifies every point, computes Floquet multipliers, locates and
+    refines bifurcation points and the requested spectra
+    (:mod:`bevel_taichi.analyze`); the located points and spectra go to
+    summary.json. ``quiet=False`` shows a
     progress bar (trajectories x periods done, rate, ETA) on stderr.
     """
     from .spec import Study, load_study
@@ -43,7 +48,8 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     finally:
         if bar is not None:
             bar.close()
-    ds = store.to_dataset(study, grid, run, used)
+    variables, extra = analyze(study, grid, run) if analysis else ({}, {})
+    ds = store.to_dataset(study, grid, run, used, variables)
     if out is not None:
-        store.write(out, ds, store.summary(study, grid, run, used))
+        store.write(out, ds, store.summary(study, grid, run, used, extra))
     return ds

@@ -9,6 +9,7 @@ for Poincaré samples and ``state`` for final states. Variables:
 ``F_min/max/rms``, ``separation_fraction`` (share of the window with
 |x_n| <= b), ``bearing_gap_min`` (per bearing coordinate, min |q| - b_j:
 <= 0 means contact loss inside the clearance), ``lle`` (when computed),
+``motion``/``period``/``impact``/``floquet_*`` (the analysis, when run),
 ``diverged`` (bool), ``status`` (code, see
 ``attrs['status_codes']``), ``fail_time`` and ``final_state``. Attributes: the
 resolved spec (JSON), its hash, package and Taichi versions, arch, timings.
@@ -36,8 +37,10 @@ SUMMARY = "summary.json"
 ZARR_FORMAT = 2
 
 
-def to_dataset(study, grid, run, arch: str) -> xr.Dataset:
-    """Gridded xarray Dataset of one run (``run`` is an engine.Integration)."""
+def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dataset:
+    """Gridded xarray Dataset of one run (``run`` is an engine.Integration);
+    ``extra`` adds flat per-point variables (the analysis: motion, period,
+    impact, floquet_*)."""
     import taichi as ti
 
     from .kernels.sweep import BEARING_COORDS, STATUS
@@ -66,6 +69,8 @@ def to_dataset(study, grid, run, arch: str) -> xr.Dataset:
     data["status"] = (dims, run.status.reshape(shape))
     data["fail_time"] = (dims, run.fail_time.reshape(shape))
     data["final_state"] = (dims + ("state",), run.final_state.reshape(shape + (-1,)))
+    for name, values in (extra or {}).items():
+        data[name] = (dims, np.asarray(values).reshape(shape))
     ds = xr.Dataset(data, coords=coords)
     ds.attrs.update({
         "study": study.name,
@@ -82,8 +87,12 @@ def to_dataset(study, grid, run, arch: str) -> xr.Dataset:
     return ds
 
 
-def summary(study, grid, run, arch: str) -> dict:
-    """The summary.json mapping of one run."""
+def summary(study, grid, run, arch: str, extra: dict | None = None) -> dict:
+    """The summary.json mapping of one run (``extra``: analysis additions)."""
+    return {**_summary_core(study, grid, run, arch), **(extra or {})}
+
+
+def _summary_core(study, grid, run, arch: str) -> dict:
     return {
         "study": study.name,
         "spec_hash": study.hash,

@@ -101,3 +101,34 @@ def linear_periodic_response(p):
         return np.concatenate([q_s + z.real, (1j * w * z).real])
 
     return state
+
+
+def linear_system_matrix(p):
+    """A with ds/dt = A s + g(t) for the linear case (b = b_j = 0, eps = 0)."""
+    c = np.array([p["a1"], p["a2"], -p["a3"], -p["a1"], -p["a2"], p["a3"], 1.0])
+    s_f = np.array([p["mu1"] * p["a1"], p["mu1"] * p["a2"], -p["mu1"] * p["a3"],
+                    -p["mu2"] * p["a1"], -p["mu2"] * p["a2"], p["mu2"] * p["a3"], 1.0])
+    ks = [p[k] for k in ("k1x", "k1y", "k1z", "k2x", "k2y", "k2z")] + [0.0]
+    xs = [p[k] for k in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z")] + [0.0]
+    D = np.diag(2 * np.array(xs)) + 2 * p["xi_p"] * np.outer(s_f, c)
+    K = np.diag(ks) + p["k_m"] * np.outer(s_f, c)
+    return np.block([[np.zeros((7, 7)), np.eye(7)], [-K, -D]])
+
+
+def benettin_two_trajectories(p, s0, periods, *, skip=0, d0=1e-8):
+    """Largest Lyapunov exponent by the two-trajectory method (Benettin et al.
+    1976): a companion trajectory at distance d0, integrated separately with
+    DOP853, pulled back to distance d0 along the separation every period."""
+    T = 2 * np.pi / p["omega"]
+    s = np.asarray(s0, float)
+    u = s + d0 * np.ones_like(s) / np.sqrt(len(s))
+    total = 0.0
+    for k in range(skip + periods):
+        span = (k * T, (k + 1) * T)
+        s = solve_ivp(model_rhs, span, s, method="DOP853", rtol=1e-12, atol=1e-14, args=(p,)).y[:, -1]
+        u = solve_ivp(model_rhs, span, u, method="DOP853", rtol=1e-12, atol=1e-14, args=(p,)).y[:, -1]
+        d = np.linalg.norm(u - s)
+        if k >= skip:
+            total += np.log(d / d0)
+        u = s + (u - s) * (d0 / d)
+    return total / (periods * T)

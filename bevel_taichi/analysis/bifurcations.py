@@ -1,0 +1,185 @@
+"""Bifurcation points along omega lines: detection between neighbouring grid
+points, then refinement by parallel bisection.
+
+A *line* is the sequence of grid points along omega for fixed values of the
+other axes (and one continuation direction), in the order it was swept.
+Between neighbours a and b (a first) :func:`detect` reports:
+
+* ``grazing``: the window minimum of x_n crosses the backlash b (contact loss
+  begins or ends), between two non-chaotic points;
+* ``double_sided_onset``: it crosses -b (back-side impacts begin or end);
+* ``period_doubling`` Pn -> P2n, ``inverse_period_doubling`` P2n -> Pn;
+* ``chaos_onset`` (-> CH, the exponent crosses the threshold with no period)
+  and ``chaos_exit`` (CH ->);
+* ``period_change``: any other change of motion class;
+* ``jump``: the same periodic class on both sides but an amplitude
+  (peak-to-peak x_n) difference above ``jump_threshold``: a discontinuity of
+  the attractor, as at the ends of a hysteresis loop.
+
+:func:`refine` then shrinks every bracket [omega_a, omega_b] at once: each
+round integrates ``points`` new omegas inside every active bracket (one
+call of ``evaluate`` for all of them, i.e. one kernel launch family) and
+keeps the sub-bracket where the point's state first differs from a's, until
+the bracket is narrower than ``tol``. Points that are points of one
+continuation branch start from a's final state, so the refined point follows
+the same branch. A jump that turns out continuous (the amplitude step falls
+below half the threshold) is dropped. Pure numpy: the caller's ``evaluate``
+does the integrating.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field, replace
+from typing import Callable
+
+import numpy as np
+
+KINDS = ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
+         "chaos_onset", "chaos_exit", "period_change")
+
+
+def period_of(label: str) -> int:
+    """n of a "Pn" label, 0 otherwise."""
+    return int(label[1:]) if label.startswith("P") and label[1:].isdigit() else 0
+
+
+def label_kind(a: str, b: str) -> str | None:
+    """The kind of a motion-class change a -> b (None: no change, or divergence)."""
+    if a == b or "DIV" in (a, b) or "" in (a, b):
+        return None
+    pa, pb = period_of(a), period_of(b)
+    if pa and pb:
+        if pb == 2 * pa:
+            return "period_doubling"
+        if pa == 2 * pb:
+            return "inverse_period_doubling"
+        return "period_change"
+    if b == "CH":
+        return "chaos_onset"
+    if a == "CH":
+        return "chaos_exit"
+    return "period_change"
+
+
+@dataclass(frozen=True)
+class Point:
+    """What the detector needs to know of one integrated point."""
+
+    omega: float
+    motion: str
+    x_n_min: float
+    amplitude: float          # x_n_max - x_n_min over the window
+    b: float
+    impact: str = ""          # impact regime (analysis.impacts)
+    state: object = None      # final state (continuation restarts), opaque here
+    extra: dict = field(default_factory=dict)
+
+    def side(self, criterion: str, ref: "Point", other: "Point") -> bool:
+        """True when this point is on ``ref``'s side of the transition."""
+        if criterion == "grazing":
+            return (self.x_n_min > self.b) == (ref.x_n_min > ref.b)
+        if criterion == "double_sided_onset":
+            return (self.x_n_min >= -self.b) == (ref.x_n_min >= -ref.b)
+        if criterion == "jump":
+            return abs(self.amplitude - ref.amplitude) <= abs(self.amplitude - other.amplitude)
+        return self.motion == ref.motion  # motion-class kinds
+
+
+@dataclass(frozen=True)
+class Bracket:
+    """A transition between points a and b of one line (a first in sweep order)."""
+
+    kind: str
+    criterion: str            # grazing | double_sided_onset | jump | motion
+    line: object              # caller's line key (other axes, direction)
+    a: Point
+    b: Point
+    refined: bool = False
+
+    @property
+    def width(self) -> float:
+        return abs(self.b.omega - self.a.omega)
+
+
+def _steady(p: Point) -> bool:
+    return p.motion not in ("CH", "DIV", "")
+
+
+def detect(line, points: list[Point], *, jump_threshold: float) -> list[Bracket]:
+    """Brackets between neighbours of one line (points in sweep order)."""
+    out = []
+    for a, b in zip(points, points[1:]):
+        if "DIV" in (a.motion, b.motion) or not (np.isfinite(a.x_n_min) and np.isfinite(b.x_n_min)):
+            continue
+        if _steady(a) and _steady(b):
+            if (a.x_n_min > a.b) != (b.x_n_min > b.b):
+                out.append(Bracket("grazing", "grazing", line, a, b))
+            if (a.x_n_min >= -a.b) != (b.x_n_min >= -b.b):
+                out.append(Bracket("double_sided_onset", "double_sided_onset", line, a, b))
+        kind = label_kind(a.motion, b.motion)
+        if kind is not None:
+            out.append(Bracket(kind, "motion", line, a, b))
+        elif period_of(a.motion) and abs(b.amplitude - a.amplitude) > jump_threshold:
+            out.append(Bracket("jump", "jump", line, a, b))
+    return out
+
+
+Evaluate = Callable[[list[tuple[object, float, object]]], list[Point]]
+
+
+def _narrow(br: Bracket, inner: list[Point], jump_threshold: float) -> Bracket | None:
+    """The sub-bracket of ``br`` where the state first leaves a's side."""
+    seq = [br.a, *inner, br.b]
+    for prev, cur in zip(seq, seq[1:]):
+        if not cur.side(br.criterion, br.a, br.b):
+            break
+    if br.criterion == "motion":
+        kind = label_kind(prev.motion, cur.motion)
+        if kind is None:
+            return None
+        return replace(br, kind=kind, a=prev, b=cur)
+    if br.criterion == "jump" and (prev.motion != br.a.motion or cur.motion != br.a.motion):
+        return None  # the class changes inside: a motion bracket covers it
+    return replace(br, a=prev, b=cur)
+
+
+def refine(brackets: list[Bracket], evaluate: Evaluate, *, tol: float, points: int,
+           jump_threshold: float, max_rounds: int = 30) -> list[Bracket]:
+    """Shrink every bracket below ``tol`` (see module docs); brackets are
+    marked ``refined``. ``evaluate`` takes (line, omega, start_state) triples
+    and returns one :class:`Point` each, in order."""
+    active = [b for b in brackets]
+    done: list[Bracket] = []
+    for _ in range(max_rounds):
+        todo = [b for b in active if b.width >= tol]
+        done += [replace(b, refined=True) for b in active if b.width < tol]
+        if not todo:
+            break
+        requests = []
+        for br in todo:
+            fractions = np.arange(1, points + 1) / (points + 1)
+            requests += [(br.line, br.a.omega + f * (br.b.omega - br.a.omega), br.a.state)
+                         for f in fractions]
+        results = evaluate(requests)
+        active = []
+        for i, br in enumerate(todo):
+            new = _narrow(br, results[i * points:(i + 1) * points], jump_threshold)
+            if new is not None:
+                active.append(new)
+    else:
+        done += active  # out of rounds: reported unrefined
+    return [b for b in done
+            if not (b.criterion == "jump" and abs(b.b.amplitude - b.a.amplitude) < jump_threshold / 2)]
+
+
+def as_record(br: Bracket, line_values: dict) -> dict:
+    """The summary.json entry of a bracket: the point is the bracket's middle."""
+    lo, hi = sorted((br.a.omega, br.b.omega))
+    by_impact = br.kind in ("grazing", "double_sided_onset")
+    rec = {"kind": br.kind, "omega": 0.5 * (lo + hi), "omega_lo": lo, "omega_hi": hi,
+           "from": br.a.impact if by_impact else br.a.motion,
+           "to": br.b.impact if by_impact else br.b.motion, "refined": br.refined}
+    rec.update(line_values)
+    for key, value in br.a.extra.items():
+        rec[f"{key}_from"] = value
+    return rec

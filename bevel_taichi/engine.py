@@ -360,3 +360,20 @@ def lyapunov_spectrum(study, params_row: np.ndarray, state: np.ndarray, periods:
         b.tangent[:k] = qm.T
     T = 2 * np.pi / params_row[model.PARAM_INDEX["omega"]]
     return np.sort(sums / (periods * T))[::-1]
+
+
+def trace(study, params_row: np.ndarray, state: np.ndarray, periods: int) -> np.ndarray:
+    """(periods * N, 17) dense history of every recordable quantity
+    (model.RECORDABLE order) at the step starts of ``periods`` periods from
+    ``state`` at a period start; fixed-step RK4 at the study's
+    steps_per_period, whatever the study's method."""
+    from .kernels import sweep, tableaus
+
+    if _state["arch"] is None:
+        init(study.arch)
+    n_steps = study.integration.steps_per_period
+    out = np.zeros((1, periods * n_steps, len(model.RECORDABLE)))
+    kernel = sweep.trace_kernel(tableaus.RK4)
+    _guard(kernel, _pad(state[None, :], 1), _pad(params_row[None, :], 1),
+           sweep.forcing_table(n_steps, tableaus.RK4), periods, out)
+    return out[0]

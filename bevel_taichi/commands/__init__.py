@@ -5,4 +5,4 @@ plain function beside them (``validate``, ``run``) is what ``main`` calls and
 what Python users and tests call in-process.
 """
 
-COMMANDS = ("validate", "run")
+COMMANDS = ("validate", "run", "point")

@@ -360,3 +360,41 @@ def adaptive_kernel(tableau: ButcherTableau, tangent: bool = False):
             steps[i] = n_taken
 
     return _quiet_compile(sweep)
+
+
+@functools.cache
+def trace_kernel(tableau: ButcherTableau):
+    """Build the fixed-step *trace* kernel: like :func:`fixed_step_kernel`
+    (one trajectory per thread) but it stores every recordable quantity
+    (x_n, v_n, F and the 14 states, RECORDABLE order) at every step start of
+    ``n_periods`` periods into ``trace`` (n, n_periods * N, 17): the dense
+    time history behind a single-point study. No observers, no divergence
+    handling (the caller checks finiteness)."""
+    n_codes = len(RECORDABLE)
+    two_pi = 2.0 * math.pi
+
+    @ti.kernel
+    def trace_run(state: arr2, params: arr2, table: arr3, n_periods: ti.i32, trace: arr3):
+        n_steps = table.shape[0]
+        for i in range(state.shape[0]):
+            s = [state[i, k] for k in ti.static(range(N_STATE))]
+            p = {name: params[i, j] for j, name in ti.static(enumerate(PARAM_NAMES))}
+            c = rhs.coefficients(p)
+            h = two_pi / p["omega"] / n_steps
+            for q in range(n_periods):
+                for n in range(n_steps):
+                    values = _recordables(s, c, table[n, 0, 0], table[n, 0, 1])
+                    for m in ti.static(range(n_codes)):
+                        trace[i, q * n_steps + n, m] = values[m]
+                    ks = []
+                    for st in ti.static(range(tableau.stages)):
+                        y = _stage_state(s, ks, tableau.a[st], h)
+                        k_st = rhs.derivative(y, c, table[n, st, 0], table[n, st, 1])
+                        ks.append(k_st)
+                    s_new = _stage_state(s, ks, tableau.b, h)
+                    for k in ti.static(range(N_STATE)):
+                        s[k] = s_new[k]
+            for k in ti.static(range(N_STATE)):
+                state[i, k] = s[k]
+
+    return _quiet_compile(trace_run)

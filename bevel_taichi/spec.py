@@ -33,7 +33,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from .errors import SpecError, SpecIssue
 from .model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, PhysicalData, parameters
 
-__all__ = ["AnalysisSpec", "IntegrationSpec", "Linspace", "PhysicalSpec", "Study", "StudySpec", "load_study"]
+__all__ = ["AnalysisSpec", "CalibrateSpec", "ExpectSpec", "IntegrationSpec", "Linspace", "PhysicalSpec", "Study", "StudySpec", "load_study"]
 
 #: Largest number of points one linspace axis may ask for (a memory guard:
 #: the axis is materialised when the spec loads).
@@ -177,6 +177,58 @@ class AnalysisSpec(_Strict):
     spectrum_periods: Annotated[Int, Field(ge=1)] = 200
 
 
+BifurcationKind = Annotated[str, _member(
+    ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
+     "chaos_onset", "chaos_exit", "period_change"), "bifurcation kind")]
+
+
+class ExpectedPoint(BaseModel):
+    """One expected bifurcation point: its kind and omega, optionally its own
+    tolerance and the values of the other axes (and direction) of its line,
+    given as extra keys named like the axes (e.g. ``xi_p: 0.08``)."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    kind: BifurcationKind
+    omega: Positive
+    tolerance: Positive | None = None
+    direction: Literal["up", "down"] | None = None
+
+
+class ExpectSpec(_Strict):
+    """Regression expectations (bevel-taichi check)."""
+
+    tolerance: Positive = 1e-3                  # default per-point tolerance in omega
+    kinds: list[BifurcationKind] | None = None  # kinds whose unexpected points fail (default: the listed ones)
+    points: list[ExpectedPoint] = Field(default_factory=list)
+
+
+class CalibrationTarget(BaseModel):
+    """A calibration target: a bifurcation of ``kind`` at ``omega``; or, with
+    kind ``no_chaos``, no chaotic point in [omega_lo, omega_hi]. Extra keys
+    name the line (other axes' values), as in ExpectedPoint."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    kind: Annotated[str, _member(
+        ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
+         "chaos_onset", "chaos_exit", "period_change", "no_chaos"), "target kind")]
+    omega: Positive | None = None
+    omega_lo: Positive | None = None
+    omega_hi: Positive | None = None
+    weight: Annotated[Float, Field(ge=0)] = 1.0
+
+
+class CalibrateSpec(_Strict):
+    """bevel-taichi calibrate: free parameters with bounds, targets, optimiser."""
+
+    free: dict[ParamName, Annotated[list[Float], Field(min_length=2, max_length=2)]]
+    targets: Annotated[list[CalibrationTarget], Field(min_length=1)]
+    maxiter: Annotated[Int, Field(ge=1)] = 20
+    popsize: Annotated[Int, Field(ge=2)] = 8
+    seed: Int = 0
+
+
 class StudySpec(_Strict):
     """The root of a study spec, as written (before resolution)."""
 
@@ -187,6 +239,8 @@ class StudySpec(_Strict):
     sweep: Annotated[dict[ParamName, Axis], AfterValidator(_sweep_not_empty)]
     integration: IntegrationSpec = Field(default_factory=IntegrationSpec)
     analysis: AnalysisSpec = Field(default_factory=AnalysisSpec)
+    expect: ExpectSpec | None = None
+    calibrate: CalibrateSpec | None = None
     record: Annotated[list[RecordName], Field(min_length=1)] = ["x_n"]
     arch: Literal["cpu", "cuda", "vulkan", "auto"] = "cpu"
     output: Annotated[str, Field(min_length=1)] | None = None
@@ -211,6 +265,8 @@ class Study:
     description = property(lambda self: self.spec.description)
     integration = property(lambda self: self.spec.integration)
     analysis = property(lambda self: self.spec.analysis)
+    expect = property(lambda self: self.spec.expect)
+    calibration = property(lambda self: self.spec.calibrate)
     record = property(lambda self: tuple(self.spec.record))
     arch = property(lambda self: self.spec.arch)
 
@@ -235,9 +291,11 @@ class Study:
     @cached_property
     def hash(self) -> str:
         """sha256 of the canonical JSON of :meth:`to_dict`, less what does not
-        change results (output, arch, description). Key order is fixed by
+        change results (output, arch, description, and the expect and
+        calibrate blocks, which only read results). Key order is fixed by
         :meth:`to_dict`; the sweep keeps spec order since it sets the grid layout."""
-        body = {k: v for k, v in self.to_dict().items() if k not in ("output", "arch", "description")}
+        ignored = ("output", "arch", "description", "expect", "calibrate")
+        body = {k: v for k, v in self.to_dict().items() if k not in ignored}
         text = json.dumps(body, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
 
@@ -343,7 +401,7 @@ _MESSAGES = {
 }
 #: The model validating the mapping at a loc, for did-you-mean hints (sweep.<axis>: Linspace).
 _MODEL_AT = {(): StudySpec, ("physical",): PhysicalSpec, ("integration",): IntegrationSpec,
-             ("analysis",): AnalysisSpec}
+             ("analysis",): AnalysisSpec, ("expect",): ExpectSpec, ("calibrate",): CalibrateSpec}
 
 
 def _pydantic_problems(exc: ValidationError) -> list[tuple[tuple, str, bool]]:

@@ -42,7 +42,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"bevel-taichi {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:
-        print("bevel-taichi: interrupted; nothing was written", file=sys.stderr)
+        print("bevel-taichi: interrupted; finished chunks are kept in OUT/.work: run the same "
+              "command again to resume", file=sys.stderr)
         return 130
 
 

@@ -268,45 +268,53 @@ def integrate_rows(study, params: np.ndarray, states: np.ndarray | None = None, 
     return _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
 
 
-def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool = False) -> Integration:
-    """Integrate every trajectory of the study's grid; see module docs."""
+def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool = False,
+              slots: tuple[int, int] | None = None) -> Integration:
+    """Integrate the trajectories of the study's grid (all of them, or the
+    slot range ``slots`` of :meth:`Grid.slot_order`: one chunk of a chunked
+    run); arrays come back in slot order. See module docs."""
     if _state["arch"] is None:
         init(study.arch)
     grid = grid or Grid.from_study(study)
     params = grid.parameters()
+    a, b = slots or (0, grid.size)
     runner = Runner(study, progress)
     t0 = time.perf_counter()
     if study.integration.mode == "continuation":
-        out = _guard(_continuation, study, grid, params, runner, lyapunov)
+        n_omega = grid.line_order().shape[0]
+        order = grid.line_order()[:, a // n_omega: b // n_omega]
+        out = _guard(_continuation, study, params, order, runner, lyapunov)
     else:
-        out = integrate_rows(study, params, lyapunov=lyapunov, runner=runner)
+        out = integrate_rows(study, params[a:b], lyapunov=lyapunov, runner=runner)
     return Integration(**out, rk_steps=runner.rk_steps, seconds=runner.kernel_seconds,
                        compile_seconds=runner.compile_seconds,
                        timings={"wall_seconds": time.perf_counter() - t0})
 
 
-def _continuation(study, grid: Grid, params, runner: Runner, lyapunov: bool) -> dict:
-    """One launch family per omega step; every line advances together, each
-    point starting from its predecessor's final state on the same line. A
-    point that fails restarts its line from the initial state."""
+def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bool) -> dict:
+    """One launch family per omega step; every line (a column of ``order``)
+    advances together, each point starting from its predecessor's final state
+    on the same line. A point that fails restarts its line from the initial
+    state. Arrays come back line after line (slot order)."""
     from .kernels import sweep
 
     record = study.integration.record_periods
-    order = grid.line_order()                    # (n_omega, n_lines)
-    n, n_lines = params.shape[0], order.shape[1]
-    poincare, stats, status, fail_time = sweep.init_outputs(n, len(study.record), record)
-    final = np.zeros((n, model.N_STATE))
-    lle = np.full(n, np.nan) if lyapunov else None
+    n_omega, n_lines = order.shape
+    poincare, stats, status, fail_time = sweep.init_outputs(n_omega * n_lines, len(study.record), record)
+    final = np.zeros((n_omega * n_lines, model.N_STATE))
+    lle = np.full(n_omega * n_lines, np.nan) if lyapunov else None
     state = initial_states(study, params[order[0]])
-    for row in order:
+    slot = np.arange(n_lines) * n_omega                     # slot of line j's k-th point: j n_omega + k
+    for k, row in enumerate(order):
         b = runner.batch(params[row], state)
         runner.run_window(b, lyapunov=lyapunov)
         out = _finish(b, n_lines, record, lyapunov)
-        poincare[row], stats[row], status[row], fail_time[row] = (
+        at = slot + k
+        poincare[at], stats[at], status[at], fail_time[at] = (
             out["poincare"], out["stats"], out["status"], out["fail_time"])
-        final[row] = out["final_state"]
+        final[at] = out["final_state"]
         if lyapunov:
-            lle[row] = out["lle"]
+            lle[at] = out["lle"]
         state = out["final_state"].copy()
         failed = out["status"] != 0
         if failed.any():

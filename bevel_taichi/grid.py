@@ -86,3 +86,29 @@ class Grid:
             return np.concatenate(lines, axis=1)
         lines = index.reshape(len(index), -1)
         return lines[::-1] if self.directions == ("down",) else lines
+
+    def slot_order(self) -> np.ndarray:
+        """Storage order of trajectories in a chunked run: slot k holds flat
+        trajectory ``slot_order()[k]``. Independent runs keep grid order;
+        continuation runs store line after line, so that a chunk of whole
+        lines is a contiguous range of slots."""
+        if not self.directions:
+            return np.arange(self.size)
+        return self.line_order().T.reshape(-1)
+
+    def chunks(self, size: int | None = None) -> list[tuple[int, int]]:
+        """Contiguous slot ranges [a, b) of about ``size`` trajectories (whole
+        lines for continuation). ``size`` None: automatic (see :func:`auto_chunk`)."""
+        unit = self.line_order().shape[0] if self.directions else 1
+        size = auto_chunk(self.size) if size is None else size
+        step = max(unit, (size // unit) * unit)
+        return [(a, min(a + step, self.size)) for a in range(0, self.size, step)]
+
+
+def auto_chunk(n: int) -> int:
+    """Trajectories per chunk: whole grids up to 4096 points, then chunks of
+    4096-65536 (enough work per chunk to keep 2-16 threads busy, small enough
+    that an interruption loses little)."""
+    if n <= 4096:
+        return n
+    return int(min(65536, max(4096, n // 16)))

@@ -229,6 +229,14 @@ class CalibrateSpec(_Strict):
     seed: Int = 0
 
 
+class ExecutorSpec(_Strict):
+    """Where chunks run (bevel_taichi.executors); does not change results."""
+
+    kind: Literal["local", "dask"] = "local"
+    scheduler: Annotated[str, Field(min_length=1)] | None = None   # dask: tcp://host:port; null: LocalCluster
+    chunk_trajectories: Annotated[Int, Field(ge=1)] | None = None  # null: automatic
+
+
 class StudySpec(_Strict):
     """The root of a study spec, as written (before resolution)."""
 
@@ -240,6 +248,7 @@ class StudySpec(_Strict):
     integration: IntegrationSpec = Field(default_factory=IntegrationSpec)
     analysis: AnalysisSpec = Field(default_factory=AnalysisSpec)
     expect: ExpectSpec | None = None
+    executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     calibrate: CalibrateSpec | None = None
     record: Annotated[list[RecordName], Field(min_length=1)] = ["x_n"]
     arch: Literal["cpu", "cuda", "vulkan", "auto"] = "cpu"
@@ -266,6 +275,7 @@ class Study:
     integration = property(lambda self: self.spec.integration)
     analysis = property(lambda self: self.spec.analysis)
     expect = property(lambda self: self.spec.expect)
+    executor = property(lambda self: self.spec.executor)
     calibration = property(lambda self: self.spec.calibrate)
     record = property(lambda self: tuple(self.spec.record))
     arch = property(lambda self: self.spec.arch)
@@ -291,10 +301,10 @@ class Study:
     @cached_property
     def hash(self) -> str:
         """sha256 of the canonical JSON of :meth:`to_dict`, less what does not
-        change results (output, arch, description, and the expect and
-        calibrate blocks, which only read results). Key order is fixed by
+        change results (output, arch, description, executor, and the expect
+        and calibrate blocks, which only read results). Key order is fixed by
         :meth:`to_dict`; the sweep keeps spec order since it sets the grid layout."""
-        ignored = ("output", "arch", "description", "expect", "calibrate")
+        ignored = ("output", "arch", "description", "expect", "calibrate", "executor")
         body = {k: v for k, v in self.to_dict().items() if k not in ignored}
         text = json.dumps(body, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
@@ -401,7 +411,8 @@ _MESSAGES = {
 }
 #: The model validating the mapping at a loc, for did-you-mean hints (sweep.<axis>: Linspace).
 _MODEL_AT = {(): StudySpec, ("physical",): PhysicalSpec, ("integration",): IntegrationSpec,
-             ("analysis",): AnalysisSpec, ("expect",): ExpectSpec, ("calibrate",): CalibrateSpec}
+             ("analysis",): AnalysisSpec, ("expect",): ExpectSpec, ("calibrate",): CalibrateSpec,
+             ("executor",): ExecutorSpec}
 
 
 def _pydantic_problems(exc: ValidationError) -> list[tuple[tuple, str, bool]]:

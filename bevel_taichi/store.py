@@ -111,7 +111,8 @@ def _summary_core(study, grid, run, arch: str) -> dict:
     }
 
 
-def _check_writable(out: Path) -> None:
+def check_writable(out: Path) -> None:
+    """Create ``out`` if needed; RunError when it cannot be created or written."""
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
@@ -126,7 +127,7 @@ def write(out: str | os.PathLike, ds: xr.Dataset, summary_: dict) -> Path:
     result is moved aside first and put back if any rename fails, so ``out``
     holds either the old pair or the new pair, never a mix."""
     out = Path(out)
-    _check_writable(out)
+    check_writable(out)
     tmp = Path(tempfile.mkdtemp(prefix=".results-", dir=out))
     target, old = out / RESULTS, out / (".old-" + tmp.name.removeprefix(".results-"))
     try:
@@ -157,3 +158,82 @@ def read(out: str | os.PathLike) -> tuple[xr.Dataset, dict]:
     out = Path(out)
     ds = xr.open_zarr(out / RESULTS, consolidated=True).load()
     return ds, json.loads((out / SUMMARY).read_text())
+
+
+WORK = ".work"
+MANIFEST = "manifest.json"
+#: Raw per-trajectory arrays of a chunked run, in slot order.
+RAW_FIELDS = ("poincare", "stats", "status", "fail_time", "final_state", "lle")
+
+
+class ChunkStore:
+    """The in-progress store of a chunked run: ``OUT/.work/raw.zarr`` (one
+    zarr array per raw field, slot order, zarr chunks aligned with run
+    chunks so each chunk's write touches only its own files) and
+    ``OUT/.work/manifest.json`` (spec hash, chunk ranges, finished chunks and
+    their timings), rewritten atomically after each chunk's region write.
+
+    A chunk is done once it is in the manifest; a crash or Ctrl-C in the
+    middle of a region write leaves it out, so at most the chunks in flight
+    are redone on resume.
+    """
+
+    def __init__(self, out: str | os.PathLike):
+        self.root = Path(out) / WORK
+        self.raw = self.root / "raw.zarr"
+        self.manifest_path = self.root / MANIFEST
+
+    def manifest(self) -> dict | None:
+        try:
+            return json.loads(self.manifest_path.read_text())
+        except (OSError, ValueError):
+            return None
+
+    def create(self, spec_hash: str, chunks: list[tuple[int, int]], shapes: dict[str, tuple]) -> None:
+        """Start afresh (removing any older partial run)."""
+        import zarr
+
+        shutil.rmtree(self.root, ignore_errors=True)
+        self.root.mkdir(parents=True)
+        size = chunks[0][1] - chunks[0][0]
+        group = zarr.open_group(str(self.raw), mode="w", zarr_format=ZARR_FORMAT)
+        for name, (shape, dtype) in shapes.items():
+            group.create_array(name, shape=shape, chunks=(size,) + tuple(shape[1:]), dtype=dtype,
+                               fill_value=np.nan if np.dtype(dtype).kind == "f" else 0)
+        self._write_manifest({"spec_hash": spec_hash, "chunks": [list(c) for c in chunks],
+                              "done": {}, "version": __version__})
+
+    def _write_manifest(self, manifest: dict) -> None:
+        tmp = self.manifest_path.with_suffix(".tmp")
+        tmp.write_text(json.dumps(manifest, indent=1))
+        os.replace(tmp, self.manifest_path)
+
+    def write_chunk(self, cid: int, arrays: dict, meta: dict) -> None:
+        """Write chunk ``cid``'s arrays into its region, then mark it done."""
+        import zarr
+
+        manifest = self.manifest()
+        a, b = manifest["chunks"][cid]
+        group = zarr.open_group(str(self.raw), mode="r+")
+        for name in group.array_keys():
+            if arrays.get(name) is not None:
+                group[name][a:b] = arrays[name]
+        manifest["done"][str(cid)] = meta
+        self._write_manifest(manifest)
+
+    def load(self) -> dict[str, np.ndarray]:
+        import zarr
+
+        group = zarr.open_group(str(self.raw), mode="r")
+        return {name: group[name][...] for name in group.array_keys()}
+
+    def remove(self) -> None:
+        shutil.rmtree(self.root, ignore_errors=True)
+
+
+def existing_hash(out: str | os.PathLike) -> str | None:
+    """The spec hash of complete results in ``out``, if any."""
+    try:
+        return json.loads((Path(out) / SUMMARY).read_text()).get("spec_hash")
+    except (OSError, ValueError):
+        return None

@@ -148,13 +148,16 @@ def test_round_trip(grid_run):
 
 # --- atomic writes -----------------------------------------------------------------
 
-def test_second_run_replaces_the_first(tmp_path):
+def test_results_of_another_spec_are_refused_unless_forced(tmp_path):
     first = make_study(name="first")
     second = make_study(name="second", sweep={"omega": [0.8, 1.2]})
     assert first.hash != second.hash
     bevel_taichi.run_study(first, tmp_path)
     assert json.loads((tmp_path / store.SUMMARY).read_text())["spec_hash"] == first.hash
-    ds2 = bevel_taichi.run_study(second, tmp_path)
+    with pytest.raises(bevel_taichi.InputError, match="results of another spec"):
+        bevel_taichi.run_study(second, tmp_path)
+    assert json.loads((tmp_path / store.SUMMARY).read_text())["spec_hash"] == first.hash
+    ds2 = bevel_taichi.run_study(second, tmp_path, force=True)
     back, summary = store.read(tmp_path)
     assert summary["spec_hash"] == second.hash and summary["study"] == "second"
     assert back.attrs["spec_hash"] == second.hash
@@ -174,7 +177,8 @@ def test_failed_write_keeps_previous_results(tmp_path, monkeypatch):
 
     monkeypatch.setattr(xr.Dataset, "to_zarr", broken_to_zarr)
     with pytest.raises(RunError) as info:
-        bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8, 1.2]}), tmp_path)
+        bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8, 1.2]}), tmp_path,
+                               force=True)
     assert str(tmp_path) in str(info.value)
     assert "No space left on device" in str(info.value)
     monkeypatch.undo()
@@ -205,7 +209,8 @@ def test_failed_rename_keeps_previous_results(tmp_path, monkeypatch):
 
     monkeypatch.setattr(os, "replace", replace)
     with pytest.raises(RunError):
-        bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8, 1.2]}), tmp_path)
+        bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8, 1.2]}), tmp_path,
+                               force=True)
     monkeypatch.undo()
 
     assert (tmp_path / store.RESULTS).is_dir()

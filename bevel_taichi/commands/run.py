@@ -6,6 +6,7 @@ import json
 from pathlib import Path
 
 from ..engine import ARCHS
+from ..errors import InputError
 from ..pipeline import run_study
 from ..spec import Study, load_study
 from ..store import SUMMARY
@@ -16,12 +17,14 @@ def default_out(study: Study) -> Path:
     return study.output_dir or Path("runs") / study.name
 
 
-def run(path, out=None, *, arch: str | None = None, quiet: bool = False) -> Path:
+def run(path, out=None, *, arch: str | None = None, quiet: bool = False, **options) -> Path:
     """Run the study at ``path`` into ``out`` (default :func:`default_out`);
-    return the results directory."""
+    return the results directory. ``options`` go to
+    :func:`~bevel_taichi.pipeline.run_study` (resume, force, executor,
+    scheduler, chunk_trajectories)."""
     study = load_study(path)
     out = Path(out) if out is not None else default_out(study)
-    run_study(study, out, arch=arch, quiet=quiet)
+    run_study(study, out, arch=arch, quiet=quiet, **options)
     return out
 
 
@@ -30,10 +33,22 @@ def add_arguments(parser) -> None:
     parser.add_argument("-o", "--out", help="results directory (default: the spec's output, else runs/<name>/)")
     parser.add_argument("--arch", choices=ARCHS, help="Taichi backend (default: the spec's arch, cpu)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--resume", action="store_true",
+                        help="keep complete results of this spec in OUT (a partial run always resumes)")
+    parser.add_argument("--force", action="store_true",
+                        help="replace results of another spec in OUT; run grids the size guard refuses")
+    parser.add_argument("--executor", choices=("local", "dask"), help="where chunks run (default: the spec's)")
+    parser.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT (default: a LocalCluster)")
+    parser.add_argument("--chunk", type=int, dest="chunk_trajectories", metavar="N",
+                        help="trajectories per chunk (default: automatic)")
 
 
 def main(args) -> int:
-    out = run(args.study, args.out, arch=args.arch, quiet=args.quiet)
+    if args.chunk_trajectories is not None and args.chunk_trajectories < 1:
+        raise InputError(f"--chunk must be >= 1 (got {args.chunk_trajectories})")
+    out = run(args.study, args.out, arch=args.arch, quiet=args.quiet, resume=args.resume,
+              force=args.force, executor=args.executor, scheduler=args.scheduler,
+              chunk_trajectories=args.chunk_trajectories)
     s = json.loads((out / SUMMARY).read_text())
     rate = f"{s['steps_per_s'] / 1e6:.1f} M RK steps/s" if s["steps_per_s"] else "n/a"
     print(f"{s['study']}: {s['trajectories']} trajectories on {s['arch']} in {s['seconds']:.2f} s "

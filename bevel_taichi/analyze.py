@@ -9,6 +9,8 @@ this module asks :mod:`bevel_taichi.engine` for them, in batches.
 
 from __future__ import annotations
 
+import math
+import os
 import time
 
 import numpy as np
@@ -84,6 +86,18 @@ class _Lines:
                 for k in range(len(requests))]
 
 
+def refine_points(n_brackets: int, cores: int | None = None) -> int:
+    """New omegas per bracket and round when the spec leaves it open.
+
+    Bisection (1 point) needs the fewest integrations in all (log2 of the
+    width ratio per bracket: 5 for 0.003 -> 1e-4, against 9 with 3 points and
+    14 with 7), but one round of few brackets leaves cores idle; so use
+    bisection once the brackets alone fill the machine 4 times over, more
+    points per round below that (at most 7)."""
+    cores = cores or os.cpu_count() or 1
+    return int(min(7, max(1, math.ceil(4 * cores / max(n_brackets, 1)) - 1)))
+
+
 def locate_bifurcations(study, grid: Grid, params, motion, x_n_min, amplitude, impact,
                         final) -> list[dict]:
     """Detect along every omega line, refine, and attach from-side Floquet data."""
@@ -97,7 +111,8 @@ def locate_bifurcations(study, grid: Grid, params, motion, x_n_min, amplitude, i
         brackets += bif.detect(j, pts, jump_threshold=a.jump_threshold)
     if a.refine and brackets:
         chosen = brackets[: a.max_brackets]
-        brackets = bif.refine(chosen, lines.evaluate, tol=a.refine_tol, points=a.refine_points,
+        points = a.refine_points or refine_points(len(chosen))
+        brackets = bif.refine(chosen, lines.evaluate, tol=a.refine_tol, points=points,
                               jump_threshold=a.jump_threshold) + brackets[a.max_brackets:]
     brackets.sort(key=lambda br: (br.line, min(br.a.omega, br.b.omega)))
     records = [bif.as_record(br, lines.values[br.line]) for br in brackets]

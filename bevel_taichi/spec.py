@@ -170,7 +170,7 @@ class AnalysisSpec(_Strict):
     floquet: bool = True                         # multipliers of every periodic point
     refine: bool = True                          # locate bifurcation points by parallel bisection
     refine_tol: Positive = 1e-4
-    refine_points: Annotated[Int, Field(ge=1, le=64)] = 7   # new integrations per bracket and round
+    refine_points: Annotated[Int, Field(ge=1, le=64)] | None = None  # per bracket and round; null: automatic
     max_brackets: Annotated[Int, Field(ge=0)] = 200
     jump_threshold: Positive = 0.1               # amplitude discontinuity, relative to b
     spectrum_at: list[dict[ParamName, Float]] = Field(default_factory=list)

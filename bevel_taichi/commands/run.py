@@ -1,4 +1,4 @@
-"""``bevel-taichi run STUDY.yaml [-o OUT] [--arch ...] [--quiet]``."""
+"""``bevel-taichi run STUDY.yaml [-o OUT] [--arch ...] [--quiet] [--no-report]``."""
 
 from __future__ import annotations
 
@@ -17,14 +17,20 @@ def default_out(study: Study) -> Path:
     return study.output_dir or Path("runs") / study.name
 
 
-def run(path, out=None, *, arch: str | None = None, quiet: bool = False, **options) -> Path:
-    """Run the study at ``path`` into ``out`` (default :func:`default_out`);
-    return the results directory. ``options`` go to
+def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report: bool = True,
+        **options) -> Path:
+    """Run the study at ``path`` into ``out`` (default :func:`default_out`)
+    and, unless ``report`` is false, write ``out/report.html``; return the
+    results directory. ``options`` go to
     :func:`~bevel_taichi.pipeline.run_study` (resume, force, executor,
     scheduler, chunk_trajectories)."""
     study = load_study(path)
     out = Path(out) if out is not None else default_out(study)
     run_study(study, out, arch=arch, quiet=quiet, **options)
+    if report:
+        from .report import report as write_report
+
+        write_report(out)
     return out
 
 
@@ -33,6 +39,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("-o", "--out", help="results directory (default: the spec's output, else runs/<name>/)")
     parser.add_argument("--arch", choices=ARCHS, help="Taichi backend (default: the spec's arch, cpu)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--no-report", dest="report", action="store_false",
+                        help="do not write OUT/report.html (render it later with `bevel-taichi report OUT`)")
     parser.add_argument("--resume", action="store_true",
                         help="keep complete results of this spec in OUT (a partial run always resumes)")
     parser.add_argument("--force", action="store_true",
@@ -46,12 +54,13 @@ def add_arguments(parser) -> None:
 def main(args) -> int:
     if args.chunk_trajectories is not None and args.chunk_trajectories < 1:
         raise InputError(f"--chunk must be >= 1 (got {args.chunk_trajectories})")
-    out = run(args.study, args.out, arch=args.arch, quiet=args.quiet, resume=args.resume,
-              force=args.force, executor=args.executor, scheduler=args.scheduler,
-              chunk_trajectories=args.chunk_trajectories)
+    out = run(args.study, args.out, arch=args.arch, quiet=args.quiet, report=args.report,
+              resume=args.resume, force=args.force, executor=args.executor,
+              scheduler=args.scheduler, chunk_trajectories=args.chunk_trajectories)
     s = json.loads((out / SUMMARY).read_text())
     rate = f"{s['steps_per_s'] / 1e6:.1f} M RK steps/s" if s["steps_per_s"] else "n/a"
     print(f"{s['study']}: {s['trajectories']} trajectories on {s['arch']} in {s['seconds']:.2f} s "
           f"kernel time ({rate}; compile {s['compile_seconds']:.1f} s), {s['diverged']} diverged")
-    print(f"results: {out / 'results.zarr'}  summary: {out / SUMMARY}")
+    print(f"results: {out / 'results.zarr'}  summary: {out / SUMMARY}"
+          + (f"  report: {out / 'report.html'}" if args.report else ""))
     return 0

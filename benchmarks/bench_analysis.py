@@ -1,0 +1,70 @@
+"""Cost of the analysis relative to a plain sweep (issue: Lyapunov and
+refinement add at most 2x to a sweep's run time).
+
+    python benchmarks/bench_analysis.py [--num 800] [--transient 400] [--record 64] [--repeats 3]
+
+Runs the article's baseline sweep (omega 0.1..2.5, default parameters, rk4
+at 256 steps per period) three ways, interleaved, median of ``--repeats``:
+plain (no Lyapunov, no analysis), + Lyapunov exponent, + full analysis
+(classification, Floquet multipliers, bifurcation detection and
+refinement). Wall time of run_study, compile excluded by a warm-up run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+import bevel_taichi as bt  # noqa: E402
+
+
+def spec(num: int, transient: int, record: int, lyapunov: bool) -> dict:
+    return {"name": "bench_analysis", "sweep": {"omega": {"start": 0.1, "stop": 2.5, "num": num}},
+            "integration": {"steps_per_period": 256, "transient_periods": transient,
+                            "record_periods": record},
+            "analysis": {"lyapunov": lyapunov}}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--num", type=int, default=800)
+    ap.add_argument("--transient", type=int, default=400)
+    ap.add_argument("--record", type=int, default=64)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json")
+    args = ap.parse_args(argv)
+    bt.init("cpu")
+    cases = {"plain": (False, False), "lyapunov": (True, False), "full analysis": (True, True)}
+    studies = {k: bt.load_study(spec(args.num, args.transient, args.record, lyap))
+               for k, (lyap, _) in cases.items()}
+    small = {k: bt.load_study(spec(4, 2, 2, lyap)) for k, (lyap, _) in cases.items()}
+    for k, (_, full) in cases.items():          # warm-up: compile every kernel variant
+        bt.run_study(small[k], analysis=full)
+    times = {k: [] for k in cases}
+    extra = {}
+    for _ in range(args.repeats):
+        for k, (_, full) in cases.items():
+            t0 = time.perf_counter()
+            ds = bt.run_study(studies[k], analysis=full)
+            times[k].append(time.perf_counter() - t0)
+            if full:
+                extra["motion_counts"] = {str(m): int((ds.motion == m).sum()) for m in set(ds.motion.values.ravel())}
+    med = {k: statistics.median(v) for k, v in times.items()}
+    print(f"omega points {args.num}, {args.transient} + {args.record} periods, 256 steps/period; "
+          f"load average {os.getloadavg()[0]:.2f}")
+    for k in cases:
+        print(f"  {k:14} {med[k]:8.2f} s   x{med[k] / med['plain']:.2f} of plain")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"median_s": med, "args": vars(args), **extra}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,65 @@
+"""``bevel-taichi calibrate STUDY.yaml [-o OUT] [--maxiter N] [--popsize N] [--seed N]``: fit free parameters to target bifurcation points.
+
+Reads the spec's ``calibrate:`` block (free parameters with bounds, targets),
+searches by differential evolution (:mod:`bevel_taichi.calibrate`), writes
+``OUT/calibration.json`` (best values, score, per-target distances and
+measured omegas, evaluations, seconds) and prints a table. The command-line
+options override the block's maxiter, popsize and seed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+from pathlib import Path
+
+from pydantic import ValidationError
+
+from .. import calibrate as cal
+from ..errors import InputError, RunError
+from ..spec import CalibrateSpec, load_study
+from .run import default_out
+
+RESULT = "calibration.json"
+
+
+def calibrate(path, out=None, *, progress=None, **overrides) -> dict:
+    """Calibrate the study at ``path``; ``overrides`` replace fields of its
+    calibrate: block (maxiter, popsize, seed). Writes ``out/calibration.json``
+    (``out`` default: as for run) and returns its mapping."""
+    study = load_study(path)
+    if study.calibration is None:
+        raise InputError(f"{path}: the study has no calibrate: block")
+    try:
+        spec = CalibrateSpec.model_validate({**study.calibration.model_dump(), **overrides})
+    except ValidationError as exc:
+        raise InputError("; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}"
+                                   for e in exc.errors(include_url=False))) from None
+    result = cal.run(study, spec, progress=progress)
+    out = Path(out) if out is not None else default_out(study)
+    target, tmp = out / RESULT, out / f".{RESULT}.tmp"
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(json.dumps(result, indent=2, allow_nan=False) + "\n")
+        os.replace(tmp, target)
+    except OSError as exc:
+        raise RunError(f"cannot write {target}: {exc.strerror or exc}") from None
+    result["path"] = str(target)
+    return result
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("study", help="study spec (YAML) with a calibrate: block")
+    parser.add_argument("-o", "--out", help="directory for calibration.json (default: as for run)")
+    parser.add_argument("--maxiter", type=int, help="generations (default: the block's maxiter)")
+    parser.add_argument("--popsize", type=int, help="population per free parameter (default: the block's)")
+    parser.add_argument("--seed", type=int, help="random seed (default: the block's)")
+
+
+def main(args) -> int:
+    overrides = {k: v for k in ("maxiter", "popsize", "seed") if (v := getattr(args, k)) is not None}
+    result = calibrate(args.study, args.out, progress=lambda line: print(line, file=sys.stderr), **overrides)
+    print(cal.table(result))
+    print(f"result: {result['path']}")
+    return 0

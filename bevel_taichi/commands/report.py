@@ -1,0 +1,23 @@
+"""``bevel-taichi report OUT``: re-render OUT/report.html from the stored results, without simulating."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+
+def report(out) -> Path:
+    """Write ``out/report.html`` (and ``out/figures/*.png``) from
+    ``out/results.zarr`` and ``out/summary.json``; return the report's path.
+    InputError when ``out`` holds no results."""
+    from ..report import render_report   # matplotlib and jinja2 load only when a report is made
+
+    return render_report(out)
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("out", help="results directory (holding results.zarr and summary.json)")
+
+
+def main(args) -> int:
+    print(f"report: {report(args.out)}")
+    return 0

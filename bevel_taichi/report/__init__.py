@@ -1,0 +1,11 @@
+"""The HTML design report of a results directory.
+
+``render_report(OUT)`` writes ``OUT/report.html`` (one self-contained file)
+and ``OUT/figures/*.png`` from ``OUT/results.zarr`` and ``OUT/summary.json``;
+figures live in :mod:`.figures`, the context and the Jinja environment in
+:mod:`.render`, the templates in the package's ``templates`` folder.
+"""
+
+from .render import render_report
+
+__all__ = ["render_report"]

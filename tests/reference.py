@@ -78,9 +78,9 @@ def poincare(p, s0, periods, *, rhs=model_rhs, rtol=1e-12, atol=1e-13):
     return np.array(out)
 
 
-def linear_periodic_response(p):
-    """Exact periodic solution of the linear case (b = b_j = 0, eps = 0, f_a = 0):
-    q(t) = q_s + Re(X exp(i w t)). Returns a function t -> 14-state."""
+def _linear_matrices(p):
+    """(s_f, D, K) of the linear case written as q'' + D q' + K q + s_f F_TE = g:
+    s_f the mesh force's weights in the 7 equations, c its projection."""
     c = np.array([p["a1"], p["a2"], -p["a3"], -p["a1"], -p["a2"], p["a3"], 1.0])
     s_f = np.array([p["mu1"] * p["a1"], p["mu1"] * p["a2"], -p["mu1"] * p["a3"],
                     -p["mu2"] * p["a1"], -p["mu2"] * p["a2"], p["mu2"] * p["a3"], 1.0])
@@ -88,6 +88,13 @@ def linear_periodic_response(p):
     xs = [p[k] for k in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z")] + [0.0]
     D = np.diag(2 * np.array(xs)) + 2 * p["xi_p"] * np.outer(s_f, c)
     K = np.diag(ks) + p["k_m"] * np.outer(s_f, c)
+    return s_f, D, K
+
+
+def linear_periodic_response(p):
+    """Exact periodic solution of the linear case (b = b_j = 0, eps = 0, f_a = 0):
+    q(t) = q_s + Re(X exp(i w t)). Returns a function t -> 14-state."""
+    s_f, D, K = _linear_matrices(p)
     g = np.zeros(7)
     g[6] = p["f_g"]
     w = p["omega"]
@@ -105,13 +112,7 @@ def linear_periodic_response(p):
 
 def linear_system_matrix(p):
     """A with ds/dt = A s + g(t) for the linear case (b = b_j = 0, eps = 0)."""
-    c = np.array([p["a1"], p["a2"], -p["a3"], -p["a1"], -p["a2"], p["a3"], 1.0])
-    s_f = np.array([p["mu1"] * p["a1"], p["mu1"] * p["a2"], -p["mu1"] * p["a3"],
-                    -p["mu2"] * p["a1"], -p["mu2"] * p["a2"], p["mu2"] * p["a3"], 1.0])
-    ks = [p[k] for k in ("k1x", "k1y", "k1z", "k2x", "k2y", "k2z")] + [0.0]
-    xs = [p[k] for k in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z")] + [0.0]
-    D = np.diag(2 * np.array(xs)) + 2 * p["xi_p"] * np.outer(s_f, c)
-    K = np.diag(ks) + p["k_m"] * np.outer(s_f, c)
+    _, D, K = _linear_matrices(p)
     return np.block([[np.zeros((7, 7)), np.eye(7)], [-K, -D]])
 
 

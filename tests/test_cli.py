@@ -146,6 +146,19 @@ def test_python_dash_m_validate(tiny):
     assert "valid study 'tiny_cli'" in proc.stdout
 
 
+@pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
+def test_arch_auto_falls_back_to_cpu_in_a_fresh_process(tiny, tmp_path):
+    """--arch auto on a machine without a GPU runs on the CPU (a fresh process,
+    so Taichi really chooses: the test session's runtime is already on cpu)."""
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    out = tmp_path / "auto"
+    proc = subprocess.run([sys.executable, "-m", "bevel_taichi", "run", str(tiny), "-o", str(out),
+                           "--arch", "auto", "--quiet", "--no-report"],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "summary.json").read_text())["arch"] == "cpu"
+
+
 # --- run ----------------------------------------------------------------------
 
 def test_run_end_to_end(capsys, tiny, tmp_path):

@@ -62,13 +62,21 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
             return _state["arch"]
         ti.reset()
         _state["arch"] = None
-    targets = {"cpu": ti.cpu, "cuda": ti.cuda, "vulkan": ti.vulkan, "auto": ti.gpu}
     threads = threads or int(os.environ.get("BEVEL_TAICHI_THREADS", os.cpu_count() or 1))
-    with contextlib.redirect_stdout(io.StringIO()):  # ti.init prints "Starting on arch=..."
-        ti.init(arch=targets[arch], default_fp=ti.f64, default_ip=ti.i32,
-                cpu_max_num_threads=threads)
-    used = {ti.x64: "cpu", ti.arm64: "cpu", ti.cuda: "cuda", ti.vulkan: "vulkan"}.get(
-        ti.lang.impl.current_cfg().arch, "cpu")
+    names = {ti.x64: "cpu", ti.arm64: "cpu", ti.cuda: "cuda", ti.vulkan: "vulkan"}
+    # "auto" tries CUDA, then Vulkan, each falling back to the CPU. (Not ti.gpu:
+    # its probe list includes OpenGL/GLES, whose probing crashed the process
+    # on a machine without a GPU or display.)
+    candidates = {"cpu": [ti.cpu], "cuda": [ti.cuda], "vulkan": [ti.vulkan],
+                  "auto": [ti.cuda, ti.vulkan]}[arch]
+    for i, target in enumerate(candidates):
+        if i:
+            ti.reset()
+        with contextlib.redirect_stdout(io.StringIO()):  # ti.init prints "Starting on arch=..."
+            ti.init(arch=target, default_fp=ti.f64, default_ip=ti.i32, cpu_max_num_threads=threads)
+        used = names.get(ti.lang.impl.current_cfg().arch, "cpu")
+        if used != "cpu":
+            break
     if arch != "auto" and used != arch:
         ti.reset()  # leaves Taichi uninitialised: the next init() starts afresh
         raise InputError(f"--arch {arch}: Taichi found no usable {arch} backend on this machine "

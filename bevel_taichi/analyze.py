@@ -9,8 +9,6 @@ this module asks :mod:`bevel_taichi.engine` for them, in batches.
 
 from __future__ import annotations
 
-import math
-import os
 import time
 
 import numpy as np
@@ -86,16 +84,15 @@ class _Lines:
                 for k in range(len(requests))]
 
 
-def refine_points(n_brackets: int, cores: int | None = None) -> int:
+def refine_points(n_brackets: int) -> int:
     """New omegas per bracket and round when the spec leaves it open.
 
     Bisection (1 point) needs the fewest integrations in all (log2 of the
     width ratio per bracket: 5 for 0.003 -> 1e-4, against 9 with 3 points and
-    14 with 7), but one round of few brackets leaves cores idle; so use
-    bisection once the brackets alone fill the machine 4 times over, more
-    points per round below that (at most 7)."""
-    cores = cores or os.cpu_count() or 1
-    return int(min(7, max(1, math.ceil(4 * cores / max(n_brackets, 1)) - 1)))
+    14 with 7), but rounds of few brackets leave cores idle; so bisection
+    from 16 brackets on, 3 points from 4, 7 below. It depends on the bracket
+    count only, never on the machine, so located points are reproducible."""
+    return 1 if n_brackets >= 16 else 3 if n_brackets >= 4 else 7
 
 
 def locate_bifurcations(study, grid: Grid, params, motion, x_n_min, amplitude, impact,

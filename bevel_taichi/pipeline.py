@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import engine, executors, store
+from . import engine, executors, regression, store
 from .analyze import analyze
 from .errors import InputError
 from .grid import Grid
@@ -153,6 +153,8 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     raw = cs.load() if cs is not None else memory
     run = _assemble(grid, raw, done, lyapunov, time.perf_counter() - t0)
     variables, extra = analyze(study, grid, run) if analysis else ({}, {})
+    if analysis and study.expect is not None:
+        extra["expect"] = regression.summary_rows(study, extra["bifurcations"])
     extra["executor"] = kind
     extra["chunks"] = len(chunks)
     ds = store.to_dataset(study, grid, run, used, variables)

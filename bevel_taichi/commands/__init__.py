@@ -5,4 +5,4 @@ plain function beside them (``validate``, ``run``, ``point``, ``report``) is wha
 what Python users and tests call in-process.
 """
 
-COMMANDS = ("validate", "run", "point", "report")
+COMMANDS = ("validate", "run", "point", "report", "check", "calibrate")

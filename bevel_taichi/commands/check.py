@@ -40,13 +40,6 @@ class CheckResult:
         return reg.table(self.rows)
 
 
-def line_keys(study: Study) -> list[str]:
-    """Keys that name a line of ``study``: the other axes, and the direction
-    when a continuation runs both ways."""
-    both = study.integration.mode == "continuation" and study.integration.direction == "both"
-    return [k for k in study.axes if k != "omega"] + (["direction"] if both else [])
-
-
 def _check_lines(study: Study, expected: ExpectSpec, where: str | None) -> None:
     """Every extra key of an expected point must name another sweep axis."""
     allowed = [k for k in study.axes if k != "omega"]
@@ -116,7 +109,7 @@ def check(path, *, reference=None, results=None, junit=None, update: bool = Fals
         run_study(study, results)
         summary = _summary(results, study)
     measured = summary["bifurcations"]
-    keys = line_keys(study)
+    keys = reg.line_keys(study)
     points = reg.expectations(expected) if expected is not None else []
     kinds = None if expected is None else expected.kinds
     rows = reg.compare(points, measured, kinds=kinds, line_keys=keys)

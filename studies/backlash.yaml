@@ -1,0 +1,34 @@
+# backlash: the baseline sweep (xi_p = 0.08, b_j = 1, calibrated parameters) for
+# half backlash b from 0.1 to 2.0.
+# Shows: for b >= 0.5 the teeth never touch on the back side, and then b only
+# shifts the static deflection (x_n = b + f_g/k_m): the diagrams are the same
+# up to round-off in the chaotic band (b = 2: P2 -> P1 at 1.675, not 1.671).
+# Smaller backlash brings back-side (double-sided) impacts: at b = 0.3 in
+# 1.22-1.33 (nothing else changes), at b = 0.2 in 0.76-0.86 and 0.91-1.53,
+# with a P2-P4-P8-P16 cascade at 0.91-1.21 and twice the chaotic points; at
+# b = 0.1 in 0.20-0.24, 0.30-0.32 and 0.76-1.66, and no chaos at all.
+# Takes about 26 s here with `bevel-taichi run` (2 shared cores: 8.9 s kernel time).
+name: backlash
+description: omega x backlash grid at the article's baseline damping (calibrated parameters).
+model:
+  xi_p: 0.08
+  b_j: 1.0
+  # calibrated on seed_baseline (docs/calibration.md)
+  f_g: 0.0271528
+  mu1: 0.898346
+  mu2: 0.339825
+  k1x: 0.128333
+  k2x: 0.0695384
+sweep:
+  omega: {start: 0.1, stop: 2.5, num: 241}
+  b: [0.1, 0.2, 0.3, 0.5, 1.0, 2.0]
+integration:
+  method: rk4
+  steps_per_period: 128
+  transient_periods: 400   # several hundred: slow bearing drifts must decay (docs/analysis.md)
+  record_periods: 64
+  mode: independent
+  initial_state: static
+analysis:
+  floquet: false
+record: [x_n]

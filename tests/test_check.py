@@ -1,0 +1,195 @@
+"""Tests of ``bevel-taichi check`` (bevel_taichi.regression and commands/check).
+
+The matching logic (:func:`compare`) is tested on synthetic lists; the
+command end to end on a single-DOF gear pair (bending decoupled: a1 = a2 =
+a3 = 0, constant stiffness) whose sweep over omega 0.4-0.7 has a grazing and
+a jump near omega 0.532 and runs in a second or two.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import xml.etree.ElementTree as ET
+
+import pytest
+
+from bevel_taichi.cli import main
+from bevel_taichi.regression import Expected, compare, exit_code, table
+
+SDOF = """\
+name: sdof
+model: {{a1: 0.0, a2: 0.0, a3: 0.0, eps: 0.0, xi_p: {xi_p}, f_g: 0.1, e_m: 0.2}}
+sweep: {{omega: {{start: 0.4, stop: 0.7, num: 16}}}}
+integration: {{steps_per_period: 128, transient_periods: 200, record_periods: 32}}
+analysis: {{refine_tol: 1.0e-4, floquet: false}}
+"""
+
+
+def _study(folder, xi_p=0.05, expect: str = "", name="sdof.yaml"):
+    path = folder / name
+    path.write_text(SDOF.format(xi_p=xi_p) + expect)
+    return path
+
+
+@pytest.fixture(scope="module")
+def base(tmp_path_factory):
+    """The study at xi_p = 0.05, run once; its reference made by --update."""
+    folder = tmp_path_factory.mktemp("check")
+    study, ref, out = _study(folder), folder / "ref.json", folder / "out"
+    assert main(["check", str(study), "--update", "--reference", str(ref), "-o", str(out)]) == 0
+    return {"folder": folder, "study": study, "ref": ref, "out": out,
+            "points": json.loads(ref.read_text())["points"]}
+
+
+def _row(text: str, kind: str) -> str:
+    """The table line of the first row of ``kind``."""
+    return next(line for line in text.splitlines() if line.startswith(kind + " "))
+
+
+# --- compare (pure) -----------------------------------------------------------
+
+def _rec(kind, omega, **line):
+    return {"kind": kind, "omega": omega, "omega_lo": omega, "omega_hi": omega, "direction": "up", **line}
+
+
+def test_compare_takes_the_nearest_point_of_the_kind_on_the_line():
+    measured = [_rec("grazing", 0.50, xi_p=0.08), _rec("grazing", 0.60, xi_p=0.08),
+                _rec("grazing", 0.5005, xi_p=1.0), _rec("jump", 0.5008, xi_p=0.08)]
+    rows = compare([Expected("grazing", 0.5009, 1e-3, {"xi_p": 0.08 + 1e-12})], measured)
+    assert [(r.status, r.measured) for r in rows] == [("ok", 0.50), ("unexpected", 0.60), ("unexpected", 0.5005)]
+    assert rows[0].difference == pytest.approx(-9e-4)
+
+
+def test_compare_statuses_and_tolerances():
+    measured = [_rec("grazing", 0.50), _rec("jump", 0.57), _rec("chaos_onset", 1.3)]
+    expected = [Expected("grazing", 0.5004, 1e-3, {}), Expected("jump", 0.5673, 1e-3, {}),
+                Expected("jump", 0.5673, 5e-3, {}), Expected("period_doubling", 0.87, 1e-3, {}),
+                Expected("grazing", 0.5, 1e-3, {"direction": "down"})]
+    rows = compare(expected, measured, kinds=["grazing", "jump", "chaos_onset"])
+    assert [r.status for r in rows] == ["ok", "moved", "ok", "missing", "missing", "unexpected"]
+    assert rows[-1].kind == "chaos_onset" and exit_code(rows) == 1
+    assert exit_code(rows[:1]) == 0
+
+
+def test_compare_checks_only_the_expected_kinds_by_default():
+    rows = compare([Expected("grazing", 0.5, 1e-3, {})], [_rec("grazing", 0.5), _rec("jump", 0.6)])
+    assert [r.status for r in rows] == ["ok"]
+
+
+def test_table_is_readable():
+    rows = compare([Expected("jump", 0.5673, 1e-3, {"xi_p": 1.0})], [_rec("jump", 0.58, xi_p=1.0)])
+    text = table(rows)
+    assert text.splitlines()[0].split() == ["kind", "line", "expected", "measured", "difference",
+                                            "tolerance", "status"]
+    assert _row(text, "jump").split() == ["jump", "xi_p=1", "0.56730", "0.58000", "+1.27e-02", "1.0e-03", "MOVED"]
+    assert text.splitlines()[-1].startswith("FAIL: 1 expected (0 ok, 1 moved, 0 missing), 0 unexpected")
+
+
+# --- the command ----------------------------------------------------------------
+
+def test_update_writes_the_measured_points(base):
+    data = json.loads(base["ref"].read_text())
+    assert data["study"] == "sdof" and data["tolerance"] == 1e-3 and len(data["spec_hash"]) == 64
+    assert sorted(p["kind"] for p in base["points"]) == ["grazing", "jump"]
+    assert all(p["omega"] == pytest.approx(0.532, abs=2e-3) for p in base["points"])
+
+
+def test_check_passes_on_its_own_reference(base, capsys):
+    out = base["folder"] / "again"
+    assert main(["check", str(base["study"]), "--reference", str(base["ref"]), "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "PASS: 2 expected (2 ok" in text and "MOVED" not in text
+
+
+def test_a_moved_point_fails_with_the_offending_row(base, capsys):
+    """A larger mesh damping moves the grazing well beyond the tolerance."""
+    study = _study(base["folder"], xi_p=0.08, name="damped.yaml")
+    out = base["folder"] / "damped"
+    assert main(["check", str(study), "--reference", str(base["ref"]), "-o", str(out)]) == 1
+    text = capsys.readouterr().out
+    row = _row(text, "grazing").split()
+    expected = next(p["omega"] for p in base["points"] if p["kind"] == "grazing")
+    assert row[2] == f"{expected:.5f}" and row[-1] == "MOVED"
+    assert abs(float(row[3]) - expected) > 1e-2
+    assert "was measured with another spec" in text
+
+
+def test_junit_counts_failures(base, tmp_path):
+    graze, jump = (next(p["omega"] for p in base["points"] if p["kind"] == k) for k in ("grazing", "jump"))
+    expect = (f"expect:\n  tolerance: 1.0e-3\n  points:\n    - {{kind: grazing, omega: {graze!r}}}\n"
+              f"    - {{kind: jump, omega: {jump + 0.01!r}}}\n    - {{kind: period_doubling, omega: 0.6}}\n")
+    study = _study(tmp_path, expect=expect)
+    junit = tmp_path / "reports" / "check.xml"
+    assert main(["check", str(study), "--results", str(base["out"]), "--junit", str(junit)]) == 1
+    suite = ET.parse(junit).getroot()
+    assert suite.tag == "testsuite" and suite.get("tests") == "3" and suite.get("failures") == "2"
+    cases = suite.findall("testcase")
+    failures = [c.find("failure") for c in cases]
+    assert [f is None for f in failures] == [True, False, False]
+    assert [f.get("type") for f in failures[1:]] == ["moved", "missing"]
+    assert re.search(r"expected 0\.54\d*, measured 0\.53\d*, difference -0\.01", failures[1].get("message"))
+
+
+def test_unexpected_points_fail(base, tmp_path, capsys):
+    graze = next(p["omega"] for p in base["points"] if p["kind"] == "grazing")
+    expect = f"expect:\n  kinds: [grazing, jump]\n  points:\n    - {{kind: grazing, omega: {graze!r}}}\n"
+    study = _study(tmp_path, expect=expect)
+    junit = tmp_path / "check.xml"
+    assert main(["check", str(study), "--results", str(base["out"]), "--junit", str(junit)]) == 1
+    assert _row(capsys.readouterr().out, "jump").split()[-1] == "UNEXPECTED"
+    suite = ET.parse(junit).getroot()
+    assert (suite.get("tests"), suite.get("failures")) == ("2", "1")
+    assert suite.findall("testcase")[1].get("name").startswith("unexpected jump at omega=0.53")
+
+
+def test_results_reuse_needs_the_same_spec(base, tmp_path, capsys):
+    assert main(["check", str(base["study"]), "--reference", str(base["ref"]), "--results", str(base["out"])]) == 0
+    capsys.readouterr()
+    other = _study(tmp_path, xi_p=0.06)
+    assert main(["check", str(other), "--reference", str(base["ref"]), "--results", str(base["out"])]) == 2
+    err = capsys.readouterr().err
+    assert "belong to another spec" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("text, message", [
+    ("{not json", "is not valid JSON"),
+    ('["a list"]', "expected a JSON object"),
+    ('{"tolerance": 0.001, "points": [{"kind": "grazing"}]}', "points.0.omega"),
+    ('{"points": [{"kind": "grazing", "omega": 0.5, "xi_p": 1.0}]}', "'xi_p' is not another sweep axis"),
+])
+def test_bad_reference_is_invalid_input(base, tmp_path, capsys, text, message):
+    ref = tmp_path / "bad.json"
+    ref.write_text(text)
+    assert main(["check", str(base["study"]), "--reference", str(ref), "--results", str(base["out"])]) == 2
+    err = capsys.readouterr().err
+    assert str(ref) in err and message in err and "Traceback" not in err
+
+
+def test_nothing_to_check_and_update_without_reference(base, capsys):
+    assert main(["check", str(base["study"]), "--results", str(base["out"])]) == 2
+    assert "nothing to check" in capsys.readouterr().err
+    assert main(["check", str(base["study"]), "--update", "--results", str(base["out"])]) == 2
+    assert "--update needs --reference" in capsys.readouterr().err
+
+
+def test_expect_block_line_keys_must_be_axes(base, tmp_path, capsys):
+    study = _study(tmp_path, expect="expect:\n  points:\n    - {kind: grazing, omega: 0.53, b: 1.0}\n")
+    assert main(["check", str(study), "--results", str(base["out"])]) == 2
+    assert "expect.points.0.b: 'b' is not another sweep axis" in capsys.readouterr().err
+
+
+def test_run_of_a_study_with_expectations_reports_them(base, tmp_path):
+    """bevel-taichi run puts expected-vs-measured rows in summary.json, and the
+    report shows them beside the located points."""
+    g = next(p for p in base["points"] if p["kind"] == "grazing")
+    expect = (f"expect:\n  tolerance: 1.0e-3\n  kinds: [grazing]\n  points:\n"
+              f"    - {{kind: grazing, omega: {g['omega'] + 0.01:.6f}}}\n")
+    study = _study(tmp_path, expect=expect)
+    out = tmp_path / "out"
+    assert main(["run", str(study), "-o", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    (row,) = summary["expect"]
+    assert row["status"] == "moved" and row["difference"] == pytest.approx(-0.01, abs=2e-4)
+    html = (out / "report.html").read_text()
+    assert "Expected against measured" in html and "moved" in html

@@ -34,19 +34,6 @@ def study(num: int):
                           "analysis": {"lyapunov": False}})
 
 
-class Lent:
-    """One cluster for every run, not closed by them."""
-
-    def __init__(self, ex):
-        self.ex = ex
-
-    def map(self, payloads):
-        return self.ex.map(payloads)
-
-    def close(self):
-        pass
-
-
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--num", type=int, default=400)
@@ -57,8 +44,6 @@ def main(argv=None) -> int:
     bt.init("cpu", threads=2)                             # local: both cores
     s = study(args.num)
     dask = executors.DaskExecutor(n_workers=2)
-    executors_make = executors.make_executor
-    executors.make_executor = lambda kind, scheduler=None: Lent(dask)
     times = {"local": [], "dask": []}
     kernel = {"local": [], "dask": []}
     try:
@@ -66,7 +51,8 @@ def main(argv=None) -> int:
             for kind in ("local", "dask"):
                 with tempfile.TemporaryDirectory() as out:
                     t0 = time.perf_counter()
-                    bt.run_study(s, out, executor=kind, chunk_trajectories=args.chunk, analysis=False)
+                    bt.run_study(s, out, executor=dask if kind == "dask" else kind,
+                                 chunk_trajectories=args.chunk, analysis=False)
                     wall = time.perf_counter() - t0
                     summary = __import__("json").loads((Path(out) / "summary.json").read_text())
                 if i:
@@ -74,7 +60,6 @@ def main(argv=None) -> int:
                     kernel[kind].append(summary["seconds"])
                     steps = summary["rk_steps"]
     finally:
-        executors.make_executor = executors_make
         dask.close()
     med = {k: statistics.median(v) for k, v in times.items()}
     kmed = {k: statistics.median(v) for k, v in kernel.items()}

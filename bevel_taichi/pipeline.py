@@ -82,7 +82,7 @@ def _open_store(out, study, chunks, shapes, *, resume: bool, force: bool):
 
 def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None = None,
               quiet: bool = True, analysis: bool = True, resume: bool = False, force: bool = False,
-              executor: str | None = None, scheduler: str | None = None,
+              executor=None, scheduler: str | None = None,
               chunk_trajectories: int | None = None) -> xr.Dataset:
     """Integrate every grid point of ``study`` (a :class:`~bevel_taichi.spec.Study`,
     or anything :func:`~bevel_taichi.spec.load_study` accepts) and return the
@@ -92,8 +92,9 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     (atomically), resuming a partial run of the same spec in ``out``.
     ``resume`` with complete results of this spec in ``out`` returns them
     without recomputing. ``arch`` overrides the study's arch; ``executor``
-    ("local" or "dask"), ``scheduler`` and ``chunk_trajectories`` override
-    its ``executor:`` block. ``analysis`` (default on) classifies every
+    ("local" or "dask", or an executor object of :mod:`bevel_taichi.executors`,
+    which is used and left open), ``scheduler`` and ``chunk_trajectories``
+    override its ``executor:`` block. ``analysis`` (default on) classifies every
     point, computes Floquet multipliers, locates and refines bifurcation
     points and the requested spectra (:mod:`bevel_taichi.analyze`).
     ``quiet=False`` shows a progress bar on stderr. ``force`` replaces results
@@ -128,9 +129,12 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     spec = study.to_dict()
     payloads = [{"id": cid, "spec": spec, "spec_hash": study.hash, "arch": used, "lyapunov": lyapunov,
                  "slots": [a, b]} for cid, (a, b) in enumerate(chunks) if cid not in done]
-    kind = executor or study.executor.kind
-    ex = (executors.LocalExecutor(progress=bar) if kind == "local"
-          else executors.make_executor(kind, scheduler or study.executor.scheduler))
+    if executor is not None and not isinstance(executor, str):   # a caller's executor: used, not closed
+        ex, kind, owned = executor, getattr(executor, "name", type(executor).__name__), False
+    else:
+        kind, owned = executor or study.executor.kind, True
+        ex = (executors.LocalExecutor(progress=bar) if kind == "local"
+              else executors.make_executor(kind, scheduler or study.executor.scheduler))
     t0 = time.perf_counter()
     try:
         for payload, result in ex.map(payloads):
@@ -147,7 +151,8 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
             if bar is not None and kind != "local":
                 bar.update((payload["slots"][1] - payload["slots"][0]) * periods)
     finally:
-        ex.close()
+        if owned:
+            ex.close()
         if bar is not None:
             bar.close()
     raw = cs.load() if cs is not None else memory

@@ -17,6 +17,22 @@ def f_gap(x, b):
     return 0.0
 
 
+def bearing_accelerations(s, F, p):
+    """x1'' .. z2'': the six translational equations, for a state whose first
+    six and 8th-13th entries are the translations and their rates (both forms)."""
+    bj = p["b_j"]
+    x1, y1, z1, x2, y2, z2 = s[:6]
+    vx1, vy1, vz1, vx2, vy2, vz2 = s[7:13]
+    return np.array([
+        -2 * p["xi1x"] * vx1 - p["k1x"] * f_gap(x1, bj) - p["mu1"] * p["a1"] * F,
+        -2 * p["xi1y"] * vy1 - p["k1y"] * f_gap(y1, bj) - p["mu1"] * p["a2"] * F,
+        -2 * p["xi1z"] * vz1 - p["k1z"] * f_gap(z1, bj) + p["mu1"] * p["a3"] * F,
+        -2 * p["xi2x"] * vx2 - p["k2x"] * f_gap(x2, bj) + p["mu2"] * p["a1"] * F,
+        -2 * p["xi2y"] * vy2 - p["k2y"] * f_gap(y2, bj) + p["mu2"] * p["a2"] * F,
+        -2 * p["xi2z"] * vz2 - p["k2z"] * f_gap(z2, bj) - p["mu2"] * p["a3"] * F,
+    ])
+
+
 def model_rhs(t, s, p):
     """Right-hand side with th as the 7th coordinate (the engine's form)."""
     x1, y1, z1, x2, y2, z2, th, vx1, vy1, vz1, vx2, vy2, vz2, vth = s
@@ -26,17 +42,8 @@ def model_rhs(t, s, p):
     v_n = (p["a1"] * (vx1 - vx2) + p["a2"] * (vy1 - vy2) - p["a3"] * (vz1 - vz2) + vth
            + p["e_m"] * w * np.sin(w * t + p["psi1"]))
     F = 2 * p["xi_p"] * v_n + p["k_m"] * (1 + p["eps"] * np.cos(w * t + p["phi"])) * f_gap(x_n, p["b"])
-    bj = p["b_j"]
-    return np.array([
-        vx1, vy1, vz1, vx2, vy2, vz2, vth,
-        -2 * p["xi1x"] * vx1 - p["k1x"] * f_gap(x1, bj) - p["mu1"] * p["a1"] * F,
-        -2 * p["xi1y"] * vy1 - p["k1y"] * f_gap(y1, bj) - p["mu1"] * p["a2"] * F,
-        -2 * p["xi1z"] * vz1 - p["k1z"] * f_gap(z1, bj) + p["mu1"] * p["a3"] * F,
-        -2 * p["xi2x"] * vx2 - p["k2x"] * f_gap(x2, bj) + p["mu2"] * p["a1"] * F,
-        -2 * p["xi2y"] * vy2 - p["k2y"] * f_gap(y2, bj) + p["mu2"] * p["a2"] * F,
-        -2 * p["xi2z"] * vz2 - p["k2z"] * f_gap(z2, bj) - p["mu2"] * p["a3"] * F,
-        p["f_g"] - p["f_a"] * np.cos(w * t + p["phi_a"]) - F,
-    ])
+    return np.concatenate([s[7:], bearing_accelerations(s, F, p),
+                           [p["f_g"] - p["f_a"] * np.cos(w * t + p["phi_a"]) - F]])
 
 
 def x_n_of(t, s, p):
@@ -48,18 +55,10 @@ def article_rhs(t, u, p):
     """The article's form: x_n is the 7th coordinate,
     x_n'' - a1(x1''-x2'') - a2(y1''-y2'') + a3(z1''-z2'') + F
         = f_g + e_m w^2 cos(w t + psi1) - f_a cos(w t + phi_a)."""
-    x1, y1, z1, x2, y2, z2, xn, vx1, vy1, vz1, vx2, vy2, vz2, vn = u
+    xn, vn = u[6], u[13]
     w = p["omega"]
     F = 2 * p["xi_p"] * vn + p["k_m"] * (1 + p["eps"] * np.cos(w * t + p["phi"])) * f_gap(xn, p["b"])
-    bj = p["b_j"]
-    acc = np.array([
-        -2 * p["xi1x"] * vx1 - p["k1x"] * f_gap(x1, bj) - p["mu1"] * p["a1"] * F,
-        -2 * p["xi1y"] * vy1 - p["k1y"] * f_gap(y1, bj) - p["mu1"] * p["a2"] * F,
-        -2 * p["xi1z"] * vz1 - p["k1z"] * f_gap(z1, bj) + p["mu1"] * p["a3"] * F,
-        -2 * p["xi2x"] * vx2 - p["k2x"] * f_gap(x2, bj) + p["mu2"] * p["a1"] * F,
-        -2 * p["xi2y"] * vy2 - p["k2y"] * f_gap(y2, bj) + p["mu2"] * p["a2"] * F,
-        -2 * p["xi2z"] * vz2 - p["k2z"] * f_gap(z2, bj) - p["mu2"] * p["a3"] * F,
-    ])
+    acc = bearing_accelerations(u, F, p)
     xn_dd = (p["f_g"] + p["e_m"] * w ** 2 * np.cos(w * t + p["psi1"]) - p["f_a"] * np.cos(w * t + p["phi_a"])
              - F + p["a1"] * (acc[0] - acc[3]) + p["a2"] * (acc[1] - acc[4]) - p["a3"] * (acc[2] - acc[5]))
     return np.concatenate([u[7:], acc, [xn_dd]])

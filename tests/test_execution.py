@@ -109,8 +109,7 @@ def dask_executor():
 def test_dask_results_identical_to_local_and_survive_a_killed_worker(tmp_path, monkeypatch, dask_executor):
     study = bt.load_study(SPEC)
     local = bt.run_study(study, tmp_path / "local")
-    monkeypatch.setattr(executors, "make_executor", lambda kind, scheduler=None: _Borrowed(dask_executor))
-    ds = bt.run_study(study, tmp_path / "dask", executor="dask", chunk_trajectories=3)
+    ds = bt.run_study(study, tmp_path / "dask", executor=dask_executor, chunk_trajectories=3)
     xr.testing.assert_identical(_data(ds), _data(local))
     assert json.loads((tmp_path / "dask" / store.SUMMARY).read_text())["executor"] == "dask"
 
@@ -127,22 +126,9 @@ def test_dask_results_identical_to_local_and_survive_a_killed_worker(tmp_path, m
         real_write(self, cid, arrays, meta)
 
     monkeypatch.setattr(store.ChunkStore, "write_chunk", kill_one)
-    ds = bt.run_study(study, tmp_path / "killed", executor="dask", chunk_trajectories=1)
+    ds = bt.run_study(study, tmp_path / "killed", executor=dask_executor, chunk_trajectories=1)
     assert sorted(written) == list(range(study.n_points))      # each chunk once: none lost or doubled
     xr.testing.assert_identical(_data(ds), _data(local))
-
-
-class _Borrowed:
-    """The module's cluster, lent to one run without being closed by it."""
-
-    def __init__(self, ex):
-        self.ex = ex
-
-    def map(self, payloads):
-        return self.ex.map(payloads)
-
-    def close(self):
-        pass
 
 
 def test_dask_without_scheduler_address_error_is_a_run_error():

@@ -1,0 +1,289 @@
+"""Flop count of one RK4 step of the model, and the machine's float64 ceiling.
+
+    python benchmarks/flops.py [--n 4096] [--repeats 3]
+
+Counting: the right-hand side is written again in plain Python, term for
+term as bevel_taichi/kernels/rhs.py builds it (per-trajectory constants
+hoisted as in ``rhs.coefficients``: 2 xi, mu a, k_m eps, e_m omega, cos/sin
+of the phases; forcing (C, S) from the table, phases by angle addition), and
+evaluated on :class:`Counted` floats that tally every operation. One RK4
+step is the kernel's ``_stage_state``: stage inputs s + (a h) k, solution
+s + sum (b_j h) k_j, with the scalar products a h, b_j h formed once per step
+(the kernel's LLVM hoists them; they are per-step, not per-component, work).
+
+Counted as flops: add, sub, mul, div. Reported separately: min/max (the
+gap functions' clamps), abs, compares, negations (folded into a subtraction
+by any compiler). Hand count of one right-hand side, to check the tally:
+
+    forcing by angle addition   cos_psi, sin_psi, cos_phi, cos_pa: 4 x (2 mul + 1 add)     = 12
+    x_n = a1(x1-x2) + a2(y1-y2) - a3(z1-z2) + th - e_m cos_psi:  3 sub + 4 mul + 4 add    = 11
+    v_n (same form, + e_m omega sin_psi)                                                   = 11
+    F = 2xi_p v_n + (k_m + k_m eps cos_phi) f(x_n; b):  3 mul + 2 add + gap(1 sub)         = 6
+    6 bearing rows  -2xi v - k f(q; b_j) -/+ mu a F:  3 mul + 2 add + gap(1 sub), each     = 36
+    torsion  f_g - f_a cos_pa - F:  1 mul + 2 sub                                          = 3
+    total per right-hand side                                                              = 79
+    (+ 14 min/max: each gap function is x - min(max(x, -b), b))
+
+RK4 step = 4 right-hand sides (316) + 3 stage inputs of 14 (mul + add: 84)
++ the solution, 4 terms of 14 (mul + add: 112) = 512 flops, + 4 per-step
+scalar products (h/2, h, h/6, h/3; counted below as hoisted) -> 516.
+
+Ceiling: float64 matrix product ``a @ b`` of two n x n random matrices
+through numpy's BLAS (all cores), 2 n^3 / t, best of ``repeats``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from bevel_taichi import model  # noqa: E402
+
+FLOP_KINDS = ("add", "sub", "mul", "div")
+
+
+class Counted:
+    """A float that counts the arithmetic done on it (in ``Counted.tally``)."""
+
+    tally: Counter = Counter()
+    __slots__ = ("v",)
+
+    def __init__(self, v):
+        self.v = float(v.v if isinstance(v, Counted) else v)
+
+    @staticmethod
+    def _val(x):
+        return x.v if isinstance(x, Counted) else float(x)
+
+    def _op(self, kind, value):
+        Counted.tally[kind] += 1
+        return Counted(value)
+
+    def __add__(self, o): return self._op("add", self.v + self._val(o))
+    def __radd__(self, o): return self._op("add", self._val(o) + self.v)
+    def __sub__(self, o): return self._op("sub", self.v - self._val(o))
+    def __rsub__(self, o): return self._op("sub", self._val(o) - self.v)
+    def __mul__(self, o): return self._op("mul", self.v * self._val(o))
+    def __rmul__(self, o): return self._op("mul", self._val(o) * self.v)
+    def __truediv__(self, o): return self._op("div", self.v / self._val(o))
+    def __rtruediv__(self, o): return self._op("div", self._val(o) / self.v)
+    def __neg__(self): return self._op("neg", -self.v)
+    def __abs__(self): return self._op("abs", abs(self.v))
+    def __gt__(self, o): Counted.tally["cmp"] += 1; return self.v > self._val(o)  # noqa: E702
+    def __le__(self, o): Counted.tally["cmp"] += 1; return self.v <= self._val(o)  # noqa: E702
+    def __float__(self): return self.v
+
+
+def cmin(a, b):
+    Counted.tally["minmax"] += 1
+    return Counted(min(Counted._val(a), Counted._val(b)))
+
+
+def cmax(a, b):
+    Counted.tally["minmax"] += 1
+    return Counted(max(Counted._val(a), Counted._val(b)))
+
+
+def gap(x, b):
+    # -b is the negation of a per-trajectory constant: hoisted, not counted per use
+    return x - cmin(cmax(x, Counted(-b.v)), b)
+
+
+def coefficients(p: dict) -> dict:
+    """rhs.coefficients, evaluated once per launch (not counted per step)."""
+    c = {k: Counted(v) for k, v in p.items()}
+    for name in ("psi1", "phi", "phi_a"):
+        c["cos_" + name], c["sin_" + name] = Counted(math.cos(p[name])), Counted(math.sin(p[name]))
+    for name in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z", "xi_p"):
+        c["two_" + name] = Counted(2 * p[name])
+    c["e_m_omega"] = Counted(p["e_m"] * p["omega"])
+    c["k_m_eps"] = Counted(p["k_m"] * p["eps"])
+    for i, a in ((1, "a1"), (2, "a2"), (3, "a3")):
+        c[f"mu1a{i}"], c[f"mu2a{i}"] = Counted(p["mu1"] * p[a]), Counted(p["mu2"] * p[a])
+    return c
+
+
+def mesh(s, c, C, S):
+    """rhs.mesh, term for term."""
+    cos_psi = C * c["cos_psi1"] - S * c["sin_psi1"]
+    sin_psi = S * c["cos_psi1"] + C * c["sin_psi1"]
+    cos_phi = C * c["cos_phi"] - S * c["sin_phi"]
+    x_n = (c["a1"] * (s[0] - s[3]) + c["a2"] * (s[1] - s[4]) - c["a3"] * (s[2] - s[5])
+           + s[6] - c["e_m"] * cos_psi)
+    v_n = (c["a1"] * (s[7] - s[10]) + c["a2"] * (s[8] - s[11]) - c["a3"] * (s[9] - s[12])
+           + s[13] + c["e_m_omega"] * sin_psi)
+    force = c["two_xi_p"] * v_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * gap(x_n, c["b"])
+    return x_n, v_n, force
+
+
+def derivative(s, c, C, S):
+    """rhs.derivative, term for term (a leading minus is a negation, which
+    the compiled code folds into the following subtraction: not a flop)."""
+    _, _, force = mesh(s, c, C, S)
+    bj = c["b_j"]
+    cos_pa = C * c["cos_phi_a"] - S * c["sin_phi_a"]
+    return [
+        s[7], s[8], s[9], s[10], s[11], s[12], s[13],
+        -c["two_xi1x"] * s[7] - c["k1x"] * gap(s[0], bj) - c["mu1a1"] * force,
+        -c["two_xi1y"] * s[8] - c["k1y"] * gap(s[1], bj) - c["mu1a2"] * force,
+        -c["two_xi1z"] * s[9] - c["k1z"] * gap(s[2], bj) + c["mu1a3"] * force,
+        -c["two_xi2x"] * s[10] - c["k2x"] * gap(s[3], bj) + c["mu2a1"] * force,
+        -c["two_xi2y"] * s[11] - c["k2y"] * gap(s[4], bj) + c["mu2a2"] * force,
+        -c["two_xi2z"] * s[12] - c["k2z"] * gap(s[5], bj) - c["mu2a3"] * force,
+        c["f_g"] - c["f_a"] * cos_pa - force,
+    ]
+
+
+def contact(x, b):
+    Counted.tally["abs"] += 1
+    Counted.tally["cmp"] += 1
+    return Counted(1.0 if abs(x.v) > b.v else 0.0)
+
+
+def tangent(s, d, c, C, S):
+    """rhs.tangent, term for term (J(s, t) d)."""
+    x_n, _, _ = mesh(s, c, C, S)
+    cos_phi = C * c["cos_phi"] - S * c["sin_phi"]
+    dx_n = c["a1"] * (d[0] - d[3]) + c["a2"] * (d[1] - d[4]) - c["a3"] * (d[2] - d[5]) + d[6]
+    dv_n = c["a1"] * (d[7] - d[10]) + c["a2"] * (d[8] - d[11]) - c["a3"] * (d[9] - d[12]) + d[13]
+    dforce = c["two_xi_p"] * dv_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * contact(x_n, c["b"]) * dx_n
+    bj = c["b_j"]
+    ks = ("k1x", "k1y", "k1z", "k2x", "k2y", "k2z")
+    xs = ("two_xi1x", "two_xi1y", "two_xi1z", "two_xi2x", "two_xi2y", "two_xi2z")
+    mus = ("mu1a1", "mu1a2", "mu1a3", "mu2a1", "mu2a2", "mu2a3")
+    sign = (-1, -1, 1, 1, 1, -1)
+    rows = []
+    for i in range(6):
+        base = -c[xs[i]] * d[7 + i] - c[ks[i]] * contact(s[i], bj) * d[i]
+        rows.append(base - c[mus[i]] * dforce if sign[i] < 0 else base + c[mus[i]] * dforce)
+    return list(d[7:14]) + rows + [-dforce]
+
+
+RK4_A = ((), (0.5,), (0.0, 0.5), (0.0, 0.0, 1.0))
+RK4_B = (1 / 6, 1 / 3, 1 / 3, 1 / 6)
+
+
+def _combine(s, ks, weights, hw):
+    """sweep._stage_state with the products (w h) precomputed in ``hw``."""
+    out = []
+    for comp in range(len(s)):
+        acc = s[comp]
+        for j, w in enumerate(weights):
+            if w != 0.0:
+                acc = acc + hw[w] * ks[j][comp]
+        out.append(acc)
+    return out
+
+
+def count_step(tangent_too: bool = False, observers: bool = False) -> dict:
+    """Operation tally of one RK4 step (optionally with the tangent vector,
+    or the recording window's observers) for the default model."""
+    p = dict(model.DEFAULTS)
+    c = coefficients(p)
+    s0 = model.static_equilibrium(p)
+    s = [Counted(v) for v in s0]
+    d = [Counted(1.0 / math.sqrt(14))] * 14
+    h = Counted(2 * math.pi / p["omega"] / 256)
+    table = [(math.cos(x), math.sin(x)) for x in (0.0, 0.5, 0.5, 1.0)]
+    Counted.tally = Counter()
+    hw = {w: h * w for w in sorted({*RK4_B, 0.5, 1.0})}   # per-step scalars
+    per_step_scalars = sum(Counted.tally[k] for k in FLOP_KINDS)
+    if observers:   # sweep._accumulate: x_n and F at the step start, 14 accumulators
+        x_n, _, force = mesh(s, c, Counted(table[0][0]), Counted(table[0][1]))
+        w = Counted(1 / 256)
+        for q in (x_n, force):
+            cmin(q, 0.0), cmax(q, 0.0), w * q * q + 0.0
+        w + 0.0
+        abs(x_n) <= c["b"]
+        _ = [cmin(abs(s[i]) - c["b_j"], 0.0) for i in range(6)]
+    ks, kds = [], []
+    for st in range(4):
+        y = _combine(s, ks, RK4_A[st], hw)
+        C, S = Counted(table[st][0]), Counted(table[st][1])
+        ks.append(derivative(y, c, C, S))
+        if tangent_too:
+            yd = _combine(d, kds, RK4_A[st], hw)
+            kds.append(tangent(y, yd, c, C, S))
+    _combine(s, ks, RK4_B, hw)
+    if tangent_too:
+        _combine(d, kds, RK4_B, hw)
+    tally = dict(Counted.tally)
+    flops = sum(tally.get(k, 0) for k in FLOP_KINDS)
+    return {"tally": tally, "flops": flops, "per_step_scalar_flops": per_step_scalars,
+            "minmax": tally.get("minmax", 0)}
+
+
+def count_rhs() -> dict:
+    p = dict(model.DEFAULTS)
+    c = coefficients(p)
+    s = [Counted(v) for v in model.static_equilibrium(p)]
+    Counted.tally = Counter()
+    derivative(s, c, Counted(1.0), Counted(0.0))
+    tally = dict(Counted.tally)
+    return {"tally": tally, "flops": sum(tally.get(k, 0) for k in FLOP_KINDS),
+            "minmax": tally.get("minmax", 0)}
+
+
+def summary() -> dict:
+    step = count_step()
+    return {
+        "rhs": count_rhs(),
+        "rk4_step": step,
+        "rk4_step_with_tangent": count_step(tangent_too=True),
+        "rk4_step_with_observers": count_step(observers=True),
+        "flops_per_rk4_step": step["flops"],
+    }
+
+
+def ceiling(n: int = 4096, repeats: int = 3) -> dict:
+    """float64 GEMM rate of numpy's BLAS on all cores: 2 n^3 / t, best of
+    ``repeats`` (after one warm-up product)."""
+    rng = np.random.default_rng(0)
+    a, b = rng.random((n, n)), rng.random((n, n))
+    a @ b
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        a @ b
+        times.append(time.perf_counter() - t0)
+    best = min(times)
+    return {"n": n, "seconds": times, "gflops_best": 2 * n ** 3 / best / 1e9,
+            "gflops_median": 2 * n ** 3 / sorted(times)[len(times) // 2] / 1e9,
+            "loadavg": os.getloadavg()}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=4096)
+    ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--json")
+    args = ap.parse_args(argv)
+    out = summary()
+    out["ceiling"] = ceiling(args.n, args.repeats)
+    print(f"right-hand side: {out['rhs']['flops']} flops + {out['rhs']['minmax']} min/max "
+          f"({out['rhs']['tally']})")
+    for key in ("rk4_step", "rk4_step_with_tangent", "rk4_step_with_observers"):
+        r = out[key]
+        print(f"{key}: {r['flops']} flops ({r['per_step_scalar_flops']} per-step scalars) "
+              f"+ {r['minmax']} min/max; {r['tally']}")
+    c = out["ceiling"]
+    print(f"float64 ceiling: {c['gflops_best']:.1f} GFLOP/s best, {c['gflops_median']:.1f} median "
+          f"({c['n']}x{c['n']} @, {', '.join(f'{t:.2f}' for t in c['seconds'])} s; "
+          f"loadavg {c['loadavg'][0]:.2f})")
+    if args.json:
+        Path(args.json).write_text(json.dumps(out, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -45,6 +45,15 @@ _TANGENT0 = np.full(model.N_STATE, 1.0 / np.sqrt(model.N_STATE))
 _NEVER = 2**30  # a period index no run reaches
 
 
+#: Taichi CPU scheduling measured to be faster here (benchmarks/NOTES.md,
+#: section 6): hand out blocks of 32 trajectories to the threads dynamically
+#: (the default cuts the loop into fixed blocks of >= 512 per thread, so
+#: small batches ran on one core; blocks of 1 made threads write neighbouring
+#: rows of the statistics array: false sharing).
+_CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,
+                   default_cpu_block_dim=32)
+
+
 def init(arch: str = "cpu", *, threads: int | None = None) -> str:
     """Initialise Taichi for ``arch`` (cpu, cuda, vulkan or auto) in float64.
 
@@ -73,7 +82,8 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
         if i:
             ti.reset()
         with contextlib.redirect_stdout(io.StringIO()):  # ti.init prints "Starting on arch=..."
-            ti.init(arch=target, default_fp=ti.f64, default_ip=ti.i32, cpu_max_num_threads=threads)
+            ti.init(arch=target, default_fp=ti.f64, default_ip=ti.i32, cpu_max_num_threads=threads,
+                    **_CPU_TUNING)
         used = names.get(ti.lang.impl.current_cfg().arch, "cpu")
         if used != "cpu":
             break

@@ -33,8 +33,10 @@ def _let(value):
 
 
 def gap(x, b):
-    """f(x; b) = x - clamp(x, -b, b): zero inside the gap, x -/+ b outside."""
-    return x - ti.min(ti.max(x, -b), b)
+    """f(x; b) = x - clamp(x, -b, b): zero inside the gap, x -/+ b outside.
+    The clamp is written with selects: ti.min/ti.max add a NaN compare and a
+    blend per call (benchmarks/NOTES.md, section 6); a NaN x still gives NaN."""
+    return x - ti.select(x < -b, -b, ti.select(x > b, b, x))
 
 
 def coefficients(p: dict):

@@ -95,10 +95,6 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
     return used
 
 
-def current_arch() -> str | None:
-    return _state["arch"]
-
-
 @dataclass
 class Batch:
     """All per-trajectory arrays of one set of trajectories (kernel in/out)."""

@@ -61,7 +61,7 @@ def guard_size(study, force: bool) -> None:
             f"shrink the grid or pass --force")
 
 
-def _open_store(out, study, chunks, shapes, *, resume: bool, force: bool):
+def _open_store(out, study, chunks, shapes, *, force: bool):
     """The chunk store of ``out`` and the ids of its finished chunks."""
     store.check_writable(Path(out))
     old = store.existing_hash(out)
@@ -119,7 +119,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
               "status": ((n,), "i4"), "fail_time": ((n,), "f8"), "final_state": ((n, 14), "f8"),
               "lle": ((n,), "f8")}
     if out is not None:
-        cs, done = _open_store(out, study, chunks, shapes, resume=resume, force=force)
+        cs, done = _open_store(out, study, chunks, shapes, force=force)
     else:
         cs, done = None, {}
         memory = {name: np.zeros(shape, dtype) for name, (shape, dtype) in shapes.items()}

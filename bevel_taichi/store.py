@@ -162,8 +162,6 @@ def read(out: str | os.PathLike) -> tuple[xr.Dataset, dict]:
 
 WORK = ".work"
 MANIFEST = "manifest.json"
-#: Raw per-trajectory arrays of a chunked run, in slot order.
-RAW_FIELDS = ("poincare", "stats", "status", "fail_time", "final_state", "lle")
 
 
 class ChunkStore:

@@ -1,7 +1,7 @@
 """Throughput of the sweep kernels: trajectory RK steps per second.
 
     python benchmarks/bench_engine.py [--trajectories 1000 10000] [--repeats 5]
-                                      [--lanes 1] [--json OUT.json]
+                                      [--lanes 4] [--json OUT.json]
 
 Runs the omega sweep of the default model (0.1..2.5) from the static
 equilibrium, RK4 at 256 steps per period, through engine.Runner (the code
@@ -69,19 +69,19 @@ def main(argv=None) -> int:
     ap.add_argument("--trajectories", type=int, nargs="+", default=[1000, 10000])
     ap.add_argument("--periods", type=int, default=8)
     ap.add_argument("--repeats", type=int, default=5)
-    ap.add_argument("--lanes", type=int, nargs="+", default=[1])
+    ap.add_argument("--lanes", type=int, nargs="+", default=[engine.LANES["cpu"]])
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     bt.init("cpu", threads=args.threads)
     rows = []
     for lanes in args.lanes:
-        engine.LANES = lanes
+        os.environ["BEVEL_TAICHI_LANES"] = str(lanes)
         for n in args.trajectories:
             for recording, tangent in ((False, False), (True, False), (True, True)):
                 rows.append(time_case("rk4", n, args.periods, args.repeats,
                                       recording=recording, tangent=tangent))
-    engine.LANES = 1
+    os.environ.pop("BEVEL_TAICHI_LANES")
     n = min(args.trajectories)
     for tangent in (False, True):
         rows.append(time_case("rk45", n, max(2, args.periods // 4), args.repeats,

@@ -55,6 +55,11 @@ ROOT = HERE.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
+from bevel_taichi.engine import LANES  # noqa: E402
+
+#: the shipped lanes on the CPU: the row every peer is paired with
+SHIPPED = LANES["cpu"]
+SHIPPED_KEY = f"taichi_l{SHIPPED}"
 CHECK_OMEGAS = (0.3, 0.55, 1.8, 2.0)
 TOL_FIXED = 1e-9      # fixed-step RK4 / DOPRI5, same table: rounding only
 TOL_ADAPTIVE = 1e-6   # adaptive at rtol 1e-9 vs the project's rk45 at rtol 1e-11
@@ -127,8 +132,8 @@ def _worker(argv: list[str]) -> dict:
         for lanes in map(int, argv[1].split(",")):
             c = taichi_engine.Contender(lanes)
             out[f"rk4_lanes{lanes}"] = c.compile(p)
-            if lanes == 1:
-                out["rk4_lanes1_tangent"] = c.compile_tangent(p)
+            if lanes == SHIPPED:
+                out[f"rk4_lanes{lanes}_tangent"] = c.compile_tangent(p)
         out["rk45"] = taichi_engine.Contender(method="rk45").compile(p)
         return out
     if kind == "memory":    # RSS of the Runner path at n trajectories
@@ -136,7 +141,7 @@ def _worker(argv: list[str]) -> dict:
         bt.init("cpu")
         rss_init = _rss()["VmRSS"]
         base_p = Problem.sweep(n, 0, 64)
-        runner = taichi_engine.Contender(1).runner(base_p)
+        runner = taichi_engine.Contender(SHIPPED).runner(base_p)
         tiny = base_p.subset(slice(0, 2))
         b = runner.batch(tiny.params, tiny.states)
         runner.advance(b, 0, 1, 0)         # compile (or load from the offline cache)
@@ -168,7 +173,7 @@ def _worker(argv: list[str]) -> dict:
         threads, n, transient, record, repeats = map(int, argv[1:6])
         bt.init("cpu", threads=threads)
         p = Problem.sweep(n, transient, record)
-        c = taichi_engine.Contender(1)
+        c = taichi_engine.Contender(SHIPPED)
         c.compile(p)
         rows = []
         for _ in range(repeats):
@@ -243,7 +248,7 @@ def agreement(contenders: dict, args, report: dict) -> dict:
     from peers.common import Problem
 
     p = Problem.at(CHECK_OMEGAS, args.check_transient, args.check_record)
-    refs = {"rk4": contenders["taichi_l1"][0].run(p)}
+    refs = {"rk4": contenders[SHIPPED_KEY][0].run(p)}
     refs["rk45_tight"] = taichi_engine.reference_rk45(p)
     refs["dopri5_fixed"] = taichi_engine.fixed_dopri5(p)
     out = {}
@@ -326,14 +331,14 @@ def _measure(key, c, p, sub_point):
 
 def throughput(contenders: dict, ok: dict, args, report: dict, ceiling_samples: list) -> dict:
     """Pairs: in every round each peer is timed right next to a fresh Taichi
-    (lanes 1) run, Taichi first in even rounds and second in odd ones, in a
+    (shipped lanes) run, Taichi first in even rounds and second in odd ones, in a
     rotated peer order; the ratio of each pair is one sample."""
     from peers.common import Problem
 
     p = Problem.sweep(args.n, args.transient, args.record)
     sub = np.linspace(0, args.n - 1, args.scipy_points).round().astype(int)
     keys = [k for k, (c, _) in contenders.items() if c is not None and ok.get(k, {}).get("ok")]
-    base_key = "taichi_l1"
+    base_key = SHIPPED_KEY
     taichi = contenders[base_key][0]
     peers = [k for k in keys if k != base_key]
     rows = {k: [] for k in keys}
@@ -398,7 +403,7 @@ def taichi_variants(args, report: dict) -> None:
     from peers.common import Problem
 
     p = Problem.sweep(args.n, 0, args.variant_periods)
-    c = taichi_engine.Contender(1)
+    c = taichi_engine.Contender(SHIPPED)
     runner = c.runner(p)
     cases = {"transient": (False, 10**6), "recording": (False, 0), "tangent_recording": (True, 0)}
     for tangent, _ in cases.values():   # compile both variants first
@@ -437,7 +442,7 @@ def taichi_variants(args, report: dict) -> None:
                             "lyapunov_over_plain": statistics.median(x["ratio"] for x in lyap)}}
     # rk45 (spec default rtol 1e-9, atol 1e-12) against rk4, same grid and window
     q = Problem.sweep(args.rk45_n, 1, 1)
-    rk4 = taichi_engine.Contender(1)
+    rk4 = taichi_engine.Contender(SHIPPED)
     rk45 = taichi_engine.Contender(method="rk45")
     rk4.compile(q)
     rk45.compile(q)
@@ -463,7 +468,7 @@ def scaling(args, report: dict) -> None:
     from peers import taichi_engine
     from peers.common import Problem
 
-    c = taichi_engine.Contender(1)
+    c = taichi_engine.Contender(SHIPPED)
     rows = []
     for n in args.sizes:
         p = Problem.sweep(n, args.scaling_transient, args.scaling_record)
@@ -579,7 +584,7 @@ def print_report(report: dict) -> None:
               f"{r['run_peak_bytes'] / 2**20:6.1f} MiB (+{r['run_increment_bytes'] / 2**20:6.1f} MiB, "
               f"{r['run_increment_bytes'] / r['n']:.0f} B/trajectory; batch arrays "
               f"{r['batch_array_bytes'] / r['n']:.0f} B/trajectory)")
-    print("== Scaling with grid size (Taichi lanes 1) ==")
+    print(f"== Scaling with grid size (Taichi lanes {SHIPPED}) ==")
     for r in report["scaling_n"]:
         print(f"  n={r['n']:>6}: {r['median_s']:8.4f} s, {r['steps_per_s'] / 1e6:6.2f} M steps/s, "
               f"{r['median_s'] / (r['n'] * r['periods']) * 1e6:8.2f} us per trajectory-period, "
@@ -618,13 +623,13 @@ def targets(report: dict) -> list[str]:
     if "numba_scalar_table" in t:
         r, how = headline_ratio(t["numba_scalar_table"])
         lines.append(f"(information) Taichi / {t['numba_scalar_table']['name']}: {r:.2f}x ({how})")
-    rate, how = quiet_rate(t["taichi_l1"], "taichi_l1")
+    rate, how = quiet_rate(t[SHIPPED_KEY], SHIPPED_KEY)
     frac = fl * rate / 1e9 / report["ceiling_gflops"]
     met["ceiling_fraction"] = frac >= TARGETS["ceiling_fraction"]
-    lines.append(f"Taichi lanes 1: {100 * frac:.1f}% of the float64 ceiling ({rate / 1e6:.2f} M steps/s, "
+    lines.append(f"Taichi lanes {SHIPPED}: {100 * frac:.1f}% of the float64 ceiling ({rate / 1e6:.2f} M steps/s, "
                  f"{how}) (target >= 25%): {'met' if met['ceiling_fraction'] else 'NOT met'}")
     report["targets"] = {k: {"target": TARGETS[k], "met": v} for k, v in met.items()}
-    report["ceiling_fraction_taichi_l1"] = frac
+    report["ceiling_fraction_" + SHIPPED_KEY] = frac
     return lines
 
 

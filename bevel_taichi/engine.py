@@ -34,9 +34,10 @@ from .grid import Grid
 ARCHS = ("cpu", "cuda", "vulkan", "auto")
 _state = {"arch": None}
 
-#: Fixed-step kernels hold this many trajectories per thread (SIMD lanes).
-#: 1 is the fastest to compile; see benchmarks/NOTES.md for the trade-off.
-LANES = 1
+#: Trajectories per thread in the fixed-step kernels, by arch: on the CPU
+#: they are the lanes of real SIMD vectors (benchmarks/NOTES.md, section 9);
+#: a GPU already runs one trajectory per thread in lockstep.
+LANES = {"cpu": 4, "cuda": 1, "vulkan": 1}
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
 _STEPS_PER_LAUNCH = 1.0e7
@@ -50,8 +51,10 @@ _NEVER = 2**30  # a period index no run reaches
 #: (the default cuts the loop into fixed blocks of >= 512 per thread, so
 #: small batches ran on one core; blocks of 1 made threads write neighbouring
 #: rows of the statistics array: false sharing).
+#: real_matrix_scalarize=False keeps lane vectors as LLVM vectors, so each
+#: arithmetic operation acts on all lanes in one SIMD instruction (section 9).
 _CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,
-                   default_cpu_block_dim=32)
+                   default_cpu_block_dim=32, real_matrix_scalarize=False)
 
 
 def init(arch: str = "cpu", *, threads: int | None = None) -> str:
@@ -83,7 +86,7 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
             ti.reset()
         with contextlib.redirect_stdout(io.StringIO()):  # ti.init prints "Starting on arch=..."
             ti.init(arch=target, default_fp=ti.f64, default_ip=ti.i32, cpu_max_num_threads=threads,
-                    **_CPU_TUNING)
+                    **(_CPU_TUNING if target == ti.cpu else {}))
         used = names.get(ti.lang.impl.current_cfg().arch, "cpu")
         if used != "cpu":
             break
@@ -93,6 +96,12 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
                          f"(use --arch cpu, or --arch auto to fall back to the CPU)")
     _state["arch"] = used
     return used
+
+
+def lanes() -> int:
+    """Trajectories per thread of the fixed-step kernels for the arch in use
+    (``BEVEL_TAICHI_LANES`` overrides it, for benchmarks)."""
+    return int(os.environ.get("BEVEL_TAICHI_LANES", LANES.get(_state["arch"] or "cpu", 1)))
 
 
 @dataclass
@@ -109,6 +118,7 @@ class Batch:
     lyap: np.ndarray
     step: np.ndarray
     steps: np.ndarray
+    rows: int  # trajectories asked for; the arrays are padded to full lanes
 
     @classmethod
     def new(cls, params: np.ndarray, states: np.ndarray, n_record: int, record_periods: int,
@@ -119,7 +129,7 @@ class Batch:
         pad = lambda a: _pad(a, n)  # noqa: E731
         out = sweep.init_outputs(n, n_record, record_periods)
         return cls(pad(states), pad(params), *out, np.tile(_TANGENT0, (n, 1)),
-                   np.zeros(n), np.zeros(n), np.zeros(n))
+                   np.zeros(n), np.zeros(n), np.zeros(n), params.shape[0])
 
 
 def _pad(a: np.ndarray, n: int) -> np.ndarray:
@@ -159,7 +169,7 @@ class Runner:
         self.rk_steps = 0.0
         self._compiled = set()
         self.fixed = self.integ.method == "rk4"
-        self.lanes = LANES if self.fixed else 1
+        self.lanes = lanes() if self.fixed else 1
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
             self._kernels = {t: sweep.fixed_step_kernel(self.tableau, self.lanes, t) for t in (False, True)}
@@ -198,7 +208,7 @@ class Runner:
             self.compile_seconds += time.perf_counter() - t0
             self._compiled.add(tangent)
         chunk = self._chunk(b.state.shape[0])
-        steps_before = b.steps.sum()
+        steps_before = b.steps[:b.rows].sum()
         q = period0
         while q < period0 + n_periods:
             m = min(chunk, period0 + n_periods - q)
@@ -207,11 +217,11 @@ class Runner:
             self.kernel_seconds += time.perf_counter() - t0
             q += m
             if self.progress is not None:
-                self.progress.update(b.state.shape[0] * m)
+                self.progress.update(b.rows * m)
         if self.fixed:
-            self.rk_steps += float(b.state.shape[0]) * n_periods * self.integ.steps_per_period
+            self.rk_steps += float(b.rows) * n_periods * self.integ.steps_per_period
         else:
-            self.rk_steps += float(b.steps.sum() - steps_before)
+            self.rk_steps += float(b.steps[:b.rows].sum() - steps_before)
 
     def run_window(self, b: Batch, *, lyapunov: bool, align: int | None = None) -> None:
         """Transient plus recorded window for batch ``b``; with ``lyapunov``,

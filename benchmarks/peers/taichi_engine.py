@@ -1,7 +1,8 @@
 """This project's Taichi kernel, through ``engine.Runner`` (the code path of a
 real run, as benchmarks/bench_engine.py uses it): batch, transient plus
-recorded window, observers on. ``lanes`` sets ``engine.LANES`` for the
-Runner it builds (1 is the shipped default).
+recorded window, observers on. ``lanes`` sets the Runner's trajectories per
+thread (``BEVEL_TAICHI_LANES``; the shipped CPU value is
+``engine.LANES["cpu"]``).
 
 Also here: :func:`reference_rk45` (the project's adaptive Dormand–Prince
 kernel at a tight tolerance, the reference for the adaptive contenders) and
@@ -11,6 +12,7 @@ tableau, the reference for scipy's fixed-step-equivalent RK45).
 
 from __future__ import annotations
 
+import os
 import time
 
 import numpy as np
@@ -39,11 +41,13 @@ def study_for(p: Problem, method: str = "rk4", **integration):
 
 
 class Contender:
-    def __init__(self, lanes: int = 1, method: str = "rk4", **integration):
-        self.lanes = lanes
+    def __init__(self, lanes: int | None = None, method: str = "rk4", **integration):
+        from bevel_taichi import engine
+
+        self.lanes = engine.LANES["cpu"] if lanes is None else lanes
         self.method = method
         self.integration = integration
-        self.name = f"{NAME} ({method}" + (f", lanes {lanes})" if method == "rk4" else ")")
+        self.name = f"{NAME} ({method}" + (f", lanes {self.lanes})" if method == "rk4" else ")")
         self._runners: dict = {}
         self.last_kernel_seconds = 0.0
 
@@ -52,12 +56,15 @@ class Contender:
 
         key = (p.transient, p.record, p.steps_per_period)
         if key not in self._runners:
-            old = engine.LANES
-            engine.LANES = self.lanes
+            old = os.environ.get("BEVEL_TAICHI_LANES")
+            os.environ["BEVEL_TAICHI_LANES"] = str(self.lanes)
             try:
                 self._runners[key] = engine.Runner(study_for(p, self.method, **self.integration))
             finally:
-                engine.LANES = old
+                if old is None:
+                    os.environ.pop("BEVEL_TAICHI_LANES")
+                else:
+                    os.environ["BEVEL_TAICHI_LANES"] = old
         return self._runners[key]
 
     def _call(self, p: Problem, lyapunov: bool = False) -> Out:

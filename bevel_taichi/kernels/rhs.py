@@ -1,11 +1,17 @@
 """The model's right-hand side, written as expression builders.
 
 These are plain Python functions over Taichi expressions (scalars or
-``ti.types.vector(L)`` lanes): a kernel calls them while it is compiled, so
-the 14 state components stay separate scalars in registers and no loop over
-components survives into the machine code. They use only arithmetic,
-``ti.min``/``ti.max`` and ``ti.select``, so they are branch-free and work on
-whole lane vectors at once.
+``ti.types.vector(L)`` lanes, one trajectory per lane): a kernel calls them
+while it is compiled, so the 14 state components stay separate variables in
+registers and no loop over components survives into the machine code.
+
+On the CPU the lanes are real SIMD vectors (``ti.init(real_matrix_scalarize=
+False)``: LLVM ``<L x double>`` arithmetic, benchmarks/NOTES.md section 9).
+Taichi 1.7 lowers only the binary arithmetic of such vectors; comparisons,
+selects, min/max, abs, unary minus and math functions abort the compiler. So
+the arithmetic here is written without unary minus, and everything else goes
+through :func:`lanewise`, which applies the scalar operation lane by lane
+(LLVM packs the lanes back together).
 
 The forcing enters through the angle ``theta = omega t`` as the pair
 ``(C, S) = (cos theta, sin theta)``; every phase shift is an angle addition
@@ -20,7 +26,8 @@ Equations: see :mod:`bevel_taichi.model` and docs/model.md.
 from __future__ import annotations
 
 import taichi as ti
-from taichi.lang.impl import expr_init
+from taichi.lang.expr import Expr
+from taichi.lang.impl import expr_init, subscript
 
 
 def _let(value):
@@ -32,11 +39,38 @@ def _let(value):
     return expr_init(value)
 
 
+def n_lanes(x) -> int:
+    """Number of lanes of ``x``: L for a lane vector, 0 for a scalar."""
+    if isinstance(x, ti.Matrix):
+        return x.n
+    if isinstance(x, Expr) and x.is_tensor():
+        return x.get_shape()[0]
+    return 0
+
+
+def lane(x, l: int):
+    """Lane ``l`` of a lane vector (a scalar is the same in every lane)."""
+    return subscript(None, x, l) if n_lanes(x) else x
+
+
+def lanewise(f, *args):
+    """f applied lane by lane to scalars and lane vectors (broadcasting
+    scalars); a plain f(*args) when every argument is a scalar."""
+    width = max(n_lanes(a) for a in args)
+    if not width:
+        return f(*args)
+    return ti.types.vector(width, ti.f64)([f(*(lane(a, l) for a in args)) for l in range(width)])
+
+
+def _gap1(x, b):
+    return x - ti.select(x < -b, -b, ti.select(x > b, b, x))
+
+
 def gap(x, b):
     """f(x; b) = x - clamp(x, -b, b): zero inside the gap, x -/+ b outside.
     The clamp is written with selects: ti.min/ti.max add a NaN compare and a
     blend per call (benchmarks/NOTES.md, section 6); a NaN x still gives NaN."""
-    return x - ti.select(x < -b, -b, ti.select(x > b, b, x))
+    return _let(lanewise(_gap1, x, b))
 
 
 def coefficients(p: dict):
@@ -45,8 +79,8 @@ def coefficients(p: dict):
     would otherwise recompute at every stage."""
     c = {name: _let(value) for name, value in p.items()}
     for name in ("psi1", "phi", "phi_a"):
-        c["cos_" + name] = ti.cos(p[name])
-        c["sin_" + name] = ti.sin(p[name])
+        c["cos_" + name] = lanewise(ti.cos, p[name])
+        c["sin_" + name] = lanewise(ti.sin, p[name])
     for name in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z", "xi_p"):
         c["two_" + name] = 2.0 * p[name]
     c["e_m_omega"] = p["e_m"] * p["omega"]
@@ -77,20 +111,24 @@ def derivative(s, c, C, S):
     cos_pa = C * c["cos_phi_a"] - S * c["sin_phi_a"]
     return [
         s[7], s[8], s[9], s[10], s[11], s[12], s[13],
-        -c["two_xi1x"] * s[7] - c["k1x"] * gap(s[0], bj) - c["mu1a1"] * force,
-        -c["two_xi1y"] * s[8] - c["k1y"] * gap(s[1], bj) - c["mu1a2"] * force,
-        -c["two_xi1z"] * s[9] - c["k1z"] * gap(s[2], bj) + c["mu1a3"] * force,
-        -c["two_xi2x"] * s[10] - c["k2x"] * gap(s[3], bj) + c["mu2a1"] * force,
-        -c["two_xi2y"] * s[11] - c["k2y"] * gap(s[4], bj) + c["mu2a2"] * force,
-        -c["two_xi2z"] * s[12] - c["k2z"] * gap(s[5], bj) - c["mu2a3"] * force,
+        0.0 - c["two_xi1x"] * s[7] - c["k1x"] * gap(s[0], bj) - c["mu1a1"] * force,
+        0.0 - c["two_xi1y"] * s[8] - c["k1y"] * gap(s[1], bj) - c["mu1a2"] * force,
+        0.0 - c["two_xi1z"] * s[9] - c["k1z"] * gap(s[2], bj) + c["mu1a3"] * force,
+        0.0 - c["two_xi2x"] * s[10] - c["k2x"] * gap(s[3], bj) + c["mu2a1"] * force,
+        0.0 - c["two_xi2y"] * s[11] - c["k2y"] * gap(s[4], bj) + c["mu2a2"] * force,
+        0.0 - c["two_xi2z"] * s[12] - c["k2z"] * gap(s[5], bj) - c["mu2a3"] * force,
         c["f_g"] - c["f_a"] * cos_pa - force,
     ]
+
+
+def _contact1(x, b):
+    return ti.select(ti.abs(x) > b, 1.0, 0.0)
 
 
 def _contact(x, b):
     """d f(x; b)/dx: 1 outside the gap, 0 inside (the kink itself, a set of
     measure zero, counts as inside)."""
-    return ti.select(ti.abs(x) > b, 1.0, 0.0)
+    return _let(lanewise(_contact1, x, b))
 
 
 def tangent(s, d, c, C, S):
@@ -111,11 +149,11 @@ def tangent(s, d, c, C, S):
     bj = c["b_j"]
     return [
         d[7], d[8], d[9], d[10], d[11], d[12], d[13],
-        -c["two_xi1x"] * d[7] - c["k1x"] * _contact(s[0], bj) * d[0] - c["mu1a1"] * dforce,
-        -c["two_xi1y"] * d[8] - c["k1y"] * _contact(s[1], bj) * d[1] - c["mu1a2"] * dforce,
-        -c["two_xi1z"] * d[9] - c["k1z"] * _contact(s[2], bj) * d[2] + c["mu1a3"] * dforce,
-        -c["two_xi2x"] * d[10] - c["k2x"] * _contact(s[3], bj) * d[3] + c["mu2a1"] * dforce,
-        -c["two_xi2y"] * d[11] - c["k2y"] * _contact(s[4], bj) * d[4] + c["mu2a2"] * dforce,
-        -c["two_xi2z"] * d[12] - c["k2z"] * _contact(s[5], bj) * d[5] - c["mu2a3"] * dforce,
-        -dforce,
+        0.0 - c["two_xi1x"] * d[7] - c["k1x"] * _contact(s[0], bj) * d[0] - c["mu1a1"] * dforce,
+        0.0 - c["two_xi1y"] * d[8] - c["k1y"] * _contact(s[1], bj) * d[1] - c["mu1a2"] * dforce,
+        0.0 - c["two_xi1z"] * d[9] - c["k1z"] * _contact(s[2], bj) * d[2] + c["mu1a3"] * dforce,
+        0.0 - c["two_xi2x"] * d[10] - c["k2x"] * _contact(s[3], bj) * d[3] + c["mu2a1"] * dforce,
+        0.0 - c["two_xi2y"] * d[11] - c["k2y"] * _contact(s[4], bj) * d[4] + c["mu2a2"] * dforce,
+        0.0 - c["two_xi2z"] * d[12] - c["k2z"] * _contact(s[5], bj) * d[5] - c["mu2a3"] * dforce,
+        0.0 - dforce,
     ]

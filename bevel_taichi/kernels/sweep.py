@@ -56,6 +56,8 @@ BEARING_COORDS = ("x1", "y1", "z1", "x2", "y2", "z2")
 #: |q| - b_j (<= 0: that bearing lost contact inside its clearance).
 STATS_FIELDS = ("x_n_min", "x_n_max", "x_n_sumsq", "F_min", "F_max", "F_sumsq", "weight",
                 "separated") + tuple(f"{q}_gap_min" for q in BEARING_COORDS)
+#: Initial value of each window statistic (identity of its min/max/sum).
+STATS_START = (np.inf, -np.inf, 0.0, np.inf, -np.inf, 0.0, 0.0, 0.0) + (np.inf,) * len(BEARING_COORDS)
 N_PARAMS = len(PARAM_NAMES)
 #: Index of each recordable quantity in ``rec_codes``.
 RECORD_CODES = {name: i for i, name in enumerate(RECORDABLE)}
@@ -77,10 +79,7 @@ def forcing_table(steps_per_period: int, tableau: ButcherTableau) -> np.ndarray:
 
 def init_outputs(n: int, n_record: int, record_periods: int):
     """Fresh (poincare, stats, status, fail_time) arrays for n trajectories."""
-    stats = np.zeros((n, len(STATS_FIELDS)))
-    stats[:, [0, 3]] = np.inf
-    stats[:, [1, 4]] = -np.inf
-    stats[:, 8:] = np.inf
+    stats = np.tile(np.array(STATS_START), (n, 1))
     return (np.full((n, n_record, record_periods), np.nan), stats,
             np.zeros(n, np.int32), np.full(n, np.nan))
 
@@ -104,24 +103,27 @@ def _stage_state(s, ks, weights, h):
     return out
 
 
-@ti.func
-def _accumulate(stats: ti.template(), i, w, x_n, force, b, bj, x1, y1, z1, x2, y2, z2):
-    """Add one observation with weight ``w`` to the window statistics."""
-    stats[i, 0] = ti.min(stats[i, 0], x_n)
-    stats[i, 1] = ti.max(stats[i, 1], x_n)
-    stats[i, 2] += w * x_n * x_n
-    stats[i, 3] = ti.min(stats[i, 3], force)
-    stats[i, 4] = ti.max(stats[i, 4], force)
-    stats[i, 5] += w * force * force
-    stats[i, 6] += w
-    if ti.abs(x_n) <= b:
-        stats[i, 7] += w
-    stats[i, 8] = ti.min(stats[i, 8], ti.abs(x1) - bj)
-    stats[i, 9] = ti.min(stats[i, 9], ti.abs(y1) - bj)
-    stats[i, 10] = ti.min(stats[i, 10], ti.abs(z1) - bj)
-    stats[i, 11] = ti.min(stats[i, 11], ti.abs(x2) - bj)
-    stats[i, 12] = ti.min(stats[i, 12], ti.abs(y2) - bj)
-    stats[i, 13] = ti.min(stats[i, 13], ti.abs(z2) - bj)
+def _at_most(x, bound):
+    """1.0 where x <= bound, else 0.0 (also for a NaN x)."""
+    return ti.select(x <= bound, 1.0, 0.0)
+
+
+def _kept(x, ok):
+    """x where the flag ok is set, else 0.0."""
+    return ti.select(ok != 0.0, x, 0.0)
+
+
+def _observe(acc, w, x_n, force, b, bj, bearings):
+    """Window statistics ``acc`` (list in STATS_FIELDS order, scalars or
+    lane vectors) updated with one observation of weight ``w``; returns the
+    new list. min/max/compare go lane by lane (see rhs.lanewise)."""
+    lw = rhs.lanewise
+    new = [lw(ti.min, acc[0], x_n), lw(ti.max, acc[1], x_n), acc[2] + w * x_n * x_n,
+           lw(ti.min, acc[3], force), lw(ti.max, acc[4], force), acc[5] + w * force * force,
+           acc[6] + w, acc[7] + lw(lambda x, bb: ti.select(ti.abs(x) <= bb, w, 0.0), x_n, b)]
+    new += [lw(lambda a, q, bb: ti.min(a, ti.abs(q) - bb), acc[8 + j], bearings[j], bj)
+            for j in range(len(BEARING_COORDS))]
+    return new
 
 
 def _quiet_compile(kernel):
@@ -148,7 +150,9 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     L = lanes
     vec = ti.types.vector(L, f64)
     n_codes = len(RECORDABLE)
+    n_stats = len(STATS_FIELDS)
     two_pi = 2.0 * math.pi
+    lane, lanewise = rhs.lane, rhs.lanewise
 
     @ti.kernel
     def sweep(state: arr2, params: arr2, table: arr3, period0: ti.i32, n_periods: ti.i32,
@@ -161,6 +165,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
             s = [vec([state[base + l, k] for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
             d = [vec([tangent_vec[base + l, k] if ti.static(tangent) else 0.0
                       for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
+            acc = [vec([stats[base + l, j] for l in ti.static(range(L))]) for j in ti.static(range(n_stats))]
             p = {name: vec([params[base + l, j] for l in ti.static(range(L))])
                  for j, name in ti.static(enumerate(PARAM_NAMES))}
             c = rhs.coefficients(p)
@@ -173,9 +178,9 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                     if recording:
                         C0, S0 = table[n, 0, 0], table[n, 0, 1]
                         x_n, _, force = rhs.mesh(s, c, C0, S0)
-                        for l in ti.static(range(L)):
-                            _accumulate(stats, base + l, weight, x_n[l], force[l], p["b"][l],
-                                        p["b_j"][l], s[0][l], s[1][l], s[2][l], s[3][l], s[4][l], s[5][l])
+                        acc_new = _observe(acc, weight, x_n, force, c["b"], c["b_j"], s[:6])
+                        for j in ti.static(range(n_stats)):
+                            acc[j] = acc_new[j]
                         if n == 0:
                             values = _recordables(s, c, C0, S0)
                             for r in range(rec_codes.shape[0]):
@@ -183,7 +188,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                                 for m in ti.static(range(n_codes)):
                                     if code == m:
                                         for l in ti.static(range(L)):
-                                            poincare[base + l, r, q - transient] = values[m][l]
+                                            poincare[base + l, r, q - transient] = lane(values[m], l)
                     ks, kds = [], []
                     for st in ti.static(range(tableau.stages)):
                         y = _stage_state(s, ks, tableau.a[st], h)
@@ -206,29 +211,31 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                         norm2 = d[0] * d[0]
                         for k in ti.static(range(1, N_STATE)):
                             norm2 += d[k] * d[k]
-                        norm = ti.sqrt(norm2)
+                        norm = lanewise(ti.sqrt, norm2)
                         if q >= lyap_from:
                             for l in ti.static(range(L)):
-                                lyap[base + l] += ti.log(norm[l])
+                                lyap[base + l] += ti.log(lane(norm, l))
                         for k in ti.static(range(N_STATE)):
                             d[k] = d[k] / norm
                 # divergence check once per period: |s|_1 <= bound, NaN-safe
-                norm1 = ti.abs(s[0])
+                norm1 = lanewise(ti.abs, s[0])
                 for k in ti.static(range(1, N_STATE)):
-                    norm1 += ti.abs(s[k])
-                ok = norm1 <= bound
+                    norm1 += lanewise(ti.abs, s[k])
+                ok = lanewise(_at_most, norm1, bound)
                 for l in ti.static(range(L)):
-                    if not ok[l] and status[base + l] == 0:
+                    if lane(ok, l) == 0.0 and status[base + l] == 0:
                         status[base + l] = 1
-                        fail_time[base + l] = (q + 1) * period[l]
+                        fail_time[base + l] = (q + 1) * lane(period, l)
                 for k in ti.static(range(N_STATE)):
-                    s[k] = ti.select(ok, s[k], 0.0)
-                    d[k] = ti.select(ok, d[k], 0.0)
-            for k in ti.static(range(N_STATE)):
-                for l in ti.static(range(L)):
-                    state[base + l, k] = s[k][l]
+                    s[k] = lanewise(_kept, s[k], ok)
+                    d[k] = lanewise(_kept, d[k], ok)
+            for l in ti.static(range(L)):
+                for k in ti.static(range(N_STATE)):
+                    state[base + l, k] = lane(s[k], l)
                     if ti.static(tangent):
-                        tangent_vec[base + l, k] = d[k][l]
+                        tangent_vec[base + l, k] = lane(d[k], l)
+                for j in ti.static(range(n_stats)):
+                    stats[base + l, j] = lane(acc[j], l)
 
     return _quiet_compile(sweep)
 
@@ -255,6 +262,7 @@ def adaptive_kernel(tableau: ButcherTableau, tangent: bool = False):
     if tableau.b_error is None or not tableau.fsal:
         raise ValueError(f"{tableau.name}: adaptive kernel needs an FSAL embedded pair")
     n_codes = len(RECORDABLE)
+    n_stats = len(STATS_FIELDS)
     two_pi = 2.0 * math.pi
     exponent = -1.0 / tableau.order  # the error estimate is of order p-1: h ~ err^(-1/p)
     last = tableau.stages - 1
@@ -267,6 +275,7 @@ def adaptive_kernel(tableau: ButcherTableau, tangent: bool = False):
         for i in range(state.shape[0]):
             s = [state[i, k] for k in ti.static(range(N_STATE))]
             d = [tangent_vec[i, k] if ti.static(tangent) else 0.0 for k in ti.static(range(N_STATE))]
+            acc = [stats[i, j] for j in ti.static(range(n_stats))]
             p = {name: params[i, j] for j, name in ti.static(enumerate(PARAM_NAMES))}
             c = rhs.coefficients(p)
             omega = p["omega"]
@@ -304,8 +313,9 @@ def adaptive_kernel(tableau: ButcherTableau, tangent: bool = False):
                         n_taken += 1.0
                         if e <= 1.0:
                             if recording:
-                                _accumulate(stats, i, hh / period, x_n, force, p["b"], p["b_j"],
-                                            s[0], s[1], s[2], s[3], s[4], s[5])
+                                acc_new = _observe(acc, hh / period, x_n, force, c["b"], c["b_j"], s[:6])
+                                for j in ti.static(range(n_stats)):
+                                    acc[j] = acc_new[j]
                             if ti.static(tangent):
                                 kds = []
                                 for st in ti.static(range(tableau.stages)):
@@ -356,6 +366,8 @@ def adaptive_kernel(tableau: ButcherTableau, tangent: bool = False):
                 state[i, k] = s[k]
                 if ti.static(tangent):
                     tangent_vec[i, k] = d[k]
+            for j in ti.static(range(n_stats)):
+                stats[i, j] = acc[j]
             step[i] = h
             steps[i] = n_taken
 

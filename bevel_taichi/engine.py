@@ -169,12 +169,12 @@ class Runner:
         self.rk_steps = 0.0
         self._compiled = set()
         self.fixed = self.integ.method == "rk4"
-        self.lanes = lanes() if self.fixed else 1
+        self.lanes = lanes()
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
             self._kernels = {t: sweep.fixed_step_kernel(self.tableau, self.lanes, t) for t in (False, True)}
         else:
-            self._kernels = {t: sweep.adaptive_kernel(self.tableau, t) for t in (False, True)}
+            self._kernels = {t: sweep.adaptive_kernel(self.tableau, self.lanes, t) for t in (False, True)}
 
     def batch(self, params: np.ndarray, states: np.ndarray) -> Batch:
         return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes)
@@ -355,19 +355,29 @@ def _tangent_copies(study, params_rows: np.ndarray, states: np.ndarray, runner: 
     return b
 
 
+#: Points per monodromy batch (x 14 tangent copies, ~1.1 kB each): bounds the
+#: memory of Floquet multipliers over a large grid (~64 MB per batch) while
+#: keeping launches long (benchmarks/NOTES.md, section 10).
+MONODROMY_BLOCK = 4096
+
+
 def monodromy(study, params_rows: np.ndarray, states: np.ndarray, periods: int) -> np.ndarray:
     """(m, 14, 14) monodromy matrices over ``periods`` periods, starting from
     ``states`` at a period start: column j is the image of e_j under the
-    linearised flow. Their eigenvalues are the Floquet multipliers."""
+    linearised flow. Their eigenvalues are the Floquet multipliers. Points
+    run in blocks of :data:`MONODROMY_BLOCK`."""
     if _state["arch"] is None:
         init(study.arch)
     runner = Runner(study)
     m, k = len(params_rows), model.N_STATE
-    b = _tangent_copies(study, params_rows, states, runner)
-    _guard(runner.advance, b, 0, periods, _NEVER, tangent=True, renormalize=False)
-    cols = b.tangent[: m * k].reshape(m, k, k)          # [point, copy j, component]
-    out = np.transpose(cols, (0, 2, 1))
-    out[b.status[: m * k].reshape(m, k).any(axis=1)] = np.nan
+    out = np.empty((m, k, k))
+    for a in range(0, m, MONODROMY_BLOCK):
+        z = min(a + MONODROMY_BLOCK, m)
+        b = _tangent_copies(study, params_rows[a:z], states[a:z], runner)
+        _guard(runner.advance, b, 0, periods, _NEVER, tangent=True, renormalize=False)
+        cols = b.tangent[: (z - a) * k].reshape(z - a, k, k)      # [point, copy j, component]
+        out[a:z] = np.transpose(cols, (0, 2, 1))
+        out[a:z][b.status[: (z - a) * k].reshape(z - a, k).any(axis=1)] = np.nan
     return out
 
 

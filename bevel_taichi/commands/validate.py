@@ -5,10 +5,12 @@ from __future__ import annotations
 from ..spec import Study, load_study
 
 #: Nominal rk4 rate on one core (trajectory-steps per second), used only for
-#: the estimate `validate` prints; see benchmarks/NOTES.md for measurements.
-NOMINAL_STEPS_PER_S_PER_CORE = 1.0e7
-#: rk45 takes roughly this many attempted steps per rk4 step of equal work.
-RK45_STEP_COST = 3.0
+#: the estimate `validate` prints: the 1e5-point map ran at 37 M per core with
+#: its Lyapunov periods (benchmarks/NOTES.md, sections 9-10).
+NOMINAL_STEPS_PER_S_PER_CORE = 3.5e7
+#: An rk45 period (rtol 1e-9) costs about this many rk4 periods at 256 steps
+#: (measured 4.3x, NOTES.md section 10).
+RK45_STEP_COST = 4.3
 
 
 def estimate(study: Study, cores: int = 1) -> dict:

@@ -59,7 +59,8 @@ def lanewise(f, *args):
     width = max(n_lanes(a) for a in args)
     if not width:
         return f(*args)
-    return ti.types.vector(width, ti.f64)([f(*(lane(a, l) for a in args)) for l in range(width)])
+    args = [_let(a) if n_lanes(a) else a for a in args]   # subscript variables, not expression trees
+    return _let(ti.types.vector(width, ti.f64)([f(*(lane(a, l) for a in args)) for l in range(width)]))
 
 
 def _gap1(x, b):

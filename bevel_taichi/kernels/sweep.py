@@ -113,16 +113,29 @@ def _kept(x, ok):
     return ti.select(ok != 0.0, x, 0.0)
 
 
-def _observe(acc, w, x_n, force, b, bj, bearings):
+def _observe(acc, w, x_n, force, b, bj, bearings, mask=1.0):
     """Window statistics ``acc`` (list in STATS_FIELDS order, scalars or
     lane vectors) updated with one observation of weight ``w``; returns the
-    new list. min/max/compare go lane by lane (see rhs.lanewise)."""
+    new list. Lanes where ``mask`` is 0 are left as they are (``w`` must be 0
+    there too). min/max/compare go lane by lane (see rhs.lanewise)."""
     lw = rhs.lanewise
-    new = [lw(ti.min, acc[0], x_n), lw(ti.max, acc[1], x_n), acc[2] + w * x_n * x_n,
-           lw(ti.min, acc[3], force), lw(ti.max, acc[4], force), acc[5] + w * force * force,
-           acc[6] + w, acc[7] + lw(lambda x, bb: ti.select(ti.abs(x) <= bb, w, 0.0), x_n, b)]
-    new += [lw(lambda a, q, bb: ti.min(a, ti.abs(q) - bb), acc[8 + j], bearings[j], bj)
-            for j in range(len(BEARING_COORDS))]
+
+    def lower(a, x, m):
+        return ti.select(m != 0.0, ti.min(a, x), a)
+
+    def upper(a, x, m):
+        return ti.select(m != 0.0, ti.max(a, x), a)
+
+    def clearance(a, q, bb, m):
+        return ti.select(m != 0.0, ti.min(a, ti.abs(q) - bb), a)
+
+    def separated(x, bb, ww):
+        return ti.select(ti.abs(x) <= bb, ww, 0.0)
+
+    new = [lw(lower, acc[0], x_n, mask), lw(upper, acc[1], x_n, mask), acc[2] + w * x_n * x_n,
+           lw(lower, acc[3], force, mask), lw(upper, acc[4], force, mask), acc[5] + w * force * force,
+           acc[6] + w, acc[7] + lw(separated, x_n, b, w)]
+    new += [lw(clearance, acc[8 + j], bearings[j], bj, mask) for j in range(len(BEARING_COORDS))]
     return new
 
 
@@ -240,136 +253,237 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     return _quiet_compile(sweep)
 
 
+def _magnitude(x):
+    """|x| as sqrt(x * x): exact in binary floating point while x * x neither
+    overflows nor underflows, and (unlike abs) it compiles on SIMD lanes."""
+    return ti.sqrt(x * x)
+
+
 def _error_norm(s, s_new, err, rtol, atol):
-    """RMS of err_k / (atol + rtol max(|s_k|, |s_new_k|)) (Hairer's norm)."""
+    """RMS of err_k / (atol + rtol max(|s_k|, |s_new_k|)) (Hairer's norm), in
+    lane arithmetic only: max(a, b) = (a + b + |a - b|) / 2 (to rounding)."""
     acc = 0.0
     for comp in range(N_STATE):
-        scale = atol + rtol * ti.max(ti.abs(s[comp]), ti.abs(s_new[comp]))
-        acc = acc + (err[comp] / scale) ** 2
-    return ti.sqrt(acc / N_STATE)
+        a, b = _magnitude(s[comp]), _magnitude(s_new[comp])
+        scale = atol + rtol * (0.5 * (a + b + _magnitude(a - b)))
+        ratio = err[comp] / scale
+        acc = acc + ratio * ratio
+    return ti.sqrt(acc * (1.0 / N_STATE))
+
+
+#: Largest adaptive step, as a fraction of the period: keeps omega h <= pi/8,
+#: where the series in :func:`_cos_sin_small` is exact to rounding.
+MAX_STEP_FRACTION = 1.0 / 16.0
+
+
+def _cos_sin_small(x):
+    """(cos x, sin x) for |x| <= pi/8 by their Taylor series to x^14 / x^15
+    (first omitted terms < 2e-20): plain arithmetic, so lane vectors stay in
+    SIMD registers where a libm call would run lane by lane."""
+    x2 = x * x
+    cos, sin = 1.0, 1.0
+    for k in range(7, 0, -1):
+        cos = 1.0 - x2 * (1.0 / ((2 * k - 1) * (2 * k))) * cos
+        sin = 1.0 - x2 * (1.0 / ((2 * k) * (2 * k + 1))) * sin
+    return cos, x * sin
+
+
+def _rotate(C, S, cos_d, sin_d):
+    """(cos, sin)(theta + d) from (cos, sin) theta and (cos, sin) d."""
+    return C * cos_d - S * sin_d, S * cos_d + C * sin_d
+
+
+def _below(x, bound):
+    """1.0 where x < bound, else 0.0."""
+    return ti.select(x < bound, 1.0, 0.0)
+
+
+def _above(x, bound):
+    """1.0 where x > bound or x is NaN (not x <= bound), else 0.0."""
+    return ti.select(x <= bound, 0.0, 1.0)
+
+
+def _at_least(x, bound):
+    """1.0 where x >= bound, else 0.0 (lane masks are float vectors: see
+    rhs.lanewise; a vector compare would not compile)."""
+    return ti.select(x >= bound, 1.0, 0.0)
+
+
+def _pick(mask, a, b):
+    """a where mask != 0, else b."""
+    return ti.select(mask != 0.0, a, b)
 
 
 @functools.cache
-def adaptive_kernel(tableau: ButcherTableau, tangent: bool = False):
-    """Build the adaptive (embedded pair) sweep kernel, one trajectory per
-    thread. ``tableau`` must have ``b_error`` and be FSAL (Dormand–Prince).
+def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = False):
+    """Build the adaptive (embedded pair) sweep kernel, ``lanes`` trajectories
+    per thread with their own step sizes. ``tableau`` must have ``b_error``
+    and be FSAL (Dormand–Prince).
 
     Arguments: as the fixed-step kernel without ``table``, then step (n,)
     in/out (last step size, <= 0 for "start at T/h0_div"), steps (n,) in/out
     (attempted steps, float), h0_div, rtol, atol, max_steps. The tangent
     vector, if any, rides along the accepted steps (not in the error norm).
+
+    Every lane attempts a step until all lanes of the thread have reached
+    the period's end; a lane that is done (or failed) is masked, so one slow
+    lane costs its neighbours idle steps. The forcing angle is carried by
+    rotation (reset to exactly 0 at each period start) and the stage angles
+    come from :func:`_cos_sin_small`, so no trig call is made per step; steps
+    are capped at :data:`MAX_STEP_FRACTION` of the period for that series.
     """
     if tableau.b_error is None or not tableau.fsal:
         raise ValueError(f"{tableau.name}: adaptive kernel needs an FSAL embedded pair")
+    L = lanes
+    vec = ti.types.vector(L, f64)
     n_codes = len(RECORDABLE)
     n_stats = len(STATS_FIELDS)
     two_pi = 2.0 * math.pi
     exponent = -1.0 / tableau.order  # the error estimate is of order p-1: h ~ err^(-1/p)
     last = tableau.stages - 1
+    lane, lanewise = rhs.lane, rhs.lanewise
+
+    def next_step(hh, e, accepted):
+        """Step size after a step with error norm e: hh * 0.9 e^(-1/p), at most
+        5x after an accepted step, at least 0.2x after a rejected one (one
+        power per step); a NaN e (state not finite) gives 0 (underflow)."""
+        factor = 0.9 * (e + 1e-10) ** exponent
+        return ti.select(accepted != 0.0, hh * ti.min(5.0, factor),
+                         ti.select(e == e, hh * ti.max(0.2, factor), 0.0))
+
+    def fail_code(active, n_taken, h, period, max_steps):   # 2: step budget spent, 3: step underflow
+        return ti.select(active != 0.0,
+                         ti.select(n_taken > max_steps, 2.0, ti.select(h < 1e-13 * period, 3.0, 0.0)), 0.0)
+
+    def shrink(hh, e):     # after a rejected one; a NaN error (state not finite) gives 0
+        return ti.select(e == e, hh * ti.max(0.2, 0.9 * e ** exponent), 0.0)
 
     @ti.kernel
     def sweep(state: arr2, params: arr2, period0: ti.i32, n_periods: ti.i32, transient: ti.i32,
               rec_codes: iarr1, poincare: arr3, stats: arr2, status: iarr1, fail_time: arr1,
               bound: f64, tangent_vec: arr2, lyap: arr1, lyap_from: ti.i32, renormalize: ti.i32,
               step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64, max_steps: f64):
-        for i in range(state.shape[0]):
-            s = [state[i, k] for k in ti.static(range(N_STATE))]
-            d = [tangent_vec[i, k] if ti.static(tangent) else 0.0 for k in ti.static(range(N_STATE))]
-            acc = [stats[i, j] for j in ti.static(range(n_stats))]
-            p = {name: params[i, j] for j, name in ti.static(enumerate(PARAM_NAMES))}
+        for g in range(state.shape[0] // L):
+            base = g * L
+            s = [vec([state[base + l, k] for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
+            d = [vec([tangent_vec[base + l, k] if ti.static(tangent) else 0.0
+                      for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
+            acc = [vec([stats[base + l, j] for l in ti.static(range(L))]) for j in ti.static(range(n_stats))]
+            p = {name: vec([params[base + l, j] for l in ti.static(range(L))])
+                 for j, name in ti.static(enumerate(PARAM_NAMES))}
+            live = vec([ti.select(status[base + l] == 0, 1.0, 0.0) for l in ti.static(range(L))])
             c = rhs.coefficients(p)
             omega = p["omega"]
             period = two_pi / omega
-            h = step[i]
-            if h <= 0.0:
-                h = period / h0_div
+            h_max = period * MAX_STEP_FRACTION
+            h = vec([step[base + l] for l in ti.static(range(L))])
+            h = lanewise(ti.min, lanewise(_pick, lanewise(_at_least, h, 1e-300), h, period / h0_div), h_max)
+            n_taken = vec([steps[base + l] for l in ti.static(range(L))])
             k1 = rhs.derivative(s, c, 1.0, 0.0)   # omega t = 0 mod 2 pi at a period start
-            n_taken = steps[i]
             for q in range(period0, period0 + n_periods):
-                if status[i] == 0:
-                    recording = q >= transient
+                recording = q >= transient
+                if recording:
+                    values = _recordables(s, c, 1.0, 0.0)
+                    for r in range(rec_codes.shape[0]):
+                        code = rec_codes[r]
+                        for m in ti.static(range(n_codes)):
+                            if code == m:
+                                for l in ti.static(range(L)):
+                                    poincare[base + l, r, q - transient] = lane(values[m], l)
+                tau = vec([0.0 for _ in ti.static(range(L))])
+                C = vec([1.0 for _ in ti.static(range(L))])
+                S = vec([0.0 for _ in ti.static(range(L))])
+                active = live * 1.0
+                n_active = lane(active, 0)
+                for l in ti.static(range(1, L)):
+                    n_active += lane(active, l)
+                while n_active > 0.0:
+                    left = period - tau
+                    hh = lanewise(ti.min, h, left) * active
+                    hits_end = lanewise(_at_least, hh, left)
+                    wd = omega * hh
+                    ks = [k1]
+                    CS = [(C, S)]
+                    for st in ti.static(range(1, tableau.stages)):
+                        y = _stage_state(s, ks, tableau.a[st], hh)
+                        Cs, Ss = C, S
+                        if ti.static(tableau.c[st] != 0.0):
+                            cos_d, sin_d = _cos_sin_small(wd * tableau.c[st])
+                            Cs, Ss = _rotate(C, S, cos_d, sin_d)
+                        CS.append((Cs, Ss))
+                        k_st = rhs.derivative(y, c, Cs, Ss)
+                        ks.append(k_st)
+                    s_new = _stage_state(s, ks, tableau.b, hh)
+                    err = _stage_state([0.0] * N_STATE, ks, tableau.b_error, hh)
+                    e = _error_norm(s, s_new, err, rtol, atol)
+                    n_taken += active
+                    accept = active * lanewise(_at_most, e, 1.0)
                     if recording:
-                        values = _recordables(s, c, 1.0, 0.0)
-                        for r in range(rec_codes.shape[0]):
-                            code = rec_codes[r]
-                            for m in ti.static(range(n_codes)):
-                                if code == m:
-                                    poincare[i, r, q - transient] = values[m]
-                    tau = 0.0
-                    while tau < period and status[i] == 0:
-                        hh = ti.min(h, period - tau)
-                        hits_end = hh >= period - tau
-                        theta = omega * tau
-                        x_n, _, force = rhs.mesh(s, c, ti.cos(theta), ti.sin(theta))
-                        ks = [k1]
-                        for st in ti.static(range(1, tableau.stages)):
+                        x_n, _, force = rhs.mesh(s, c, C, S)
+                        acc_new = _observe(acc, accept * hh / period, x_n, force, c["b"], c["b_j"],
+                                           s[:6], accept)
+                        for j in ti.static(range(n_stats)):
+                            acc[j] = acc_new[j]
+                    if ti.static(tangent):
+                        kds = []
+                        for st in ti.static(range(tableau.stages)):
                             y = _stage_state(s, ks, tableau.a[st], hh)
-                            th_s = omega * (tau + tableau.c[st] * hh)
-                            k_st = rhs.derivative(y, c, ti.cos(th_s), ti.sin(th_s))
-                            ks.append(k_st)
-                        s_new = _stage_state(s, ks, tableau.b, hh)
-                        err = _stage_state([0.0] * N_STATE, ks, tableau.b_error, hh)
-                        e = _error_norm(s, s_new, err, rtol, atol)
-                        n_taken += 1.0
-                        if e <= 1.0:
-                            if recording:
-                                acc_new = _observe(acc, hh / period, x_n, force, c["b"], c["b_j"], s[:6])
-                                for j in ti.static(range(n_stats)):
-                                    acc[j] = acc_new[j]
-                            if ti.static(tangent):
-                                kds = []
-                                for st in ti.static(range(tableau.stages)):
-                                    y = _stage_state(s, ks, tableau.a[st], hh)
-                                    th_s = omega * (tau + tableau.c[st] * hh)
-                                    yd = _stage_state(d, kds, tableau.a[st], hh)
-                                    kd_st = rhs.tangent(y, yd, c, ti.cos(th_s), ti.sin(th_s))
-                                    kds.append(kd_st)
-                                d_new = _stage_state(d, kds, tableau.b, hh)
-                                for k in ti.static(range(N_STATE)):
-                                    d[k] = d_new[k]
-                            if hits_end:
-                                tau = period
-                            else:
-                                tau += hh
-                            for k in ti.static(range(N_STATE)):
-                                s[k] = s_new[k]
-                                k1[k] = ks[last][k]
-                            h = hh * ti.min(5.0, 0.9 * (e + 1e-10) ** exponent)
-                        else:
-                            h = hh * ti.max(0.2, 0.9 * e ** exponent)
-                            if not (e == e):   # NaN error: the state is no longer finite
-                                h = 0.0
-                        if n_taken > max_steps:
-                            status[i] = 2
-                            fail_time[i] = q * period + tau
-                        elif h < 1e-13 * period:
-                            status[i] = 3
-                            fail_time[i] = q * period + tau
-                    if status[i] == 0:
-                        norm1 = 0.0
+                            yd = _stage_state(d, kds, tableau.a[st], hh)
+                            kd_st = rhs.tangent(y, yd, c, CS[st][0], CS[st][1])
+                            kds.append(kd_st)
+                        d_new = _stage_state(d, kds, tableau.b, hh)
                         for k in ti.static(range(N_STATE)):
-                            norm1 += ti.abs(s[k])
-                        if not norm1 <= bound:
-                            status[i] = 1
-                            fail_time[i] = (q + 1) * period
-                        if ti.static(tangent):
-                            if renormalize:
-                                norm2 = 0.0
-                                for k in ti.static(range(N_STATE)):
-                                    norm2 += d[k] * d[k]
-                                norm = ti.sqrt(norm2)
-                                if q >= lyap_from:
-                                    lyap[i] += ti.log(norm)
-                                for k in ti.static(range(N_STATE)):
-                                    d[k] = d[k] / norm
-            for k in ti.static(range(N_STATE)):
-                state[i, k] = s[k]
+                            d[k] = lanewise(_pick, accept, d_new[k], d[k])
+                    for k in ti.static(range(N_STATE)):
+                        s[k] = lanewise(_pick, accept, s_new[k], s[k])
+                        k1[k] = lanewise(_pick, accept, ks[last][k], k1[k])
+                    C_new, S_new = CS[last]
+                    C = lanewise(_pick, accept, C_new, C)
+                    S = lanewise(_pick, accept, S_new, S)
+                    tau = lanewise(_pick, accept, lanewise(_pick, hits_end, period, tau + hh), tau)
+                    h_next = lanewise(next_step, hh, e, accept)
+                    h = lanewise(_pick, active, lanewise(ti.min, h_next, h_max), h)
+                    code = lanewise(fail_code, active, n_taken, h, period, max_steps)
+                    for l in ti.static(range(L)):
+                        if lane(code, l) != 0.0:
+                            status[base + l] = ti.cast(lane(code, l), ti.i32)
+                            fail_time[base + l] = q * lane(period, l) + lane(tau, l)
+                    live = lanewise(_pick, code, 0.0, live)
+                    active = lanewise(_pick, code, 0.0, lanewise(_below, tau, period) * active)
+                    n_active = lane(active, 0)
+                    for l in ti.static(range(1, L)):
+                        n_active += lane(active, l)
+                # end of the period, for the lanes still alive
+                norm1 = lanewise(ti.abs, s[0])
+                for k in ti.static(range(1, N_STATE)):
+                    norm1 += lanewise(ti.abs, s[k])
+                diverged = live * lanewise(_above, norm1, bound)
+                for l in ti.static(range(L)):
+                    if lane(diverged, l) != 0.0:
+                        status[base + l] = 1
+                        fail_time[base + l] = (q + 1) * lane(period, l)
+                live = live - diverged
                 if ti.static(tangent):
-                    tangent_vec[i, k] = d[k]
-            for j in ti.static(range(n_stats)):
-                stats[i, j] = acc[j]
-            step[i] = h
-            steps[i] = n_taken
+                    if renormalize:
+                        norm2 = d[0] * d[0]
+                        for k in ti.static(range(1, N_STATE)):
+                            norm2 += d[k] * d[k]
+                        norm = lanewise(ti.sqrt, norm2)
+                        if q >= lyap_from:
+                            for l in ti.static(range(L)):
+                                if lane(live, l) != 0.0:
+                                    lyap[base + l] += ti.log(lane(norm, l))
+                        for k in ti.static(range(N_STATE)):
+                            d[k] = d[k] / norm
+            for l in ti.static(range(L)):
+                for k in ti.static(range(N_STATE)):
+                    state[base + l, k] = lane(s[k], l)
+                    if ti.static(tangent):
+                        tangent_vec[base + l, k] = lane(d[k], l)
+                for j in ti.static(range(n_stats)):
+                    stats[base + l, j] = lane(acc[j], l)
+                step[base + l] = lane(h, l)
+                steps[base + l] = lane(n_taken, l)
 
     return _quiet_compile(sweep)
 

@@ -1,0 +1,109 @@
+"""Several trajectories per thread (SIMD lanes, engine.LANES) must not change
+what a trajectory computes: the same results as one trajectory per thread
+(the GPU layout), a lane that fails leaves the others bit for bit as they
+were, and the helpers behind the lanes are exact where they claim to be."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from conftest import study_dict
+
+import bevel_taichi as bt
+from bevel_taichi import engine, model
+from bevel_taichi.kernels import sweep
+
+OMEGAS = [0.3, 0.55, 0.9, 1.3, 1.8, 2.0]   # 6 rows: not a multiple of 4, the last lanes are padding
+
+
+def _rows(omegas, **overrides) -> np.ndarray:
+    rows = np.tile([model.DEFAULTS[k] for k in model.PARAM_NAMES], (len(omegas), 1))
+    rows[:, model.PARAM_INDEX["omega"]] = omegas
+    for name, values in overrides.items():
+        rows[:, model.PARAM_INDEX[name]] = values
+    return rows
+
+
+def _integrate(method: str, rows: np.ndarray, lanes: int, monkeypatch, **integration) -> dict:
+    monkeypatch.setenv("BEVEL_TAICHI_LANES", str(lanes))
+    study = bt.load_study(study_dict(integration=dict(method=method, steps_per_period=64,
+                                                      transient_periods=20, record_periods=8,
+                                                      divergence_bound=1e4, **integration)))
+    runner = engine.Runner(study)
+    assert runner.lanes == lanes
+    return engine.integrate_rows(study, rows, lyapunov=True, runner=runner)
+
+
+@pytest.mark.parametrize("method, rtol", [("rk4", 1e-12), ("rk45", 1e-7)])
+def test_simd_lanes_match_one_trajectory_per_thread(method, rtol, monkeypatch):
+    """rk4: the same arithmetic per lane (only the contraction of multiply-adds
+    may differ: agreement to rounding); rk45: the same, but a last-bit
+    difference changes the step sequence, so the two agree as two valid
+    integrations at rtol 1e-11 do (measured 1.2e-9 at 1e-12, 6e-7 at 1e-9);
+    its window statistics are sums and extremes over the steps taken, whose
+    sampling error is O(h) (1e-4 here), so they are compared for rk4 only,
+    and the tangent vector crosses the kinks of the piecewise-linear field
+    with an O(h) error per crossing, so its exponent agrees to 1e-3
+    (measured 5e-4)."""
+    if engine.LANES["cpu"] == 1:
+        pytest.skip("the CPU runs one trajectory per thread")
+    rows = _rows(OMEGAS)
+    tol = dict(rtol=1e-11, atol=1e-14) if method == "rk45" else {}
+    simd = _integrate(method, rows, engine.LANES["cpu"], monkeypatch, **tol)
+    single = _integrate(method, rows, 1, monkeypatch, **tol)
+    assert (simd["status"] == 0).all() and (single["status"] == 0).all()
+    keys = ("poincare", "final_state") + (("stats", "lle") if method == "rk4" else ())
+    for key in keys:
+        np.testing.assert_allclose(simd[key], single[key], rtol=rtol, atol=rtol, err_msg=key)
+    np.testing.assert_allclose(simd["lle"], single["lle"], rtol=1e-3 if method == "rk45" else rtol)
+
+
+@pytest.mark.parametrize("method", ["rk4", "rk45"])
+def test_a_failing_lane_leaves_its_neighbours_bit_for_bit(method, monkeypatch):
+    """Rows 0-3 share one thread's lanes; row 1 diverges (negative mesh
+    damping). The healthy rows must be exactly what they are next to healthy
+    neighbours."""
+    lanes = engine.LANES["cpu"]
+    healthy = _integrate(method, _rows([0.5, 0.7, 1.1, 1.4]), lanes, monkeypatch)
+    mixed = _integrate(method, _rows([0.5, 0.7, 1.1, 1.4], xi_p=[0.08, -1.0, 0.08, 0.08]), lanes,
+                       monkeypatch)
+    assert mixed["status"].tolist() == [0, 1, 0, 0]
+    assert np.isfinite(mixed["fail_time"][1])
+    keep = [0, 2, 3]
+    for key in ("poincare", "stats", "final_state", "lle"):
+        np.testing.assert_array_equal(mixed[key][keep], healthy[key][keep], err_msg=key)
+
+
+def test_forcing_angle_series_is_exact_to_rounding():
+    """rk45 advances the forcing angle with this series instead of cos/sin
+    calls; over its whole range |x| <= pi/8 it must be within 2 ulp of libm."""
+    x = np.linspace(-math.pi / 8, math.pi / 8, 2001)
+    cos, sin = zip(*(sweep._cos_sin_small(float(v)) for v in x))
+    np.testing.assert_allclose(cos, np.cos(x), rtol=0, atol=4.5e-16)
+    np.testing.assert_allclose(sin, np.sin(x), rtol=0, atol=4.5e-16)
+
+
+def test_adaptive_steps_stay_within_the_series_range(monkeypatch):
+    """At a loose tolerance the controller would take steps far longer than
+    T/16; the kernel caps them (MAX_STEP_FRACTION), so omega h <= pi/8."""
+    monkeypatch.setenv("BEVEL_TAICHI_LANES", str(engine.LANES["cpu"]))
+    study = bt.load_study(study_dict(integration=dict(method="rk45", rtol=1e-3, atol=1e-3,
+                                                      transient_periods=2, record_periods=2)))
+    runner = engine.Runner(study)
+    b = runner.batch(_rows([0.5, 2.0]), model.static_equilibrium(model.DEFAULTS)[None].repeat(2, 0))
+    runner.advance(b, 0, 4, 2)   # recording periods 2 and 3: the two Poincaré slots
+    period = 2 * math.pi / b.params[:, model.PARAM_INDEX["omega"]]
+    assert (b.step <= period * sweep.MAX_STEP_FRACTION * (1 + 1e-12)).all()
+    assert (b.steps[:2] >= 4 * 16).all()
+
+
+def test_monodromy_in_blocks_equals_one_batch(monkeypatch):
+    study = bt.load_study(study_dict(integration=dict(steps_per_period=32)))
+    rows = _rows([0.4, 0.8, 1.2, 1.6, 2.0])
+    states = np.repeat(model.static_equilibrium(model.DEFAULTS)[None], len(rows), axis=0)
+    whole = engine.monodromy(study, rows, states, 1)
+    monkeypatch.setattr(engine, "MONODROMY_BLOCK", 2)
+    blocks = engine.monodromy(study, rows, states, 1)
+    np.testing.assert_array_equal(blocks, whole)

@@ -223,6 +223,66 @@ def count_step(tangent_too: bool = False, observers: bool = False) -> dict:
             "minmax": tally.get("minmax", 0)}
 
 
+def count_dopri5_step() -> dict:
+    """Operation tally of one attempted step of the adaptive kernel
+    (``sweep.adaptive_kernel``, DOPRI5, FSAL: 6 new right-hand sides), with
+    its extra arithmetic: the forcing angle at the 5 distinct nodes by the
+    Taylor series and a rotation (``_stage_angle``), the error estimate and
+    Hairer's error norm in lane arithmetic (|x| = sqrt(x x), max by
+    (a + b + |a - b|) / 2). Per-step scalars (c h, a h, b h) count once, as
+    in the RK4 count; square roots are counted apart (``sqrt``)."""
+    from bevel_taichi.kernels.tableaus import DOPRI5 as tab
+
+    p = dict(model.DEFAULTS)
+    c = coefficients(p)
+    s = [Counted(v) for v in model.static_equilibrium(p)]
+    h = Counted(2 * math.pi / p["omega"] / 184)
+    C, S = Counted(1.0), Counted(0.0)
+    ks = [derivative(s, c, C, S)]          # FSAL: the last stage of the step before, not counted
+    Counted.tally = Counter()
+    weights = {w for row in tab.a for w in row} | set(tab.b) | set(tab.b_error) | set(tab.c)
+    hw = {w: h * w for w in sorted(weights - {0.0})}
+    wd = Counted(p["omega"]) * h
+    per_step_scalars = sum(Counted.tally[k] for k in FLOP_KINDS)
+    Counted.tally = Counter()
+    angles = {0.0: (C, S)}
+    for node in tab.c[1:]:
+        if node not in angles:    # sweep._cos_sin_small + sweep._rotate
+            x = wd * node
+            x2 = x * x
+            cos, sin = 1.0, 1.0
+            for k in range(7, 0, -1):
+                cos = 1.0 - x2 * (1.0 / ((2 * k - 1) * (2 * k))) * cos
+                sin = 1.0 - x2 * (1.0 / ((2 * k) * (2 * k + 1))) * sin
+            sin = x * sin
+            angles[node] = (C * cos - S * sin, S * cos + C * sin)
+    angle_flops = sum(Counted.tally[k] for k in FLOP_KINDS)
+    for st in range(1, tab.stages):
+        y = _combine(s, ks, tab.a[st], hw)
+        ks.append(derivative(y, c, *angles[tab.c[st]]))
+    s_new = _combine(s, ks, tab.b, hw)
+    err = _combine([0.0] * len(s), ks, tab.b_error, hw)
+    acc = 0.0
+    for comp in range(len(s)):               # sweep._error_norm
+        a, b = s[comp] * s[comp], s_new[comp] * s_new[comp]
+        Counted.tally["sqrt"] += 3
+        a, b = Counted(math.sqrt(a.v)), Counted(math.sqrt(b.v))
+        diff = a - b
+        m = diff * diff
+        scale = 1e-12 + 1e-9 * (0.5 * (a + b + Counted(math.sqrt(m.v))))
+        ratio = err[comp] / scale
+        acc = acc + ratio * ratio
+    acc * (1.0 / 14)
+    Counted.tally["sqrt"] += 1
+    tally = dict(Counted.tally)
+    flops = sum(tally.get(k, 0) for k in FLOP_KINDS) + per_step_scalars
+    rhs_flops = (tab.stages - 1) * count_rhs()["flops"]
+    return {"tally": tally, "flops": flops, "per_step_scalar_flops": per_step_scalars,
+            "right_hand_side_flops": rhs_flops, "angle_flops": angle_flops,
+            "minmax": tally.get("minmax", 0),
+            "sqrt": tally.get("sqrt", 0)}
+
+
 def count_rhs() -> dict:
     p = dict(model.DEFAULTS)
     c = coefficients(p)
@@ -241,6 +301,7 @@ def summary() -> dict:
         "rk4_step": step,
         "rk4_step_with_tangent": count_step(tangent_too=True),
         "rk4_step_with_observers": count_step(observers=True),
+        "dopri5_step": count_dopri5_step(),
         "flops_per_rk4_step": step["flops"],
     }
 
@@ -276,6 +337,10 @@ def main(argv=None) -> int:
         r = out[key]
         print(f"{key}: {r['flops']} flops ({r['per_step_scalar_flops']} per-step scalars) "
               f"+ {r['minmax']} min/max; {r['tally']}")
+    r = out["dopri5_step"]
+    print(f"dopri5_step (adaptive kernel, attempted step): {r['flops']} flops, of them "
+          f"{r['right_hand_side_flops']} in 6 right-hand sides, {r['angle_flops']} for the forcing angle "
+          f"({r['flops'] / out['rk4_step']['flops']:.2f}x an RK4 step), + {r['minmax']} min/max, {r['sqrt']} sqrt; {r['tally']}")
     c = out["ceiling"]
     print(f"float64 ceiling: {c['gflops_best']:.1f} GFLOP/s best, {c['gflops_median']:.1f} median "
           f"({c['n']}x{c['n']} @, {', '.join(f'{t:.2f}' for t in c['seconds'])} s; "

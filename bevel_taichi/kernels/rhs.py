@@ -30,7 +30,7 @@ from taichi.lang.expr import Expr
 from taichi.lang.impl import expr_init, subscript
 
 
-def _let(value):
+def bind(value):
     """Bind ``value`` to a kernel-local variable. A plain Python function's
     intermediate is an expression *tree*: used k times it is copied k times,
     and through the RK stages the copies multiply (compile time and memory
@@ -59,8 +59,8 @@ def lanewise(f, *args):
     width = max(n_lanes(a) for a in args)
     if not width:
         return f(*args)
-    args = [_let(a) if n_lanes(a) else a for a in args]   # subscript variables, not expression trees
-    return _let(ti.types.vector(width, ti.f64)([f(*(lane(a, l) for a in args)) for l in range(width)]))
+    args = [bind(a) if n_lanes(a) else a for a in args]   # subscript variables, not expression trees
+    return bind(ti.types.vector(width, ti.f64)([f(*(lane(a, l) for a in args)) for l in range(width)]))
 
 
 def _gap1(x, b):
@@ -71,14 +71,14 @@ def gap(x, b):
     """f(x; b) = x - clamp(x, -b, b): zero inside the gap, x -/+ b outside.
     The clamp is written with selects: ti.min/ti.max add a NaN compare and a
     blend per call (benchmarks/NOTES.md, section 6); a NaN x still gives NaN."""
-    return _let(lanewise(_gap1, x, b))
+    return bind(lanewise(_gap1, x, b))
 
 
 def coefficients(p: dict):
     """Per-trajectory constants derived once per launch from the raw
     parameters ``p`` (name -> expression): products that the right-hand side
     would otherwise recompute at every stage."""
-    c = {name: _let(value) for name, value in p.items()}
+    c = {name: bind(value) for name, value in p.items()}
     for name in ("psi1", "phi", "phi_a"):
         c["cos_" + name] = lanewise(ti.cos, p[name])
         c["sin_" + name] = lanewise(ti.sin, p[name])
@@ -88,7 +88,7 @@ def coefficients(p: dict):
     c["k_m_eps"] = p["k_m"] * p["eps"]
     c["mu1a1"], c["mu1a2"], c["mu1a3"] = p["mu1"] * p["a1"], p["mu1"] * p["a2"], p["mu1"] * p["a3"]
     c["mu2a1"], c["mu2a2"], c["mu2a3"] = p["mu2"] * p["a1"], p["mu2"] * p["a2"], p["mu2"] * p["a3"]
-    return {name: _let(value) for name, value in c.items()}
+    return {name: bind(value) for name, value in c.items()}
 
 
 def mesh(s, c, C, S):
@@ -97,11 +97,11 @@ def mesh(s, c, C, S):
     cos_psi = C * c["cos_psi1"] - S * c["sin_psi1"]
     sin_psi = S * c["cos_psi1"] + C * c["sin_psi1"]
     cos_phi = C * c["cos_phi"] - S * c["sin_phi"]
-    x_n = _let(c["a1"] * (s[0] - s[3]) + c["a2"] * (s[1] - s[4]) - c["a3"] * (s[2] - s[5])
+    x_n = bind(c["a1"] * (s[0] - s[3]) + c["a2"] * (s[1] - s[4]) - c["a3"] * (s[2] - s[5])
                + s[6] - c["e_m"] * cos_psi)
-    v_n = _let(c["a1"] * (s[7] - s[10]) + c["a2"] * (s[8] - s[11]) - c["a3"] * (s[9] - s[12])
+    v_n = bind(c["a1"] * (s[7] - s[10]) + c["a2"] * (s[8] - s[11]) - c["a3"] * (s[9] - s[12])
                + s[13] + c["e_m_omega"] * sin_psi)
-    force = _let(c["two_xi_p"] * v_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * gap(x_n, c["b"]))
+    force = bind(c["two_xi_p"] * v_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * gap(x_n, c["b"]))
     return x_n, v_n, force
 
 
@@ -129,7 +129,7 @@ def _contact1(x, b):
 def _contact(x, b):
     """d f(x; b)/dx: 1 outside the gap, 0 inside (the kink itself, a set of
     measure zero, counts as inside)."""
-    return _let(lanewise(_contact1, x, b))
+    return bind(lanewise(_contact1, x, b))
 
 
 def tangent(s, d, c, C, S):
@@ -146,7 +146,7 @@ def tangent(s, d, c, C, S):
     cos_phi = C * c["cos_phi"] - S * c["sin_phi"]
     dx_n = c["a1"] * (d[0] - d[3]) + c["a2"] * (d[1] - d[4]) - c["a3"] * (d[2] - d[5]) + d[6]
     dv_n = c["a1"] * (d[7] - d[10]) + c["a2"] * (d[8] - d[11]) - c["a3"] * (d[9] - d[12]) + d[13]
-    dforce = _let(c["two_xi_p"] * dv_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * _contact(x_n, c["b"]) * dx_n)
+    dforce = bind(c["two_xi_p"] * dv_n + (c["k_m"] + c["k_m_eps"] * cos_phi) * _contact(x_n, c["b"]) * dx_n)
     bj = c["b_j"]
     return [
         d[7], d[8], d[9], d[10], d[11], d[12], d[13],

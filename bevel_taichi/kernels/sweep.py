@@ -293,6 +293,17 @@ def _rotate(C, S, cos_d, sin_d):
     return C * cos_d - S * sin_d, S * cos_d + C * sin_d
 
 
+def _stage_angle(angles: dict, node: float, step_angle):
+    """(cos, sin) of the forcing angle at node c of a step: the step-start pair
+    ``angles[0.0]`` rotated by c omega h; nodes already in ``angles`` (DOPRI5
+    has c = 1 twice) are reused."""
+    if node not in angles:
+        C, S = angles[0.0]
+        cos_d, sin_d = _cos_sin_small(step_angle * node)
+        angles[node] = tuple(rhs.bind(v) for v in _rotate(C, S, cos_d, sin_d))
+    return angles[node]
+
+
 def _below(x, bound):
     """1.0 where x < bound, else 0.0."""
     return ti.select(x < bound, 1.0, 0.0)
@@ -403,13 +414,11 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     hits_end = lanewise(_at_least, hh, left)
                     wd = omega * hh
                     ks = [k1]
+                    angles = {0.0: (C, S)}
                     CS = [(C, S)]
                     for st in ti.static(range(1, tableau.stages)):
                         y = _stage_state(s, ks, tableau.a[st], hh)
-                        Cs, Ss = C, S
-                        if ti.static(tableau.c[st] != 0.0):
-                            cos_d, sin_d = _cos_sin_small(wd * tableau.c[st])
-                            Cs, Ss = _rotate(C, S, cos_d, sin_d)
+                        Cs, Ss = _stage_angle(angles, tableau.c[st], wd)
                         CS.append((Cs, Ss))
                         k_st = rhs.derivative(y, c, Cs, Ss)
                         ks.append(k_st)

@@ -107,3 +107,36 @@ def test_monodromy_in_blocks_equals_one_batch(monkeypatch):
     monkeypatch.setattr(engine, "MONODROMY_BLOCK", 2)
     blocks = engine.monodromy(study, rows, states, 1)
     np.testing.assert_array_equal(blocks, whole)
+
+
+SCALARISED = """
+import sys, numpy as np
+from bevel_taichi import engine
+# the GPU configuration on the CPU: Taichi's scalarised matrices, one trajectory per thread
+engine._CPU_TUNING = {k: v for k, v in engine._CPU_TUNING.items() if k != "real_matrix_scalarize"}
+engine.LANES["cpu"] = 1
+import bevel_taichi as bt
+bt.init("cpu")
+study = bt.load_study(dict(name="gpu_path", sweep={"omega": [0.3, 0.55, 1.3, 1.8, 2.0]},
+                           integration=dict(steps_per_period=64, transient_periods=20, record_periods=8)))
+out = engine.integrate(study, lyapunov=True)
+np.savez(sys.argv[1], poincare=out.poincare, stats=out.stats, lle=out.lle)
+"""
+
+
+def test_gpu_code_path_agrees_with_the_simd_lanes(tmp_path):
+    """GPUs run the kernels with Taichi's scalarised matrices and one
+    trajectory per thread; no GPU here, so that configuration runs on the
+    CPU in a fresh process and must reproduce the SIMD results."""
+    import subprocess
+    import sys
+
+    path = tmp_path / "gpu_path.npz"
+    subprocess.run([sys.executable, "-c", SCALARISED, str(path)], check=True, timeout=600)
+    other = np.load(path)
+    study = bt.load_study(dict(name="gpu_path", sweep={"omega": [0.3, 0.55, 1.3, 1.8, 2.0]},
+                               integration=dict(steps_per_period=64, transient_periods=20,
+                                                record_periods=8)))
+    here = engine.integrate(study, lyapunov=True)
+    for key in ("poincare", "stats", "lle"):
+        np.testing.assert_allclose(getattr(here, key), other[key], rtol=1e-12, atol=1e-12, err_msg=key)

@@ -41,6 +41,7 @@ import warnings
 
 import numpy as np
 import taichi as ti
+from taichi.lang.impl import subscript
 
 from ..model import N_STATE, PARAM_NAMES, RECORDABLE
 from . import rhs
@@ -82,6 +83,60 @@ def init_outputs(n: int, n_record: int, record_periods: int):
     stats = np.tile(np.array(STATS_START), (n, 1))
     return (np.full((n, n_record, record_periods), np.nan), stats,
             np.zeros(n, np.int32), np.full(n, np.nan))
+
+
+def _gather(array, base, lanes: int, columns: int):
+    """Lane vectors of ``array[base:base + lanes, :columns]``, one per column
+    (column k of the thread's trajectories as one vector)."""
+    vec = ti.types.vector(lanes, f64)
+    return [vec([subscript(None, array, base + l, k) for l in range(lanes)]) for k in range(columns)]
+
+
+def _l1_norm(values):
+    """sum |v| over the components (lane by lane); NaN if any is NaN."""
+    acc = rhs.lanewise(ti.abs, values[0])
+    for v in values[1:]:
+        acc = acc + rhs.lanewise(ti.abs, v)
+    return acc
+
+
+def _l2_norm(values):
+    """sqrt(sum v^2) over the components (lane by lane)."""
+    acc = values[0] * values[0]
+    for v in values[1:]:
+        acc = acc + v * v
+    return rhs.lanewise(ti.sqrt, acc)
+
+
+def _zeros(lanes: int, columns: int):
+    """``columns`` separate zero lane vectors (the unused tangent)."""
+    vec = ti.types.vector(lanes, f64)
+    return [vec([0.0] * lanes) for _ in range(columns)]
+
+
+def _scatter(array, base, values):
+    """Write lane vectors ``values`` (one per column) back to the rows
+    ``base:base + lanes`` of ``array``."""
+    for k, v in enumerate(values):
+        for l in range(max(1, rhs.n_lanes(v))):
+            subscript(None, array, base + l, k)._assign(rhs.lane(v, l))
+
+
+def _load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bool):
+    """(state, tangent, window statistics, parameters by name) of the
+    trajectories base..base + lanes - 1 as lane vectors; a zero tangent
+    unless the kernel carries one."""
+    d = _gather(tangent_vec, base, lanes, N_STATE) if tangent else _zeros(lanes, N_STATE)
+    return (_gather(state, base, lanes, N_STATE), d, _gather(stats, base, lanes, len(STATS_FIELDS)),
+            dict(zip(PARAM_NAMES, _gather(params, base, lanes, N_PARAMS))))
+
+
+def _store_group(state, tangent_vec, stats, base, s, d, acc, tangent: bool):
+    """Write a group's state, tangent (if carried) and statistics back."""
+    _scatter(state, base, s)
+    _scatter(stats, base, acc)
+    if tangent:
+        _scatter(tangent_vec, base, d)
 
 
 def _recordables(s, c, C, S):
@@ -161,7 +216,6 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     with ``tangent``). n is a multiple of ``lanes``.
     """
     L = lanes
-    vec = ti.types.vector(L, f64)
     n_codes = len(RECORDABLE)
     n_stats = len(STATS_FIELDS)
     two_pi = 2.0 * math.pi
@@ -175,12 +229,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
         n_steps = table.shape[0]
         for g in range(state.shape[0] // L):
             base = g * L
-            s = [vec([state[base + l, k] for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
-            d = [vec([tangent_vec[base + l, k] if ti.static(tangent) else 0.0
-                      for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
-            acc = [vec([stats[base + l, j] for l in ti.static(range(L))]) for j in ti.static(range(n_stats))]
-            p = {name: vec([params[base + l, j] for l in ti.static(range(L))])
-                 for j, name in ti.static(enumerate(PARAM_NAMES))}
+            s, d, acc, p = _load_group(state, tangent_vec, stats, params, base, L, tangent)
             c = rhs.coefficients(p)
             period = two_pi / p["omega"]
             h = period / n_steps
@@ -221,19 +270,14 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                             d[k] = d_new[k]
                 if ti.static(tangent):
                     if renormalize:
-                        norm2 = d[0] * d[0]
-                        for k in ti.static(range(1, N_STATE)):
-                            norm2 += d[k] * d[k]
-                        norm = lanewise(ti.sqrt, norm2)
+                        norm = _l2_norm(d)
                         if q >= lyap_from:
                             for l in ti.static(range(L)):
                                 lyap[base + l] += ti.log(lane(norm, l))
                         for k in ti.static(range(N_STATE)):
                             d[k] = d[k] / norm
                 # divergence check once per period: |s|_1 <= bound, NaN-safe
-                norm1 = lanewise(ti.abs, s[0])
-                for k in ti.static(range(1, N_STATE)):
-                    norm1 += lanewise(ti.abs, s[k])
+                norm1 = _l1_norm(s)
                 ok = lanewise(_at_most, norm1, bound)
                 for l in ti.static(range(L)):
                     if lane(ok, l) == 0.0 and status[base + l] == 0:
@@ -242,13 +286,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                 for k in ti.static(range(N_STATE)):
                     s[k] = lanewise(_kept, s[k], ok)
                     d[k] = lanewise(_kept, d[k], ok)
-            for l in ti.static(range(L)):
-                for k in ti.static(range(N_STATE)):
-                    state[base + l, k] = lane(s[k], l)
-                    if ti.static(tangent):
-                        tangent_vec[base + l, k] = lane(d[k], l)
-                for j in ti.static(range(n_stats)):
-                    stats[base + l, j] = lane(acc[j], l)
+            _store_group(state, tangent_vec, stats, base, s, d, acc, tangent)
 
     return _quiet_compile(sweep)
 
@@ -376,12 +414,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
               step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64, max_steps: f64):
         for g in range(state.shape[0] // L):
             base = g * L
-            s = [vec([state[base + l, k] for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
-            d = [vec([tangent_vec[base + l, k] if ti.static(tangent) else 0.0
-                      for l in ti.static(range(L))]) for k in ti.static(range(N_STATE))]
-            acc = [vec([stats[base + l, j] for l in ti.static(range(L))]) for j in ti.static(range(n_stats))]
-            p = {name: vec([params[base + l, j] for l in ti.static(range(L))])
-                 for j, name in ti.static(enumerate(PARAM_NAMES))}
+            s, d, acc, p = _load_group(state, tangent_vec, stats, params, base, L, tangent)
             live = vec([ti.select(status[base + l] == 0, 1.0, 0.0) for l in ti.static(range(L))])
             c = rhs.coefficients(p)
             omega = p["omega"]
@@ -463,9 +496,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     for l in ti.static(range(1, L)):
                         n_active += lane(active, l)
                 # end of the period, for the lanes still alive
-                norm1 = lanewise(ti.abs, s[0])
-                for k in ti.static(range(1, N_STATE)):
-                    norm1 += lanewise(ti.abs, s[k])
+                norm1 = _l1_norm(s)
                 diverged = live * lanewise(_above, norm1, bound)
                 for l in ti.static(range(L)):
                     if lane(diverged, l) != 0.0:
@@ -474,23 +505,15 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                 live = live - diverged
                 if ti.static(tangent):
                     if renormalize:
-                        norm2 = d[0] * d[0]
-                        for k in ti.static(range(1, N_STATE)):
-                            norm2 += d[k] * d[k]
-                        norm = lanewise(ti.sqrt, norm2)
+                        norm = _l2_norm(d)
                         if q >= lyap_from:
                             for l in ti.static(range(L)):
                                 if lane(live, l) != 0.0:
                                     lyap[base + l] += ti.log(lane(norm, l))
                         for k in ti.static(range(N_STATE)):
                             d[k] = d[k] / norm
+            _store_group(state, tangent_vec, stats, base, s, d, acc, tangent)
             for l in ti.static(range(L)):
-                for k in ti.static(range(N_STATE)):
-                    state[base + l, k] = lane(s[k], l)
-                    if ti.static(tangent):
-                        tangent_vec[base + l, k] = lane(d[k], l)
-                for j in ti.static(range(n_stats)):
-                    stats[base + l, j] = lane(acc[j], l)
                 step[base + l] = lane(h, l)
                 steps[base + l] = lane(n_taken, l)
 

@@ -34,9 +34,9 @@ from .grid import Grid
 ARCHS = ("cpu", "cuda", "vulkan", "auto")
 _state = {"arch": None}
 
-#: Trajectories per thread in the fixed-step kernels, by arch: on the CPU
-#: they are the lanes of real SIMD vectors (benchmarks/NOTES.md, section 9);
-#: a GPU already runs one trajectory per thread in lockstep.
+#: Trajectories per thread in the sweep kernels, by arch: on the CPU they are
+#: the lanes of real SIMD vectors (benchmarks/NOTES.md, sections 9-10); a GPU
+#: already runs one trajectory per thread in lockstep.
 LANES = {"cpu": 4, "cuda": 1, "vulkan": 1}
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
@@ -47,10 +47,11 @@ _NEVER = 2**30  # a period index no run reaches
 
 
 #: Taichi CPU scheduling measured to be faster here (benchmarks/NOTES.md,
-#: section 6): hand out blocks of 32 trajectories to the threads dynamically
-#: (the default cuts the loop into fixed blocks of >= 512 per thread, so
-#: small batches ran on one core; blocks of 1 made threads write neighbouring
-#: rows of the statistics array: false sharing).
+#: section 6): hand out blocks of 32 iterations (lane groups: 128 trajectories
+#: at 4 lanes) to the threads dynamically (the default cuts the loop into
+#: fixed blocks of >= 512 per thread, so small batches ran on one core; blocks
+#: of 1 then made threads write neighbouring rows of the statistics array:
+#: false sharing; smaller blocks measured no different since, section 10).
 #: real_matrix_scalarize=False keeps lane vectors as LLVM vectors, so each
 #: arithmetic operation acts on all lanes in one SIMD instruction (section 9).
 _CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,
@@ -99,7 +100,7 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
 
 
 def lanes() -> int:
-    """Trajectories per thread of the fixed-step kernels for the arch in use
+    """Trajectories per thread of the sweep kernels for the arch in use
     (``BEVEL_TAICHI_LANES`` overrides it, for benchmarks)."""
     return int(os.environ.get("BEVEL_TAICHI_LANES", LANES.get(_state["arch"] or "cpu", 1)))
 

@@ -1,13 +1,14 @@
 """Taichi sweep kernels: many trajectories of the model integrated at once.
 
 Two kernel families share one right-hand side (:mod:`.rhs`) and read their
-method from a Butcher tableau (:mod:`.tableaus`):
+method from a Butcher tableau (:mod:`.tableaus`). In both, ``lanes``
+trajectories run in one thread as ``ti.types.vector(lanes)`` values (SIMD
+across trajectories on the CPU; lanes never interact):
 
 * :func:`fixed_step_kernel` -- h = T/steps_per_period, T = 2 pi/omega. Every
   trajectory is at the same fraction of its period at the same step, so the
   forcing's cos/sin at each stage come from one table shared by all threads
-  (no trig calls in the loop), and ``lanes`` trajectories run in one thread
-  as ``ti.types.vector(lanes)`` expressions (SIMD across trajectories).
+  (no trig calls in the loop).
 * :func:`adaptive_kernel` -- an embedded pair with per-trajectory step-size
   control; steps are clipped so each Poincaré time (a multiple of T) is hit
   exactly.

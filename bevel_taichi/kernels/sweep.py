@@ -123,6 +123,18 @@ def _scatter(array, base, values):
             subscript(None, array, base + l, k)._assign(rhs.lane(v, l))
 
 
+@ti.func
+def _record(poincare: ti.template(), rec_codes: ti.template(), base, slot, values: ti.template()):
+    """Poincaré sample ``slot`` of every recorded quantity: ``values`` are all
+    recordables (RECORDABLE order, lane vectors), ``rec_codes`` picks them."""
+    for r in range(rec_codes.shape[0]):
+        code = rec_codes[r]
+        for m in ti.static(range(len(values))):
+            if code == m:
+                for l in ti.static(range(max(1, rhs.n_lanes(values[m])))):
+                    poincare[base + l, r, slot] = rhs.lane(values[m], l)
+
+
 def _load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bool):
     """(state, tangent, window statistics, parameters by name) of the
     trajectories base..base + lanes - 1 as lane vectors; a zero tangent
@@ -245,13 +257,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                         for j in ti.static(range(n_stats)):
                             acc[j] = acc_new[j]
                         if n == 0:
-                            values = _recordables(s, c, C0, S0)
-                            for r in range(rec_codes.shape[0]):
-                                code = rec_codes[r]
-                                for m in ti.static(range(n_codes)):
-                                    if code == m:
-                                        for l in ti.static(range(L)):
-                                            poincare[base + l, r, q - transient] = lane(values[m], l)
+                            _record(poincare, rec_codes, base, q - transient, _recordables(s, c, C0, S0))
                     ks, kds = [], []
                     for st in ti.static(range(tableau.stages)):
                         y = _stage_state(s, ks, tableau.a[st], h)
@@ -422,19 +428,13 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
             period = two_pi / omega
             h_max = period * MAX_STEP_FRACTION
             h = vec([step[base + l] for l in ti.static(range(L))])
-            h = lanewise(ti.min, lanewise(_pick, lanewise(_at_least, h, 1e-300), h, period / h0_div), h_max)
+            h = lanewise(ti.min, lanewise(_pick, lanewise(_above, h, 0.0), h, period / h0_div), h_max)
             n_taken = vec([steps[base + l] for l in ti.static(range(L))])
             k1 = rhs.derivative(s, c, 1.0, 0.0)   # omega t = 0 mod 2 pi at a period start
             for q in range(period0, period0 + n_periods):
                 recording = q >= transient
                 if recording:
-                    values = _recordables(s, c, 1.0, 0.0)
-                    for r in range(rec_codes.shape[0]):
-                        code = rec_codes[r]
-                        for m in ti.static(range(n_codes)):
-                            if code == m:
-                                for l in ti.static(range(L)):
-                                    poincare[base + l, r, q - transient] = lane(values[m], l)
+                    _record(poincare, rec_codes, base, q - transient, _recordables(s, c, 1.0, 0.0))
                 tau = vec([0.0 for _ in ti.static(range(L))])
                 C = vec([1.0 for _ in ti.static(range(L))])
                 S = vec([0.0 for _ in ti.static(range(L))])

@@ -227,10 +227,14 @@ def count_dopri5_step() -> dict:
     """Operation tally of one attempted step of the adaptive kernel
     (``sweep.adaptive_kernel``, DOPRI5, FSAL: 6 new right-hand sides), with
     its extra arithmetic: the forcing angle at the 5 distinct nodes by the
-    Taylor series and a rotation (``_stage_angle``), the error estimate and
-    Hairer's error norm in lane arithmetic (|x| = sqrt(x x), max by
-    (a + b + |a - b|) / 2). Per-step scalars (c h, a h, b h) count once, as
-    in the RK4 count; square roots are counted apart (``sqrt``)."""
+    Taylor series (cut per node, ``sweep._series_terms``) and a rotation
+    (``_stage_angle``), the error estimate, Hairer's error norm (abs and max
+    counted apart, as ``abs`` and ``minmax``) and the step-size factor
+    0.9 e^(-1/5) by Newton's method (``sweep._inverse_root``; its bit-pattern
+    first guess is integer work, not counted). The solution is the last
+    stage's input (FSAL), not summed again. Per-step scalars (c h, a h, b h)
+    count once, as in the RK4 count."""
+    from bevel_taichi.kernels import sweep
     from bevel_taichi.kernels.tableaus import DOPRI5 as tab
 
     p = dict(model.DEFAULTS)
@@ -251,29 +255,34 @@ def count_dopri5_step() -> dict:
             x = wd * node
             x2 = x * x
             cos, sin = 1.0, 1.0
-            for k in range(7, 0, -1):
+            for k in range(sweep._series_terms(node * 2 * math.pi * sweep.MAX_STEP_FRACTION), 0, -1):
                 cos = 1.0 - x2 * (1.0 / ((2 * k - 1) * (2 * k))) * cos
                 sin = 1.0 - x2 * (1.0 / ((2 * k) * (2 * k + 1))) * sin
             sin = x * sin
             angles[node] = (C * cos - S * sin, S * cos + C * sin)
     angle_flops = sum(Counted.tally[k] for k in FLOP_KINDS)
+    ys = [s]
     for st in range(1, tab.stages):
-        y = _combine(s, ks, tab.a[st], hw)
-        ks.append(derivative(y, c, *angles[tab.c[st]]))
-    s_new = _combine(s, ks, tab.b, hw)
+        ys.append(_combine(s, ks, tab.a[st], hw))
+        ks.append(derivative(ys[-1], c, *angles[tab.c[st]]))
+    s_new = ys[-1]                           # FSAL: b = a[last]
     err = _combine([0.0] * len(s), ks, tab.b_error, hw)
     acc = 0.0
     for comp in range(len(s)):               # sweep._error_norm
-        a, b = s[comp] * s[comp], s_new[comp] * s_new[comp]
-        Counted.tally["sqrt"] += 3
-        a, b = Counted(math.sqrt(a.v)), Counted(math.sqrt(b.v))
-        diff = a - b
-        m = diff * diff
-        scale = 1e-12 + 1e-9 * (0.5 * (a + b + Counted(math.sqrt(m.v))))
-        ratio = err[comp] / scale
+        m = cmax(abs(s[comp]), abs(s_new[comp]))
+        ratio = err[comp] / (1e-12 + 1e-9 * m)
         acc = acc + ratio * ratio
-    acc * (1.0 / 14)
+    e = acc * (1.0 / 14)
     Counted.tally["sqrt"] += 1
+    e = Counted(math.sqrt(e.v))
+    y = Counted((e.v + 1e-10) ** -0.2)       # sweep._inverse_root: first guess, then Newton
+    x = e + 1e-10
+    for _ in range(sweep._ROOT_NEWTON_STEPS):
+        y_p = y
+        for _ in range(tab.order - 1):
+            y_p = y_p * y
+        y = y * (float(tab.order + 1) - x * y_p) * (1.0 / tab.order)
+    0.9 * y
     tally = dict(Counted.tally)
     flops = sum(tally.get(k, 0) for k in FLOP_KINDS) + per_step_scalars
     rhs_flops = (tab.stages - 1) * count_rhs()["flops"]

@@ -298,19 +298,19 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     return _quiet_compile(sweep)
 
 
-def _magnitude(x):
-    """|x| as sqrt(x * x): exact in binary floating point while x * x neither
-    overflows nor underflows, and (unlike abs) it compiles on SIMD lanes."""
-    return ti.sqrt(x * x)
+def _larger_magnitude(a, b):
+    """max(|a|, |b|) of two scalars (one lane)."""
+    return ti.max(ti.abs(a), ti.abs(b))
 
 
 def _error_norm(s, s_new, err, rtol, atol):
-    """RMS of err_k / (atol + rtol max(|s_k|, |s_new_k|)) (Hairer's norm), in
-    lane arithmetic only: max(a, b) = (a + b + |a - b|) / 2 (to rounding)."""
+    """RMS of err_k / (atol + rtol max(|s_k|, |s_new_k|)) (Hairer's norm).
+    abs and max go lane by lane (rhs.lanewise), which LLVM packs into SIMD
+    and/max; the earlier all-arithmetic form, |x| = sqrt(x x) and max by
+    (a + b + |a - b|)/2, cost 43 square roots per step (NOTES section 11)."""
     acc = 0.0
     for comp in range(N_STATE):
-        a, b = _magnitude(s[comp]), _magnitude(s_new[comp])
-        scale = atol + rtol * (0.5 * (a + b + _magnitude(a - b)))
+        scale = atol + rtol * rhs.lanewise(_larger_magnitude, s[comp], s_new[comp])
         ratio = err[comp] / scale
         acc = acc + ratio * ratio
     return ti.sqrt(acc * (1.0 / N_STATE))
@@ -321,13 +321,60 @@ def _error_norm(s, s_new, err, rtol, atol):
 MAX_STEP_FRACTION = 1.0 / 16.0
 
 
-def _cos_sin_small(x):
-    """(cos x, sin x) for |x| <= pi/8 by their Taylor series to x^14 / x^15
-    (first omitted terms < 2e-20): plain arithmetic, so lane vectors stay in
-    SIMD registers where a libm call would run lane by lane."""
+#: Bit pattern of 1.0 as an integer (IEEE 754 binary64), for the first
+#: guess of :func:`_inverse_root`.
+_ONE_BITS = float(0x3FF0000000000000)
+#: Newton steps of :func:`_inverse_root`: relative error 7e-16 for p = 5
+#: over 1e-12..1e12 (1.8e-2 after one step, then squared each step).
+_ROOT_NEWTON_STEPS = 5
+
+
+def _root_guess(x, p: int):
+    """x^(-1/p) to ~7 % for one lane (x > 0): the exponent bits of x scaled
+    by -1/p, read off its bit pattern as an integer, i.e. a piecewise
+    linear log2 (the "fast inverse square root" trick)."""
+    bits = ti.cast(ti.bit_cast(x, ti.i64), f64)
+    return ti.bit_cast(ti.cast(((p + 1) * _ONE_BITS - bits) * (1.0 / p), ti.i64), f64)
+
+
+def _inverse_root(x, p: int):
+    """x^(-1/p) for x > 0 (lane vectors or scalars) without a libm pow: a
+    bit-pattern first guess, then Newton's method on y^(-p) = x,
+    y <- y (p + 1 - x y^p) / p, in plain arithmetic (SIMD on lanes). A pow
+    per lane and step was ~30 % of the adaptive kernel's time (NOTES section
+    11). x = inf gives -inf (the caller's factor clamp takes it)."""
+    y = rhs.lanewise(lambda v: _root_guess(v, p), x)
+    for _ in range(_ROOT_NEWTON_STEPS):
+        y_p = y
+        for _ in range(p - 1):
+            y_p = y_p * y
+        y = rhs.bind(y * (float(p + 1) - x * y_p) * (1.0 / p))
+    return y
+
+
+#: Largest omitted Taylor term allowed in :func:`_cos_sin_small` (below a
+#: tenth of an ulp of 1).
+_SERIES_TAIL = 1e-17
+
+
+def _series_terms(x_max: float) -> int:
+    """Horner steps k for :func:`_cos_sin_small` on |x| <= x_max: the first
+    omitted cosine term x^(2k+2)/(2k+2)! (the larger of the two tails) is
+    below :data:`_SERIES_TAIL`."""
+    k = 1
+    while x_max ** (2 * k + 2) / math.factorial(2 * k + 2) >= _SERIES_TAIL:
+        k += 1
+    return k
+
+
+def _cos_sin_small(x, x_max: float = math.pi / 8):
+    """(cos x, sin x) for |x| <= x_max <= pi/8 by their Taylor series, cut
+    where the tail is below a tenth of an ulp (7 terms at pi/8, 4 at pi/40):
+    plain arithmetic, so lane vectors stay in SIMD registers where a libm
+    call would run lane by lane."""
     x2 = x * x
     cos, sin = 1.0, 1.0
-    for k in range(7, 0, -1):
+    for k in range(_series_terms(x_max), 0, -1):
         cos = 1.0 - x2 * (1.0 / ((2 * k - 1) * (2 * k))) * cos
         sin = 1.0 - x2 * (1.0 / ((2 * k) * (2 * k + 1))) * sin
     return cos, x * sin
@@ -340,11 +387,12 @@ def _rotate(C, S, cos_d, sin_d):
 
 def _stage_angle(angles: dict, node: float, step_angle):
     """(cos, sin) of the forcing angle at node c of a step: the step-start pair
-    ``angles[0.0]`` rotated by c omega h; nodes already in ``angles`` (DOPRI5
-    has c = 1 twice) are reused."""
+    ``angles[0.0]`` rotated by c omega h (at most c 2 pi MAX_STEP_FRACTION,
+    which sets the series length); nodes already in ``angles`` (DOPRI5 has
+    c = 1 twice) are reused."""
     if node not in angles:
         C, S = angles[0.0]
-        cos_d, sin_d = _cos_sin_small(step_angle * node)
+        cos_d, sin_d = _cos_sin_small(step_angle * node, node * 2.0 * math.pi * MAX_STEP_FRACTION)
         angles[node] = tuple(rhs.bind(v) for v in _rotate(C, S, cos_d, sin_d))
     return angles[node]
 
@@ -395,24 +443,20 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
     n_codes = len(RECORDABLE)
     n_stats = len(STATS_FIELDS)
     two_pi = 2.0 * math.pi
-    exponent = -1.0 / tableau.order  # the error estimate is of order p-1: h ~ err^(-1/p)
     last = tableau.stages - 1
     lane, lanewise = rhs.lane, rhs.lanewise
 
-    def next_step(hh, e, accepted):
-        """Step size after a step with error norm e: hh * 0.9 e^(-1/p), at most
-        5x after an accepted step, at least 0.2x after a rejected one (one
-        power per step); a NaN e (state not finite) gives 0 (underflow)."""
-        factor = 0.9 * (e + 1e-10) ** exponent
+    def next_step(hh, e, factor, accepted):
+        """Step size after a step with error norm e: hh * factor, factor = 0.9
+        e^(-1/p) (p the order: the local error is O(h^p)), at most 5x after an accepted step,
+        at least 0.2x after a rejected one; a NaN e (state not finite) gives
+        0 (underflow)."""
         return ti.select(accepted != 0.0, hh * ti.min(5.0, factor),
                          ti.select(e == e, hh * ti.max(0.2, factor), 0.0))
 
     def fail_code(active, n_taken, h, period, max_steps):   # 2: step budget spent, 3: step underflow
         return ti.select(active != 0.0,
                          ti.select(n_taken > max_steps, 2.0, ti.select(h < 1e-13 * period, 3.0, 0.0)), 0.0)
-
-    def shrink(hh, e):     # after a rejected one; a NaN error (state not finite) gives 0
-        return ti.select(e == e, hh * ti.max(0.2, 0.9 * e ** exponent), 0.0)
 
     @ti.kernel
     def sweep(state: arr2, params: arr2, period0: ti.i32, n_periods: ti.i32, transient: ti.i32,
@@ -450,13 +494,15 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     ks = [k1]
                     angles = {0.0: (C, S)}
                     CS = [(C, S)]
+                    ys = [s]
                     for st in ti.static(range(1, tableau.stages)):
-                        y = _stage_state(s, ks, tableau.a[st], hh)
+                        y = [rhs.bind(v) for v in _stage_state(s, ks, tableau.a[st], hh)]
+                        ys.append(y)
                         Cs, Ss = _stage_angle(angles, tableau.c[st], wd)
                         CS.append((Cs, Ss))
                         k_st = rhs.derivative(y, c, Cs, Ss)
                         ks.append(k_st)
-                    s_new = _stage_state(s, ks, tableau.b, hh)
+                    s_new = ys[last]   # FSAL: the last stage's input is the solution (b = a[last])
                     err = _stage_state([0.0] * N_STATE, ks, tableau.b_error, hh)
                     e = _error_norm(s, s_new, err, rtol, atol)
                     n_taken += active
@@ -484,7 +530,8 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     C = lanewise(_pick, accept, C_new, C)
                     S = lanewise(_pick, accept, S_new, S)
                     tau = lanewise(_pick, accept, lanewise(_pick, hits_end, period, tau + hh), tau)
-                    h_next = lanewise(next_step, hh, e, accept)
+                    factor = 0.9 * _inverse_root(e + 1e-10, tableau.order)
+                    h_next = lanewise(next_step, hh, e, factor, accept)
                     h = lanewise(_pick, active, lanewise(ti.min, h_next, h_max), h)
                     code = lanewise(fail_code, active, n_taken, h, period, max_steps)
                     for l in ti.static(range(L)):

@@ -35,6 +35,9 @@ class ButcherTableau:
         for i, row in enumerate(self.a):
             if abs(sum(row) - self.c[i]) > 1e-14:
                 raise ValueError(f"{self.name}: row {i} of a does not sum to c[{i}]")
+        if self.fsal and (tuple(self.a[-1]) + (0.0,) != tuple(self.b) or self.c[-1] != 1.0):
+            raise ValueError(f"{self.name}: FSAL needs b = (last row of a, 0) and c[-1] = 1 "
+                             f"(the last stage is taken at the solution)")
 
 
 RK4 = ButcherTableau(

@@ -76,13 +76,56 @@ def test_a_failing_lane_leaves_its_neighbours_bit_for_bit(method, monkeypatch):
         np.testing.assert_array_equal(mixed[key][keep], healthy[key][keep], err_msg=key)
 
 
-def test_forcing_angle_series_is_exact_to_rounding():
+@pytest.mark.parametrize("node", [1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])
+def test_forcing_angle_series_is_exact_to_rounding(node):
     """rk45 advances the forcing angle with this series instead of cos/sin
-    calls; over its whole range |x| <= pi/8 it must be within 2 ulp of libm."""
-    x = np.linspace(-math.pi / 8, math.pi / 8, 2001)
-    cos, sin = zip(*(sweep._cos_sin_small(float(v)) for v in x))
+    calls, cut to the range of each DOPRI5 node (|x| <= c pi/8); over that
+    range it must be within 2 ulp of libm."""
+    x_max = node * math.pi / 8
+    x = np.linspace(-x_max, x_max, 2001)
+    cos, sin = zip(*(sweep._cos_sin_small(float(v), x_max) for v in x))
     np.testing.assert_allclose(cos, np.cos(x), rtol=0, atol=4.5e-16)
     np.testing.assert_allclose(sin, np.sin(x), rtol=0, atol=4.5e-16)
+
+
+@pytest.mark.filterwarnings("ignore:.*non-taichi function")
+def test_step_factor_root_matches_numpy():
+    """The adaptive kernel's e^(-1/5) (bit-pattern guess + Newton, no libm
+    pow) on 4-wide lanes against numpy's power, over the error norms a step
+    controller sees and beyond; inf must give a value the factor clamp turns
+    into the 0.2x shrink (pow gives 0 there). Measured: 6.7e-16 relative over
+    1e-12..1e12, 7.6e-15 at 1e-300 and 1e300."""
+    import taichi as ti
+
+    x = np.concatenate([np.logspace(-12, 12, 4001), [1e-300, 1e300, np.inf]])
+    n = len(x) // 4 * 4 + 4
+    values = np.full(n, 1.0)
+    values[:len(x)] = x
+    out = np.zeros(n)
+
+    def roots(src, dst):
+        for g in range(src.shape[0] // 4):
+            v = ti.types.vector(4, ti.f64)([src[4 * g + l] for l in ti.static(range(4))])
+            y = sweep._inverse_root(v, 5)
+            for l in ti.static(range(4)):
+                dst[4 * g + l] = y[l]
+
+    roots.__annotations__ = {"src": sweep.arr1, "dst": sweep.arr1}  # not strings (future import)
+    ti.kernel(roots)(values, out)
+    finite = np.isfinite(x)
+    np.testing.assert_allclose(out[:len(x)][finite], x[finite] ** -0.2, rtol=1e-14, atol=0)
+    assert max(0.2, 0.9 * out[len(x) - 1]) == 0.2
+
+
+def test_fsal_tableau_must_end_at_its_solution():
+    """The adaptive kernel takes the last stage's input as the solution, so a
+    tableau that claims FSAL without b = (last row of a, 0) is refused."""
+    from bevel_taichi.kernels.tableaus import DOPRI5, ButcherTableau
+
+    bad_b = (DOPRI5.b[0] + 1e-3, DOPRI5.b[1], DOPRI5.b[2] - 1e-3) + DOPRI5.b[3:]
+    with pytest.raises(ValueError, match="FSAL"):
+        ButcherTableau(name="bad", order=5, c=DOPRI5.c, a=DOPRI5.a, b=bad_b,
+                       b_error=DOPRI5.b_error, fsal=True)
 
 
 def test_adaptive_steps_stay_within_the_series_range(monkeypatch):

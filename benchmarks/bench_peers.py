@@ -63,7 +63,11 @@ SHIPPED_KEY = f"taichi_l{SHIPPED}"
 CHECK_OMEGAS = (0.3, 0.55, 1.8, 2.0)
 TOL_FIXED = 1e-9      # fixed-step RK4 / DOPRI5, same table: rounding only
 TOL_ADAPTIVE = 1e-6   # adaptive at rtol 1e-9 vs the project's rk45 at rtol 1e-11
-TARGETS = {"numba_scalar_trig": 3.0, "numba_simd": 1.5, "ceiling_fraction": 0.25}
+#: Issue #7's targets: ratios to peers, fraction of the ceiling, Lyapunov run
+#: over plain run, and an rk45 attempted step over an RK4 step relative to
+#: their flop ratio ("rk45 costs what its step count says, no more").
+TARGETS = {"numba_scalar_trig": 3.0, "numba_simd": 1.5, "ceiling_fraction": 0.25,
+           "lyapunov": 2.0, "rk45_per_step_over_flops": 1.0}
 #: a multi-threaded run that got fewer cores than this shared the machine
 CONTENDED_CORES = 1.5
 #: contenders that use one core by design (numpy ufuncs, scipy)
@@ -628,6 +632,16 @@ def targets(report: dict) -> list[str]:
     met["ceiling_fraction"] = frac >= TARGETS["ceiling_fraction"]
     lines.append(f"Taichi lanes {SHIPPED}: {100 * frac:.1f}% of the float64 ceiling ({rate / 1e6:.2f} M steps/s, "
                  f"{how}) (target >= 25%): {'met' if met['ceiling_fraction'] else 'NOT met'}")
+    lyap = report["taichi_tangent"]["lyapunov_window"]["lyapunov_over_plain"]
+    met["lyapunov"] = lyap <= TARGETS["lyapunov"]
+    lines.append(f"Lyapunov run: {lyap:.2f}x the plain run (target <= {TARGETS['lyapunov']}x): "
+                 f"{'met' if met['lyapunov'] else 'NOT met'}")
+    per_step = report["taichi_rk45"]["per_step_ratio_rk45_over_rk4"]
+    by_flops = report["flops"]["dopri5_step"]["flops"] / fl
+    met["rk45_per_step_over_flops"] = per_step <= by_flops * TARGETS["rk45_per_step_over_flops"]
+    lines.append(f"rk45: an attempted step costs {per_step:.2f}x an RK4 step, its flops say "
+                 f"{by_flops:.2f}x ({per_step / by_flops:.2f}x its flops; target: no more): "
+                 f"{'met' if met['rk45_per_step_over_flops'] else 'NOT met'}")
     report["targets"] = {k: {"target": TARGETS[k], "met": v} for k, v in met.items()}
     report["ceiling_fraction_" + SHIPPED_KEY] = frac
     return lines

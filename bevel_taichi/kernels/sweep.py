@@ -516,7 +516,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     if ti.static(tangent):
                         kds = []
                         for st in ti.static(range(tableau.stages)):
-                            y = _stage_state(s, ks, tableau.a[st], hh)
+                            y = ys[st]
                             yd = _stage_state(d, kds, tableau.a[st], hh)
                             kd_st = rhs.tangent(y, yd, c, CS[st][0], CS[st][1])
                             kds.append(kd_st)

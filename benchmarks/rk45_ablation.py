@@ -1,0 +1,182 @@
+"""What each part of the adaptive (rk45) kernel costs: kernel variants timed
+side by side in one process, each as the ratio of its attempted-step cost to
+the RK4 step measured right before it.
+
+    python benchmarks/rk45_ablation.py [--trajectories 3000] [--rounds 11]
+                                       [--threads 2] [--variants shipped ...]
+
+A variant is the shipped kernel with one or more of its building blocks in
+``bevel_taichi.kernels.sweep`` replaced while that variant's kernel compiles
+(Taichi reads the module's functions at compile time); the replacements are
+the forms the kernel had before NOTES section 11 and the alternatives tried
+there. Pairs (RK4 launch, rk45 launch) alternate over the variants in every
+round, so load that comes and goes hits all variants alike; the median of a
+variant's pair ratios is its figure. 4 periods of RK4 at 256 steps and 1
+period of rk45 at the spec's default rtol 1e-9, atol 1e-12, omega 0.1..2.5.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+import bench_engine as be  # noqa: E402
+import bevel_taichi as bt  # noqa: E402
+from bevel_taichi.kernels import rhs, sweep  # noqa: E402
+from bevel_taichi.model import N_STATE  # noqa: E402
+
+_SERIES = sweep._cos_sin_small
+
+
+def _norm_sqrt(s, s_new, err, rtol, atol):
+    """Before section 11: |x| = sqrt(x x), max(a, b) = (a + b + |a - b|)/2."""
+    import taichi as ti
+    acc = 0.0
+    for k in range(N_STATE):
+        a, b = ti.sqrt(s[k] * s[k]), ti.sqrt(s_new[k] * s_new[k])
+        d = a - b
+        ratio = err[k] / (atol + rtol * (0.5 * (a + b + ti.sqrt(d * d))))
+        acc = acc + ratio * ratio
+    return ti.sqrt(acc * (1.0 / N_STATE))
+
+
+def _norm_pairs(s, s_new, err, rtol, atol):
+    """Tried: one division per pair of components."""
+    import taichi as ti
+    sc = [atol + rtol * rhs.lanewise(sweep._larger_magnitude, s[k], s_new[k]) for k in range(N_STATE)]
+    acc = 0.0
+    for i in range(0, N_STATE, 2):
+        a, b, den = err[i] * sc[i + 1], err[i + 1] * sc[i], sc[i] * sc[i + 1]
+        acc = acc + (a * a + b * b) / (den * den)
+    return ti.sqrt(acc * (1.0 / N_STATE))
+
+
+def _norm_tree(s, s_new, err, rtol, atol):
+    """Tried: the 14 squares summed as a tree (shorter dependency chain)."""
+    import taichi as ti
+    terms = []
+    for k in range(N_STATE):
+        ratio = err[k] / (atol + rtol * rhs.lanewise(sweep._larger_magnitude, s[k], s_new[k]))
+        terms.append(ratio * ratio)
+    while len(terms) > 1:
+        terms = [terms[i] + terms[i + 1] if i + 1 < len(terms) else terms[i]
+                 for i in range(0, len(terms), 2)]
+    return ti.sqrt(terms[0] * (1.0 / N_STATE))
+
+
+def _pow_root(x, p):
+    """Before section 11: a libm pow per lane."""
+    return rhs.lanewise(lambda v: v ** (-1.0 / p), x)
+
+
+def _full_series(x, x_max=0.0):
+    """Before section 11: the series to x^14 at every node."""
+    return _SERIES(x)
+
+
+def _h_outside(s, ks, weights, h):
+    """Tried: s + h (sum_j w_j k_j) instead of s + sum_j (w_j h) k_j."""
+    out = []
+    for comp in range(N_STATE):
+        terms = [w * ks[j][comp] for j, w in enumerate(weights) if w != 0.0]
+        acc = terms[0]
+        for t in terms[1:]:
+            acc = acc + t
+        out.append(h * acc if isinstance(s[comp], float) else s[comp] + h * acc)
+    return out
+
+
+VARIANTS = {
+    "shipped": {},
+    "sqrt_norm": {"_error_norm": _norm_sqrt},
+    "pow": {"_inverse_root": _pow_root},
+    "full_series": {"_cos_sin_small": _full_series},
+    "before_section_11": {"_error_norm": _norm_sqrt, "_inverse_root": _pow_root,
+                          "_cos_sin_small": _full_series},
+    "pair_divisions": {"_error_norm": _norm_pairs},
+    "tree_norm": {"_error_norm": _norm_tree},
+    "newton_3": {"_ROOT_NEWTON_STEPS": 3},
+    "h_outside": {"_stage_state": _h_outside},
+    "lanes_8": {"@lanes": 8},    # not a patch: 8 trajectories per thread (slow to compile)
+}
+DEFAULT_VARIANTS = [name for name in VARIANTS if name != "lanes_8"]
+
+
+def build(patch: dict, params, states):
+    """An rk45 Runner whose kernel compiled with ``patch`` applied (``@lanes``:
+    that many lanes instead of a patch)."""
+    patch = dict(patch)
+    lanes = patch.pop("@lanes", None)
+    saved = {k: getattr(sweep, k) for k in patch}
+    try:
+        for k, v in patch.items():
+            setattr(sweep, k, v)
+        sweep.adaptive_kernel.cache_clear()
+        if lanes:
+            os.environ["BEVEL_TAICHI_LANES"] = str(lanes)
+        runner = be.make_runner("rk45", 256, 2)
+        t0 = time.perf_counter()
+        runner.advance(runner.batch(params[:8], states[:8]), 0, 1, 10**6)
+        return runner, time.perf_counter() - t0
+    finally:
+        os.environ.pop("BEVEL_TAICHI_LANES", None)
+        for k, v in saved.items():
+            setattr(sweep, k, v)
+        sweep.adaptive_kernel.cache_clear()
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--trajectories", type=int, default=3000)
+    ap.add_argument("--rounds", type=int, default=11)
+    ap.add_argument("--threads", type=int, default=os.cpu_count())
+    ap.add_argument("--variants", nargs="+", default=DEFAULT_VARIANTS, choices=list(VARIANTS))
+    ap.add_argument("--json")
+    args = ap.parse_args(argv)
+    bt.init("cpu", threads=args.threads)
+    params, states = be.rows_for(args.trajectories)
+    rk4 = be.make_runner("rk4", 256, 8)
+    rk4.advance(rk4.batch(params[:8], states[:8]), 0, 1, 10**6)
+    runners, compile_s = {}, {}
+    for name in args.variants:
+        runners[name], compile_s[name] = build(VARIANTS[name], params, states)
+        print(f"compiled {name} ({compile_s[name]:.1f} s)", flush=True)
+
+    def seconds_per_step(runner, periods):
+        runner.kernel_seconds, runner.rk_steps = 0.0, 0.0
+        runner.advance(runner.batch(params, states), 0, periods, 10**6)
+        return runner.kernel_seconds / runner.rk_steps
+
+    ratios = {name: [] for name in runners}
+    rates = {name: [] for name in runners}
+    for _ in range(args.rounds):
+        for name, runner in runners.items():
+            rk4_step = seconds_per_step(rk4, 4)
+            rk45_step = seconds_per_step(runner, 1)
+            ratios[name].append(rk45_step / rk4_step)
+            rates[name].append(1e-6 / rk45_step)
+    print(f"threads={args.threads}, {args.trajectories} trajectories, {args.rounds} rounds, "
+          f"loadavg {os.getloadavg()[0]:.2f}")
+    print(f"{'variant':18} {'per step / RK4':>14} {'range':>12} {'M steps/s':>10} {'compile s':>9}")
+    rows = []
+    for name in runners:
+        r = ratios[name]
+        rows.append({"variant": name, "ratio_median": statistics.median(r), "ratios": r,
+                     "rate_median": statistics.median(rates[name]), "compile_s": compile_s[name]})
+        print(f"{name:18} {statistics.median(r):>14.2f} {min(r):>5.2f}-{max(r):<6.2f} "
+              f"{statistics.median(rates[name]):>10.2f} {compile_s[name]:>9.1f}")
+    if args.json:
+        Path(args.json).write_text(json.dumps({"threads": args.threads, "rows": rows}, indent=2))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

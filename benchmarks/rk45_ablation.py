@@ -94,6 +94,17 @@ def _h_outside(s, ks, weights, h):
     return out
 
 
+_COEFFICIENTS = rhs.coefficients
+
+
+def _constant_coefficients(p):
+    """Probe, not a method: every parameter but omega a compile-time constant
+    (the default model's value), as a kernel specialised per study would have
+    them; an upper bound on what such a specialisation could gain."""
+    from bevel_taichi import model
+    return _COEFFICIENTS({k: (v if k == "omega" else float(model.DEFAULTS[k])) for k, v in p.items()})
+
+
 VARIANTS = {
     "shipped": {},
     "sqrt_norm": {"_error_norm": _norm_sqrt},
@@ -105,6 +116,7 @@ VARIANTS = {
     "tree_norm": {"_error_norm": _norm_tree},
     "newton_3": {"_ROOT_NEWTON_STEPS": 3},
     "h_outside": {"_stage_state": _h_outside},
+    "constants": {"@rhs.coefficients": _constant_coefficients},
     "lanes_8": {"@lanes": 8},    # not a patch: 8 trajectories per thread (slow to compile)
 }
 DEFAULT_VARIANTS = [name for name in VARIANTS if name != "lanes_8"]
@@ -115,6 +127,7 @@ def build(patch: dict, params, states):
     that many lanes instead of a patch)."""
     patch = dict(patch)
     lanes = patch.pop("@lanes", None)
+    coefficients = patch.pop("@rhs.coefficients", None)
     saved = {k: getattr(sweep, k) for k in patch}
     try:
         for k, v in patch.items():
@@ -122,12 +135,15 @@ def build(patch: dict, params, states):
         sweep.adaptive_kernel.cache_clear()
         if lanes:
             os.environ["BEVEL_TAICHI_LANES"] = str(lanes)
+        if coefficients:
+            rhs.coefficients = coefficients
         runner = be.make_runner("rk45", 256, 2)
         t0 = time.perf_counter()
         runner.advance(runner.batch(params[:8], states[:8]), 0, 1, 10**6)
         return runner, time.perf_counter() - t0
     finally:
         os.environ.pop("BEVEL_TAICHI_LANES", None)
+        rhs.coefficients = _COEFFICIENTS
         for k, v in saved.items():
             setattr(sweep, k, v)
         sweep.adaptive_kernel.cache_clear()

@@ -4,12 +4,15 @@ the RK4 step measured right before it.
 
     python benchmarks/rk45_ablation.py [--trajectories 3000] [--rounds 11]
                                        [--threads 2] [--variants shipped ...]
+                                       [--lanes 4] [--advanced-optimization on|off]
 
 A variant is the shipped kernel with one or more of its building blocks in
 ``bevel_taichi.kernels.sweep`` replaced while that variant's kernel compiles
 (Taichi reads the module's functions at compile time); the replacements are
 the forms the kernel had before NOTES section 11 and the alternatives tried
-there. Pairs (RK4 launch, rk45 launch) alternate over the variants in every
+there, or another lane count or Taichi optimisation setting (section 12).
+``--lanes`` and ``--advanced-optimization`` change the base all variants
+start from: section 11's kernel is ``--lanes 4 --advanced-optimization on``. Pairs (RK4 launch, rk45 launch) alternate over the variants in every
 round, so load that comes and goes hits all variants alike; the median of a
 variant's pair ratios is its figure. 4 periods of RK4 at 256 steps and 1
 period of rk45 at the spec's default rtol 1e-9, atol 1e-12, omega 0.1..2.5.
@@ -30,6 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import bench_engine as be  # noqa: E402
 import bevel_taichi as bt  # noqa: E402
+from bevel_taichi import engine  # noqa: E402
 from bevel_taichi.kernels import rhs, sweep  # noqa: E402
 from bevel_taichi.model import N_STATE  # noqa: E402
 
@@ -116,18 +120,25 @@ VARIANTS = {
     "tree_norm": {"_error_norm": _norm_tree},
     "newton_3": {"_ROOT_NEWTON_STEPS": 3},
     "h_outside": {"_stage_state": _h_outside},
-    "constants": {"@rhs.coefficients": _constant_coefficients},
-    "lanes_8": {"@lanes": 8},    # not a patch: 8 trajectories per thread (slow to compile)
+    "constants": {"@coefficients": _constant_coefficients},
+    # not patches: the lanes, and Taichi's advanced optimisation while compiling
+    "lanes_4": {"@lanes": 4},
+    "lanes_8": {"@lanes": 8},
+    "advanced_opt": {"@advanced_optimization": True},
+    "no_advanced_opt": {"@advanced_optimization": False},
 }
-DEFAULT_VARIANTS = [name for name in VARIANTS if name != "lanes_8"]
+#: advanced_opt at 8 lanes compiles for ~45 s: asked for by name only.
+DEFAULT_VARIANTS = [name for name in VARIANTS if name != "advanced_opt"]
 
 
-def build(patch: dict, params, states):
-    """An rk45 Runner whose kernel compiled with ``patch`` applied (``@lanes``:
-    that many lanes instead of a patch)."""
-    patch = dict(patch)
+def build(patch: dict, params, states, base: dict):
+    """An rk45 Runner whose kernel compiled with ``patch`` applied on top of
+    the ``base`` configuration (``@lanes``, ``@advanced_optimization``)."""
+    patch = dict(base, **patch)
     lanes = patch.pop("@lanes", None)
-    coefficients = patch.pop("@rhs.coefficients", None)
+    coefficients = patch.pop("@coefficients", None)
+    advanced = patch.pop("@advanced_optimization", None)
+    compile_options = engine._ADAPTIVE_CPU_COMPILE
     saved = {k: getattr(sweep, k) for k in patch}
     try:
         for k, v in patch.items():
@@ -137,6 +148,8 @@ def build(patch: dict, params, states):
             os.environ["BEVEL_TAICHI_LANES"] = str(lanes)
         if coefficients:
             rhs.coefficients = coefficients
+        if advanced is not None:   # read by the Runner, set while its kernels compile
+            engine._ADAPTIVE_CPU_COMPILE = {"advanced_optimization": advanced}
         runner = be.make_runner("rk45", 256, 2)
         t0 = time.perf_counter()
         runner.advance(runner.batch(params[:8], states[:8]), 0, 1, 10**6)
@@ -144,6 +157,7 @@ def build(patch: dict, params, states):
     finally:
         os.environ.pop("BEVEL_TAICHI_LANES", None)
         rhs.coefficients = _COEFFICIENTS
+        engine._ADAPTIVE_CPU_COMPILE = compile_options
         for k, v in saved.items():
             setattr(sweep, k, v)
         sweep.adaptive_kernel.cache_clear()
@@ -155,15 +169,23 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=11)
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--variants", nargs="+", default=DEFAULT_VARIANTS, choices=list(VARIANTS))
+    ap.add_argument("--lanes", type=int, help="base lanes (default: engine.ADAPTIVE_LANES)")
+    ap.add_argument("--advanced-optimization", choices=["on", "off"],
+                    help="base: Taichi's advanced optimisation while compiling (default: the engine's)")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
+    base = {}
+    if args.lanes:
+        base["@lanes"] = args.lanes
+    if args.advanced_optimization:
+        base["@advanced_optimization"] = args.advanced_optimization == "on"
     bt.init("cpu", threads=args.threads)
     params, states = be.rows_for(args.trajectories)
     rk4 = be.make_runner("rk4", 256, 8)
     rk4.advance(rk4.batch(params[:8], states[:8]), 0, 1, 10**6)
     runners, compile_s = {}, {}
     for name in args.variants:
-        runners[name], compile_s[name] = build(VARIANTS[name], params, states)
+        runners[name], compile_s[name] = build(VARIANTS[name], params, states, base)
         print(f"compiled {name} ({compile_s[name]:.1f} s)", flush=True)
 
     def seconds_per_step(runner, periods):
@@ -179,7 +201,7 @@ def main(argv=None) -> int:
             rk45_step = seconds_per_step(runner, 1)
             ratios[name].append(rk45_step / rk4_step)
             rates[name].append(1e-6 / rk45_step)
-    print(f"threads={args.threads}, {args.trajectories} trajectories, {args.rounds} rounds, "
+    print(f"base {base or 'shipped'}; threads={args.threads}, {args.trajectories} trajectories, {args.rounds} rounds, "
           f"loadavg {os.getloadavg()[0]:.2f}")
     print(f"{'variant':18} {'per step / RK4':>14} {'range':>12} {'M steps/s':>10} {'compile s':>9}")
     rows = []

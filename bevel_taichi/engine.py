@@ -34,10 +34,22 @@ from .grid import Grid
 ARCHS = ("cpu", "cuda", "vulkan", "auto")
 _state = {"arch": None}
 
-#: Trajectories per thread in the sweep kernels, by arch: on the CPU they are
-#: the lanes of real SIMD vectors (benchmarks/NOTES.md, sections 9-10); a GPU
-#: already runs one trajectory per thread in lockstep.
+#: Trajectories per thread in the fixed-step (rk4) kernels, by arch: on the
+#: CPU they are the lanes of real SIMD vectors (benchmarks/NOTES.md, sections
+#: 9-10); a GPU already runs one trajectory per thread in lockstep.
 LANES = {"cpu": 4, "cuda": 1, "vulkan": 1}
+#: The same for the adaptive (rk45) kernels. Its seven stages keep more lane
+#: vectors alive than the CPU has registers, so it spills; with 8 lanes
+#: (AVX-512 registers) each spill carries twice the trajectories: 17-21 %
+#: faster per step than 4 lanes (NOTES section 12).
+ADAPTIVE_LANES = {"cpu": 8, "cuda": 1, "vulkan": 1}
+#: Taichi options set while an adaptive kernel compiles on the CPU: its
+#: whole-kernel CSE pass took 93 % of a 14 s compile (quadratic in the
+#: kernel's size; LLVM does the same job afterwards), and without it the
+#: 8-lane kernel compiles in ~5 s instead of ~45 s and runs as fast
+#: (NOTES section 12). The fixed-step kernels keep it: they run 12-35 %
+#: slower without it (section 10).
+_ADAPTIVE_CPU_COMPILE = {"advanced_optimization": False}
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
 _STEPS_PER_LAUNCH = 1.0e7
@@ -99,10 +111,30 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
     return used
 
 
-def lanes() -> int:
-    """Trajectories per thread of the sweep kernels for the arch in use
-    (``BEVEL_TAICHI_LANES`` overrides it, for benchmarks)."""
-    return int(os.environ.get("BEVEL_TAICHI_LANES", LANES.get(_state["arch"] or "cpu", 1)))
+def lanes(adaptive: bool = False) -> int:
+    """Trajectories per thread of the fixed-step (or ``adaptive``) sweep
+    kernels for the arch in use (``BEVEL_TAICHI_LANES`` overrides both, for
+    benchmarks and tests)."""
+    table = ADAPTIVE_LANES if adaptive else LANES
+    return int(os.environ.get("BEVEL_TAICHI_LANES", table.get(_state["arch"] or "cpu", 1)))
+
+
+@contextlib.contextmanager
+def _compile_options(options: dict):
+    """Taichi compile options set for the kernels compiled inside (Taichi
+    reads its config when a kernel compiles, and its offline cache keys on
+    it), restored afterwards."""
+    import taichi as ti
+
+    cfg = ti.lang.impl.current_cfg()
+    before = {k: getattr(cfg, k) for k in options}
+    try:
+        for k, v in options.items():
+            setattr(cfg, k, v)
+        yield
+    finally:
+        for k, v in before.items():
+            setattr(cfg, k, v)
 
 
 @dataclass
@@ -170,7 +202,8 @@ class Runner:
         self.rk_steps = 0.0
         self._compiled = set()
         self.fixed = self.integ.method == "rk4"
-        self.lanes = lanes()
+        self.lanes = lanes(adaptive=not self.fixed)
+        self._compile = {} if self.fixed or _state["arch"] != "cpu" else _ADAPTIVE_CPU_COMPILE
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
             self._kernels = {t: sweep.fixed_step_kernel(self.tableau, self.lanes, t) for t in (False, True)}
@@ -205,7 +238,8 @@ class Runner:
         kernel = self._kernels[tangent]
         if tangent not in self._compiled:  # a zero-period launch compiles without doing work
             t0 = time.perf_counter()
-            self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)
+            with _compile_options(self._compile):
+                self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)
             self.compile_seconds += time.perf_counter() - t0
             self._compiled.add(tangent)
         chunk = self._chunk(b.state.shape[0])

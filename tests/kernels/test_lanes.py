@@ -26,6 +26,11 @@ def _rows(omegas, **overrides) -> np.ndarray:
     return rows
 
 
+def _cpu_lanes(method: str) -> int:
+    """The lanes the CPU runs ``method`` with."""
+    return (engine.LANES if method == "rk4" else engine.ADAPTIVE_LANES)["cpu"]
+
+
 def _integrate(method: str, rows: np.ndarray, lanes: int, monkeypatch, **integration) -> dict:
     monkeypatch.setenv("BEVEL_TAICHI_LANES", str(lanes))
     study = bt.load_study(study_dict(integration=dict(method=method, steps_per_period=64,
@@ -47,11 +52,12 @@ def test_simd_lanes_match_one_trajectory_per_thread(method, rtol, monkeypatch):
     and the tangent vector crosses the kinks of the piecewise-linear field
     with an O(h) error per crossing, so its exponent agrees to 1e-3
     (measured 5e-4)."""
-    if engine.LANES["cpu"] == 1:
+    lanes = _cpu_lanes(method)
+    if lanes == 1:
         pytest.skip("the CPU runs one trajectory per thread")
     rows = _rows(OMEGAS)
     tol = dict(rtol=1e-11, atol=1e-14) if method == "rk45" else {}
-    simd = _integrate(method, rows, engine.LANES["cpu"], monkeypatch, **tol)
+    simd = _integrate(method, rows, lanes, monkeypatch, **tol)
     single = _integrate(method, rows, 1, monkeypatch, **tol)
     assert (simd["status"] == 0).all() and (single["status"] == 0).all()
     keys = ("poincare", "final_state") + (("stats", "lle") if method == "rk4" else ())
@@ -65,7 +71,7 @@ def test_a_failing_lane_leaves_its_neighbours_bit_for_bit(method, monkeypatch):
     """Rows 0-3 share one thread's lanes; row 1 diverges (negative mesh
     damping). The healthy rows must be exactly what they are next to healthy
     neighbours."""
-    lanes = engine.LANES["cpu"]
+    lanes = _cpu_lanes(method)
     healthy = _integrate(method, _rows([0.5, 0.7, 1.1, 1.4]), lanes, monkeypatch)
     mixed = _integrate(method, _rows([0.5, 0.7, 1.1, 1.4], xi_p=[0.08, -1.0, 0.08, 0.08]), lanes,
                        monkeypatch)
@@ -131,7 +137,7 @@ def test_fsal_tableau_must_end_at_its_solution():
 def test_adaptive_steps_stay_within_the_series_range(monkeypatch):
     """At a loose tolerance the controller would take steps far longer than
     T/16; the kernel caps them (MAX_STEP_FRACTION), so omega h <= pi/8."""
-    monkeypatch.setenv("BEVEL_TAICHI_LANES", str(engine.LANES["cpu"]))
+    monkeypatch.setenv("BEVEL_TAICHI_LANES", str(engine.ADAPTIVE_LANES["cpu"]))
     study = bt.load_study(study_dict(integration=dict(method="rk45", rtol=1e-3, atol=1e-3,
                                                       transient_periods=2, record_periods=2)))
     runner = engine.Runner(study)
@@ -157,7 +163,7 @@ import sys, numpy as np
 from bevel_taichi import engine
 # the GPU configuration on the CPU: Taichi's scalarised matrices, one trajectory per thread
 engine._CPU_TUNING = {k: v for k, v in engine._CPU_TUNING.items() if k != "real_matrix_scalarize"}
-engine.LANES["cpu"] = 1
+engine.LANES["cpu"] = engine.ADAPTIVE_LANES["cpu"] = 1
 import bevel_taichi as bt
 bt.init("cpu")
 study = bt.load_study(dict(name="gpu_path", sweep={"omega": [0.3, 0.55, 1.3, 1.8, 2.0]},
@@ -183,3 +189,31 @@ def test_gpu_code_path_agrees_with_the_simd_lanes(tmp_path):
     here = engine.integrate(study, lyapunov=True)
     for key in ("poincare", "stats", "lle"):
         np.testing.assert_allclose(getattr(here, key), other[key], rtol=1e-12, atol=1e-12, err_msg=key)
+
+
+def test_adaptive_kernels_compile_with_their_own_options_and_lanes(monkeypatch):
+    """rk45 runs 8 lanes on the CPU and compiles without Taichi's advanced
+    optimisation (engine._ADAPTIVE_CPU_COMPILE); the setting is Taichi's
+    global config, so it must be back as it was once the kernel is built,
+    and the fixed-step kernels compile with it on."""
+    import taichi as ti
+
+    monkeypatch.delenv("BEVEL_TAICHI_LANES", raising=False)
+    cfg = ti.lang.impl.current_cfg()
+    seen = []
+    real = engine._compile_options
+
+    def spy(options):
+        seen.append(dict(options))
+        return real(options)
+
+    monkeypatch.setattr(engine, "_compile_options", spy)
+    for method, lanes in (("rk45", engine.ADAPTIVE_LANES["cpu"]), ("rk4", engine.LANES["cpu"])):
+        study = bt.load_study(study_dict(integration=dict(method=method, transient_periods=1,
+                                                          record_periods=1)))
+        runner = engine.Runner(study)
+        assert runner.lanes == lanes
+        b = runner.batch(_rows([0.5, 1.5]), model.static_equilibrium(model.DEFAULTS)[None].repeat(2, 0))
+        runner.advance(b, 0, 2, 1)
+        assert cfg.advanced_optimization
+    assert seen == [{"advanced_optimization": False}, {}]

@@ -126,18 +126,21 @@ VARIANTS = {
     "lanes_8": {"@lanes": 8},
     "advanced_opt": {"@advanced_optimization": True},
     "no_advanced_opt": {"@advanced_optimization": False},
+    "section_11": {"@lanes": 4, "@advanced_optimization": True},
+    "opt_level_0": {"@compile": {"advanced_optimization": True, "opt_level": 0}},
 }
 #: advanced_opt at 8 lanes compiles for ~45 s: asked for by name only.
 DEFAULT_VARIANTS = [name for name in VARIANTS if name != "advanced_opt"]
 
 
-def build(patch: dict, params, states, base: dict):
+def build(patch: dict, params, states, base: dict, tangent: bool = False):
     """An rk45 Runner whose kernel compiled with ``patch`` applied on top of
     the ``base`` configuration (``@lanes``, ``@advanced_optimization``)."""
     patch = dict(base, **patch)
     lanes = patch.pop("@lanes", None)
     coefficients = patch.pop("@coefficients", None)
     advanced = patch.pop("@advanced_optimization", None)
+    options = patch.pop("@compile", None)
     compile_options = engine._ADAPTIVE_CPU_COMPILE
     saved = {k: getattr(sweep, k) for k in patch}
     try:
@@ -150,9 +153,11 @@ def build(patch: dict, params, states, base: dict):
             rhs.coefficients = coefficients
         if advanced is not None:   # read by the Runner, set while its kernels compile
             engine._ADAPTIVE_CPU_COMPILE = {"advanced_optimization": advanced}
+        if options is not None:
+            engine._ADAPTIVE_CPU_COMPILE = options
         runner = be.make_runner("rk45", 256, 2)
         t0 = time.perf_counter()
-        runner.advance(runner.batch(params[:8], states[:8]), 0, 1, 10**6)
+        runner.advance(runner.batch(params[:8], states[:8]), 0, 1, 0, tangent=tangent, lyap_from=0)
         return runner, time.perf_counter() - t0
     finally:
         os.environ.pop("BEVEL_TAICHI_LANES", None)
@@ -172,6 +177,8 @@ def main(argv=None) -> int:
     ap.add_argument("--lanes", type=int, help="base lanes (default: engine.ADAPTIVE_LANES)")
     ap.add_argument("--advanced-optimization", choices=["on", "off"],
                     help="base: Taichi's advanced optimisation while compiling (default: the engine's)")
+    ap.add_argument("--tangent", action="store_true",
+                    help="time the tangent (Lyapunov) variants of both kernels instead")
     ap.add_argument("--json")
     args = ap.parse_args(argv)
     base = {}
@@ -182,15 +189,17 @@ def main(argv=None) -> int:
     bt.init("cpu", threads=args.threads)
     params, states = be.rows_for(args.trajectories)
     rk4 = be.make_runner("rk4", 256, 8)
-    rk4.advance(rk4.batch(params[:8], states[:8]), 0, 1, 10**6)
+    rk4.advance(rk4.batch(params[:8], states[:8]), 0, 1, 0, tangent=args.tangent, lyap_from=0)
     runners, compile_s = {}, {}
     for name in args.variants:
-        runners[name], compile_s[name] = build(VARIANTS[name], params, states, base)
+        runners[name], compile_s[name] = build(VARIANTS[name], params, states, base, args.tangent)
         print(f"compiled {name} ({compile_s[name]:.1f} s)", flush=True)
 
     def seconds_per_step(runner, periods):
         runner.kernel_seconds, runner.rk_steps = 0.0, 0.0
-        runner.advance(runner.batch(params, states), 0, periods, 10**6)
+        transient = 0 if args.tangent else 10**6   # the tangent runs in the recorded window
+        runner.advance(runner.batch(params, states), 0, periods, transient, tangent=args.tangent,
+                       lyap_from=0)
         return runner.kernel_seconds / runner.rk_steps
 
     ratios = {name: [] for name in runners}
@@ -201,7 +210,7 @@ def main(argv=None) -> int:
             rk45_step = seconds_per_step(runner, 1)
             ratios[name].append(rk45_step / rk4_step)
             rates[name].append(1e-6 / rk45_step)
-    print(f"base {base or 'shipped'}; threads={args.threads}, {args.trajectories} trajectories, {args.rounds} rounds, "
+    print(f"base {base or 'shipped'}{', tangent variants' if args.tangent else ''}; threads={args.threads}, {args.trajectories} trajectories, {args.rounds} rounds, "
           f"loadavg {os.getloadavg()[0]:.2f}")
     print(f"{'variant':18} {'per step / RK4':>14} {'range':>12} {'M steps/s':>10} {'compile s':>9}")
     rows = []

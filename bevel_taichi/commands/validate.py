@@ -9,8 +9,8 @@ from ..spec import Study, load_study
 #: its Lyapunov periods (benchmarks/NOTES.md, sections 9-10).
 NOMINAL_STEPS_PER_S_PER_CORE = 3.5e7
 #: An rk45 period (rtol 1e-9) costs about this many rk4 periods at 256 steps
-#: (measured 4.3x, NOTES.md section 10).
-RK45_STEP_COST = 4.3
+#: (measured 2.41x, NOTES.md section 12).
+RK45_STEP_COST = 2.4
 
 
 def estimate(study: Study, cores: int = 1) -> dict:

@@ -204,11 +204,26 @@ class Runner:
         self.fixed = self.integ.method == "rk4"
         self.lanes = lanes(adaptive=not self.fixed)
         self._compile = {} if self.fixed or _state["arch"] != "cpu" else _ADAPTIVE_CPU_COMPILE
+        self._factory = sweep.fixed_step_kernel if self.fixed else sweep.adaptive_kernel
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
-            self._kernels = {t: sweep.fixed_step_kernel(self.tableau, self.lanes, t) for t in (False, True)}
-        else:
-            self._kernels = {t: sweep.adaptive_kernel(self.tableau, self.lanes, t) for t in (False, True)}
+        # parameters a kernel may take as numbers: off the sweep axes (omega
+        # sets the step and the table, so it always stays a per-trajectory value)
+        self._fixed_values = ({} if os.environ.get("BEVEL_TAICHI_CONSTANTS") == "0" else
+                              {name: float(v) for name, v in study.base_parameters.items()
+                               if name not in study.axes and name != "omega"})
+
+    def constants(self, b: Batch) -> tuple:
+        """(name, value) of every parameter that the study fixes and that all
+        of batch ``b``'s rows have at that value: the kernel for ``b`` takes
+        them as compile-time numbers (fewer live per-trajectory values, fewer
+        register spills; NOTES section 13). Rows that differ (calibration's
+        free parameters, a test's overrides) keep the parameter per
+        trajectory, so the result never depends on this choice beyond
+        rounding."""
+        rows = b.params[:b.rows]
+        return tuple((name, v) for name, v in self._fixed_values.items()
+                     if (rows[:, model.PARAM_INDEX[name]] == v).all())
 
     def batch(self, params: np.ndarray, states: np.ndarray) -> Batch:
         return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes)
@@ -235,13 +250,14 @@ class Runner:
         """Integrate periods [period0, period0 + n_periods) of batch ``b``."""
         if n_periods <= 0:
             return
-        kernel = self._kernels[tangent]
-        if tangent not in self._compiled:  # a zero-period launch compiles without doing work
+        constants = self.constants(b)
+        kernel = self._factory(self.tableau, self.lanes, tangent, constants)
+        if (tangent, constants) not in self._compiled:  # a zero-period launch compiles without doing work
             t0 = time.perf_counter()
             with _compile_options(self._compile):
                 self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)
             self.compile_seconds += time.perf_counter() - t0
-            self._compiled.add(tangent)
+            self._compiled.add((tangent, constants))
         chunk = self._chunk(b.state.shape[0])
         steps_before = b.steps[:b.rows].sum()
         q = period0

@@ -135,13 +135,24 @@ def _record(poincare: ti.template(), rec_codes: ti.template(), base, slot, value
                     poincare[base + l, r, slot] = rhs.lane(values[m], l)
 
 
-def _load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bool):
+def _load_params(params, base, lanes: int, constants: tuple):
+    """Parameters by name of the trajectories base..base + lanes - 1: lane
+    vectors read from ``params``, except the ``constants`` ((name, value)
+    pairs), which are compile-time numbers of this kernel."""
+    fixed = dict(constants)
+    vec = ti.types.vector(lanes, f64)
+    return {name: fixed[name] if name in fixed
+            else vec([subscript(None, params, base + l, j) for l in range(lanes)])
+            for j, name in enumerate(PARAM_NAMES)}
+
+
+def _load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bool, constants: tuple):
     """(state, tangent, window statistics, parameters by name) of the
     trajectories base..base + lanes - 1 as lane vectors; a zero tangent
     unless the kernel carries one."""
     d = _gather(tangent_vec, base, lanes, N_STATE) if tangent else _zeros(lanes, N_STATE)
     return (_gather(state, base, lanes, N_STATE), d, _gather(stats, base, lanes, len(STATS_FIELDS)),
-            dict(zip(PARAM_NAMES, _gather(params, base, lanes, N_PARAMS))))
+            _load_params(params, base, lanes, constants))
 
 
 def _store_group(state, tangent_vec, stats, base, s, d, acc, tangent: bool):
@@ -219,8 +230,11 @@ def _quiet_compile(kernel):
 
 
 @functools.cache
-def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False):
-    """Build (once per process and arch) the fixed-step sweep kernel.
+def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False,
+                      constants: tuple = ()):
+    """Build (once per process and arch) the fixed-step sweep kernel;
+    ``constants``: (name, value) pairs of parameters built into it as
+    numbers (the columns of ``params`` for them are not read).
 
     Arguments: state (n, 14), params (n, N_PARAMS), table (N, stages, 2),
     period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
@@ -242,7 +256,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
         n_steps = table.shape[0]
         for g in range(state.shape[0] // L):
             base = g * L
-            s, d, acc, p = _load_group(state, tangent_vec, stats, params, base, L, tangent)
+            s, d, acc, p = _load_group(state, tangent_vec, stats, params, base, L, tangent, constants)
             c = rhs.coefficients(p)
             period = two_pi / p["omega"]
             h = period / n_steps
@@ -419,10 +433,11 @@ def _pick(mask, a, b):
 
 
 @functools.cache
-def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = False):
+def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = False,
+                    constants: tuple = ()):
     """Build the adaptive (embedded pair) sweep kernel, ``lanes`` trajectories
     per thread with their own step sizes. ``tableau`` must have ``b_error``
-    and be FSAL (Dormand–Prince).
+    and be FSAL (Dormand–Prince); ``constants`` as for the fixed-step kernel.
 
     Arguments: as the fixed-step kernel without ``table``, then step (n,)
     in/out (last step size, <= 0 for "start at T/h0_div"), steps (n,) in/out
@@ -465,7 +480,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
               step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64, max_steps: f64):
         for g in range(state.shape[0] // L):
             base = g * L
-            s, d, acc, p = _load_group(state, tangent_vec, stats, params, base, L, tangent)
+            s, d, acc, p = _load_group(state, tangent_vec, stats, params, base, L, tangent, constants)
             live = vec([ti.select(status[base + l] == 0, 1.0, 0.0) for l in ti.static(range(L))])
             c = rhs.coefficients(p)
             omega = p["omega"]

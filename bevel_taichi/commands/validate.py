@@ -5,9 +5,9 @@ from __future__ import annotations
 from ..spec import Study, load_study
 
 #: Nominal rk4 rate on one core (trajectory-steps per second), used only for
-#: the estimate `validate` prints: the 1e5-point map ran at 37 M per core with
-#: its Lyapunov periods (benchmarks/NOTES.md, sections 9-10).
-NOMINAL_STEPS_PER_S_PER_CORE = 3.5e7
+#: the estimate `validate` prints: the 1e5-point map ran at 42 M per core with
+#: its Lyapunov periods (benchmarks/NOTES.md, section 13).
+NOMINAL_STEPS_PER_S_PER_CORE = 4.0e7
 #: An rk45 period (rtol 1e-9) costs about this many rk4 periods at 256 steps
 #: (measured 2.41x, NOTES.md section 12).
 RK45_STEP_COST = 2.4

@@ -40,13 +40,13 @@ _state = {"arch": None}
 LANES = {"cpu": 4, "cuda": 1, "vulkan": 1}
 #: The same for the adaptive (rk45) kernels. Its seven stages keep more lane
 #: vectors alive than the CPU has registers, so it spills; with 8 lanes
-#: (AVX-512 registers) each spill carries twice the trajectories: 17-21 %
+#: (AVX-512 registers) each spill carries twice the trajectories: 15-20 %
 #: faster per step than 4 lanes (NOTES section 12).
 ADAPTIVE_LANES = {"cpu": 8, "cuda": 1, "vulkan": 1}
 #: Taichi options set while an adaptive kernel compiles on the CPU: its
 #: whole-kernel CSE pass took 93 % of a 14 s compile (quadratic in the
 #: kernel's size; LLVM does the same job afterwards), and without it the
-#: 8-lane kernel compiles in ~5 s instead of ~45 s and runs as fast
+#: 8-lane kernel compiles in 3-5 s instead of ~45 s and runs 5-8 % slower
 #: (NOTES section 12). The fixed-step kernels keep it: they run 12-35 %
 #: slower without it (section 10).
 _ADAPTIVE_CPU_COMPILE = {"advanced_optimization": False}

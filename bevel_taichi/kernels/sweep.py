@@ -60,7 +60,6 @@ STATS_FIELDS = ("x_n_min", "x_n_max", "x_n_sumsq", "F_min", "F_max", "F_sumsq", 
                 "separated") + tuple(f"{q}_gap_min" for q in BEARING_COORDS)
 #: Initial value of each window statistic (identity of its min/max/sum).
 STATS_START = (np.inf, -np.inf, 0.0, np.inf, -np.inf, 0.0, 0.0, 0.0) + (np.inf,) * len(BEARING_COORDS)
-N_PARAMS = len(PARAM_NAMES)
 #: Index of each recordable quantity in ``rec_codes``.
 RECORD_CODES = {name: i for i, name in enumerate(RECORDABLE)}
 
@@ -236,7 +235,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     ``constants``: (name, value) pairs of parameters built into it as
     numbers (the columns of ``params`` for them are not read).
 
-    Arguments: state (n, 14), params (n, N_PARAMS), table (N, stages, 2),
+    Arguments: state (n, 14), params (n, len(PARAM_NAMES)), table (N, stages, 2),
     period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
     stats (n, len(STATS_FIELDS)), status (n,), fail_time (n,), bound, then
     tangent (n, 14), lyap (n,), lyap_from, renormalize (ignored unless built

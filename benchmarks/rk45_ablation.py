@@ -104,7 +104,9 @@ _COEFFICIENTS = rhs.coefficients
 def _constant_coefficients(p):
     """Probe, not a method: every parameter but omega a compile-time constant
     (the default model's value), as a kernel specialised per study would have
-    them; an upper bound on what such a specialisation could gain."""
+    them; an upper bound on what such a specialisation could gain. Since the
+    engine builds fixed parameters in (NOTES section 13) this differs from
+    ``shipped`` only with ``BEVEL_TAICHI_CONSTANTS=0``."""
     from bevel_taichi import model
     return _COEFFICIENTS({k: (v if k == "omega" else float(model.DEFAULTS[k])) for k, v in p.items()})
 

@@ -201,7 +201,7 @@ class Runner:
         self.kernel_seconds = 0.0
         self.compile_seconds = 0.0
         self.rk_steps = 0.0
-        self._compiled = set()
+        self._kernels: dict = {}   # (tangent, constants) -> compiled kernel
         self.fixed = self.integ.method == "rk4"
         self.lanes = lanes(adaptive=not self.fixed)
         self._compile = {} if self.fixed or _state["arch"] != "cpu" else _ADAPTIVE_CPU_COMPILE
@@ -251,14 +251,15 @@ class Runner:
         """Integrate periods [period0, period0 + n_periods) of batch ``b``."""
         if n_periods <= 0:
             return
-        constants = self.constants(b)
-        kernel = self._factory(self.tableau, self.lanes, tangent, constants)
-        if (tangent, constants) not in self._compiled:  # a zero-period launch compiles without doing work
+        key = (tangent, self.constants(b))
+        kernel = self._kernels.get(key)
+        if kernel is None:  # a zero-period launch compiles without doing work
+            kernel = self._factory(self.tableau, self.lanes, *key)
             t0 = time.perf_counter()
             with _compile_options(self._compile):
                 self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)
             self.compile_seconds += time.perf_counter() - t0
-            self._compiled.add((tangent, constants))
+            self._kernels[key] = kernel
         chunk = self._chunk(b.state.shape[0])
         steps_before = b.steps[:b.rows].sum()
         q = period0

@@ -354,8 +354,8 @@ def _inverse_root(x, p: int):
     """x^(-1/p) for x > 0 (lane vectors or scalars) without a libm pow: a
     bit-pattern first guess, then Newton's method on y^(-p) = x,
     y <- y (p + 1 - x y^p) / p, in plain arithmetic (SIMD on lanes). A pow
-    per lane and step was ~30 % of the adaptive kernel's time (NOTES section
-    11). x = inf gives -inf (the caller's factor clamp takes it)."""
+    per lane and step cost ~9 % of an attempted step (NOTES section 11).
+    x = inf gives -inf (the caller's factor clamp takes it)."""
     y = rhs.lanewise(lambda v: _root_guess(v, p), x)
     for _ in range(_ROOT_NEWTON_STEPS):
         y_p = y

@@ -111,8 +111,15 @@ def _constant_coefficients(p):
     return _COEFFICIENTS({k: (v if k == "omega" else float(model.DEFAULTS[k])) for k, v in p.items()})
 
 
+def _unaligned_frame(x):
+    """Before section 15: no runtime-indexed variable, so the kernel's stack
+    frame keeps the 16-byte alignment it is entered with."""
+    return x
+
+
 VARIANTS = {
     "shipped": {},
+    "unaligned_frame": {"_aligned_frame": _unaligned_frame},
     "sqrt_norm": {"_error_norm": _norm_sqrt},
     "pow": {"_inverse_root": _pow_root},
     "full_series": {"_cos_sin_small": _full_series},

@@ -154,9 +154,27 @@ def _load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bo
             _load_params(params, base, lanes, constants))
 
 
+def _aligned_frame(x):
+    """x, copied through a kernel variable that is written at an index the
+    compiler cannot know (lane j, j from the low bits of x's first lane:
+    a copy whatever j is). Such a variable stays in memory, and as an ``<L x double>`` it
+    needs L * 8-byte alignment, so LLVM realigns the kernel's stack frame.
+    Without one the frame is 16-byte aligned, LLVM cannot realign it once
+    register allocation has begun, and every spilled 64-byte lane vector
+    straddles two cache lines: rk45 ran 27 % slower (benchmarks/NOTES.md
+    section 15). One copy per lane group, outside the step loop."""
+    if rhs.n_lanes(x) < 2:
+        return x
+    j = ti.cast(ti.bit_cast(rhs.lane(x, 0), ti.i64) & 0xFFFF, ti.i32) % rhs.n_lanes(x)
+    y = rhs.bind(x)
+    subscript(None, y, j)._assign(subscript(None, x, j))
+    return y
+
+
 def _store_group(state, tangent_vec, stats, base, s, d, acc, tangent: bool):
-    """Write a group's state, tangent (if carried) and statistics back."""
-    _scatter(state, base, s)
+    """Write a group's state, tangent (if carried) and statistics back (the
+    state's first component through :func:`_aligned_frame`)."""
+    _scatter(state, base, [_aligned_frame(s[0])] + list(s[1:]))
     _scatter(stats, base, acc)
     if tangent:
         _scatter(tangent_vec, base, d)

@@ -1,0 +1,71 @@
+"""The sweep kernels realign their stack frame (sweep._aligned_frame), so the
+lane vectors LLVM spills are moved with aligned instructions; without the
+helper the frame keeps the 16-byte alignment it is entered with and the
+spills straddle cache lines (benchmarks/NOTES.md section 15). Checked on the
+machine code Taichi prints, in a fresh process (print_kernel_asm is an
+ti.init option, and the session's runtime must stay as it is)."""
+
+from __future__ import annotations
+
+import platform
+import re
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+
+SCRIPT = textwrap.dedent("""
+    import sys
+    sys.path.insert(0, {root!r})
+    import numpy as np
+    import bevel_taichi as bt
+    from bevel_taichi import engine, model
+    from bevel_taichi.kernels import sweep
+    if {identity!r}:
+        sweep._aligned_frame = lambda x: x
+    engine._CPU_TUNING.update(print_kernel_asm=True, offline_cache=False)
+    bt.init("cpu", threads=1)
+    rows = np.tile([model.DEFAULTS[k] for k in model.PARAM_NAMES], (8, 1))
+    states = model.static_equilibrium({{k: rows[:, i] for i, k in enumerate(model.PARAM_NAMES)}})
+    study = bt.load_study({{"name": "asm", "sweep": {{"omega": [1.0]}},
+                           "integration": {{"method": {method!r}, "steps_per_period": 16,
+                                            "transient_periods": 0, "record_periods": 1}}}})
+    runner = engine.Runner(study)
+    runner.advance(runner.batch(rows, states), 0, 1, 10**6)
+""")
+
+_SPILL = re.compile(r"^\s*vmov(u|a)pd\s+.*\(%rsp\)", re.M)
+
+
+def _kernel_asm(tmp_path: Path, method: str, identity: bool) -> str:
+    script = SCRIPT.format(root=str(ROOT), method=method, identity=identity)
+    subprocess.run([sys.executable, "-c", script], cwd=tmp_path, check=True, capture_output=True,
+                   timeout=600)
+    texts = [p.read_text() for p in sorted(tmp_path.glob("*.s"))]
+    body = [t for t in texts if "function_body:" in t]
+    assert len(body) == 1, f"expected one kernel, got {len(texts)} asm files"
+    return body[0]
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
+@pytest.mark.parametrize("method", ["rk4", "rk45"])
+def test_kernel_frame_is_realigned_and_spills_are_aligned(tmp_path, method):
+    asm = _kernel_asm(tmp_path, method, identity=False)
+    assert re.search(r"andq\s+\$-(32|64), %rsp", asm), "the kernel's frame is not realigned"
+    moves = [m.group(0) for m in _SPILL.finditer(asm)]
+    assert moves, "no spills at all: the check would prove nothing"
+    unaligned = [m for m in moves if "vmovupd" in m]
+    assert not unaligned, f"{len(unaligned)} of {len(moves)} stack moves unaligned"
+
+
+@pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
+def test_without_the_helper_the_frame_keeps_its_entry_alignment(tmp_path):
+    """The reason for the helper: if this starts failing, Taichi/LLVM
+    realign on their own and _aligned_frame can go."""
+    asm = _kernel_asm(tmp_path, "rk45", identity=True)
+    assert not re.search(r"andq\s+\$-(32|64), %rsp", asm)
+    assert any("vmovupd" in m.group(0) for m in _SPILL.finditer(asm))

@@ -7,7 +7,7 @@ rk45 cost, and the fraction of the float64 ceiling.
 
 Default: about 6 minutes on the project's 2-core machine (results in
 benchmarks/results/peers.json); ``--quick`` about 1.5 minutes (2000
-trajectories, 3 rounds, no lanes 8 / fastmath / 1e5 extras; results in
+trajectories, 3 rounds, no lanes 4 / fastmath / 1e5 extras; results in
 benchmarks/results/peers_quick.json). Needs numba (``pip install -e
 .[bench]``); jax is optional (skipped with a note when it cannot be imported).
 
@@ -663,7 +663,7 @@ def main(argv=None) -> int:
     args.transient, args.record = 6, 1          # 1/7 of the steps observed, as 400 + 64
     args.check_transient, args.check_record = (24, 4) if q else (56, 8)
     args.repeats = 3 if q else 5
-    args.lanes = [1, 4] if q else [1, 4, 8]
+    args.lanes = [1, SHIPPED] if q else sorted({1, 4, 8, SHIPPED})
     args.scipy_points = args.repeats
     args.sizes = [100, 1000, 10_000] if q else [100, 1000, 10_000, 100_000]
     args.scaling_transient, args.scaling_record = 3, 1

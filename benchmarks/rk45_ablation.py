@@ -150,7 +150,7 @@ def build(patch: dict, params, states, base: dict, tangent: bool = False):
     coefficients = patch.pop("@coefficients", None)
     advanced = patch.pop("@advanced_optimization", None)
     options = patch.pop("@compile", None)
-    compile_options = engine._ADAPTIVE_CPU_COMPILE
+    compile_options = engine._CPU_COMPILE
     saved = {k: getattr(sweep, k) for k in patch}
     try:
         for k, v in patch.items():
@@ -161,9 +161,9 @@ def build(patch: dict, params, states, base: dict, tangent: bool = False):
         if coefficients:
             rhs.coefficients = coefficients
         if advanced is not None:   # read by the Runner, set while its kernels compile
-            engine._ADAPTIVE_CPU_COMPILE = {"advanced_optimization": advanced}
+            engine._CPU_COMPILE = {"advanced_optimization": advanced}
         if options is not None:
-            engine._ADAPTIVE_CPU_COMPILE = options
+            engine._CPU_COMPILE = options
         runner = be.make_runner("rk45", 256, 2)
         t0 = time.perf_counter()
         runner.advance(runner.batch(params[:8], states[:8]), 0, 1, 0, tangent=tangent, lyap_from=0)
@@ -171,7 +171,7 @@ def build(patch: dict, params, states, base: dict, tangent: bool = False):
     finally:
         os.environ.pop("BEVEL_TAICHI_LANES", None)
         rhs.coefficients = _COEFFICIENTS
-        engine._ADAPTIVE_CPU_COMPILE = compile_options
+        engine._CPU_COMPILE = compile_options
         for k, v in saved.items():
             setattr(sweep, k, v)
         sweep.adaptive_kernel.cache_clear()
@@ -183,7 +183,7 @@ def main(argv=None) -> int:
     ap.add_argument("--rounds", type=int, default=11)
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--variants", nargs="+", default=DEFAULT_VARIANTS, choices=list(VARIANTS))
-    ap.add_argument("--lanes", type=int, help="base lanes (default: engine.ADAPTIVE_LANES)")
+    ap.add_argument("--lanes", type=int, help="base lanes (default: engine.LANES)")
     ap.add_argument("--advanced-optimization", choices=["on", "off"],
                     help="base: Taichi's advanced optimisation while compiling (default: the engine's)")
     ap.add_argument("--tangent", action="store_true",

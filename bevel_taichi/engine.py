@@ -34,22 +34,18 @@ from .grid import Grid
 ARCHS = ("cpu", "cuda", "vulkan", "auto")
 _state = {"arch": None}
 
-#: Trajectories per thread in the fixed-step (rk4) kernels, by arch: on the
-#: CPU they are the lanes of real SIMD vectors (benchmarks/NOTES.md, sections
-#: 9-10); a GPU already runs one trajectory per thread in lockstep.
-LANES = {"cpu": 4, "cuda": 1, "vulkan": 1}
-#: The same for the adaptive (rk45) kernels. Its seven stages keep more lane
-#: vectors alive than the CPU has registers, so it spills; with 8 lanes
-#: (AVX-512 registers) each spill carries twice the trajectories: 15-20 %
-#: faster per step than 4 lanes (NOTES section 12).
-ADAPTIVE_LANES = {"cpu": 8, "cuda": 1, "vulkan": 1}
-#: Taichi options set while an adaptive kernel compiles on the CPU: its
-#: whole-kernel CSE pass took 93 % of a 14 s compile (quadratic in the
-#: kernel's size; LLVM does the same job afterwards), and without it the
-#: 8-lane kernel compiles in 3-5 s instead of ~45 s and runs 5-8 % slower
-#: (NOTES section 12). The fixed-step kernels keep it: they run 12-35 %
-#: slower without it (section 10).
-_ADAPTIVE_CPU_COMPILE = {"advanced_optimization": False}
+#: Trajectories per thread in the sweep kernels, by arch: on the CPU they are
+#: the lanes of real SIMD vectors (benchmarks/NOTES.md, sections 9, 12 and
+#: 16); a GPU already runs one trajectory per thread in lockstep. 8 lanes
+#: fill an AVX-512 register; since the kernels' spills are aligned (section
+#: 15) rk4 runs 26 % faster on 8 than on 4, and rk45 50 %.
+LANES = {"cpu": 8, "cuda": 1, "vulkan": 1}
+#: Taichi options set while a sweep kernel compiles on the CPU: its
+#: whole-kernel CSE pass took 93 % of rk45's 14 s compile (quadratic in the
+#: kernel's size; LLVM does the same job afterwards). Without it the 8-lane
+#: kernels compile in 2-5 s instead of 25-45 s and run ~5 % slower
+#: (sections 12 and 16).
+_CPU_COMPILE = {"advanced_optimization": False}
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
 _STEPS_PER_LAUNCH = 1.0e7
@@ -112,12 +108,10 @@ def init(arch: str = "cpu", *, threads: int | None = None) -> str:
     return used
 
 
-def lanes(adaptive: bool = False) -> int:
-    """Trajectories per thread of the fixed-step (or ``adaptive``) sweep
-    kernels for the arch in use (``BEVEL_TAICHI_LANES`` overrides both, for
-    benchmarks and tests)."""
-    table = ADAPTIVE_LANES if adaptive else LANES
-    return int(os.environ.get("BEVEL_TAICHI_LANES", table.get(_state["arch"] or "cpu", 1)))
+def lanes() -> int:
+    """Trajectories per thread of the sweep kernels for the arch in use
+    (``BEVEL_TAICHI_LANES`` overrides it, for benchmarks and tests)."""
+    return int(os.environ.get("BEVEL_TAICHI_LANES", LANES.get(_state["arch"] or "cpu", 1)))
 
 
 @contextlib.contextmanager
@@ -203,8 +197,8 @@ class Runner:
         self.rk_steps = 0.0
         self._kernels: dict = {}   # (tangent, constants) -> compiled kernel
         self.fixed = self.integ.method == "rk4"
-        self.lanes = lanes(adaptive=not self.fixed)
-        self._compile = {} if self.fixed or _state["arch"] != "cpu" else _ADAPTIVE_CPU_COMPILE
+        self.lanes = lanes()
+        self._compile = _CPU_COMPILE if _state["arch"] == "cpu" else {}
         self._factory = sweep.fixed_step_kernel if self.fixed else sweep.adaptive_kernel
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)

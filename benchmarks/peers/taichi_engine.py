@@ -1,9 +1,8 @@
 """This project's Taichi kernel, through ``engine.Runner`` (the code path of a
 real run, as benchmarks/bench_engine.py uses it): batch, transient plus
 recorded window, observers on. ``lanes`` sets the Runner's trajectories per
-thread (``BEVEL_TAICHI_LANES``; the shipped CPU values are
-``engine.LANES["cpu"]`` for rk4 and ``engine.ADAPTIVE_LANES["cpu"]`` for
-rk45).
+thread (``BEVEL_TAICHI_LANES``; the shipped CPU value is
+``engine.LANES["cpu"]``).
 
 Also here: :func:`reference_rk45` (the project's adaptive Dormand–Prince
 kernel at a tight tolerance, the reference for the adaptive contenders) and
@@ -45,8 +44,7 @@ class Contender:
     def __init__(self, lanes: int | None = None, method: str = "rk4", **integration):
         from bevel_taichi import engine
 
-        shipped = (engine.LANES if method == "rk4" else engine.ADAPTIVE_LANES)["cpu"]
-        self.lanes = shipped if lanes is None else lanes
+        self.lanes = engine.LANES["cpu"] if lanes is None else lanes
         self.method = method
         self.integration = integration
         self.name = f"{NAME} ({method}, lanes {self.lanes})"

@@ -15,7 +15,7 @@ import bevel_taichi as bt
 from bevel_taichi import engine, model
 from bevel_taichi.kernels import sweep
 
-OMEGAS = [0.3, 0.55, 0.9, 1.3, 1.8, 2.0]   # 6 rows: not a multiple of 4, the last lanes are padding
+OMEGAS = [0.3, 0.55, 0.9, 1.3, 1.8, 2.0]   # 6 rows: not a multiple of 4 or 8, the last lanes are padding
 
 
 def _rows(omegas, **overrides) -> np.ndarray:
@@ -24,11 +24,6 @@ def _rows(omegas, **overrides) -> np.ndarray:
     for name, values in overrides.items():
         rows[:, model.PARAM_INDEX[name]] = values
     return rows
-
-
-def _cpu_lanes(method: str) -> int:
-    """The lanes the CPU runs ``method`` with."""
-    return (engine.LANES if method == "rk4" else engine.ADAPTIVE_LANES)["cpu"]
 
 
 def _integrate(method: str, rows: np.ndarray, lanes: int, monkeypatch, **integration) -> dict:
@@ -52,7 +47,7 @@ def test_simd_lanes_match_one_trajectory_per_thread(method, rtol, monkeypatch):
     and the tangent vector crosses the kinks of the piecewise-linear field
     with an O(h) error per crossing, so its exponent agrees to 1e-3
     (measured 5e-4)."""
-    lanes = _cpu_lanes(method)
+    lanes = engine.LANES["cpu"]
     if lanes == 1:
         pytest.skip("the CPU runs one trajectory per thread")
     rows = _rows(OMEGAS)
@@ -71,7 +66,7 @@ def test_a_failing_lane_leaves_its_neighbours_bit_for_bit(method, monkeypatch):
     """Rows 0-3 share one thread's lanes; row 1 diverges (negative mesh
     damping). The healthy rows must be exactly what they are next to healthy
     neighbours."""
-    lanes = _cpu_lanes(method)
+    lanes = engine.LANES["cpu"]
     healthy = _integrate(method, _rows([0.5, 0.7, 1.1, 1.4]), lanes, monkeypatch)
     mixed = _integrate(method, _rows([0.5, 0.7, 1.1, 1.4], xi_p=[0.08, -1.0, 0.08, 0.08]), lanes,
                        monkeypatch)
@@ -137,7 +132,7 @@ def test_fsal_tableau_must_end_at_its_solution():
 def test_adaptive_steps_stay_within_the_series_range(monkeypatch):
     """At a loose tolerance the controller would take steps far longer than
     T/16; the kernel caps them (MAX_STEP_FRACTION), so omega h <= pi/8."""
-    monkeypatch.setenv("BEVEL_TAICHI_LANES", str(engine.ADAPTIVE_LANES["cpu"]))
+    monkeypatch.setenv("BEVEL_TAICHI_LANES", str(engine.LANES["cpu"]))
     study = bt.load_study(study_dict(integration=dict(method="rk45", rtol=1e-3, atol=1e-3,
                                                       transient_periods=2, record_periods=2)))
     runner = engine.Runner(study)
@@ -163,7 +158,7 @@ import sys, numpy as np
 from bevel_taichi import engine
 # the GPU configuration on the CPU: Taichi's scalarised matrices, one trajectory per thread
 engine._CPU_TUNING = {k: v for k, v in engine._CPU_TUNING.items() if k != "real_matrix_scalarize"}
-engine.LANES["cpu"] = engine.ADAPTIVE_LANES["cpu"] = 1
+engine.LANES["cpu"] = 1
 import bevel_taichi as bt
 bt.init("cpu")
 study = bt.load_study(dict(name="gpu_path", sweep={"omega": [0.3, 0.55, 1.3, 1.8, 2.0]},
@@ -191,11 +186,11 @@ def test_gpu_code_path_agrees_with_the_simd_lanes(tmp_path):
         np.testing.assert_allclose(getattr(here, key), other[key], rtol=1e-12, atol=1e-12, err_msg=key)
 
 
-def test_adaptive_kernels_compile_with_their_own_options_and_lanes(monkeypatch):
-    """rk45 runs 8 lanes on the CPU and compiles without Taichi's advanced
-    optimisation (engine._ADAPTIVE_CPU_COMPILE); the setting is Taichi's
-    global config, so it must be back as it was once the kernel is built,
-    and the fixed-step kernels compile with it on."""
+def test_cpu_kernels_compile_with_their_own_options_and_lanes(monkeypatch):
+    """rk4 and rk45 run engine.LANES lanes on the CPU and compile without
+    Taichi's advanced optimisation (engine._CPU_COMPILE); the setting is
+    Taichi's global config, so it must be back as it was once each kernel is
+    built."""
     import taichi as ti
 
     monkeypatch.delenv("BEVEL_TAICHI_LANES", raising=False)
@@ -208,12 +203,12 @@ def test_adaptive_kernels_compile_with_their_own_options_and_lanes(monkeypatch):
         return real(options)
 
     monkeypatch.setattr(engine, "_compile_options", spy)
-    for method, lanes in (("rk45", engine.ADAPTIVE_LANES["cpu"]), ("rk4", engine.LANES["cpu"])):
+    for method in ("rk45", "rk4"):
         study = bt.load_study(study_dict(integration=dict(method=method, transient_periods=1,
                                                           record_periods=1)))
         runner = engine.Runner(study)
-        assert runner.lanes == lanes
+        assert runner.lanes == engine.LANES["cpu"] == 8
         b = runner.batch(_rows([0.5, 1.5]), model.static_equilibrium(model.DEFAULTS)[None].repeat(2, 0))
         runner.advance(b, 0, 2, 1)
         assert cfg.advanced_optimization
-    assert seen == [{"advanced_optimization": False}, {}]
+    assert seen == [{"advanced_optimization": False}] * 2

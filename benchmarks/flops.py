@@ -228,8 +228,8 @@ def count_dopri5_step() -> dict:
     (``sweep.adaptive_kernel``, DOPRI5, FSAL: 6 new right-hand sides), with
     its extra arithmetic: the forcing angle at the 5 distinct nodes by the
     Taylor series (cut per node, ``sweep._series_terms``) and a rotation
-    (``_stage_angle``), the error estimate, Hairer's error norm (abs and max
-    counted apart, as ``abs`` and ``minmax``) and the step-size factor
+    (``_stage_angle``), the error estimate, the error weights of the new
+    state and the error norm (abs counted apart) and the step-size factor
     0.9 e^(-1/5) by Newton's method (``sweep._inverse_root``; its bit-pattern
     first guess is integer work, not counted). The solution is the last
     stage's input (FSAL), not summed again. Per-step scalars (c h, a h, b h)
@@ -267,10 +267,10 @@ def count_dopri5_step() -> dict:
         ks.append(derivative(ys[-1], c, *angles[tab.c[st]]))
     s_new = ys[-1]                           # FSAL: b = a[last]
     err = _combine([0.0] * len(s), ks, tab.b_error, hw)
+    weights = [1.0 / (1e-12 + 1e-9 * abs(v)) for v in s_new]   # sweep._error_weights, for the next step
     acc = 0.0
-    for comp in range(len(s)):               # sweep._error_norm
-        m = cmax(abs(s[comp]), abs(s_new[comp]))
-        ratio = err[comp] / (1e-12 + 1e-9 * m)
+    for comp in range(len(s)):               # sweep._error_norm (this step's weights: the same count)
+        ratio = err[comp] * weights[comp]
         acc = acc + ratio * ratio
     e = acc * (1.0 / 14)
     Counted.tally["sqrt"] += 1

@@ -11,6 +11,8 @@ A variant is the shipped kernel with one or more of its building blocks in
 (Taichi reads the module's functions at compile time); the replacements are
 the forms the kernel had before NOTES section 11 and the alternatives tried
 there, or another lane count or Taichi optimisation setting (section 12).
+Section 11's error-norm variants (sqrt magnitudes, pairs, a tree sum) went
+with section 17: the kernel's norm no longer takes the two states.
 ``--lanes`` and ``--advanced-optimization`` change the base all variants
 start from: section 11's kernel is ``--lanes 4 --advanced-optimization on``. Pairs (RK4 launch, rk45 launch) alternate over the variants in every
 round, so load that comes and goes hits all variants alike; the median of a
@@ -38,42 +40,6 @@ from bevel_taichi.kernels import rhs, sweep  # noqa: E402
 from bevel_taichi.model import N_STATE  # noqa: E402
 
 _SERIES = sweep._cos_sin_small
-
-
-def _norm_sqrt(s, s_new, err, rtol, atol):
-    """Before section 11: |x| = sqrt(x x), max(a, b) = (a + b + |a - b|)/2."""
-    import taichi as ti
-    acc = 0.0
-    for k in range(N_STATE):
-        a, b = ti.sqrt(s[k] * s[k]), ti.sqrt(s_new[k] * s_new[k])
-        d = a - b
-        ratio = err[k] / (atol + rtol * (0.5 * (a + b + ti.sqrt(d * d))))
-        acc = acc + ratio * ratio
-    return ti.sqrt(acc * (1.0 / N_STATE))
-
-
-def _norm_pairs(s, s_new, err, rtol, atol):
-    """Tried: one division per pair of components."""
-    import taichi as ti
-    sc = [atol + rtol * rhs.lanewise(sweep._larger_magnitude, s[k], s_new[k]) for k in range(N_STATE)]
-    acc = 0.0
-    for i in range(0, N_STATE, 2):
-        a, b, den = err[i] * sc[i + 1], err[i + 1] * sc[i], sc[i] * sc[i + 1]
-        acc = acc + (a * a + b * b) / (den * den)
-    return ti.sqrt(acc * (1.0 / N_STATE))
-
-
-def _norm_tree(s, s_new, err, rtol, atol):
-    """Tried: the 14 squares summed as a tree (shorter dependency chain)."""
-    import taichi as ti
-    terms = []
-    for k in range(N_STATE):
-        ratio = err[k] / (atol + rtol * rhs.lanewise(sweep._larger_magnitude, s[k], s_new[k]))
-        terms.append(ratio * ratio)
-    while len(terms) > 1:
-        terms = [terms[i] + terms[i + 1] if i + 1 < len(terms) else terms[i]
-                 for i in range(0, len(terms), 2)]
-    return ti.sqrt(terms[0] * (1.0 / N_STATE))
 
 
 def _pow_root(x, p):
@@ -120,13 +86,8 @@ def _unaligned_frame(x):
 VARIANTS = {
     "shipped": {},
     "unaligned_frame": {"_aligned_frame": _unaligned_frame},
-    "sqrt_norm": {"_error_norm": _norm_sqrt},
     "pow": {"_inverse_root": _pow_root},
     "full_series": {"_cos_sin_small": _full_series},
-    "before_section_11": {"_error_norm": _norm_sqrt, "_inverse_root": _pow_root,
-                          "_cos_sin_small": _full_series},
-    "pair_divisions": {"_error_norm": _norm_pairs},
-    "tree_norm": {"_error_norm": _norm_tree},
     "newton_3": {"_ROOT_NEWTON_STEPS": 3},
     "h_outside": {"_stage_state": _h_outside},
     "constants": {"@coefficients": _constant_coefficients},

@@ -329,20 +329,25 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     return _quiet_compile(sweep)
 
 
-def _larger_magnitude(a, b):
-    """max(|a|, |b|) of two scalars (one lane)."""
-    return ti.max(ti.abs(a), ti.abs(b))
+def _error_weights(x, rtol, atol):
+    """w_k = 1 / (atol + rtol |x_k|): the error weights of state x (lane
+    vectors), which the adaptive kernel carries with the state (see
+    :func:`_error_norm`). abs goes lane by lane (rhs.lanewise), which LLVM
+    packs into a SIMD and."""
+    return [rhs.bind(1.0 / (atol + rtol * rhs.lanewise(ti.abs, v))) for v in x]
 
 
-def _error_norm(s, s_new, err, rtol, atol):
-    """RMS of err_k / (atol + rtol max(|s_k|, |s_new_k|)) (Hairer's norm).
-    abs and max go lane by lane (rhs.lanewise), which LLVM packs into SIMD
-    and/max; the earlier all-arithmetic form, |x| = sqrt(x x) and max by
-    (a + b + |a - b|)/2, cost 43 square roots per step (NOTES section 11)."""
+def _error_norm(err, weights):
+    """RMS of err_k w_k with the :func:`_error_weights` of the step's start
+    state, the weighting of SUNDIALS (CVODE, ARKODE); Hairer's norm takes
+    max(|s_k|, |s_new_k|) instead, which is never stricter (docs/model.md).
+    The weights of a step are computed after the step before it, so its 14
+    divisions overlap the next step's stages: at the end of the step, as
+    Hairer's norm needs them, nothing was left to overlap them and they cost
+    11-14 % of the step (benchmarks/NOTES.md section 17)."""
     acc = 0.0
     for comp in range(N_STATE):
-        scale = atol + rtol * rhs.lanewise(_larger_magnitude, s[comp], s_new[comp])
-        ratio = err[comp] / scale
+        ratio = err[comp] * weights[comp]
         acc = acc + ratio * ratio
     return ti.sqrt(acc * (1.0 / N_STATE))
 
@@ -507,6 +512,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
             h = lanewise(ti.min, lanewise(_pick, lanewise(_above, h, 0.0), h, period / h0_div), h_max)
             n_taken = vec([steps[base + l] for l in ti.static(range(L))])
             k1 = rhs.derivative(s, c, 1.0, 0.0)   # omega t = 0 mod 2 pi at a period start
+            weights = _error_weights(s, rtol, atol)
             for q in range(period0, period0 + n_periods):
                 recording = q >= transient
                 if recording:
@@ -536,7 +542,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                         ks.append(k_st)
                     s_new = ys[last]   # FSAL: the last stage's input is the solution (b = a[last])
                     err = _stage_state([0.0] * N_STATE, ks, tableau.b_error, hh)
-                    e = _error_norm(s, s_new, err, rtol, atol)
+                    e = _error_norm(err, weights)
                     n_taken += active
                     accept = active * lanewise(_at_most, e, 1.0)
                     if recording:
@@ -555,9 +561,11 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                         d_new = _stage_state(d, kds, tableau.b, hh)
                         for k in ti.static(range(N_STATE)):
                             d[k] = lanewise(_pick, accept, d_new[k], d[k])
+                    weights_new = _error_weights(s_new, rtol, atol)   # for the next step
                     for k in ti.static(range(N_STATE)):
                         s[k] = lanewise(_pick, accept, s_new[k], s[k])
                         k1[k] = lanewise(_pick, accept, ks[last][k], k1[k])
+                        weights[k] = lanewise(_pick, accept, weights_new[k], weights[k])
                     C_new, S_new = CS[last]
                     C = lanewise(_pick, accept, C_new, C)
                     S = lanewise(_pick, accept, S_new, S)

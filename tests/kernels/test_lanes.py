@@ -118,6 +118,39 @@ def test_step_factor_root_matches_numpy():
     assert max(0.2, 0.9 * out[len(x) - 1]) == 0.2
 
 
+@pytest.mark.filterwarnings("ignore:.*non-taichi function")
+@pytest.mark.parametrize("rtol, atol", [(1e-9, 1e-12), (1e-3, 1e-6), (1e-6, 1e-200)])
+def test_error_norm_matches_numpy(rtol, atol):
+    """The adaptive kernel's error norm, sqrt(mean_k (err_k w_k)^2) with the
+    step start's weights w_k = 1 / (atol + rtol |s_k|), on 8-wide lanes
+    against numpy's sqrt(mean((err / (atol + rtol |s|))^2)): within a few
+    ulps, for states and errors spread over 1e-20..1e6 with signs and zeros,
+    and for an atol far below any state (no scaling trick that could
+    overflow)."""
+    import taichi as ti
+
+    rng = np.random.default_rng(7)
+    n, width = 64, 8
+    s, err = rng.choice([-1.0, 1.0], size=(2, n, 14)) * 10.0 ** rng.uniform(-20, 6, size=(2, n, 14))
+    s[:3] = 0.0
+    err[5:9, 4:] = 0.0
+    expected = np.sqrt(np.mean((err / (atol + rtol * np.abs(s))) ** 2, axis=1))
+    out = np.zeros(n)
+
+    def norms(a, e, dst, r, t):
+        for g in range(a.shape[0] // width):
+            base = width * g
+            weights = sweep._error_weights(sweep._gather(a, base, width, 14), r, t)
+            value = sweep._error_norm(sweep._gather(e, base, width, 14), weights)
+            for l in ti.static(range(width)):
+                dst[base + l] = value[l]
+
+    norms.__annotations__ = {"a": sweep.arr2, "e": sweep.arr2, "dst": sweep.arr1, "r": ti.f64,
+                             "t": ti.f64}  # not strings (future import)
+    ti.kernel(norms)(s, err, out, rtol, atol)
+    np.testing.assert_allclose(out, expected, rtol=1e-14, atol=0)
+
+
 def test_fsal_tableau_must_end_at_its_solution():
     """The adaptive kernel takes the last stage's input as the solution, so a
     tableau that claims FSAL without b = (last row of a, 0) is refused."""

@@ -55,8 +55,8 @@ _NEVER = 2**30  # a period index no run reaches
 
 
 #: Taichi CPU scheduling measured to be faster here (benchmarks/NOTES.md,
-#: sections 6 and 14): hand out blocks of 4 iterations (lane groups: 16
-#: trajectories at 4 lanes) to the threads dynamically. The default cuts the
+#: sections 6, 14 and 16): hand out blocks of 2 iterations (lane groups: 16
+#: trajectories at 8 lanes) to the threads dynamically. The default cuts the
 #: loop into fixed blocks of >= 512 per thread, so small batches ran on one
 #: core; blocks of 32 still put a refinement round (~45 trajectories) on one
 #: core; blocks of 1 made threads write neighbouring rows of the statistics
@@ -64,7 +64,7 @@ _NEVER = 2**30  # a period index no run reaches
 #: real_matrix_scalarize=False keeps lane vectors as LLVM vectors, so each
 #: arithmetic operation acts on all lanes in one SIMD instruction (section 9).
 _CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,
-                   default_cpu_block_dim=4, real_matrix_scalarize=False)
+                   default_cpu_block_dim=2, real_matrix_scalarize=False)
 
 
 def init(arch: str = "cpu", *, threads: int | None = None) -> str:

@@ -5,12 +5,12 @@ from __future__ import annotations
 from ..spec import Study, load_study
 
 #: Nominal rk4 rate on one core (trajectory-steps per second), used only for
-#: the estimate `validate` prints: the 1e5-point map ran at 42 M per core with
-#: its Lyapunov periods (benchmarks/NOTES.md, section 13).
-NOMINAL_STEPS_PER_S_PER_CORE = 4.0e7
+#: the estimate `validate` prints: the 1e5-point map ran at 54 M per core with
+#: its Lyapunov periods (benchmarks/NOTES.md, section 17).
+NOMINAL_STEPS_PER_S_PER_CORE = 5.4e7
 #: An rk45 period (rtol 1e-9) costs about this many rk4 periods at 256 steps
-#: (measured 2.41x, NOTES.md section 12).
-RK45_STEP_COST = 2.4
+#: (measured 2.60x, NOTES.md section 17).
+RK45_STEP_COST = 2.6
 
 
 def estimate(study: Study, cores: int = 1) -> dict:

@@ -156,13 +156,15 @@ def _load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bo
 
 def _aligned_frame(x):
     """x, copied through a kernel variable that is written at an index the
-    compiler cannot know (lane j, j from the low bits of x's first lane:
-    a copy whatever j is). Such a variable stays in memory, and as an ``<L x double>`` it
-    needs L * 8-byte alignment, so LLVM realigns the kernel's stack frame.
-    Without one the frame is 16-byte aligned, LLVM cannot realign it once
-    register allocation has begun, and every spilled 64-byte lane vector
-    straddles two cache lines: rk45 ran 27 % slower (benchmarks/NOTES.md
-    section 15). One copy per lane group, outside the step loop."""
+    compiler cannot know (lane j, j from the low bits of x's first lane: a
+    copy whatever j is). Such a variable stays in memory, and as an
+    ``<L x double>`` it needs L * 8-byte alignment, so LLVM realigns the
+    kernel's stack frame. Without one the frame keeps the 16-byte alignment
+    it is entered with (LLVM cannot realign it once register allocation has
+    begun) and every spilled 64-byte lane vector straddles two cache lines:
+    with this copy rk45 runs 24 % faster, rk4 3 % (benchmarks/NOTES.md
+    section 15; tests/kernels/test_frame.py checks the machine code). One
+    copy per lane group, outside the step loop."""
     if rhs.n_lanes(x) < 2:
         return x
     j = ti.cast(ti.bit_cast(rhs.lane(x, 0), ti.i64) & 0xFFFF, ti.i32) % rhs.n_lanes(x)
@@ -343,8 +345,8 @@ def _error_norm(err, weights):
     max(|s_k|, |s_new_k|) instead, which is never stricter (docs/model.md).
     The weights of a step are computed after the step before it, so its 14
     divisions overlap the next step's stages: at the end of the step, as
-    Hairer's norm needs them, nothing was left to overlap them and they cost
-    11-14 % of the step (benchmarks/NOTES.md section 17)."""
+    Hairer's norm needs them, nothing was left to overlap them, and moving
+    them made the step 11-16 % faster (benchmarks/NOTES.md section 17)."""
     acc = 0.0
     for comp in range(N_STATE):
         ratio = err[comp] * weights[comp]

@@ -215,3 +215,75 @@ def test_results_do_not_depend_on_chunking():
     b = run(study_dict(integration=dict(base, chunk_periods=7)))
     np.testing.assert_array_equal(a.poincare_x_n.values, b.poincare_x_n.values)
     np.testing.assert_array_equal(a.x_n_rms.values, b.x_n_rms.values)
+
+
+def _dopri5_reference(p, s0, periods, rtol, atol, h0_div, max_fraction):
+    """Dormand–Prince 5(4) with scipy's coefficients (scipy.integrate's RK45
+    tableau, no code shared with the kernels) and the step control the docs
+    describe (docs/model.md, "Numerics"): RMS norm of err_k / (atol + rtol
+    |s_k|) with s the step's start state, accept at <= 1, factor
+    0.9 (e + 1e-10)^(-1/5) within [0.2, 5] (at most 5 after an accepted
+    step, at least 0.2 after a rejected one), steps clipped to each period's
+    end and at most ``max_fraction`` of a period, the first one T / h0_div.
+    Returns the attempted steps of each period and the final state."""
+    from scipy.integrate._ivp.rk import RK45
+
+    A, B, C, E = RK45.A, RK45.B, RK45.C, RK45.E
+    T = 2 * np.pi / p["omega"]
+    h_max = T * max_fraction
+    s, h = np.asarray(s0, float), min(T / h0_div, h_max)
+    attempts = []
+    for q in range(periods):
+        tau, n = 0.0, 0
+        while tau < T:
+            hh = min(h, T - tau)
+            t0 = q * T + tau
+            K = np.zeros((7, 14))
+            K[0] = ref.model_rhs(t0, s, p)
+            for i in range(1, 6):
+                K[i] = ref.model_rhs(t0 + C[i] * hh, s + hh * (A[i, :i] @ K[:i]), p)
+            s_new = s + hh * (B @ K[:6])
+            K[6] = ref.model_rhs(t0 + hh, s_new, p)
+            e = np.sqrt(np.mean((hh * (E @ K) / (atol + rtol * np.abs(s))) ** 2))
+            n += 1
+            factor = 0.9 * (e + 1e-10) ** -0.2
+            if e <= 1.0:
+                s, tau = s_new, (T if hh >= T - tau else tau + hh)
+                h = min(hh * min(5.0, factor), h_max)
+            else:
+                h = min(hh * max(0.2, factor), h_max)
+        attempts.append(n)
+    return attempts, s
+
+
+def test_rk45_step_control_matches_a_numpy_dopri5():
+    """The adaptive kernel takes exactly the steps of the reference
+    controller above, period by period (attempted steps, rejections
+    included), and ends where it ends. Hairer's max(|s|, |s_new|) scale
+    takes 69 steps in the first period where these weights take 75, so this
+    pins the start-state weights as well as the accept/reject and step-size
+    rules. Without backlash (b = b_j = 0) the field is smooth: with the gap
+    functions' kinks, last-bit differences (FMA contraction, which differs
+    even between the kernel's 1- and 8-lane builds) flip accept decisions
+    within a period and no two implementations keep the same steps."""
+    import bevel_taichi as bt
+    from bevel_taichi import engine
+    from bevel_taichi.kernels import sweep
+
+    omega, periods, rtol, atol = 0.9, 3, 1e-7, 1e-10
+    p = dict(model.DEFAULTS, omega=omega, b=0.0, b_j=0.0)
+    s0 = model.static_equilibrium(p)
+    study = bt.load_study(study_dict(
+        model={"b": 0.0, "b_j": 0.0}, sweep={"omega": [omega]},
+        integration=dict(method="rk45", steps_per_period=64, transient_periods=periods,
+                         record_periods=1, rtol=rtol, atol=atol)))
+    runner = engine.Runner(study)
+    b = runner.batch(np.array([[p[k] for k in model.PARAM_NAMES]]), s0[None])
+    counts = []
+    for q in range(periods):
+        before = b.steps[0]
+        runner.advance(b, q, 1, 10**6)
+        counts.append(int(b.steps[0] - before))
+    expected, s_ref = _dopri5_reference(p, s0, periods, rtol, atol, 64.0, sweep.MAX_STEP_FRACTION)
+    assert counts == expected
+    np.testing.assert_allclose(b.state[0], s_ref, rtol=0, atol=1e-13)

@@ -125,8 +125,8 @@ def test_error_norm_matches_numpy(rtol, atol):
     step start's weights w_k = 1 / (atol + rtol |s_k|), on 8-wide lanes
     against numpy's sqrt(mean((err / (atol + rtol |s|))^2)): within a few
     ulps, for states and errors spread over 1e-20..1e6 with signs and zeros,
-    and for an atol far below any state (no scaling trick that could
-    overflow)."""
+    and for an atol of 1e-200 (infinite where a state is 0, as in numpy;
+    finite elsewhere: no rescaling that could overflow)."""
     import taichi as ti
 
     rng = np.random.default_rng(7)
@@ -134,7 +134,9 @@ def test_error_norm_matches_numpy(rtol, atol):
     s, err = rng.choice([-1.0, 1.0], size=(2, n, 14)) * 10.0 ** rng.uniform(-20, 6, size=(2, n, 14))
     s[:3] = 0.0
     err[5:9, 4:] = 0.0
-    expected = np.sqrt(np.mean((err / (atol + rtol * np.abs(s))) ** 2, axis=1))
+    with np.errstate(over="ignore"):   # atol 1e-200 at s = 0: an infinite norm, as in numpy
+        expected = np.sqrt(np.mean((err / (atol + rtol * np.abs(s))) ** 2, axis=1))
+    assert np.isinf(expected[:3]).all() == (atol < 1e-100)
     out = np.zeros(n)
 
     def norms(a, e, dst, r, t):

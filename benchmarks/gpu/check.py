@@ -13,7 +13,7 @@ tested (tests/test_gpu_check.py). Steps, each timed, results to
    Lyapunov exponent, on ``--arch`` and then on the CPU in the same process
    (``bt.init`` switches); Poincaré samples, final states and exponents are
    compared (the GPU runs one trajectory per thread with scalarised
-   matrices, the CPU 4 SIMD lanes: rounding-level differences for rk4,
+   matrices, the CPU 8 SIMD lanes: rounding-level differences for rk4,
    tolerance-level for rk45, as tests/kernels/test_lanes.py bounds them);
 2. throughput on ``--arch``: bench_engine's cases (rk4 plain, observers,
    tangent; rk45) at grid sizes up to 1e6 trajectories, compile time apart;

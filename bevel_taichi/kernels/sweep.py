@@ -262,7 +262,6 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     with ``tangent``). n is a multiple of ``lanes``.
     """
     L = lanes
-    n_codes = len(RECORDABLE)
     n_stats = len(STATS_FIELDS)
     two_pi = 2.0 * math.pi
     lane, lanewise = rhs.lane, rhs.lanewise
@@ -479,7 +478,6 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
         raise ValueError(f"{tableau.name}: adaptive kernel needs an FSAL embedded pair")
     L = lanes
     vec = ti.types.vector(L, f64)
-    n_codes = len(RECORDABLE)
     n_stats = len(STATS_FIELDS)
     two_pi = 2.0 * math.pi
     last = tableau.stages - 1

@@ -83,6 +83,37 @@ def _unaligned_frame(x):
     return x
 
 
+def _accumulated_step(tableau, s, k1, c, C, S, h, wd):
+    """Tried: each stage derivative added to every later stage input and to
+    the error estimate as soon as it is computed (the same sums in the same
+    order), so that k_j dies at once instead of living to the last stage."""
+    n = tableau.stages
+    partial = {i: list(s) for i in range(1, n)}
+    err = [0.0] * N_STATE
+
+    def absorb(j, k):
+        nonlocal err
+        for i in range(j + 1, n):
+            w = tableau.a[i][j]
+            if w != 0.0:
+                partial[i] = [rhs.bind(partial[i][m] + (h * w) * k[m]) for m in range(N_STATE)]
+        w = tableau.b_error[j]
+        if w != 0.0:
+            err = [rhs.bind(err[m] + (h * w) * k[m]) for m in range(N_STATE)]
+
+    ks, CS, ys, angles = [k1], [(C, S)], [s], {0.0: (C, S)}
+    absorb(0, k1)
+    for st in range(1, n):
+        y = partial[st]
+        ys.append(y)
+        Cs, Ss = sweep._stage_angle(angles, tableau.c[st], wd)
+        CS.append((Cs, Ss))
+        k = rhs.derivative(y, c, Cs, Ss)
+        ks.append(k)
+        absorb(st, k)
+    return ys, ks, CS, err
+
+
 VARIANTS = {
     "shipped": {},
     "unaligned_frame": {"_aligned_frame": _unaligned_frame},
@@ -90,6 +121,7 @@ VARIANTS = {
     "full_series": {"_cos_sin_small": _full_series},
     "newton_3": {"_ROOT_NEWTON_STEPS": 3},
     "h_outside": {"_stage_state": _h_outside},
+    "accumulated": {"_embedded_step": _accumulated_step},
     "constants": {"@coefficients": _constant_coefficients},
     # not patches: the lanes, and Taichi's advanced optimisation while compiling
     "lanes_4": {"@lanes": 4},

@@ -353,6 +353,25 @@ def _error_norm(err, weights):
     return ti.sqrt(acc * (1.0 / N_STATE))
 
 
+def _embedded_step(tableau: ButcherTableau, s, k1, c, C, S, h, wd):
+    """The stages of one embedded-pair step from state s with first stage
+    derivative k1 (FSAL), forcing angle (C, S) and step h (wd = omega h):
+    the stage inputs ys, derivatives ks, forcing angles CS and the error
+    estimate h sum_j b_error_j k_j."""
+    ks = [k1]
+    angles = {0.0: (C, S)}
+    CS = [(C, S)]
+    ys = [s]
+    for st in range(1, tableau.stages):
+        y = [rhs.bind(v) for v in _stage_state(s, ks, tableau.a[st], h)]
+        ys.append(y)
+        Cs, Ss = _stage_angle(angles, tableau.c[st], wd)
+        CS.append((Cs, Ss))
+        ks.append(rhs.derivative(y, c, Cs, Ss))
+    err = _stage_state([0.0] * N_STATE, ks, tableau.b_error, h)
+    return ys, ks, CS, err
+
+
 #: Largest adaptive step, as a fraction of the period: keeps omega h <= pi/8,
 #: where the series in :func:`_cos_sin_small` is exact to rounding.
 MAX_STEP_FRACTION = 1.0 / 16.0
@@ -529,19 +548,8 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     hh = lanewise(ti.min, h, left) * active
                     hits_end = lanewise(_at_least, hh, left)
                     wd = omega * hh
-                    ks = [k1]
-                    angles = {0.0: (C, S)}
-                    CS = [(C, S)]
-                    ys = [s]
-                    for st in ti.static(range(1, tableau.stages)):
-                        y = [rhs.bind(v) for v in _stage_state(s, ks, tableau.a[st], hh)]
-                        ys.append(y)
-                        Cs, Ss = _stage_angle(angles, tableau.c[st], wd)
-                        CS.append((Cs, Ss))
-                        k_st = rhs.derivative(y, c, Cs, Ss)
-                        ks.append(k_st)
+                    ys, ks, CS, err = _embedded_step(tableau, s, k1, c, C, S, hh, wd)
                     s_new = ys[last]   # FSAL: the last stage's input is the solution (b = a[last])
-                    err = _stage_state([0.0] * N_STATE, ks, tableau.b_error, hh)
                     e = _error_norm(err, weights)
                     n_taken += active
                     accept = active * lanewise(_at_most, e, 1.0)

@@ -27,6 +27,21 @@ by any compiler). Hand count of one right-hand side, to check the tally:
 RK4 step = 4 right-hand sides (316) + 3 stage inputs of 14 (mul + add: 84)
 + the solution, 4 terms of 14 (mul + add: 112) = 512 flops, + 4 per-step
 scalar products (h/2, h, h/6, h/3; counted below as hoisted) -> 516.
+Per trajectory (see below): of a right-hand side in the fixed-step kernel,
+the four angle additions (12), e_m cos_psi (1), k_m + k_m eps cos_phi (2)
+and f_g - f_a cos_pa (2) are shared, 17 flops, leaving 62; the RK4 step is
+4 x 62 + 84 + 112 + 4 = 448.
+
+Per trajectory: each counted value also knows whether it differs between
+the trajectories of one lane group (the state, the step, a swept parameter)
+or is shared by them (a parameter the study fixes, which the engine builds
+into the kernel as a number, NOTES section 13; the fixed-step kernel's
+forcing table, the same (cos, sin) omega t for every trajectory because all
+of them sit at the same fraction of their period). An operation on shared
+values only is done once per lane group, not per trajectory; it is tallied
+as ``shared_<kind>``, and ``per_trajectory_flops`` leaves it out. In the
+adaptive kernel every lane takes its own steps, so its forcing angle is per
+trajectory. Swept here: omega (bench_peers' grid).
 
 Ceiling: float64 matrix product ``a @ b`` of two n x n random matrices
 through numpy's BLAS (all cores), 2 n^3 / t, best of ``repeats``.
@@ -52,31 +67,44 @@ from bevel_taichi import model  # noqa: E402
 FLOP_KINDS = ("add", "sub", "mul", "div")
 
 
+def _flops(tally: dict, per_trajectory: bool = False) -> int:
+    """Flops in ``tally``: all of them (the model count), or only those done
+    per trajectory (the ``shared_`` ones left out)."""
+    kinds = FLOP_KINDS if per_trajectory else FLOP_KINDS + tuple("shared_" + k for k in FLOP_KINDS)
+    return sum(tally.get(k, 0) for k in kinds)
+
+#: The parameters that differ between trajectories (bench_peers sweeps omega);
+#: every other one is a compile-time number of the kernel (NOTES section 13).
+SWEPT = ("omega",)
+
+
 class Counted:
     """A float that counts the arithmetic done on it (in ``Counted.tally``)."""
 
     tally: Counter = Counter()
-    __slots__ = ("v",)
+    __slots__ = ("v", "lane")
 
-    def __init__(self, v):
+    def __init__(self, v, lane: bool = True):
         self.v = float(v.v if isinstance(v, Counted) else v)
+        self.lane = lane   # differs between the trajectories of a lane group
 
     @staticmethod
     def _val(x):
         return x.v if isinstance(x, Counted) else float(x)
 
-    def _op(self, kind, value):
-        Counted.tally[kind] += 1
-        return Counted(value)
+    def _op(self, kind, value, other=None):
+        lane = self.lane or (isinstance(other, Counted) and other.lane)
+        Counted.tally[kind if lane else "shared_" + kind] += 1
+        return Counted(value, lane)
 
-    def __add__(self, o): return self._op("add", self.v + self._val(o))
-    def __radd__(self, o): return self._op("add", self._val(o) + self.v)
-    def __sub__(self, o): return self._op("sub", self.v - self._val(o))
-    def __rsub__(self, o): return self._op("sub", self._val(o) - self.v)
-    def __mul__(self, o): return self._op("mul", self.v * self._val(o))
-    def __rmul__(self, o): return self._op("mul", self._val(o) * self.v)
-    def __truediv__(self, o): return self._op("div", self.v / self._val(o))
-    def __rtruediv__(self, o): return self._op("div", self._val(o) / self.v)
+    def __add__(self, o): return self._op("add", self.v + self._val(o), o)
+    def __radd__(self, o): return self._op("add", self._val(o) + self.v, o)
+    def __sub__(self, o): return self._op("sub", self.v - self._val(o), o)
+    def __rsub__(self, o): return self._op("sub", self._val(o) - self.v, o)
+    def __mul__(self, o): return self._op("mul", self.v * self._val(o), o)
+    def __rmul__(self, o): return self._op("mul", self._val(o) * self.v, o)
+    def __truediv__(self, o): return self._op("div", self.v / self._val(o), o)
+    def __rtruediv__(self, o): return self._op("div", self._val(o) / self.v, o)
     def __neg__(self): return self._op("neg", -self.v)
     def __abs__(self): return self._op("abs", abs(self.v))
     def __gt__(self, o): Counted.tally["cmp"] += 1; return self.v > self._val(o)  # noqa: E702
@@ -84,32 +112,42 @@ class Counted:
     def __float__(self): return self.v
 
 
+def _lane(*xs) -> bool:
+    return any(isinstance(x, Counted) and x.lane for x in xs)
+
+
 def cmin(a, b):
-    Counted.tally["minmax"] += 1
-    return Counted(min(Counted._val(a), Counted._val(b)))
+    Counted.tally["minmax" if _lane(a, b) else "shared_minmax"] += 1
+    return Counted(min(Counted._val(a), Counted._val(b)), _lane(a, b))
 
 
 def cmax(a, b):
-    Counted.tally["minmax"] += 1
-    return Counted(max(Counted._val(a), Counted._val(b)))
+    Counted.tally["minmax" if _lane(a, b) else "shared_minmax"] += 1
+    return Counted(max(Counted._val(a), Counted._val(b)), _lane(a, b))
 
 
 def gap(x, b):
     # -b is the negation of a per-trajectory constant: hoisted, not counted per use
-    return x - cmin(cmax(x, Counted(-b.v)), b)
+    return x - cmin(cmax(x, Counted(-b.v, b.lane)), b)
 
 
-def coefficients(p: dict) -> dict:
-    """rhs.coefficients, evaluated once per launch (not counted per step)."""
-    c = {k: Counted(v) for k, v in p.items()}
+def coefficients(p: dict, swept=SWEPT) -> dict:
+    """rhs.coefficients, evaluated once per launch (not counted per step);
+    a coefficient is per trajectory when a parameter it comes from is swept."""
+    def lane(*names):
+        return any(n in swept for n in names)
+
+    c = {k: Counted(v, lane(k)) for k, v in p.items()}
     for name in ("psi1", "phi", "phi_a"):
-        c["cos_" + name], c["sin_" + name] = Counted(math.cos(p[name])), Counted(math.sin(p[name]))
+        c["cos_" + name] = Counted(math.cos(p[name]), lane(name))
+        c["sin_" + name] = Counted(math.sin(p[name]), lane(name))
     for name in ("xi1x", "xi1y", "xi1z", "xi2x", "xi2y", "xi2z", "xi_p"):
-        c["two_" + name] = Counted(2 * p[name])
-    c["e_m_omega"] = Counted(p["e_m"] * p["omega"])
-    c["k_m_eps"] = Counted(p["k_m"] * p["eps"])
+        c["two_" + name] = Counted(2 * p[name], lane(name))
+    c["e_m_omega"] = Counted(p["e_m"] * p["omega"], lane("e_m", "omega"))
+    c["k_m_eps"] = Counted(p["k_m"] * p["eps"], lane("k_m", "eps"))
     for i, a in ((1, "a1"), (2, "a2"), (3, "a3")):
-        c[f"mu1a{i}"], c[f"mu2a{i}"] = Counted(p["mu1"] * p[a]), Counted(p["mu2"] * p[a])
+        c[f"mu1a{i}"] = Counted(p["mu1"] * p[a], lane("mu1", a))
+        c[f"mu2a{i}"] = Counted(p["mu2"] * p[a], lane("mu2", a))
     return c
 
 
@@ -147,7 +185,7 @@ def derivative(s, c, C, S):
 def contact(x, b):
     Counted.tally["abs"] += 1
     Counted.tally["cmp"] += 1
-    return Counted(1.0 if abs(x.v) > b.v else 0.0)
+    return Counted(1.0 if abs(x.v) > b.v else 0.0, _lane(x, b))
 
 
 def tangent(s, d, c, C, S):
@@ -185,22 +223,23 @@ def _combine(s, ks, weights, hw):
     return out
 
 
-def count_step(tangent_too: bool = False, observers: bool = False) -> dict:
+def count_step(tangent_too: bool = False, observers: bool = False, swept=SWEPT) -> dict:
     """Operation tally of one RK4 step (optionally with the tangent vector,
-    or the recording window's observers) for the default model."""
+    or the recording window's observers) for the default model, ``swept``
+    the parameters that differ between trajectories."""
     p = dict(model.DEFAULTS)
-    c = coefficients(p)
+    c = coefficients(p, swept)
     s0 = model.static_equilibrium(p)
     s = [Counted(v) for v in s0]
     d = [Counted(1.0 / math.sqrt(14))] * 14
-    h = Counted(2 * math.pi / p["omega"] / 256)
+    h = Counted(2 * math.pi / p["omega"] / 256, "omega" in swept)
     table = [(math.cos(x), math.sin(x)) for x in (0.0, 0.5, 0.5, 1.0)]
     Counted.tally = Counter()
     hw = {w: h * w for w in sorted({*RK4_B, 0.5, 1.0})}   # per-step scalars
-    per_step_scalars = sum(Counted.tally[k] for k in FLOP_KINDS)
+    per_step_scalars = _flops(Counted.tally)
     if observers:   # sweep._accumulate: x_n and F at the step start, 14 accumulators
-        x_n, _, force = mesh(s, c, Counted(table[0][0]), Counted(table[0][1]))
-        w = Counted(1 / 256)
+        x_n, _, force = mesh(s, c, Counted(table[0][0], False), Counted(table[0][1], False))
+        w = Counted(1 / 256, False)
         for q in (x_n, force):
             cmin(q, 0.0), cmax(q, 0.0), w * q * q + 0.0
         w + 0.0
@@ -209,7 +248,7 @@ def count_step(tangent_too: bool = False, observers: bool = False) -> dict:
     ks, kds = [], []
     for st in range(4):
         y = _combine(s, ks, RK4_A[st], hw)
-        C, S = Counted(table[st][0]), Counted(table[st][1])
+        C, S = Counted(table[st][0], False), Counted(table[st][1], False)   # shared table
         ks.append(derivative(y, c, C, S))
         if tangent_too:
             yd = _combine(d, kds, RK4_A[st], hw)
@@ -218,9 +257,8 @@ def count_step(tangent_too: bool = False, observers: bool = False) -> dict:
     if tangent_too:
         _combine(d, kds, RK4_B, hw)
     tally = dict(Counted.tally)
-    flops = sum(tally.get(k, 0) for k in FLOP_KINDS)
-    return {"tally": tally, "flops": flops, "per_step_scalar_flops": per_step_scalars,
-            "minmax": tally.get("minmax", 0)}
+    return {"tally": tally, "flops": _flops(tally), "per_trajectory_flops": _flops(tally, True),
+            "per_step_scalar_flops": per_step_scalars, "minmax": tally.get("minmax", 0)}
 
 
 def count_dopri5_step() -> dict:
@@ -247,7 +285,7 @@ def count_dopri5_step() -> dict:
     weights = {w for row in tab.a for w in row} | set(tab.b) | set(tab.b_error) | set(tab.c)
     hw = {w: h * w for w in sorted(weights - {0.0})}
     wd = Counted(p["omega"]) * h
-    per_step_scalars = sum(Counted.tally[k] for k in FLOP_KINDS)
+    per_step_scalars = _flops(Counted.tally)
     Counted.tally = Counter()
     angles = {0.0: (C, S)}
     for node in tab.c[1:]:
@@ -260,7 +298,7 @@ def count_dopri5_step() -> dict:
                 sin = 1.0 - x2 * (1.0 / ((2 * k) * (2 * k + 1))) * sin
             sin = x * sin
             angles[node] = (C * cos - S * sin, S * cos + C * sin)
-    angle_flops = sum(Counted.tally[k] for k in FLOP_KINDS)
+    angle_flops = _flops(Counted.tally)
     ys = [s]
     for st in range(1, tab.stages):
         ys.append(_combine(s, ks, tab.a[st], hw))
@@ -284,9 +322,10 @@ def count_dopri5_step() -> dict:
         y = y * (float(tab.order + 1) - x * y_p) * (1.0 / tab.order)
     0.9 * y
     tally = dict(Counted.tally)
-    flops = sum(tally.get(k, 0) for k in FLOP_KINDS) + per_step_scalars
     rhs_flops = (tab.stages - 1) * count_rhs()["flops"]
-    return {"tally": tally, "flops": flops, "per_step_scalar_flops": per_step_scalars,
+    return {"tally": tally, "flops": _flops(tally) + per_step_scalars,
+            "per_trajectory_flops": _flops(tally, True) + per_step_scalars,
+            "per_step_scalar_flops": per_step_scalars,
             "right_hand_side_flops": rhs_flops, "angle_flops": angle_flops,
             "minmax": tally.get("minmax", 0),
             "sqrt": tally.get("sqrt", 0)}
@@ -299,8 +338,7 @@ def count_rhs() -> dict:
     Counted.tally = Counter()
     derivative(s, c, Counted(1.0), Counted(0.0))
     tally = dict(Counted.tally)
-    return {"tally": tally, "flops": sum(tally.get(k, 0) for k in FLOP_KINDS),
-            "minmax": tally.get("minmax", 0)}
+    return {"tally": tally, "flops": _flops(tally), "minmax": tally.get("minmax", 0)}
 
 
 def summary() -> dict:
@@ -344,12 +382,14 @@ def main(argv=None) -> int:
           f"({out['rhs']['tally']})")
     for key in ("rk4_step", "rk4_step_with_tangent", "rk4_step_with_observers"):
         r = out[key]
-        print(f"{key}: {r['flops']} flops ({r['per_step_scalar_flops']} per-step scalars) "
-              f"+ {r['minmax']} min/max; {r['tally']}")
-    r = out["dopri5_step"]
+        print(f"{key}: {r['flops']} flops, {r['per_trajectory_flops']} per trajectory "
+              f"({r['per_step_scalar_flops']} per-step scalars) + {r['minmax']} min/max; {r['tally']}")
+    r, r4 = out["dopri5_step"], out["rk4_step"]
     print(f"dopri5_step (adaptive kernel, attempted step): {r['flops']} flops, of them "
           f"{r['right_hand_side_flops']} in 6 right-hand sides, {r['angle_flops']} for the forcing angle "
-          f"({r['flops'] / out['rk4_step']['flops']:.2f}x an RK4 step), + {r['minmax']} min/max, {r['sqrt']} sqrt; {r['tally']}")
+          f"({r['flops'] / r4['flops']:.2f}x an RK4 step); {r['per_trajectory_flops']} per trajectory "
+          f"({r['per_trajectory_flops'] / r4['per_trajectory_flops']:.2f}x an RK4 step's); "
+          f"+ {r['minmax']} min/max, {r['sqrt']} sqrt; {r['tally']}")
     c = out["ceiling"]
     print(f"float64 ceiling: {c['gflops_best']:.1f} GFLOP/s best, {c['gflops_median']:.1f} median "
           f"({c['n']}x{c['n']} @, {', '.join(f'{t:.2f}' for t in c['seconds'])} s; "

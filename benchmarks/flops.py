@@ -27,11 +27,6 @@ by any compiler). Hand count of one right-hand side, to check the tally:
 RK4 step = 4 right-hand sides (316) + 3 stage inputs of 14 (mul + add: 84)
 + the solution, 4 terms of 14 (mul + add: 112) = 512 flops, + 4 per-step
 scalar products (h/2, h, h/6, h/3; counted below as hoisted) -> 516.
-Per trajectory (see below): of a right-hand side in the fixed-step kernel,
-the four angle additions (12), e_m cos_psi (1), k_m + k_m eps cos_phi (2)
-and f_g - f_a cos_pa (2) are shared, 17 flops, leaving 62; the RK4 step is
-4 x 62 + 84 + 112 + 4 = 448.
-
 Per trajectory: each counted value also knows whether it differs between
 the trajectories of one lane group (the state, the step, a swept parameter)
 or is shared by them (a parameter the study fixes, which the engine builds
@@ -41,7 +36,11 @@ of them sit at the same fraction of their period). An operation on shared
 values only is done once per lane group, not per trajectory; it is tallied
 as ``shared_<kind>``, and ``per_trajectory_flops`` leaves it out. In the
 adaptive kernel every lane takes its own steps, so its forcing angle is per
-trajectory. Swept here: omega (bench_peers' grid).
+trajectory. Swept here: omega (bench_peers' grid). Hand count: of a
+right-hand side in the fixed-step kernel, the four angle additions (12),
+e_m cos_psi (1), k_m + k_m eps cos_phi (2) and f_g - f_a cos_pa (2) are
+shared, 17 flops, leaving 62; the RK4 step is 4 x 62 + 84 + 112 + 4 = 448
+per trajectory.
 
 Ceiling: float64 matrix product ``a @ b`` of two n x n random matrices
 through numpy's BLAS (all cores), 2 n^3 / t, best of ``repeats``.
@@ -72,6 +71,7 @@ def _flops(tally: dict, per_trajectory: bool = False) -> int:
     per trajectory (the ``shared_`` ones left out)."""
     kinds = FLOP_KINDS if per_trajectory else FLOP_KINDS + tuple("shared_" + k for k in FLOP_KINDS)
     return sum(tally.get(k, 0) for k in kinds)
+
 
 #: The parameters that differ between trajectories (bench_peers sweeps omega);
 #: every other one is a compile-time number of the kernel (NOTES section 13).

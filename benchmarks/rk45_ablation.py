@@ -10,7 +10,8 @@ A variant is the shipped kernel with one or more of its building blocks in
 ``bevel_taichi.kernels.sweep`` replaced while that variant's kernel compiles
 (Taichi reads the module's functions at compile time); the replacements are
 the forms the kernel had before NOTES section 11 and the alternatives tried
-there, or another lane count or Taichi optimisation setting (section 12).
+there and in section 18 (``accumulated``), or another lane count or Taichi
+optimisation setting (section 12).
 Section 11's error-norm variants (sqrt magnitudes, pairs, a tree sum) went
 with section 17: the kernel's norm no longer takes the two states.
 ``--lanes`` and ``--advanced-optimization`` change the base all variants

@@ -21,13 +21,13 @@ The search is scipy's differential evolution (seeded, ``polish=False``,
 values: each generation's whole population is integrated as ONE batch of
 trajectories (every candidate's grid), and the bifurcation brackets of all
 candidates are refined together, one batch per refinement round (per group
-of candidates that choose the same points per round). This is why the
-population is not evaluated with :func:`~bevel_taichi.pipeline.run_study`
-(a population is not a Cartesian grid): :class:`Population` repeats the
-detection and refinement of :mod:`bevel_taichi.analyze` (same classification,
-same :mod:`~bevel_taichi.analysis.bifurcations` calls, same points per round,
-no Floquet data, which no target uses) on lines keyed by (candidate, line),
-so a candidate scores what a run of the study with its values would report.
+of candidates that choose the same points per round). A population is not
+a Cartesian grid, so it is not evaluated with
+:func:`~bevel_taichi.pipeline.run_study`: :class:`Population` measures it with
+the same service (:class:`bevel_taichi.measure.Measurement`: the same
+classification, detection and refinement, the same points per round, no
+Floquet data, which no target uses) on lines keyed by (candidate, line), so a
+candidate scores what a run of the study with its values would report.
 Measured cost per candidate: docs/calibration.md.
 """
 
@@ -38,20 +38,16 @@ from collections.abc import Callable, Mapping, Sequence
 
 import numpy as np
 
-from . import engine, model
+from . import model
 from .analysis import bifurcations as bif
-from .analysis import classify, impact_regime
-from .analyze import refine_points
 from .errors import SpecError, SpecIssue
 from .grid import Grid
+from .measure import Measurement
 from .regression import nearest, on_line
 from .spec import CalibrateSpec, CalibrationTarget, Study
 
 #: Cost added per chaos_onset located inside a no_chaos interval.
 ONSET_PENALTY = 0.25
-
-_OMEGA, _B = model.PARAM_INDEX["omega"], model.PARAM_INDEX["b"]
-
 
 # --- scoring (pure) -------------------------------------------------------------
 
@@ -131,67 +127,41 @@ def check_spec(study: Study, spec: CalibrateSpec) -> None:
 # --- evaluating a population ------------------------------------------------------
 
 class Population:
-    """Scores candidates of the free parameters, a whole population per batch."""
+    """Scores candidates of the free parameters, a whole population per batch:
+    each candidate's grid is measured as a run of the study with its values
+    would be (:class:`~bevel_taichi.measure.Measurement`), all candidates in
+    one batch, their brackets refined together."""
 
     def __init__(self, study: Study, free: Sequence[str]):
         self.study, self.free = study, list(free)
         grid = Grid.from_study(study)
         self.template = grid.parameters()                                   # (n_grid, n_params)
-        self.order = Grid(grid.axes, grid.base, ("up",)).line_order().T     # (n_lines, n_omega)
-        self.lines = [{**{k: float(self.template[row[0], model.PARAM_INDEX[k]]) for k in grid.axes
-                          if k != "omega"}, "direction": "up"} for row in self.order]
-        self.trajectories = 0
+        self.lines = grid.lines()
+        self.measurement = Measurement(study)
 
-    def _measure(self, rows: np.ndarray) -> list[bif.Point]:
-        """Integrate rows, one Point each (as analyze does, without states)."""
-        a = self.study.analysis
-        out = engine.integrate_rows(self.study, rows, lyapunov=a.lyapunov)
-        self.trajectories += len(rows)
-        motion, _ = classify(out["poincare"], out["lle"], out["status"] != 0, max_period=a.max_period,
-                             rtol=a.period_rtol, chaos_threshold=a.chaos_threshold, var_axis=-2)
-        st = out["stats"]
-        impact = impact_regime(st[:, 0], rows[:, _B])
-        return [bif.Point(float(rows[k, _OMEGA]), str(motion[k]), float(st[k, 0]),
-                          float(st[k, 1] - st[k, 0]), float(rows[k, _B]), str(impact[k]))
-                for k in range(len(rows))]
+    @property
+    def trajectories(self) -> int:
+        return self.measurement.trajectories
 
     def evaluate(self, values: np.ndarray) -> list[tuple[list[dict], list[dict]]]:
         """(bifurcation records, grid points) per candidate; ``values``: (S, n_free)."""
-        a, n = self.study.analysis, len(self.template)
+        m, n = self.measurement, len(self.template)
         rows = np.tile(self.template, (len(values), 1))
         for c, name in enumerate(self.free):
             rows[:, model.PARAM_INDEX[name]] = np.repeat(values[:, c], n)
-        measured = self._measure(rows)
-        chosen, rest = [], []         # analysis.max_brackets applies per candidate, as in a run
-        for s in range(len(values)):
-            found = []
-            for j, line in enumerate(self.order):
-                found += bif.detect((s, j), [measured[s * n + i] for i in line], jump_threshold=a.jump_threshold)
-            chosen.append(found[: a.max_brackets])
-            rest += found[a.max_brackets:]
-
-        def more(requests):
-            req = np.array([rows[s * n + self.order[j][0]] for (s, j), _, _ in requests])
-            req[:, _OMEGA] = [w for _, w, _ in requests]
-            return self._measure(req)
-
-        # Points per bracket and round as a run of each candidate alone would
-        # choose them (automatic when the spec leaves it open); candidates
-        # that choose alike are refined together, one batch per round.
-        groups: dict[int, list[bif.Bracket]] = {}
-        for found in chosen:
-            groups.setdefault(a.refine_points or refine_points(len(found)), []).extend(found)
-        todo = [br for points, group in groups.items() if group for br in
-                (bif.refine(group, more, tol=a.refine_tol, points=points, jump_threshold=a.jump_threshold)
-                 if a.refine else group)]
+        measured = m.integrate(rows)
+        groups = [[br for line in self.lines
+                   for br in m.detect((s, line.index), [measured[s * n + i] for i in line.rows])]
+                  for s in range(len(values))]
+        base_row = lambda key: rows[key[0] * n + self.lines[key[1]].rows[0]]   # noqa: E731
         out = [([], []) for _ in values]
-        for br in sorted(todo + rest, key=lambda br: (br.line, min(br.a.omega, br.b.omega))):
+        for br in m.locate(groups, m.evaluator(base_row)):
             s, j = br.line
-            out[s][0].append(bif.as_record(br, self.lines[j]))
+            out[s][0].append(bif.as_record(br, self.lines[j].key))
         for s in range(len(values)):
-            for j, line in enumerate(self.order):
+            for line in self.lines:
                 out[s][1].extend({"omega": measured[s * n + i].omega, "motion": measured[s * n + i].motion,
-                                  **self.lines[j]} for i in line)
+                                  **line.key} for i in line.rows)
         return out
 
 

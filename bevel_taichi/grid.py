@@ -5,10 +5,14 @@ A grid is the Cartesian product of the sweep axes (in spec order), plus a
 grid's points flattened in C order; :meth:`Grid.parameters` gives the
 ``(n, len(PARAM_NAMES))`` array the kernels read.
 
-Continuation runs along ``omega``: every other axis (and each direction) is a
-*line*, the lines run in parallel, and the omega steps run one after another
-(each point starts from the previous point's final state). :meth:`Grid.line_order`
-gives, for each omega step, the flat trajectory index of every line.
+An omega *line* (:class:`Line`, from :meth:`Grid.lines`) is the set of grid
+points that differ only in omega: one combination of the other axes' values
+and, for a continuation run, one direction, in the order a sweep visits them.
+Continuation runs the lines in parallel and the omega steps one after
+another (each point starts from the previous point's final state);
+:meth:`Grid.line_order` gives, for each omega step, the flat trajectory index
+of every line. The analysis locates bifurcation points along lines, and the
+checks, calibration targets and report name a line by :attr:`Line.key`.
 """
 
 from __future__ import annotations
@@ -18,6 +22,22 @@ from dataclasses import dataclass
 import numpy as np
 
 from .model import PARAM_INDEX, PARAM_NAMES
+
+
+@dataclass(frozen=True)
+class Line:
+    """One omega line of a grid (see module docs)."""
+
+    index: int                    # position in Grid.lines()
+    rows: np.ndarray              # flat trajectory indices, in sweep order
+    values: dict[str, float]      # the other axes' values
+    direction: str | None = None  # "up" or "down" in a continuation run; None for independent points
+
+    @property
+    def key(self) -> dict:
+        """What names the line in summaries, checks and targets: the other
+        axes' values, and the direction of a continuation run."""
+        return {**self.values, **({"direction": self.direction} if self.direction else {})}
 
 
 @dataclass(frozen=True)
@@ -86,6 +106,23 @@ class Grid:
             return np.concatenate(lines, axis=1)
         lines = index.reshape(len(index), -1)
         return lines[::-1] if self.directions == ("down",) else lines
+
+    def lines(self) -> list[Line]:
+        """The grid's omega lines (omega ascending for independent points)."""
+        if "omega" not in self.axes:
+            return []
+        order = Grid(self.axes, self.base, self.directions or ("up",)).line_order().T
+        params = self.parameters()
+        direction = self.direction_of()
+        others = [name for name in self.axes if name != "omega"]
+        return [Line(j, rows, {k: float(params[rows[0], PARAM_INDEX[k]]) for k in others},
+                     str(direction[rows[0]]) or None) for j, rows in enumerate(order)]
+
+    @property
+    def line_keys(self) -> list[str]:
+        """The keys of :attr:`Line.key`: the other axes, and ``direction``
+        when a continuation runs both ways (one direction names no line)."""
+        return [k for k in self.axes if k != "omega"] + (["direction"] if len(self.directions) > 1 else [])
 
     def slot_order(self) -> np.ndarray:
         """Storage order of trajectories in a chunked run: slot k holds flat

@@ -23,7 +23,7 @@ import numpy as np
 import xarray as xr
 
 from . import engine, executors, regression, store
-from .analyze import analyze
+from .measure import measure_run
 from .errors import InputError
 from .grid import Grid
 
@@ -157,7 +157,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
             bar.close()
     raw = cs.load() if cs is not None else memory
     run = _assemble(grid, raw, done, lyapunov, time.perf_counter() - t0)
-    variables, extra = analyze(study, grid, run) if analysis else ({}, {})
+    variables, extra = measure_run(study, grid, run) if analysis else ({}, {})
     if analysis and study.expect is not None:
         extra["expect"] = regression.summary_rows(study, extra["bifurcations"])
     extra["executor"] = kind

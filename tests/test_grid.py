@@ -43,3 +43,19 @@ def test_line_order_with_omega_not_first():
     omega = g.parameters()[:, model.PARAM_INDEX["omega"]]
     for line in g.line_order().T:
         np.testing.assert_array_equal(omega[line], AXES["omega"])
+
+
+def test_lines_name_the_other_axes_and_only_a_continuation_direction():
+    independent = Grid(AXES, dict(model.DEFAULTS)).lines()
+    assert [line.key for line in independent] == [{"xi_p": 0.08}, {"xi_p": 1.0}]
+    omega = Grid(AXES, dict(model.DEFAULTS)).parameters()[:, model.PARAM_INDEX["omega"]]
+    for line in independent:
+        np.testing.assert_array_equal(omega[line.rows], AXES["omega"])
+    both = Grid(AXES, dict(model.DEFAULTS), ("up", "down"))
+    keys = [line.key for line in both.lines()]
+    assert keys == [{"xi_p": 0.08, "direction": "up"}, {"xi_p": 1.0, "direction": "up"},
+                    {"xi_p": 0.08, "direction": "down"}, {"xi_p": 1.0, "direction": "down"}]
+    assert both.line_keys == ["xi_p", "direction"]
+    assert Grid(AXES, dict(model.DEFAULTS), ("up",)).line_keys == ["xi_p"]
+    assert [line.index for line in both.lines()] == [0, 1, 2, 3]
+    assert Grid({"xi_p": AXES["xi_p"]}, dict(model.DEFAULTS)).lines() == []

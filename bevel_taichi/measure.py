@@ -1,0 +1,220 @@
+"""The measurement service: integrate parameter rows, judge every point, and
+locate the transitions along omega lines.
+
+``run`` (through :func:`measure_run`), ``calibrate`` (a batch of candidate
+grids), ``point``, ``check`` and the report all measure through this module,
+so a point is judged the same way wherever it comes from. The pure-numpy
+judgements live in :mod:`bevel_taichi.analysis`; whenever they need more
+trajectories (refinement inside brackets, monodromy matrices, full spectra)
+this module asks :mod:`bevel_taichi.engine` for them, in batches.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Hashable, Sequence
+
+import numpy as np
+
+from . import engine, model
+from .analysis import bifurcations as bif
+from .analysis import classify, floquet, impact_regime
+from .analysis.lyapunov import kaplan_yorke
+from .grid import Grid, Line
+
+_B = model.PARAM_INDEX["b"]
+_OMEGA = model.PARAM_INDEX["omega"]
+
+
+class Measurement:
+    """Judges integrated rows of one study (its analysis settings) and
+    integrates new ones on request. ``trajectories`` counts what it integrated."""
+
+    def __init__(self, study):
+        self.study = study
+        self.settings = study.analysis
+        self.keep_states = study.integration.mode == "continuation"
+        self.trajectories = 0
+
+    def classify(self, poincare, lle, status) -> tuple[np.ndarray, np.ndarray]:
+        """(motion labels, periods) of integrated points."""
+        a = self.settings
+        return classify(poincare, lle, status != 0, max_period=a.max_period, rtol=a.period_rtol,
+                        chaos_threshold=a.chaos_threshold, var_axis=-2)
+
+    def judge(self, params: np.ndarray, out: dict, motion: np.ndarray | None = None) -> dict:
+        """Per-row judgements of an integration's raw output ``out``: motion
+        (classified here unless given), impact regime, window minimum and
+        peak-to-peak of x_n."""
+        if motion is None:
+            motion, _ = self.classify(out["poincare"], out["lle"], out["status"])
+        x_min, x_max = out["stats"][:, 0], out["stats"][:, 1]
+        return {"motion": motion, "impact": impact_regime(x_min, params[:, _B]),
+                "x_n_min": x_min, "amplitude": x_max - x_min}
+
+    def points(self, params: np.ndarray, out: dict, judged: dict) -> list[bif.Point]:
+        """One :class:`~bevel_taichi.analysis.bifurcations.Point` per row;
+        continuation points keep their final state, so that refinement
+        continues the same branch."""
+        final = out["final_state"]
+        return [bif.Point(float(params[k, _OMEGA]), str(judged["motion"][k]), float(judged["x_n_min"][k]),
+                          float(judged["amplitude"][k]), float(params[k, _B]), str(judged["impact"][k]),
+                          final[k] if self.keep_states else None)
+                for k in range(len(params))]
+
+    def integrate(self, rows: np.ndarray, starts: Sequence | None = None) -> list[bif.Point]:
+        """Integrate ``rows`` in one batch (each from the study's initial
+        state, or from its entry of ``starts`` when that is not None) and judge them."""
+        states = engine.initial_states(self.study, rows)
+        for k, start in enumerate(starts or ()):
+            if start is not None:
+                states[k] = start
+        out = engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
+        self.trajectories += len(rows)
+        return self.points(rows, out, self.judge(rows, out))
+
+    def evaluator(self, base_row: Callable[[Hashable], np.ndarray]) -> bif.Evaluate:
+        """The ``evaluate`` callback of :func:`bifurcations.refine`: requests
+        (line key, omega, start) become rows ``base_row(line key)`` at that omega."""
+        def evaluate(requests):
+            rows = np.array([base_row(line) for line, _, _ in requests])
+            rows[:, _OMEGA] = [omega for _, omega, _ in requests]
+            return self.integrate(rows, [start for _, _, start in requests])
+        return evaluate
+
+    def locate(self, groups: list[list[bif.Bracket]], evaluate: bif.Evaluate) -> list[bif.Bracket]:
+        """Refine the brackets of each group, a group being what one run
+        locates (a run, or one calibration candidate): ``max_brackets`` applies
+        per group, the points per bracket and round are chosen from the group's
+        bracket count, and groups that choose alike are refined together, one
+        batch per round. Brackets come back sorted by line and omega."""
+        a = self.settings
+        by_points: dict[int, list[bif.Bracket]] = {}
+        rest: list[bif.Bracket] = []
+        for found in groups:
+            chosen = found[: a.max_brackets]
+            rest += found[a.max_brackets:]
+            by_points.setdefault(a.refine_points or refine_points(len(chosen)), []).extend(chosen)
+        refined = [br for points, group in by_points.items() if group for br in
+                   (bif.refine(group, evaluate, tol=a.refine_tol, points=points, jump_threshold=a.jump_threshold)
+                    if a.refine else group)]
+        return sorted(refined + rest, key=lambda br: (br.line, min(br.a.omega, br.b.omega)))
+
+    def detect(self, key: Hashable, points: list[bif.Point]) -> list[bif.Bracket]:
+        """Brackets between neighbours of one line's points (sweep order)."""
+        return bif.detect(key, points, jump_threshold=self.settings.jump_threshold)
+
+
+def refine_points(n_brackets: int) -> int:
+    """New omegas per bracket and round when the spec leaves it open.
+
+    Bisection (1 point) needs the fewest integrations in all (log2 of the
+    width ratio per bracket: 5 for 0.003 -> 1e-4, against 9 with 3 points and
+    14 with 7), but rounds of few brackets leave cores idle; so bisection
+    from 16 brackets on, 3 points from 4, 7 below. It depends on the bracket
+    count only, never on the machine, so located points are reproducible."""
+    return 1 if n_brackets >= 16 else 3 if n_brackets >= 4 else 7
+
+
+def floquet_of(study, params, states, periods) -> dict[str, np.ndarray]:
+    """floquet_* summaries for rows with period > 0 (NaN elsewhere), one
+    monodromy batch per period."""
+    n = len(periods)
+    out = {k: np.full(n, np.nan) for k in ("floquet_abs_max", "floquet_neg", "floquet_pos")}
+    for p in np.unique(periods[periods > 0]):
+        idx = np.nonzero(periods == p)[0]
+        mu = floquet.multipliers(engine.monodromy(study, params[idx], states[idx], int(p)))
+        for key, values in floquet.summarize(mu).items():
+            out[key][idx] = values
+    return out
+
+
+def _attractor_states(study, rows, starts) -> np.ndarray:
+    """States on the attractor at a period start: re-integrate each row (from
+    its continuation start when given) through the study's window."""
+    states = engine.initial_states(study, rows)
+    for k, s in enumerate(starts):
+        if s is not None:
+            states[k] = s
+    return engine.integrate_rows(study, rows, states)["final_state"]
+
+
+def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[dict]) -> None:
+    """Add the Floquet multipliers just before each refined transition (the
+    from side) to its record, as ``floquet_*_from``."""
+    idx = [k for k, br in enumerate(brackets) if br.refined and bif.period_of(br.a.motion)]
+    if not idx:
+        return
+    rows = np.array([base_row(brackets[k].line) for k in idx])
+    rows[:, _OMEGA] = [brackets[k].a.omega for k in idx]
+    states = _attractor_states(study, rows, [brackets[k].a.state for k in idx])
+    periods = np.array([bif.period_of(brackets[k].a.motion) for k in idx])
+    for key, values in floquet_of(study, rows, states, periods).items():
+        for pos, k in enumerate(idx):
+            records[k][f"{key}_from"] = None if np.isnan(values[pos]) else float(values[pos])
+
+
+def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point]) -> list[dict]:
+    """Detect along every omega line, refine, and attach from-side Floquet data."""
+    m = Measurement(study)
+    brackets = []
+    for line in lines:
+        brackets += m.detect(line.index, [points[i] for i in line.rows])
+    base_row = lambda j: params[lines[j].rows[0]]   # noqa: E731
+    brackets = m.locate([brackets], m.evaluator(base_row))
+    records = [bif.as_record(br, lines[br.line].key) for br in brackets]
+    if study.analysis.floquet and study.analysis.refine:
+        _floquet_before(study, brackets, base_row, records)
+    return records
+
+
+def spectrum_at(study, row: np.ndarray, periods: int) -> dict:
+    """One point in depth: its window (with the largest exponent), motion
+    class, final state, and the full Lyapunov spectrum over ``periods``
+    periods with its Kaplan–Yorke dimension (None where it failed)."""
+    run = engine.integrate_rows(study, row[None, :], lyapunov=True)
+    motion, period = Measurement(study).classify(run["poincare"], run["lle"], run["status"])
+    out = {"run": run, "motion": str(motion[0]), "period": int(period[0]),
+           "exponents": None, "kaplan_yorke": None}
+    if run["status"][0] == 0:
+        exps = engine.lyapunov_spectrum(study, row, run["final_state"][0], periods)
+        if np.isfinite(exps).all():
+            out.update(exponents=[float(x) for x in exps], kaplan_yorke=kaplan_yorke(exps))
+    return out
+
+
+def spectra(study) -> list[dict]:
+    """Full Lyapunov spectra at the points of ``analysis.spectrum_at``: the
+    named values, the first value of every other sweep axis, the study's base
+    parameters for the rest."""
+    out = []
+    for where in study.analysis.spectrum_at:
+        values = {k: float(v[0]) for k, v in study.axes.items()}
+        values.update({k: float(v) for k, v in where.items()})
+        row = np.array([{**study.base_parameters, **values}[n] for n in model.PARAM_NAMES])
+        point = spectrum_at(study, row, study.analysis.spectrum_periods)
+        out.append({**values, "exponents": point["exponents"], "kaplan_yorke": point["kaplan_yorke"],
+                    "motion": point["motion"]})
+    return out
+
+
+def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
+    """(flat per-point variables, summary additions) for a finished run."""
+    t0 = time.perf_counter()
+    m = Measurement(study)
+    params = grid.parameters()
+    motion, period = m.classify(run.poincare, run.lle, run.status)
+    raw = {"stats": run.stats, "final_state": run.final_state}
+    judged = m.judge(params, raw, motion)
+    points = m.points(params, raw, judged)
+    variables = {"motion": motion, "period": period, "impact": judged["impact"]}
+    if study.analysis.floquet:
+        variables.update(floquet_of(study, params, run.final_state, period))
+    lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []
+    summary = {
+        "motion_counts": {str(k): int(v) for k, v in zip(*np.unique(motion, return_counts=True))},
+        "bifurcations": locate_bifurcations(study, lines, params, points),
+        "spectra": spectra(study),
+        "analysis_seconds": time.perf_counter() - t0,
+    }
+    return variables, summary

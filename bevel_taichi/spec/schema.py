@@ -1,0 +1,298 @@
+"""The study spec's schema: pydantic models of the YAML as written, its
+value types, and :class:`Study`, the validated spec resolved (every
+parameter's base value, every axis's values, the hash that ties results to
+the spec). Reading YAML and turning errors into located messages is
+:mod:`bevel_taichi.spec.source`'s job.
+"""
+
+from __future__ import annotations
+
+import difflib
+import hashlib
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import (AfterValidator, AllowInfNan, BaseModel, BeforeValidator, ConfigDict,
+                      Discriminator, Field, Tag, TypeAdapter, create_model)
+
+from ..model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, PhysicalData
+
+#: Largest number of points one linspace axis may ask for (a memory guard:
+#: the axis is materialised when the spec loads).
+MAX_AXIS_POINTS = 10_000_000
+
+#: Lower bounds a parameter value must respect wherever it comes from.
+_MINIMUM = {"omega": ">", "b": ">=", "b_j": ">="}
+
+
+# --- value types --------------------------------------------------------------
+
+def _show(value: Any) -> str:
+    """A value as a user would recognise it from YAML, kept short."""
+    if isinstance(value, bool) or value is None:
+        return {True: "true", False: "false", None: "null"}[value]
+    if isinstance(value, (list, tuple)):
+        return "a list"
+    if isinstance(value, Mapping):
+        return "a mapping"
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def _unknown(what: str, name: Any, allowed: tuple[str, ...]) -> str:
+    """'unknown key 'x'' with a did-you-mean, or the allowed names when few."""
+    close = difflib.get_close_matches(str(name), allowed, n=1)
+    if close:
+        return f"unknown {what} {_show(name)}; did you mean '{close[0]}'?"
+    hint = f" (allowed: {', '.join(allowed)})" if 0 < len(allowed) <= 16 else ""
+    return f"unknown {what} {_show(name)}{hint}"
+
+
+def _not_bool(value: Any) -> Any:
+    """Reject booleans: YAML 1.1 reads yes/no/on/off as booleans, and pydantic's
+    lax mode would silently turn them into 1 and 0."""
+    if isinstance(value, bool):
+        raise ValueError(f"expected a number, got {_show(value)}")
+    return value
+
+
+def _member(allowed: tuple[str, ...], what: str):
+    """A validator accepting only names in ``allowed`` (short message, unlike Literal's)."""
+    def check(value: Any) -> Any:
+        if value not in allowed:
+            raise ValueError(_unknown(what, value, allowed))
+        return value
+    return BeforeValidator(check)
+
+
+def _state_length(values: list[float]) -> list[float]:
+    if len(values) != N_STATE:
+        raise ValueError(f"must have exactly {N_STATE} values, one per state variable (got {len(values)})")
+    return values
+
+
+def _sweep_not_empty(axes: dict) -> dict:
+    if not axes:
+        raise ValueError("needs at least one axis, e.g. 'omega: {start: 0.1, stop: 2.5, num: 800}'")
+    return axes
+
+
+Float = Annotated[float, AllowInfNan(False), BeforeValidator(_not_bool)]
+Int = Annotated[int, BeforeValidator(_not_bool)]
+Positive = Annotated[Float, Field(gt=0)]
+ParamName = Annotated[str, _member(PARAM_NAMES, "parameter")]
+RecordName = Annotated[str, _member(RECORDABLE, "quantity")]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class Linspace(_Strict):
+    """An axis of ``num`` evenly spaced values from ``start`` to ``stop`` (numpy.linspace)."""
+
+    start: Float
+    stop: Float
+    num: Annotated[Int, Field(ge=1, le=MAX_AXIS_POINTS)]
+
+
+# Unions are tagged so that pydantic reports the errors of the matching branch
+# only. The tag shows up in the error ``loc`` right after the union's own key
+# (position 2: sweep.<axis>.<tag>, integration.initial_state.<tag>).
+_TAGS = {"list", "range", "name", "values"}
+
+Axis = Annotated[
+    Annotated[Annotated[list[Float], Field(min_length=1)], Tag("list")] | Annotated[Linspace, Tag("range")],
+    Discriminator(lambda v: "list" if isinstance(v, list) else "range" if isinstance(v, (Mapping, Linspace)) else None,
+                  custom_error_type="axis_kind",
+                  custom_error_message="expected a list of values or a {start, stop, num} mapping"),
+]
+InitialState = Annotated[
+    Annotated[Literal["zeros", "static"], Tag("name")]
+    | Annotated[list[Float], AfterValidator(_state_length), Tag("values")],
+    Discriminator(lambda v: "name" if isinstance(v, str) else "values" if isinstance(v, list) else None,
+                  custom_error_type="state_kind",
+                  custom_error_message=f"expected 'zeros', 'static' or a list of {N_STATE} numbers"),
+]
+
+#: Every field of :class:`PhysicalData`, optional with the same default.
+PhysicalSpec = create_model(
+    "PhysicalSpec",
+    __base__=_Strict,
+    __doc__="The physical block: any field of model.PhysicalData (angles in degrees, in (0, 90)).",
+    **{name: (Annotated[Float, Field(gt=0, lt=90)] if name.endswith("_deg") else Positive,
+              getattr(PhysicalData, name)) for name in PHYSICAL_FIELDS},
+)
+
+
+class IntegrationSpec(_Strict):
+    """How each trajectory is integrated and sampled (times in excitation periods)."""
+
+    method: Literal["rk4", "rk45"] = "rk4"
+    steps_per_period: Annotated[Int, Field(ge=8)] = 256   # rk45: initial step and min/max step guard
+    transient_periods: Annotated[Int, Field(ge=0)] = 400
+    record_periods: Annotated[Int, Field(ge=1)] = 64
+    mode: Literal["independent", "continuation"] = "independent"
+    direction: Literal["up", "down", "both"] = "up"       # continuation only
+    initial_state: InitialState = "static"
+    rtol: Positive = 1e-9
+    atol: Positive = 1e-12
+    max_steps: Annotated[Int, Field(ge=1)] = 10_000_000   # rk45 step budget per trajectory
+    divergence_bound: Positive = 1e6
+    chunk_periods: Annotated[Int, Field(ge=1)] | None = None  # None: automatic
+
+
+class AnalysisSpec(_Strict):
+    """What is computed from the trajectories (bevel_taichi.analysis)."""
+
+    lyapunov: bool = True                        # largest exponent per point (tangent kernel)
+    max_period: Annotated[Int, Field(ge=1)] = 32
+    period_rtol: Positive = 1e-3                 # period tolerance, relative to the attractor's size
+    chaos_threshold: Annotated[Float, Field(ge=0)] = 1e-3   # lle above this (per unit t) is chaos
+    floquet: bool = True                         # multipliers of every periodic point
+    refine: bool = True                          # locate bifurcation points by parallel bisection
+    refine_tol: Positive = 1e-4
+    refine_points: Annotated[Int, Field(ge=1, le=64)] | None = None  # per bracket and round; null: automatic
+    max_brackets: Annotated[Int, Field(ge=0)] = 200
+    jump_threshold: Positive = 0.1               # amplitude discontinuity, relative to b
+    spectrum_at: list[dict[ParamName, Float]] = Field(default_factory=list)
+    spectrum_periods: Annotated[Int, Field(ge=1)] = 200
+
+
+BifurcationKind = Annotated[str, _member(
+    ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
+     "chaos_onset", "chaos_exit", "period_change"), "bifurcation kind")]
+
+
+class ExpectedPoint(BaseModel):
+    """One expected bifurcation point: its kind and omega, optionally its own
+    tolerance and the values of the other axes (and direction) of its line,
+    given as extra keys named like the axes (e.g. ``xi_p: 0.08``)."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    kind: BifurcationKind
+    omega: Positive
+    tolerance: Positive | None = None
+    direction: Literal["up", "down"] | None = None
+
+
+class ExpectSpec(_Strict):
+    """Regression expectations (bevel-taichi check)."""
+
+    tolerance: Positive = 1e-3                  # default per-point tolerance in omega
+    kinds: list[BifurcationKind] | None = None  # kinds whose unexpected points fail (default: the listed ones)
+    points: list[ExpectedPoint] = Field(default_factory=list)
+
+
+class CalibrationTarget(BaseModel):
+    """A calibration target: a bifurcation of ``kind`` at ``omega``; or, with
+    kind ``no_chaos``, no chaotic point in [omega_lo, omega_hi]. Extra keys
+    name the line (other axes' values), as in ExpectedPoint."""
+
+    model_config = ConfigDict(extra="allow", frozen=True)
+
+    kind: Annotated[str, _member(
+        ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
+         "chaos_onset", "chaos_exit", "period_change", "no_chaos"), "target kind")]
+    omega: Positive | None = None
+    omega_lo: Positive | None = None
+    omega_hi: Positive | None = None
+    weight: Annotated[Float, Field(ge=0)] = 1.0
+
+
+class CalibrateSpec(_Strict):
+    """bevel-taichi calibrate: free parameters with bounds, targets, optimiser."""
+
+    free: dict[ParamName, Annotated[list[Float], Field(min_length=2, max_length=2)]]
+    targets: Annotated[list[CalibrationTarget], Field(min_length=1)]
+    maxiter: Annotated[Int, Field(ge=1)] = 20
+    popsize: Annotated[Int, Field(ge=2)] = 8
+    seed: Int = 0
+
+
+class ExecutorSpec(_Strict):
+    """Where chunks run (bevel_taichi.executors); does not change results."""
+
+    kind: Literal["local", "dask"] = "local"
+    scheduler: Annotated[str, Field(min_length=1)] | None = None   # dask: tcp://host:port; null: LocalCluster
+    chunk_trajectories: Annotated[Int, Field(ge=1)] | None = None  # null: automatic
+
+
+class StudySpec(_Strict):
+    """The root of a study spec, as written (before resolution)."""
+
+    name: Annotated[str, Field(pattern=r"^[A-Za-z0-9_.-]+$")]
+    description: str = ""
+    physical: PhysicalSpec = Field(default_factory=PhysicalSpec)
+    model: dict[ParamName, Float] = Field(default_factory=dict)
+    sweep: Annotated[dict[ParamName, Axis], AfterValidator(_sweep_not_empty)]
+    integration: IntegrationSpec = Field(default_factory=IntegrationSpec)
+    analysis: AnalysisSpec = Field(default_factory=AnalysisSpec)
+    expect: ExpectSpec | None = None
+    executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
+    calibrate: CalibrateSpec | None = None
+    record: Annotated[list[RecordName], Field(min_length=1)] = ["x_n"]
+    arch: Literal["cpu", "cuda", "vulkan", "auto"] = "cpu"
+    output: Annotated[str, Field(min_length=1)] | None = None
+
+
+_FLOAT = TypeAdapter(Float)
+
+
+# --- the resolved study -------------------------------------------------------
+
+@dataclass(frozen=True, eq=False)
+class Study:
+    """A validated study, resolved: every parameter's base value and every axis's values."""
+
+    spec: StudySpec
+    source: Path | None                 # the YAML file; None for a mapping
+    base_parameters: dict[str, float]   # every PARAM_NAMES entry, physical -> model overrides
+    axes: dict[str, np.ndarray]         # float64, read-only, in spec order
+    output_dir: Path | None             # absolute; None when the spec gives no output
+
+    name = property(lambda self: self.spec.name)
+    description = property(lambda self: self.spec.description)
+    integration = property(lambda self: self.spec.integration)
+    analysis = property(lambda self: self.spec.analysis)
+    expect = property(lambda self: self.spec.expect)
+    executor = property(lambda self: self.spec.executor)
+    calibration = property(lambda self: self.spec.calibrate)
+    record = property(lambda self: tuple(self.spec.record))
+    arch = property(lambda self: self.spec.arch)
+
+    @property
+    def grid_shape(self) -> tuple[int, ...]:
+        return tuple(len(values) for values in self.axes.values())
+
+    @property
+    def n_points(self) -> int:
+        return math.prod(self.grid_shape)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The full spec with defaults filled in, axes as explicit lists and
+        model overrides in PARAM_NAMES order; JSON-serialisable and accepted
+        back by :func:`load_study`."""
+        out = self.spec.model_dump(mode="json")
+        out["model"] = {k: out["model"][k] for k in PARAM_NAMES if k in out["model"]}
+        out["sweep"] = {k: v.tolist() for k, v in self.axes.items()}
+        out["output"] = None if self.output_dir is None else str(self.output_dir)
+        return out
+
+    @cached_property
+    def hash(self) -> str:
+        """sha256 of the canonical JSON of :meth:`to_dict`, less what does not
+        change results (output, arch, description, executor, and the expect
+        and calibrate blocks, which only read results). Key order is fixed by
+        :meth:`to_dict`; the sweep keeps spec order since it sets the grid layout."""
+        ignored = ("output", "arch", "description", "expect", "calibrate", "executor")
+        body = {k: v for k, v in self.to_dict().items() if k not in ignored}
+        text = json.dumps(body, separators=(",", ":"), allow_nan=False)
+        return hashlib.sha256(text.encode()).hexdigest()

@@ -41,9 +41,9 @@ def main(argv: list[str] | None = None) -> int:
     except BevelError as exc:
         print(f"bevel-taichi {args.command}: error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:
-        print("bevel-taichi: interrupted; finished chunks are kept in OUT/.work: run the same "
-              "command again to resume", file=sys.stderr)
+    except KeyboardInterrupt as exc:   # a run's interrupt says what it kept
+        print(f"bevel-taichi {args.command}: {getattr(exc, 'message', None) or 'interrupted'}",
+              file=sys.stderr)
         return 130
 
 

@@ -5,7 +5,8 @@ The grid is cut into chunks (:meth:`Grid.chunks`). With an output directory,
 each finished chunk goes into ``OUT/.work`` at once (:class:`store.ChunkStore`),
 so a rerun into the same OUT (or ``--resume``) skips finished chunks and an
 interruption loses at most the chunks in flight; a partial run of another
-spec is refused rather than mixed. Once every chunk is in, the analysis runs
+spec is discarded rather than mixed. OUT is touched only when it is empty,
+missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs
 and results.zarr + summary.json are written atomically. Results are
 bitwise identical whatever the chunking, resume history or executor (every
 trajectory is integrated independently of the others, or, in continuation,
@@ -61,55 +62,193 @@ def guard_size(study, force: bool) -> None:
             f"shrink the grid or pass --force")
 
 
-def _open_store(out, study, chunks, shapes, *, force: bool):
-    """The chunk store of ``out`` and the ids of its finished chunks."""
-    store.check_writable(Path(out))
+class RunInterrupted(KeyboardInterrupt):
+    """A KeyboardInterrupt of :func:`run_study` that says what was kept
+    (``message``), so callers still see an interrupt."""
+
+    def __init__(self, message: str):
+        super().__init__(message)
+        self.message = message
+
+
+def complete(out, study) -> bool:
+    """Whether ``out`` holds the complete results of ``study`` (no partial run)."""
+    return out is not None and store.existing_hash(out) == study.hash \
+        and store.ChunkStore(out).manifest() is None
+
+
+def _check_out(out: Path) -> None:
+    """Refuse an output path that is a file, or a directory holding anything
+    the tool cannot prove it wrote; touch nothing."""
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output directory {out} is an existing file; give -o a directory")
+    theirs = store.foreign(out)
+    if theirs:
+        shown = ", ".join(theirs[:5]) + (f" and {len(theirs) - 5} more" if len(theirs) > 5 else "")
+        raise InputError(f"{out} holds files bevel-taichi did not write ({shown}); refusing to "
+                         f"touch them: choose another -o (or move them away)")
+
+
+def _previous_dir(out: Path, old: str) -> Path:
+    base = out.parent / f"{out.name}.previous-{old[:12]}"
+    target, n = base, 2
+    while target.exists():
+        target, n = base.with_name(f"{base.name}-{n}"), n + 1
+    return target
+
+
+def _keep_previous(out: Path, old: str) -> Path:
+    """Move the tool's files of the previous results (all but .work) from
+    ``out`` to a marked sibling directory; return it."""
+    target = _previous_dir(out, old)
+    moved = []
+    for rel in sorted(store.owned(out) - {store.WORK}):
+        if (out / rel).exists():
+            (target / rel).parent.mkdir(parents=True, exist_ok=True)
+            os.replace(out / rel, target / rel)
+            moved.append(rel)
+    store._update_marker(target, moved, spec_hash=old)
+    store.disown(out, *moved)
+    return target
+
+
+def _take_over(out: Path, study, keep_previous: bool) -> None:
+    """Make ``out`` ready for ``study``'s results: sweep temporary leftovers,
+    replace results of another spec (saying so on stderr, moving them aside
+    with ``keep_previous``) and discard a partial run of another spec."""
+    store.check_writable(out)
+    store.sweep(out)
     old = store.existing_hash(out)
-    if old is not None and old != study.hash and not force:
-        raise InputError(f"{out} holds results of another spec (hash {old[:12]}, this spec "
-                         f"{study.hash[:12]}); use another output directory or --force to replace them")
+    manifest = store.ChunkStore(out).manifest()
+    said = []
+    if old is not None and old != study.hash:
+        said.append(f"replacing the results of spec {old[:12]} in {out} with spec {study.hash[:12]}")
+        if keep_previous:
+            said[-1] += f" (the previous results are kept in {_keep_previous(out, old)})"
+    if manifest is not None and manifest["spec_hash"] != study.hash:
+        said.append(f"discarding the partial run of spec {manifest['spec_hash'][:12]} in {out}"
+                    + ("" if said else f" (this spec: {study.hash[:12]})"))
+        store.ChunkStore(out).remove()
+    if said:
+        print("bevel-taichi: " + "; ".join(said), file=sys.stderr)
+    store.claim(out)
+
+
+def _open_store(out, study, chunks, shapes):
+    """The chunk store of ``out`` and the ids of its finished chunks (a
+    partial run of this spec with the same chunks resumes)."""
     cs = store.ChunkStore(out)
     m = cs.manifest()
-    if m is not None and m["spec_hash"] != study.hash and not force:
-        raise InputError(f"{out} holds a partial run of another spec (hash {m['spec_hash'][:12]}); "
-                         f"refusing to mix results: use another output directory or --force")
     if m is not None and m["spec_hash"] == study.hash and m["chunks"] == [list(c) for c in chunks]:
         return cs, {int(k): v for k, v in m["done"].items()}
-    store.check_writable(Path(out))
     cs.create(study.hash, chunks, shapes)
     return cs, {}
 
 
+def _interrupt_message(out, cs, n_chunks: int, written: bool) -> str:
+    if out is None:
+        return "interrupted; nothing was kept (no output directory)"
+    if written:
+        return (f"interrupted after the results were written to {out}; render the report with "
+                f"`bevel-taichi report {out}`")
+    done = cs.done_count() if cs is not None else 0
+    if done == 0:
+        return f"interrupted before any chunk had finished; nothing was kept in {out}"
+    return (f"interrupted: {done} of {n_chunks} chunks kept in {Path(out) / store.WORK}; "
+            f"run the same command again to resume")
+
+
+def _executor_kind(executor, study, scheduler) -> str:
+    """The executor kind of a run; InputError for a scheduler without Dask."""
+    if executor is not None and not isinstance(executor, str):
+        return getattr(executor, "name", type(executor).__name__)
+    kind = executor or study.executor.kind
+    if scheduler is not None and kind != "dask":
+        raise InputError(f"--scheduler {scheduler} needs the dask executor (this run's executor is "
+                         f"{kind}): add --executor dask, or drop --scheduler")
+    return kind
+
+
+def _make_executor(executor, kind: str, scheduler):
+    """(executor, owned): a caller's executor object is used, not closed."""
+    if executor is not None and not isinstance(executor, str):
+        return executor, False
+    return executors.make_executor(kind, scheduler), True
+
+
 def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None = None,
               quiet: bool = True, analysis: bool = True, resume: bool = False, force: bool = False,
-              executor=None, scheduler: str | None = None,
-              chunk_trajectories: int | None = None) -> xr.Dataset:
+              executor=None, scheduler: str | None = None, chunk_trajectories: int | None = None,
+              report: bool = True, keep_previous: bool = False) -> xr.Dataset:
     """Integrate every grid point of ``study`` (a :class:`~bevel_taichi.spec.Study`,
     or anything :func:`~bevel_taichi.spec.load_study` accepts) and return the
-    results as an xarray Dataset (layout in :mod:`bevel_taichi.store`).
+    results as an xarray Dataset (layout in :mod:`bevel_taichi.store`) whose
+    ``attrs["summary"]`` is the summary mapping (summary.json's content).
 
-    With ``out``, also write ``out/results.zarr`` and ``out/summary.json``
-    (atomically), resuming a partial run of the same spec in ``out``.
+    With ``out``, also write ``out/results.zarr``, ``out/summary.json``
+    (atomically) and, unless ``report`` is false, ``out/report.html``,
+    resuming a partial run of the same spec in ``out``. ``out`` must be
+    empty, missing or a results directory the tool made (its marker lists
+    everything in it); there, results of another spec are replaced (moved to
+    ``OUT.previous-<hash>`` first with ``keep_previous``) and a partial run
+    of another spec is discarded, each said in one line on stderr.
     ``resume`` with complete results of this spec in ``out`` returns them
     without recomputing. ``arch`` overrides the study's arch; ``executor``
     ("local" or "dask", or an executor object of :mod:`bevel_taichi.executors`,
-    which is used and left open), ``scheduler`` and ``chunk_trajectories``
-    override its ``executor:`` block. ``analysis`` (default on) classifies every
-    point, computes Floquet multipliers, locates and refines bifurcation
-    points and the requested spectra (:mod:`bevel_taichi.analyze`).
-    ``quiet=False`` shows a progress bar on stderr. ``force`` replaces results
-    of another spec and lifts the size guard.
+    which is used and left open), ``scheduler`` (Dask only) and
+    ``chunk_trajectories`` override its ``executor:`` block. ``analysis``
+    (default on) classifies every point, computes Floquet multipliers,
+    locates and refines bifurcation points and the requested spectra
+    (:mod:`bevel_taichi.analyze`). ``quiet=False`` shows a progress bar on
+    stderr. ``force`` lifts the size guard. An interrupt raises
+    :class:`RunInterrupted` (a KeyboardInterrupt saying what was kept).
     """
-    from .kernels.sweep import STATS_FIELDS
     from .spec import Study, load_study
 
     if not isinstance(study, Study):
         study = load_study(study)
-    if resume and out is not None and store.existing_hash(out) == study.hash \
-            and store.ChunkStore(out).manifest() is None:
-        return store.read(out)[0]
+    out = Path(out) if out is not None else None
+    if out is not None:
+        _check_out(out)
+        if resume and complete(out, study):
+            if report and not (out / "report.html").exists():
+                _render(out)
+            return store.read(out)[0]
+    kind = _executor_kind(executor, study, scheduler)
     guard_size(study, force)
     used = engine.init(arch or study.arch)
+    ex, owned = _make_executor(executor, kind, scheduler or study.executor.scheduler)
+    state = {"cs": None, "written": False}
+    try:
+        ds = _run(study, out, used, ex, kind, state, quiet=quiet, analysis=analysis,
+                  keep_previous=keep_previous, chunk_trajectories=chunk_trajectories)
+        if out is not None and report:
+            _render(out)
+        return ds
+    except KeyboardInterrupt as exc:
+        n_chunks = len(Grid.from_study(study).chunks(chunk_trajectories
+                                                     or study.executor.chunk_trajectories))
+        raise RunInterrupted(_interrupt_message(out, state["cs"], n_chunks, state["written"])) from exc
+    finally:
+        if owned:
+            ex.close()
+        cs = state["cs"]
+        if cs is not None and not state["written"] and cs.done_count() == 0:
+            cs.remove()
+
+
+def _render(out: Path) -> None:
+    from .report import render_report   # matplotlib and jinja2 load only when a report is made
+
+    render_report(out)
+
+
+def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
+         chunk_trajectories) -> xr.Dataset:
+    """The body of :func:`run_study` once its inputs are checked: chunks
+    through ``ex`` (into ``out/.work`` or memory), analysis, results."""
+    from .kernels.sweep import STATS_FIELDS
+
     grid = Grid.from_study(study)
     integ = study.integration
     chunks = grid.chunks(chunk_trajectories or study.executor.chunk_trajectories)
@@ -119,22 +258,20 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
               "status": ((n,), "i4"), "fail_time": ((n,), "f8"), "final_state": ((n, 14), "f8"),
               "lle": ((n,), "f8")}
     if out is not None:
-        cs, done = _open_store(out, study, chunks, shapes, force=force)
+        _take_over(out, study, keep_previous)
+        cs, done = _open_store(out, study, chunks, shapes)
+        state["cs"] = cs
     else:
         cs, done = None, {}
         memory = {name: np.zeros(shape, dtype) for name, (shape, dtype) in shapes.items()}
     periods = integ.transient_periods + integ.record_periods
     finished = sum(chunks[c][1] - chunks[c][0] for c in done) * periods
     bar = _progress_bar(n * periods, finished, quiet, study.name)
+    if isinstance(ex, executors.LocalExecutor):
+        ex.progress = bar
     spec = study.to_dict()
     payloads = [{"id": cid, "spec": spec, "spec_hash": study.hash, "arch": used, "lyapunov": lyapunov,
                  "slots": [a, b]} for cid, (a, b) in enumerate(chunks) if cid not in done]
-    if executor is not None and not isinstance(executor, str):   # a caller's executor: used, not closed
-        ex, kind, owned = executor, getattr(executor, "name", type(executor).__name__), False
-    else:
-        kind, owned = executor or study.executor.kind, True
-        ex = (executors.LocalExecutor(progress=bar) if kind == "local"
-              else executors.make_executor(kind, scheduler or study.executor.scheduler))
     t0 = time.perf_counter()
     try:
         for payload, result in ex.map(payloads):
@@ -148,11 +285,9 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
                     if result[name] is not None:
                         memory[name][a:b] = result[name]
             done[cid] = meta
-            if bar is not None and kind != "local":
+            if bar is not None and not isinstance(ex, executors.LocalExecutor):
                 bar.update((payload["slots"][1] - payload["slots"][0]) * periods)
     finally:
-        if owned:
-            ex.close()
         if bar is not None:
             bar.close()
     raw = cs.load() if cs is not None else memory
@@ -163,9 +298,12 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     extra["executor"] = kind
     extra["chunks"] = len(chunks)
     ds = store.to_dataset(study, grid, run, used, variables)
+    summary = store.summary(study, grid, run, used, extra)
     if out is not None:
-        store.write(out, ds, store.summary(study, grid, run, used, extra))
+        store.write(out, ds, summary)
+        state["written"] = True
         cs.remove()
+    ds.attrs["summary"] = store.summary_mapping(summary)
     return ds
 
 

@@ -17,6 +17,7 @@ resolved spec (JSON), its hash, package and Taichi versions, arch, timings.
 
 from __future__ import annotations
 
+import fnmatch
 import json
 import os
 import shutil
@@ -28,10 +29,15 @@ import xarray as xr
 
 from . import __version__
 from .errors import RunError
-from .model import STATE_NAMES
+from .model import DESCRIPTIONS, RECORDABLE, STATE_NAMES
 
 RESULTS = "results.zarr"
 SUMMARY = "summary.json"
+#: The marker of a results directory the tool made: its spec hash and every
+#: path (relative to the directory) the tool wrote there.
+MARKER = ".bevel-taichi.json"
+#: Temporary names the tool's writers use; a run sweeps leftovers of them.
+TEMP_PATTERNS = (".results-*", ".old-*", ".figures-*", ".*.tmp")
 #: Zarr v2 on disk: its string and consolidated-metadata encodings are
 #: stable, where zarr v3 still flags both as unspecified.
 ZARR_FORMAT = 2
@@ -72,6 +78,7 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
     for name, values in (extra or {}).items():
         data[name] = (dims, np.asarray(values).reshape(shape))
     ds = xr.Dataset(data, coords=coords)
+    describe(ds)
     ds.attrs.update({
         "study": study.name,
         "spec": json.dumps(study.to_dict()),
@@ -84,6 +91,58 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
         "kernel_seconds": run.seconds,
         "compile_seconds": run.compile_seconds,
     })
+    return ds
+
+
+#: Dimensionless model: every quantity has units "1" (CF's dimensionless).
+UNITS = "1"
+_RECORDED = {
+    "x_n": "mesh-normal relative displacement", "v_n": "mesh-normal relative velocity",
+    "F": "dimensionless mesh force",
+    **{name: f"state variable {name}" for name in STATE_NAMES},
+}
+#: (long_name, description) of every variable and coordinate a results
+#: Dataset can hold; :func:`describe` attaches them with units.
+VARIABLES: dict[str, tuple[str, str]] = {
+    **{f"poincare_{v}": (f"Poincaré samples of {v}",
+                         f"{_RECORDED[v]} at t = (transient_periods + sample) T, T = 2 pi / omega")
+       for v in RECORDABLE},
+    "x_n_min": ("minimum of x_n", "smallest mesh-normal displacement over the recorded window"),
+    "x_n_max": ("maximum of x_n", "largest mesh-normal displacement over the recorded window"),
+    "x_n_rms": ("RMS of x_n", "root mean square mesh-normal displacement over the recorded window"),
+    "F_min": ("minimum of F", "smallest mesh force over the recorded window"),
+    "F_max": ("maximum of F", "largest mesh force over the recorded window"),
+    "F_rms": ("RMS of F", "root mean square mesh force over the recorded window"),
+    "separation_fraction": ("tooth separation fraction",
+                            "share of the recorded window with |x_n| <= b (teeth apart)"),
+    "bearing_gap_min": ("minimum bearing gap",
+                        "per bearing coordinate, min |q| - b_j over the window (<= 0: contact lost)"),
+    "lle": ("largest Lyapunov exponent", "largest Lyapunov exponent per unit of dimensionless time"),
+    "motion": ("motion class", "P1, P2, ... periodic; QP quasi-periodic; CH chaotic; DIV diverged"),
+    "period": ("period", "number of forcing periods of a periodic motion (0 when not periodic)"),
+    "impact": ("impact class", "no_impact, single_sided or double_sided tooth impacts"),
+    "floquet_abs_max": ("largest |Floquet multiplier|", "largest modulus of the Floquet multipliers"),
+    "floquet_neg": ("Floquet multiplier nearest -1", "real Floquet multiplier nearest -1"),
+    "floquet_pos": ("Floquet multiplier nearest +1", "real Floquet multiplier nearest +1"),
+    "diverged": ("diverged", "true where the trajectory failed (status != 0)"),
+    "status": ("integration status", "0 ok, 1 diverged, 2 rk45 step budget, 3 step underflow"),
+    "fail_time": ("failure time", "dimensionless time at which the trajectory failed (NaN if none)"),
+    "final_state": ("final state", "the 14 state variables at the end of the recorded window"),
+    "sample": ("Poincaré sample", "index k of the sample at t = (transient_periods + k) T"),
+    "state": ("state variable", "name of one of the 14 state variables"),
+    "bearing": ("bearing coordinate", "bearing coordinate whose clearance is watched"),
+    "direction": ("continuation direction", "up or down: the order omega is swept in"),
+    **{name: (name, text) for name, text in DESCRIPTIONS.items()},
+}
+
+
+def describe(ds: xr.Dataset) -> xr.Dataset:
+    """Attach ``long_name``, ``units`` and ``description`` to every variable
+    and coordinate of ``ds`` (in place; also returned). KeyError names a
+    variable the table lacks."""
+    for name, var in ds.variables.items():
+        long_name, description = VARIABLES[name]
+        var.attrs.update({"long_name": long_name, "units": UNITS, "description": description})
     return ds
 
 
@@ -132,7 +191,7 @@ def write(out: str | os.PathLike, ds: xr.Dataset, summary_: dict) -> Path:
     target, old = out / RESULTS, out / (".old-" + tmp.name.removeprefix(".results-"))
     try:
         ds.to_zarr(tmp / RESULTS, mode="w", consolidated=True, zarr_format=ZARR_FORMAT)
-        (tmp / SUMMARY).write_text(json.dumps(summary_, indent=2, allow_nan=False, default=float) + "\n")
+        (tmp / SUMMARY).write_text(summary_text(summary_))
         had_old = target.exists()
         if had_old:
             os.replace(target, old)
@@ -150,14 +209,130 @@ def write(out: str | os.PathLike, ds: xr.Dataset, summary_: dict) -> Path:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
         shutil.rmtree(old, ignore_errors=True)
+    _update_marker(out, (RESULTS, SUMMARY), spec_hash=summary_.get("spec_hash"))
     return out
 
 
+def summary_text(summary_: dict) -> str:
+    """summary.json's text for the mapping ``summary_`` (strict JSON)."""
+    return json.dumps(summary_, indent=2, allow_nan=False, default=float) + "\n"
+
+
+def summary_mapping(summary_: dict) -> dict:
+    """``summary_`` as summary.json holds it (lists, plain floats): what
+    ``ds.attrs["summary"]`` carries, with or without an output directory."""
+    return json.loads(json.dumps(summary_, default=float))
+
+
 def read(out: str | os.PathLike) -> tuple[xr.Dataset, dict]:
-    """(Dataset, summary) of a results directory, loaded into memory."""
+    """(Dataset, summary) of a results directory, loaded into memory; the
+    Dataset carries the summary as ``attrs["summary"]`` too."""
     out = Path(out)
     ds = xr.open_zarr(out / RESULTS, consolidated=True).load()
-    return ds, json.loads((out / SUMMARY).read_text())
+    summary_ = json.loads((out / SUMMARY).read_text())
+    ds.attrs["summary"] = summary_
+    return ds, summary_
+
+
+# --- ownership of a results directory -------------------------------------------
+
+def _marker(out: Path) -> dict | None:
+    try:
+        data = json.loads((out / MARKER).read_text())
+    except (OSError, ValueError):
+        return None
+    return data if isinstance(data, dict) and isinstance(data.get("paths"), list) else None
+
+
+def _update_marker(out: str | os.PathLike, paths, spec_hash=None, *, drop=()) -> None:
+    """Add ``paths`` to (and remove ``drop`` from) the marker of ``out``,
+    atomically; set its spec hash when one is given."""
+    out = Path(out)
+    marker = _marker(out) or {"tool": "bevel-taichi", "spec_hash": None, "paths": []}
+    names = (set(marker["paths"]) | {str(p) for p in paths}) - {str(p) for p in drop}
+    marker["paths"] = sorted(names)
+    if spec_hash is not None:
+        marker["spec_hash"] = spec_hash
+    marker["version"] = __version__
+    tmp = out / f"{MARKER}.tmp"
+    tmp.write_text(json.dumps(marker, indent=1) + "\n")
+    os.replace(tmp, out / MARKER)
+
+
+def claim(out: str | os.PathLike, *relative_paths: str) -> None:
+    """Record that the tool wrote ``relative_paths`` (relative to ``out``)
+    into ``out``: every writer calls this after writing a file there, so a
+    later run may replace or delete exactly those. Creates the marker (spec
+    hash null) when ``out`` has none yet."""
+    _update_marker(out, relative_paths)
+
+
+def disown(out: str | os.PathLike, *relative_paths: str) -> None:
+    """Remove ``relative_paths`` from the marker (the tool deleted them)."""
+    if _marker(Path(out)) is not None:
+        _update_marker(out, (), drop=relative_paths)
+
+
+def owned(out: str | os.PathLike) -> set[str]:
+    """The paths the marker of ``out`` lists (empty set without a marker)."""
+    marker = _marker(Path(out))
+    return set(marker["paths"]) if marker else set()
+
+
+def marked(out: str | os.PathLike) -> bool:
+    """Whether ``out`` carries the marker of a bevel-taichi results directory."""
+    return _marker(Path(out)) is not None
+
+
+def is_temporary(name: str) -> bool:
+    """Whether ``name`` is one of the tool's temporary names."""
+    return any(fnmatch.fnmatchcase(name, pattern) for pattern in TEMP_PATTERNS)
+
+
+def foreign(out: str | os.PathLike) -> list[str]:
+    """Paths in ``out`` (relative, sorted) the tool cannot prove it wrote:
+    neither listed in the marker, nor the marker, nor a temporary name, nor
+    a directory holding only such paths."""
+    out = Path(out)
+    mine = owned(out)
+
+    def walk(folder: Path, prefix: str) -> tuple[list[str], bool]:
+        """(foreign paths under folder, whether folder holds anything owned)."""
+        found, any_owned = [], False
+        for entry in sorted(os.listdir(folder)):
+            rel, path = prefix + entry, folder / entry
+            if rel in mine or rel == MARKER or is_temporary(entry):
+                any_owned = any_owned or rel in mine
+                continue
+            if not path.is_dir() or path.is_symlink():
+                found.append(rel)
+                continue
+            inner, inner_owned = walk(path, rel + "/")
+            found += inner if inner_owned or not inner else [rel]
+            any_owned = any_owned or inner_owned
+        return found, any_owned
+
+    return walk(out, "")[0] if out.is_dir() else []
+
+
+def sweep(out: str | os.PathLike) -> list[str]:
+    """Remove leftovers of the tool's temporary names in ``out`` and
+    ``out/figures`` (an interrupted write); return what was removed. An
+    ``.old-*`` results store is put back when ``results.zarr`` is missing."""
+    out, removed = Path(out), []
+    for folder in (out, out / "figures"):
+        if not folder.is_dir():
+            continue
+        for entry in sorted(os.listdir(folder)):
+            if not is_temporary(entry):
+                continue
+            path = folder / entry
+            if folder == out and entry.startswith(".old-") and not (out / RESULTS).exists():
+                os.replace(path, out / RESULTS)
+                continue
+            shutil.rmtree(path) if path.is_dir() and not path.is_symlink() else path.unlink()
+            removed.append(str(path.relative_to(out)))
+    return removed
 
 
 WORK = ".work"
@@ -193,6 +368,7 @@ class ChunkStore:
 
         shutil.rmtree(self.root, ignore_errors=True)
         self.root.mkdir(parents=True)
+        claim(self.root.parent, WORK)
         size = chunks[0][1] - chunks[0][0]
         group = zarr.open_group(str(self.raw), mode="w", zarr_format=ZARR_FORMAT)
         for name, (shape, dtype) in shapes.items():
@@ -225,8 +401,14 @@ class ChunkStore:
         group = zarr.open_group(str(self.raw), mode="r")
         return {name: group[name][...] for name in group.array_keys()}
 
+    def done_count(self) -> int:
+        """How many chunks the manifest lists as finished (0 without one)."""
+        manifest = self.manifest()
+        return len(manifest["done"]) if manifest else 0
+
     def remove(self) -> None:
         shutil.rmtree(self.root, ignore_errors=True)
+        disown(self.root.parent, WORK)
 
 
 def existing_hash(out: str | os.PathLike) -> str | None:

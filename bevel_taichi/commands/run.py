@@ -1,4 +1,4 @@
-"""``bevel-taichi run STUDY.yaml [-o OUT] [--arch ...] [--quiet] [--no-report]``."""
+"""``bevel-taichi run STUDY.yaml [-o OUT] [--arch ...] [--quiet] [--no-report] [--keep-previous]``."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ from pathlib import Path
 
 from ..engine import ARCHS
 from ..errors import InputError
-from ..pipeline import run_study
+from ..pipeline import complete, run_study
 from ..spec import Study, load_study
 from ..store import SUMMARY
 
@@ -18,20 +18,18 @@ def default_out(study: Study) -> Path:
 
 
 def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report: bool = True,
-        **options) -> Path:
-    """Run the study at ``path`` into ``out`` (default :func:`default_out`)
-    and, unless ``report`` is false, write ``out/report.html``; return the
-    results directory. ``options`` go to
-    :func:`~bevel_taichi.pipeline.run_study` (resume, force, executor,
-    scheduler, chunk_trajectories)."""
+        **options) -> tuple[Path, bool]:
+    """Run the study at ``path`` into ``out`` (default :func:`default_out`),
+    writing ``out/report.html`` unless ``report`` is false; return the
+    results directory and whether anything was run (``--resume`` over
+    complete results runs nothing). ``options`` go to
+    :func:`~bevel_taichi.pipeline.run_study` (resume, force, keep_previous,
+    executor, scheduler, chunk_trajectories)."""
     study = load_study(path)
     out = Path(out) if out is not None else default_out(study)
-    run_study(study, out, arch=arch, quiet=quiet, **options)
-    if report:
-        from .report import report as write_report
-
-        write_report(out)
-    return out
+    ran = not (options.get("resume") and complete(out, study))
+    run_study(study, out, arch=arch, quiet=quiet, report=report, **options)
+    return out, ran
 
 
 def add_arguments(parser) -> None:
@@ -44,7 +42,10 @@ def add_arguments(parser) -> None:
     parser.add_argument("--resume", action="store_true",
                         help="keep complete results of this spec in OUT (a partial run always resumes)")
     parser.add_argument("--force", action="store_true",
-                        help="replace results of another spec in OUT; run grids the size guard refuses")
+                        help="run a grid the size guard refuses (estimated memory or time too large)")
+    parser.add_argument("--keep-previous", action="store_true",
+                        help="move results of another spec in OUT to OUT.previous-<hash> instead of "
+                             "replacing them")
     parser.add_argument("--executor", choices=("local", "dask"), help="where chunks run (default: the spec's)")
     parser.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT (default: a LocalCluster)")
     parser.add_argument("--chunk", type=int, dest="chunk_trajectories", metavar="N",
@@ -54,10 +55,14 @@ def add_arguments(parser) -> None:
 def main(args) -> int:
     if args.chunk_trajectories is not None and args.chunk_trajectories < 1:
         raise InputError(f"--chunk must be >= 1 (got {args.chunk_trajectories})")
-    out = run(args.study, args.out, arch=args.arch, quiet=args.quiet, report=args.report,
-              resume=args.resume, force=args.force, executor=args.executor,
-              scheduler=args.scheduler, chunk_trajectories=args.chunk_trajectories)
+    out, ran = run(args.study, args.out, arch=args.arch, quiet=args.quiet, report=args.report,
+                   resume=args.resume, force=args.force, keep_previous=args.keep_previous,
+                   executor=args.executor, scheduler=args.scheduler,
+                   chunk_trajectories=args.chunk_trajectories)
     s = json.loads((out / SUMMARY).read_text())
+    if not ran:
+        print(f"nothing was run: {out} already holds the complete results of this spec "
+              f"(hash {s['spec_hash'][:12]})")
     rate = f"{s['steps_per_s'] / 1e6:.1f} M RK steps/s" if s["steps_per_s"] else "n/a"
     print(f"{s['study']}: {s['trajectories']} trajectories on {s['arch']} in {s['seconds']:.2f} s "
           f"kernel time ({rate}; compile {s['compile_seconds']:.1f} s), {s['diverged']} diverged")

@@ -45,8 +45,6 @@ import itertools
 import json
 import math
 import os
-import shutil
-import tempfile
 from importlib import resources
 from pathlib import Path
 
@@ -407,22 +405,40 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     return ctx, figs.png
 
 
-def _replace_dir(target: Path, files: dict[str, bytes]) -> None:
-    tmp = Path(tempfile.mkdtemp(prefix=".figures-", dir=target.parent))
-    tmp.chmod(0o755)   # mkdtemp makes it private; the figures are as public as the report
-    try:
-        for name, data in files.items():
-            (tmp / f"{name}.png").write_bytes(data)
-        shutil.rmtree(target, ignore_errors=True)
-        os.replace(tmp, target)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+def _not_ours(out: Path, rels) -> list[str]:
+    """Those of ``rels`` that exist in ``out`` but its marker does not list."""
+    mine = store.owned(out)
+    return [rel for rel in rels if (out / rel).exists() and rel not in mine]
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _write_figures(out: Path, files: dict[str, bytes]) -> None:
+    """Write ``out/figures/<name>.png`` for ``files`` and remove the figures
+    an earlier report wrote that this one does not: only files the marker
+    lists are replaced or removed, so figures a user put there stay."""
+    folder = out / FIGURES
+    folder.mkdir(exist_ok=True)
+    new = {f"{FIGURES}/{name}.png": data for name, data in files.items()}
+    stale = sorted(rel for rel in store.owned(out) if rel.startswith(f"{FIGURES}/") and rel not in new)
+    store.claim(out, *new)
+    for rel, data in new.items():
+        _write_atomic(out / rel, data)
+    for rel in stale:
+        (out / rel).unlink(missing_ok=True)
+    store.disown(out, *stale)
 
 
 def render_report(out_dir: str | os.PathLike) -> Path:
     """Write ``out_dir/report.html`` (and ``out_dir/figures/*.png``) from the
     stored results; return the report's path. InputError when ``out_dir``
-    holds no results."""
+    holds no results, or when a report or figure to be written is there
+    already and the directory's marker does not list it (a user's file is
+    never replaced)."""
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
     if missing:
@@ -430,11 +446,14 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     ds, summary = store.read(out)
     ctx, pngs = context(out, ds, summary)
     html = environment().get_template(TEMPLATE).render(ctx)
+    theirs = _not_ours(out, [REPORT] + [f"{FIGURES}/{name}.png" for name in pngs])
+    if theirs:
+        raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
+                         f"replace: move them away and render again")
     try:
-        _replace_dir(out / FIGURES, pngs)
-        tmp = out / f".{REPORT}.tmp"
-        tmp.write_text(html, encoding="utf-8")
-        os.replace(tmp, out / REPORT)
+        _write_figures(out, pngs)
+        store.claim(out, REPORT)
+        _write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:
         raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc
     return out / REPORT

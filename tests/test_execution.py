@@ -1,7 +1,7 @@
 """Chunked, resumable runs and the Dask executor: results are bitwise
 identical whatever the chunking, the resume history or the executor; an
 interrupted run resumes where it stopped; partial results of another spec
-are never mixed in; absurd grids are refused before allocation."""
+are discarded, never mixed in; absurd grids are refused before allocation."""
 
 from __future__ import annotations
 
@@ -30,9 +30,9 @@ def _data(ds: xr.Dataset) -> xr.Dataset:
 @pytest.mark.parametrize("spec", [SPEC, CONT], ids=["independent", "continuation"])
 def test_results_do_not_depend_on_chunking(tmp_path, spec):
     study = bt.load_study(spec)
-    whole = bt.run_study(study, tmp_path / "whole")
+    whole = bt.run_study(study, tmp_path / "whole", report=False)
     for size in (1, 5):
-        ds = bt.run_study(study, tmp_path / f"c{size}", chunk_trajectories=size)
+        ds = bt.run_study(study, tmp_path / f"c{size}", chunk_trajectories=size, report=False)
         xr.testing.assert_identical(_data(ds), _data(whole))
         summary = json.loads((tmp_path / f"c{size}" / store.SUMMARY).read_text())
         assert summary["chunks"] > 1
@@ -40,7 +40,7 @@ def test_results_do_not_depend_on_chunking(tmp_path, spec):
 
 def test_interrupted_run_resumes_and_redoes_only_missing_chunks(tmp_path, monkeypatch):
     study = bt.load_study(SPEC)
-    reference = bt.run_study(study, tmp_path / "ref")
+    reference = bt.run_study(study, tmp_path / "ref", report=False)
     out = tmp_path / "out"
     real_write = store.ChunkStore.write_chunk
     calls = []
@@ -52,8 +52,9 @@ def test_interrupted_run_resumes_and_redoes_only_missing_chunks(tmp_path, monkey
         real_write(self, cid, arrays, meta)
 
     monkeypatch.setattr(store.ChunkStore, "write_chunk", interrupt_after_two)
-    with pytest.raises(KeyboardInterrupt):
-        bt.run_study(study, out, chunk_trajectories=3)
+    with pytest.raises(KeyboardInterrupt) as info:
+        bt.run_study(study, out, chunk_trajectories=3, report=False)
+    assert "2 of 6 chunks kept" in info.value.message
     monkeypatch.undo()
     manifest = json.loads((out / store.WORK / store.MANIFEST).read_text())
     assert sorted(manifest["done"]) == ["0", "1"] and len(manifest["chunks"]) == 6
@@ -62,30 +63,43 @@ def test_interrupted_run_resumes_and_redoes_only_missing_chunks(tmp_path, monkey
     ran = []
     real_run = executors.run_chunk
     monkeypatch.setattr(executors, "run_chunk", lambda p, progress=None: ran.append(p["id"]) or real_run(p, progress))
-    ds = bt.run_study(study, out, chunk_trajectories=3)
+    ds = bt.run_study(study, out, chunk_trajectories=3, report=False)
     assert sorted(ran) == [2, 3, 4, 5]
     xr.testing.assert_identical(_data(ds), _data(reference))
     assert not (out / store.WORK).exists()
     # --resume on complete results of the same spec recomputes nothing
     ran.clear()
-    again = bt.run_study(study, out, chunk_trajectories=3, resume=True)
+    again = bt.run_study(study, out, chunk_trajectories=3, resume=True, report=False)
     assert ran == []
     xr.testing.assert_identical(_data(again), _data(reference))
 
 
-def test_partial_run_of_another_spec_is_refused(tmp_path, monkeypatch, capsys):
+def test_partial_run_of_another_spec_is_discarded(tmp_path, monkeypatch, capsys):
     out = tmp_path / "out"
-    monkeypatch.setattr(store.ChunkStore, "write_chunk",
-                        lambda *a, **k: (_ for _ in ()).throw(KeyboardInterrupt))
+    real_write = store.ChunkStore.write_chunk
+    calls = []
+
+    def interrupt_after_one(self, cid, arrays, meta):
+        if calls:
+            raise KeyboardInterrupt
+        calls.append(cid)
+        real_write(self, cid, arrays, meta)
+
+    monkeypatch.setattr(store.ChunkStore, "write_chunk", interrupt_after_one)
+    first = bt.load_study(SPEC)
     with pytest.raises(KeyboardInterrupt):
-        bt.run_study(bt.load_study(SPEC), out, chunk_trajectories=3)
+        bt.run_study(first, out, chunk_trajectories=3)
     monkeypatch.undo()
     other = tmp_path / "other.yaml"
     other.write_text(json.dumps(study_dict(SPEC, model={"eps": 0.5})))
-    assert main(["run", str(other), "-o", str(out), "--quiet"]) == 2
+    capsys.readouterr()
+    assert main(["run", str(other), "-o", str(out), "--quiet", "--no-report"]) == 0
     err = capsys.readouterr().err
-    assert "partial run of another spec" in err and "Traceback" not in err
-    assert main(["run", str(other), "-o", str(out), "--quiet", "--force"]) == 0
+    second = bt.load_study(other)
+    assert "discarding the partial run" in err and first.hash[:12] in err and second.hash[:12] in err
+    assert "Traceback" not in err
+    assert store.read(out)[1]["spec_hash"] == second.hash
+    assert not (out / store.WORK).exists()
 
 
 def test_absurd_grid_is_refused_before_allocation(tmp_path, capsys):
@@ -108,8 +122,9 @@ def dask_executor():
 @pytest.mark.slow
 def test_dask_results_identical_to_local_and_survive_a_killed_worker(tmp_path, monkeypatch, dask_executor):
     study = bt.load_study(SPEC)
-    local = bt.run_study(study, tmp_path / "local")
-    ds = bt.run_study(study, tmp_path / "dask", executor=dask_executor, chunk_trajectories=3)
+    local = bt.run_study(study, tmp_path / "local", report=False)
+    ds = bt.run_study(study, tmp_path / "dask", executor=dask_executor, chunk_trajectories=3,
+                      report=False)
     xr.testing.assert_identical(_data(ds), _data(local))
     assert json.loads((tmp_path / "dask" / store.SUMMARY).read_text())["executor"] == "dask"
 
@@ -126,7 +141,8 @@ def test_dask_results_identical_to_local_and_survive_a_killed_worker(tmp_path, m
         real_write(self, cid, arrays, meta)
 
     monkeypatch.setattr(store.ChunkStore, "write_chunk", kill_one)
-    ds = bt.run_study(study, tmp_path / "killed", executor=dask_executor, chunk_trajectories=1)
+    ds = bt.run_study(study, tmp_path / "killed", executor=dask_executor, chunk_trajectories=1,
+                      report=False)
     assert sorted(written) == list(range(study.n_points))      # each chunk once: none lost or doubled
     xr.testing.assert_identical(_data(ds), _data(local))
 

@@ -42,7 +42,7 @@ def grid_run(tmp_path_factory):
     """One omega x eps run written to disk, shared by the layout tests."""
     study = make_study()
     out = tmp_path_factory.mktemp("grid") / "out"
-    ds = bevel_taichi.run_study(study, out)
+    ds = bevel_taichi.run_study(study, out, report=False)
     return study, out, ds
 
 
@@ -113,7 +113,7 @@ def test_attrs_carry_the_spec(grid_run):
 
 def test_continuation_both_has_direction_dimension(tmp_path):
     study = make_study(name="cont", sweep={"omega": OMEGA}, mode="continuation", direction="both")
-    ds = bevel_taichi.run_study(study, tmp_path)
+    ds = bevel_taichi.run_study(study, tmp_path, report=False)
     assert ds["poincare_x_n"].dims == ("omega", "direction", "sample")
     assert list(ds["direction"].values) == ["up", "down"]
     assert ds["diverged"].dims == ("omega", "direction")
@@ -148,28 +148,70 @@ def test_round_trip(grid_run):
 
 # --- atomic writes -----------------------------------------------------------------
 
-def test_results_of_another_spec_are_refused_unless_forced(tmp_path):
+def test_results_of_another_spec_in_the_tools_directory_are_replaced(tmp_path, capsys):
     first = make_study(name="first")
     second = make_study(name="second", sweep={"omega": [0.8, 1.2]})
     assert first.hash != second.hash
-    bevel_taichi.run_study(first, tmp_path)
+    bevel_taichi.run_study(first, tmp_path, report=False)
     assert json.loads((tmp_path / store.SUMMARY).read_text())["spec_hash"] == first.hash
-    with pytest.raises(bevel_taichi.InputError, match="results of another spec"):
-        bevel_taichi.run_study(second, tmp_path)
-    assert json.loads((tmp_path / store.SUMMARY).read_text())["spec_hash"] == first.hash
-    ds2 = bevel_taichi.run_study(second, tmp_path, force=True)
+    capsys.readouterr()
+    ds2 = bevel_taichi.run_study(second, tmp_path, report=False)
+    err = capsys.readouterr().err
+    assert first.hash[:12] in err and second.hash[:12] in err and len(err.splitlines()) == 1
     back, summary = store.read(tmp_path)
     assert summary["spec_hash"] == second.hash and summary["study"] == "second"
     assert back.attrs["spec_hash"] == second.hash
     assert "eps" not in back.dims                         # nothing of the first layout survives
     xr.testing.assert_equal(back, ds2)
     assert leftovers(tmp_path) == []
+    assert sorted(os.listdir(tmp_path)) == [store.MARKER, store.RESULTS, store.SUMMARY]
+    assert json.loads((tmp_path / store.MARKER).read_text())["spec_hash"] == second.hash
+
+
+def test_results_without_a_marker_are_refused(tmp_path):
+    bevel_taichi.run_study(make_study(name="first"), tmp_path, report=False)
+    (tmp_path / store.MARKER).unlink()                    # results the tool cannot prove it wrote
+    before = (tmp_path / store.SUMMARY).read_bytes()
+    with pytest.raises(bevel_taichi.InputError, match="did not write"):
+        bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8]}), tmp_path)
+    assert (tmp_path / store.SUMMARY).read_bytes() == before
     assert sorted(os.listdir(tmp_path)) == [store.RESULTS, store.SUMMARY]
+
+
+def test_claim_and_owned(tmp_path):
+    assert store.owned(tmp_path) == set() and not store.marked(tmp_path)
+    store.claim(tmp_path, "a.json", "figures/x.png")
+    store.claim(tmp_path, "a.json", "b.json")
+    assert store.owned(tmp_path) == {"a.json", "b.json", "figures/x.png"}
+    assert json.loads((tmp_path / store.MARKER).read_text())["spec_hash"] is None
+    (tmp_path / "a.json").write_text("{}")
+    (tmp_path / "mine.txt").write_text("user")
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "x.png").write_bytes(b"png")
+    (tmp_path / "figures" / "user.png").write_bytes(b"png")
+    (tmp_path / ".results-abc").mkdir()
+    assert store.foreign(tmp_path) == ["figures/user.png", "mine.txt"]
+    assert store.sweep(tmp_path) == [".results-abc"]
+
+
+def test_every_variable_and_coordinate_is_described(grid_run, tmp_path):
+    study, out, ds = grid_run
+    back, _ = store.read(out)
+    cont = bevel_taichi.run_study(make_study(name="cont", sweep={"omega": [0.6, 1.0]}, mode="continuation",
+                                             direction="both"), report=False)
+    for dataset in (ds, back, cont):
+        for name, var in dataset.variables.items():
+            assert set(var.attrs) >= {"long_name", "units", "description"}, name
+            assert var.attrs["units"] == store.UNITS and var.attrs["description"], name
+    assert "direction" in cont.dims
+    full = make_study(name="all", record=bevel_taichi.model.RECORDABLE, sweep={"omega": [1.0]})
+    assert {f"poincare_{v}" for v in full.record} <= set(store.VARIABLES)
+    assert set(bevel_taichi.PARAM_NAMES) <= set(store.VARIABLES)
 
 
 def test_failed_write_keeps_previous_results(tmp_path, monkeypatch):
     first = make_study(name="first")
-    ds1 = bevel_taichi.run_study(first, tmp_path)
+    ds1 = bevel_taichi.run_study(first, tmp_path, report=False)
     summary_before = (tmp_path / store.SUMMARY).read_bytes()
 
     def broken_to_zarr(self, *args, **kwargs):
@@ -178,7 +220,7 @@ def test_failed_write_keeps_previous_results(tmp_path, monkeypatch):
     monkeypatch.setattr(xr.Dataset, "to_zarr", broken_to_zarr)
     with pytest.raises(RunError) as info:
         bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8, 1.2]}), tmp_path,
-                               force=True)
+                               report=False)
     assert str(tmp_path) in str(info.value)
     assert "No space left on device" in str(info.value)
     monkeypatch.undo()
@@ -192,14 +234,14 @@ def test_failed_write_keeps_previous_results(tmp_path, monkeypatch):
 
 def test_write_into_missing_nested_directory(tmp_path):
     out = tmp_path / "a" / "b" / "c"
-    bevel_taichi.run_study(make_study(sweep={"omega": [1.0]}), out)
+    bevel_taichi.run_study(make_study(sweep={"omega": [1.0]}), out, report=False)
     assert (out / store.RESULTS).is_dir() and (out / store.SUMMARY).is_file()
     assert leftovers(out) == []
 
 
 def test_failed_rename_keeps_previous_results(tmp_path, monkeypatch):
     first = make_study(name="first")
-    ds1 = bevel_taichi.run_study(first, tmp_path)
+    ds1 = bevel_taichi.run_study(first, tmp_path, report=False)
     real_replace = os.replace
 
     def replace(src, dst):
@@ -210,7 +252,7 @@ def test_failed_rename_keeps_previous_results(tmp_path, monkeypatch):
     monkeypatch.setattr(os, "replace", replace)
     with pytest.raises(RunError):
         bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8, 1.2]}), tmp_path,
-                               force=True)
+                               report=False)
     monkeypatch.undo()
 
     assert (tmp_path / store.RESULTS).is_dir()

@@ -7,6 +7,7 @@ one trajectory per grid point; the results land in ``OUT/results.zarr`` and
     import bevel_taichi as bt
     study = bt.load_study("studies/quickstart.yaml")
     ds = bt.run_study(study, out="runs/quickstart")   # xarray.Dataset
+    ds.attrs["summary"]["bifurcations"]                # summary.json's content, also without out
 
 ``bt.init(arch=...)`` chooses the Taichi backend (default: the study's arch,
 cpu unless it says otherwise); nothing initialises Taichi at import time.
@@ -23,10 +24,10 @@ _os.environ.setdefault("TI_LOG_LEVEL", "warn")
 from .engine import init  # noqa: E402
 from .errors import BevelError, InputError, RunError, SpecError  # noqa: E402
 from .model import DEFAULTS, PARAM_NAMES, PhysicalData  # noqa: E402
-from .pipeline import run_study  # noqa: E402
+from .pipeline import RunInterrupted, run_study  # noqa: E402
 from .spec import Study, load_study  # noqa: E402
 
 __all__ = [
     "BevelError", "DEFAULTS", "InputError", "PARAM_NAMES", "PhysicalData", "RunError",
-    "SpecError", "Study", "init", "load_study", "run_study", "__version__",
+    "RunInterrupted", "SpecError", "Study", "init", "load_study", "run_study", "__version__",
 ]

@@ -101,14 +101,13 @@ def _keep_previous(out: Path, old: str) -> Path:
     """Move the tool's files of the previous results (all but .work) from
     ``out`` to a marked sibling directory; return it."""
     target = _previous_dir(out, old)
-    moved = []
-    for rel in sorted(store.owned(out) - {store.WORK}):
-        if (out / rel).exists():
-            (target / rel).parent.mkdir(parents=True, exist_ok=True)
-            os.replace(out / rel, target / rel)
-            moved.append(rel)
-    store._update_marker(target, moved, spec_hash=old)
-    store.disown(out, *moved)
+    moving = [rel for rel in sorted(store.owned(out) - {store.WORK}) if (out / rel).exists()]
+    target.mkdir()
+    store.claim(target, *moving, spec_hash=old)   # marked before anything lands there
+    for rel in moving:
+        (target / rel).parent.mkdir(parents=True, exist_ok=True)
+        os.replace(out / rel, target / rel)
+    store.disown(out, *moving)
     return target
 
 

@@ -192,6 +192,7 @@ def write(out: str | os.PathLike, ds: xr.Dataset, summary_: dict) -> Path:
     try:
         ds.to_zarr(tmp / RESULTS, mode="w", consolidated=True, zarr_format=ZARR_FORMAT)
         (tmp / SUMMARY).write_text(summary_text(summary_))
+        claim(out, RESULTS, SUMMARY)   # before the renames: never an unlisted result in out
         had_old = target.exists()
         if had_old:
             os.replace(target, old)
@@ -209,7 +210,7 @@ def write(out: str | os.PathLike, ds: xr.Dataset, summary_: dict) -> Path:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
         shutil.rmtree(old, ignore_errors=True)
-    _update_marker(out, (RESULTS, SUMMARY), spec_hash=summary_.get("spec_hash"))
+    claim(out, RESULTS, SUMMARY, spec_hash=summary_.get("spec_hash"))
     return out
 
 
@@ -259,12 +260,13 @@ def _update_marker(out: str | os.PathLike, paths, spec_hash=None, *, drop=()) ->
     os.replace(tmp, out / MARKER)
 
 
-def claim(out: str | os.PathLike, *relative_paths: str) -> None:
+def claim(out: str | os.PathLike, *relative_paths: str, spec_hash: str | None = None) -> None:
     """Record that the tool wrote ``relative_paths`` (relative to ``out``)
     into ``out``: every writer calls this after writing a file there, so a
     later run may replace or delete exactly those. Creates the marker (spec
-    hash null) when ``out`` has none yet."""
-    _update_marker(out, relative_paths)
+    hash null) when ``out`` has none yet; ``spec_hash`` sets the hash of the
+    results the directory holds."""
+    _update_marker(out, relative_paths, spec_hash)
 
 
 def disown(out: str | os.PathLike, *relative_paths: str) -> None:
@@ -366,9 +368,9 @@ class ChunkStore:
         """Start afresh (removing any older partial run)."""
         import zarr
 
+        claim(self.root.parent, WORK)
         shutil.rmtree(self.root, ignore_errors=True)
         self.root.mkdir(parents=True)
-        claim(self.root.parent, WORK)
         size = chunks[0][1] - chunks[0][0]
         group = zarr.open_group(str(self.raw), mode="w", zarr_format=ZARR_FORMAT)
         for name, (shape, dtype) in shapes.items():

@@ -54,7 +54,8 @@ def test_interrupted_run_resumes_and_redoes_only_missing_chunks(tmp_path, monkey
     monkeypatch.setattr(store.ChunkStore, "write_chunk", interrupt_after_two)
     with pytest.raises(KeyboardInterrupt) as info:
         bt.run_study(study, out, chunk_trajectories=3, report=False)
-    assert "2 of 6 chunks kept" in info.value.message
+    assert isinstance(info.value, bt.RunInterrupted)
+    assert f"2 of 6 chunks kept in {out / store.WORK}" in info.value.message
     monkeypatch.undo()
     manifest = json.loads((out / store.WORK / store.MANIFEST).read_text())
     assert sorted(manifest["done"]) == ["0", "1"] and len(manifest["chunks"]) == 6

@@ -152,7 +152,7 @@ def _interrupt_message(out, cs, n_chunks: int, written: bool) -> str:
                 f"`bevel-taichi report {out}`")
     done = cs.done_count() if cs is not None else 0
     if done == 0:
-        return f"interrupted before any chunk had finished; nothing was kept in {out}"
+        return f"interrupted before any chunk had finished; no partial results were kept in {out}"
     return (f"interrupted: {done} of {n_chunks} chunks kept in {Path(out) / store.WORK}; "
             f"run the same command again to resume")
 

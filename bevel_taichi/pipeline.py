@@ -111,10 +111,11 @@ def _keep_previous(out: Path, old: str) -> Path:
     return target
 
 
-def _take_over(out: Path, study, keep_previous: bool) -> None:
+def _take_over(out: Path, study, keep_previous: bool) -> bool:
     """Make ``out`` ready for ``study``'s results: sweep temporary leftovers,
     replace results of another spec (saying so on stderr, moving them aside
-    with ``keep_previous``) and discard a partial run of another spec."""
+    with ``keep_previous``) and discard a partial run of another spec.
+    True when results of another spec are being replaced."""
     store.check_writable(out)
     store.sweep(out)
     old = store.existing_hash(out)
@@ -131,6 +132,7 @@ def _take_over(out: Path, study, keep_previous: bool) -> None:
     if said:
         print("bevel-taichi: " + "; ".join(said), file=sys.stderr)
     store.claim(out)
+    return old is not None and old != study.hash
 
 
 def _open_store(out, study, chunks, shapes):
@@ -223,6 +225,8 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
                   keep_previous=keep_previous, chunk_trajectories=chunk_trajectories)
         if out is not None and report:
             _render(out)
+        elif state.get("replaced"):
+            _drop_report(out)
         return ds
     except KeyboardInterrupt as exc:
         n_chunks = len(Grid.from_study(study).chunks(chunk_trajectories
@@ -234,6 +238,15 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
         cs = state["cs"]
         if cs is not None and not state["written"] and cs.done_count() == 0:
             cs.remove()
+
+
+def _drop_report(out: Path) -> None:
+    """Remove the tool's report and figures of replaced results (they
+    describe another spec)."""
+    stale = [rel for rel in store.owned(out) if rel == "report.html" or rel.startswith("figures/")]
+    for rel in stale:
+        (out / rel).unlink(missing_ok=True)
+    store.disown(out, *stale)
 
 
 def _render(out: Path) -> None:
@@ -257,7 +270,7 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
               "status": ((n,), "i4"), "fail_time": ((n,), "f8"), "final_state": ((n, 14), "f8"),
               "lle": ((n,), "f8")}
     if out is not None:
-        _take_over(out, study, keep_previous)
+        state["replaced"] = _take_over(out, study, keep_previous)
         cs, done = _open_store(out, study, chunks, shapes)
         state["cs"] = cs
     else:

@@ -220,6 +220,16 @@ def test_edited_study_replaces_its_results_and_keep_previous_keeps_them(capsys, 
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", previous.name, "specs"]
 
 
+def test_replaced_results_without_a_report_leave_no_stale_report(capsys, tiny, tmp_path):
+    out = tmp_path / "out"
+    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
+    edited = write_spec(tmp_path / "specs", TINY.replace("xi_p: 0.08", "xi_p: 0.09"), "edited.yaml")
+    rc, _, err = run_cli(capsys, "run", edited, "-o", out, "--quiet", "--no-report")
+    assert rc == 0, err
+    assert not (out / "report.html").exists() and list((out / "figures").glob("*.png")) == []
+    assert store.owned(out) == {store.RESULTS, store.SUMMARY}
+
+
 def test_scheduler_without_dask_is_refused(capsys, tiny, tmp_path):
     rc, _, err = run_cli(capsys, "run", tiny, "-o", tmp_path / "out", "--quiet",
                          "--scheduler", "tcp://127.0.0.1:9")

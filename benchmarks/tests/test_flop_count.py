@@ -1,12 +1,13 @@
-"""benchmarks/flops.py's operation tally (the figures issue #7's ceiling
-fraction and rk45 cost are measured against) against its hand count."""
+"""benchmarks/flops.py's operation tally (the figures bench_peers.py's
+ceiling fraction and rk45 cost are measured against) against its hand
+count."""
 
 from __future__ import annotations
 
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # benchmarks/
 
 import flops  # noqa: E402
 

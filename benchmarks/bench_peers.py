@@ -63,7 +63,7 @@ SHIPPED_KEY = f"taichi_l{SHIPPED}"
 CHECK_OMEGAS = (0.3, 0.55, 1.8, 2.0)
 TOL_FIXED = 1e-9      # fixed-step RK4 / DOPRI5, same table: rounding only
 TOL_ADAPTIVE = 1e-6   # adaptive at rtol 1e-9 vs the project's rk45 at rtol 1e-11
-#: Issue #7's targets: ratios to peers, fraction of the ceiling, Lyapunov run
+#: The performance targets: ratios to peers, fraction of the ceiling, Lyapunov run
 #: over plain run, and an rk45 attempted step over an RK4 step relative to
 #: the ratio of their per-trajectory flops ("rk45 costs what its step count
 #: says, no more"; flops.py: the fixed-step kernel does its forcing once per

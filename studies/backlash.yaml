@@ -7,7 +7,7 @@
 # 1.22-1.33 (nothing else changes), at b = 0.2 in 0.76-0.86 and 0.91-1.53,
 # with a P2-P4-P8-P16 cascade at 0.91-1.21 and twice the chaotic points; at
 # b = 0.1 in 0.20-0.24, 0.30-0.32 and 0.76-1.66, and no chaos at all.
-# Takes about 26 s here with `bevel-taichi run` (2 shared cores: 8.9 s kernel time).
+# `bevel-taichi validate studies/backlash.yaml` prints its size and an estimate of its run time.
 name: backlash
 description: omega x backlash grid at the article's baseline damping (calibrated parameters).
 model:

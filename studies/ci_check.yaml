@@ -5,7 +5,7 @@
 # the calibration was shipped. Only points away from the chaotic bands are checked (their
 # positions do not depend on round-off): every grazing and inverse period
 # doubling, and the first period doubling (P1 -> P2).
-# Takes about 5 s here (2 shared cores), Taichi compilation included.
+# `bevel-taichi validate studies/ci_check.yaml` prints its size and an estimate of its run time.
 name: ci_check
 description: Coarse baseline sweep with the bifurcation points CI expects.
 model:

@@ -4,7 +4,7 @@
 # xi_p = 0.100 on; the P2 band that remains shrinks from its upper end (1.71
 # at 0.06, 1.62 at 0.10, 1.42 at 0.15), the window is all P1 from 0.160 and
 # [1.2, 1.8] from 0.170. So xi_p of about 0.1, not the article's 1.0, suffices.
-# Takes about 26 s here with `bevel-taichi run` (2 shared cores: 13 s kernel time).
+# `bevel-taichi validate studies/damping_fine.yaml` prints its size and an estimate of its run time.
 name: damping_fine
 description: Dense mesh-damping axis (xi_p 0.06-0.2) over omega 1.2-1.8, calibrated parameters.
 model:

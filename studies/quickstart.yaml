@@ -1,9 +1,11 @@
 # quickstart: the README's first command. A coarse omega sweep of the
 # article's baseline (xi_p = 0.08, b = b_j = 1) at the shipped default
-# parameters: 120 points from 0.1 to 2.5, 150 transient + 32 recorded
-# periods, rk4 at 128 steps per period. Shows the period-1 branch at low
-# omega and the impact / chaotic band near omega ~ 0.8-1.0.
-# Takes about 5 s here (2 cores), Taichi compile included.
+# parameters (not the calibrated ones): 240 points from 0.1 to 2.5, 300
+# transient + 48 recorded periods, rk4 at 256 steps per period. Shows
+# single-sided impacts over most of the sweep, impact-free P1 between the
+# grazings at 0.595 and 0.711, a chaotic band at 0.75-1.0 with P3 and QP
+# windows, P2 from 1.02 to 1.51 and P1 above.
+# `bevel-taichi validate studies/quickstart.yaml` prints its size and an estimate of its run time.
 name: quickstart
 description: Coarse omega sweep of the baseline bevel pair (quick start).
 model:

@@ -1,4 +1,5 @@
-# seed_baseline: the article's bifurcation sweep (shared/seed/bevel_gear_dynamics.txt):
+# seed_baseline: the bifurcation sweep of the article "Nonlinear Dynamic Analysis
+# of Bevel Gear Transmission Systems":
 # dimensionless mesh frequency omega from 0.1 to 2.5, mesh damping xi_p = 0.08,
 # backlash b = 1 and bearing clearance b_j = 1, the output x_n. Every other
 # parameter is the default of docs/model.md except the calibrated ones below.
@@ -6,9 +7,9 @@
 # 0.36-0.40, impact-free P1 between the grazings at 0.543 and 0.641, a first
 # chaotic band at 0.76-0.84, P1 -> P2 at 0.885 (article: 0.8736), chaos in
 # 1.27-1.52 (article: from about 1.3) and P2 -> P1 at 1.671 (article: 1.7195).
-# Takes about 9 s here with `bevel-taichi run` (2 shared cores: 2.7 s kernel
-# time, analysis and report). The calibration below took 27 min on one core
-# with 200 + 32 periods; with the 400 + 64 shipped here expect about twice that.
+# `bevel-taichi validate studies/seed_baseline.yaml` prints its size and an estimate of its run time.
+# The calibration below was searched with 200 + 32 periods; its cost is in
+# docs/calibration.md.
 name: seed_baseline
 description: The article's omega sweep at xi_p = 0.08 (b = b_j = 1), with calibrated unpublished parameters.
 model:

@@ -3,10 +3,10 @@ computes, and how fast is it.
 
     python benchmarks/gpu_check.py [--arch cuda] [--out DIR] [--quick]
 
-Run it on any machine with an NVIDIA GPU and the package installed
-(``pip install .``); ``--arch cpu --quick`` runs every step on the CPU,
-which is how the script itself is tested (benchmarks/tests/). It uses the
-public API only. Steps, each timed, results to ``DIR/gpu_check.json`` and a
+Run it from a checkout on any machine with an NVIDIA GPU and the
+package's dependencies installed (``pip install .``); ``--arch cpu
+--quick`` runs every step on the CPU, which is how the script itself is
+tested (benchmarks/tests/). It uses the public API only. Steps, each timed, results to ``DIR/gpu_check.json`` and a
 summary to stdout; the exit code is 0 when every step passed:
 
 1. agreement: rk4 and rk45 on period-1 points of the default model, with the
@@ -40,10 +40,12 @@ from pathlib import Path
 
 import numpy as np
 
-import bevel_taichi as bt
-from bevel_taichi import engine
-
 ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))   # the checkout's package, as the other benchmarks use it
+
+import bevel_taichi as bt  # noqa: E402
+from bevel_taichi import engine  # noqa: E402
+
 #: Period-1 points of the default model (tests/kernels/test_sweep.py).
 OMEGAS = [0.3, 0.55, 0.9, 1.3, 1.8, 2.0]
 #: Largest allowed difference to the CPU, per method and quantity.
@@ -120,7 +122,8 @@ def cli_runs(arch: str) -> list[dict]:
     """Step 3: the quickstart through the CLI, empty then warm kernel cache."""
     runs = []
     with tempfile.TemporaryDirectory() as tmp:
-        env = dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=str(Path(tmp) / "ticache"))
+        env = dict(os.environ, TI_OFFLINE_CACHE_FILE_PATH=str(Path(tmp) / "ticache"),
+                   PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
         for label in ("cold", "warm"):
             t0 = time.perf_counter()
             proc = subprocess.run([sys.executable, "-m", "bevel_taichi", "run",

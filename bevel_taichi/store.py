@@ -235,3 +235,12 @@ def existing_hash(out: str | os.PathLike) -> str | None:
         return json.loads((Path(out) / SUMMARY).read_text()).get("spec_hash")
     except (OSError, ValueError):
         return None
+
+
+def claim(out: str | os.PathLike, *relative_paths: str) -> None:
+    """Record ``relative_paths`` (relative to ``out``) as written by this tool."""
+
+
+def owned(out: str | os.PathLike) -> set[str]:
+    """Paths (relative to ``out``) this tool recorded as its own writes."""
+    return set()

@@ -3,11 +3,13 @@
 :func:`analyze_point` integrates the study's transient at one point, then
 records over ``record_periods`` periods: the dense time history of x_n,
 dx_n/dt and F, the Poincaré samples, the amplitude spectrum of x_n
-(FFT over the recorded window; since the window holds whole periods, bin k
-is the frequency k/record_periods in multiples of omega), the full Lyapunov
-spectrum with its Kaplan–Yorke dimension, and the motion and impact class.
-:func:`write_point` stores it as ``point_<tag>.npz`` (arrays) and
-``point_<tag>.json`` (scalars), which the report renders.
+(:func:`amplitude_spectrum`, the convention the report uses too), the full
+Lyapunov spectrum over ``spectrum_periods`` periods with its Kaplan–Yorke
+dimension, and the motion and impact class (the motion from the largest
+exponent over the recorded window, as in a sweep). :func:`write_point`
+stores it as ``point_<tag>.npz`` (arrays), ``point_<tag>.json`` (scalars)
+and its own page ``point_<tag>.html`` with ``figures/point_<tag>.png``;
+the design report shows every point_*.json it finds as well.
 
 npz keys: ``t``, ``x_n``, ``v_n``, ``F`` (dense, step starts), ``states``
 (dense, 14 columns), ``poincare_t``, ``poincare_x_n``, ``poincare_v_n``
@@ -24,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import engine, model
+from . import engine, model, store
 from .analysis import classify, impact_regime
 from .analysis.lyapunov import kaplan_yorke
 from .errors import InputError
@@ -35,6 +37,23 @@ class PointResult:
     values: dict          # the point's parameters that differ from the base (omega, --set, axes)
     summary: dict         # scalars: motion, impact, lle, exponents, ...
     arrays: dict          # npz content
+    first_values: dict    # other sweep axes the point takes at their first value (no --set)
+
+
+def amplitude_spectrum(x: np.ndarray, dt: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
+    """(order, amplitude): the single-sided amplitude spectrum of ``x``
+    (uniform samples ``dt`` apart, mean removed) under a periodic Hann window
+    w_n = (1 - cos(2πn/N))/2, scaled by 2/sum(w) so that a sinusoid on a bin
+    reads its amplitude; frequency as order, in multiples of the mesh
+    frequency ω/2π. Over a window of whole periods a harmonic of ω falls on a
+    bin and spreads to its two neighbours only; the window keeps the leakage
+    of subharmonic, quasi-periodic and chaotic content from hiding the floor.
+    The report uses this same function for a trajectory without a spectrum."""
+    x = np.asarray(x, float)
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(x.size) / x.size)
+    amplitude = 2.0 * np.abs(np.fft.rfft((x - x.mean()) * window)) / window.sum()
+    order = np.fft.rfftfreq(x.size, dt) / (omega / (2 * np.pi))
+    return order, amplitude
 
 
 def point_parameters(study, omega: float, overrides: dict | None = None) -> dict[str, float]:
@@ -43,6 +62,8 @@ def point_parameters(study, omega: float, overrides: dict | None = None) -> dict
     values = {k: float(v[0]) for k, v in study.axes.items()}
     values["omega"] = float(omega)
     for key, value in (overrides or {}).items():
+        if key == "omega":
+            raise InputError("--set omega=...: the mesh frequency is given by --omega; drop --set omega")
         if key not in model.PARAM_INDEX:
             raise InputError(f"--set {key}=...: unknown model parameter {key!r}")
         values[key] = float(value)
@@ -53,6 +74,7 @@ def point_parameters(study, omega: float, overrides: dict | None = None) -> dict
 
 def analyze_point(study, omega: float, overrides: dict | None = None) -> PointResult:
     values = point_parameters(study, omega, overrides)
+    first = {k: values[k] for k in study.axes if k != "omega" and k not in (overrides or {})}
     p = {**study.base_parameters, **values}
     row = np.array([p[n] for n in model.PARAM_NAMES])
     run = engine.integrate_rows(study, row[None, :], lyapunov=True)
@@ -61,10 +83,11 @@ def analyze_point(study, omega: float, overrides: dict | None = None) -> PointRe
                               max_period=a.max_period, rtol=a.period_rtol,
                               chaos_threshold=a.chaos_threshold)
     summary = {"parameters": values, "motion": str(motion[0]), "period": int(period[0]),
-               "diverged": bool(run["status"][0] != 0)}
+               "diverged": bool(run["status"][0] != 0),
+               "record_periods": study.integration.record_periods, "spectrum_periods": a.spectrum_periods}
     if summary["diverged"]:
         summary.update(lle=None, exponents=None, kaplan_yorke=None, impact="")
-        return PointResult(values, summary, {})
+        return PointResult(values, summary, {}, first)
     # dense record of the window that follows, from the attractor state
     rec = study.integration.record_periods
     dense = engine.trace(study, row, run["final_state"][0], rec)
@@ -72,8 +95,7 @@ def analyze_point(study, omega: float, overrides: dict | None = None) -> PointRe
     T = 2 * np.pi / p["omega"]
     t = (study.integration.transient_periods + rec + np.arange(rec * n_steps) / n_steps) * T
     x_n, v_n, force = dense[:, 0], dense[:, 1], dense[:, 2]
-    spectrum = np.abs(np.fft.rfft(x_n - x_n.mean())) * 2 / len(x_n)
-    freq = np.arange(len(spectrum)) / rec
+    freq, spectrum = amplitude_spectrum(x_n, T / n_steps, p["omega"])
     exps = engine.lyapunov_spectrum(study, row, run["final_state"][0], a.spectrum_periods)
     finite = bool(np.isfinite(exps).all())
     summary.update({
@@ -90,7 +112,7 @@ def analyze_point(study, omega: float, overrides: dict | None = None) -> PointRe
     arrays = {"t": t, "x_n": x_n, "v_n": v_n, "F": force, "states": dense[:, 3:],
               "poincare_t": t[::n_steps], "poincare_x_n": x_n[::n_steps],
               "poincare_v_n": v_n[::n_steps], "freq": freq, "amplitude": spectrum}
-    return PointResult(values, summary, arrays)
+    return PointResult(values, summary, arrays, first)
 
 
 def tag(values: dict) -> str:
@@ -98,16 +120,55 @@ def tag(values: dict) -> str:
     return "_".join(f"{k}{v:.6g}" for k, v in values.items())
 
 
-def write_point(out: str | os.PathLike, result: PointResult) -> tuple[Path, Path]:
-    """Write point_<tag>.npz and point_<tag>.json into ``out``."""
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
+def point_files(result: PointResult) -> dict[str, str]:
+    """The files a point writes, relative to OUT, by kind."""
     name = f"point_{tag(result.values)}"
-    npz, js = out / f"{name}.npz", out / f"{name}.json"
-    tmp = out / f".{name}.tmp.npz"
+    return {"npz": f"{name}.npz", "json": f"{name}.json", "html": f"{name}.html",
+            "png": f"figures/{name}.png"}
+
+
+def _refuse_foreign(out: Path, files: dict[str, str]) -> None:
+    """InputError when a file of ours would replace one this tool did not write."""
+    mine = store.owned(out)
+    foreign = [rel for rel in files.values() if (out / rel).exists() and rel not in mine]
+    if foreign:
+        raise InputError(f"{out}: {', '.join(foreign)} already exist{'s' if len(foreign) == 1 else ''} "
+                         "and bevel-taichi did not write them; move them away or choose another -o OUT")
+
+
+def _replace(path: Path, data: bytes | str) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    if isinstance(data, str):
+        tmp.write_text(data, encoding="utf-8")
+    else:
+        tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def write_point(out: str | os.PathLike, result: PointResult, study=None) -> dict[str, Path]:
+    """Write point_<tag>.npz, .json and .html (and figures/point_<tag>.png)
+    into ``out``; return their paths by kind. Refuses (InputError) before
+    writing anything when one of those names holds a file this tool did not
+    write. ``study`` gives the page its parameter table (None: the point's
+    own values only)."""
+    from .report.point_page import render_point
+
+    out = Path(out)
+    files = point_files(result)
+    out.mkdir(parents=True, exist_ok=True)
+    _refuse_foreign(out, files)
+    paths = {k: out / rel for k, rel in files.items()}
+    tmp = out / f".{paths['npz'].stem}.tmp.npz"
     np.savez_compressed(tmp, **result.arrays)
-    os.replace(tmp, npz)
-    body = {**result.summary, "data": npz.name}
-    js.with_suffix(".json.tmp").write_text(json.dumps(body, indent=2, allow_nan=False) + "\n")
-    os.replace(js.with_suffix(".json.tmp"), js)
-    return npz, js
+    os.replace(tmp, paths["npz"])
+    body = {**result.summary, "data": files["npz"], "html": files["html"]}
+    _replace(paths["json"], json.dumps(body, indent=2, allow_nan=False) + "\n")
+    html, png = render_point(result, study, files["png"])
+    if png is not None:
+        paths["png"].parent.mkdir(exist_ok=True)
+        _replace(paths["png"], png)
+    else:
+        paths.pop("png")
+    _replace(paths["html"], html)
+    store.claim(out, *(files[k] for k in paths))
+    return paths

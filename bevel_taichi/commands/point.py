@@ -25,27 +25,41 @@ def parse_sets(items: list[str] | None) -> dict[str, float]:
 
 
 def point(path, omega: float, sets: dict | None = None, out=None):
-    """Analyse one point of the study at ``path``; returns (npz, json) paths."""
+    """Analyse one point of the study at ``path`` and write its files;
+    returns (PointResult, {kind: path}) (kinds: npz, json, html, png)."""
     study = load_study(path)
     result = analyze_point(study, omega, sets)
-    return write_point(Path(out) if out is not None else default_out(study), result)
+    paths = write_point(Path(out) if out is not None else default_out(study), result, study)
+    return result, paths
+
+
+def _g(value) -> str:
+    return "n/a" if value is None else f"{value:.4g}"
+
+
+def describe(result) -> list[str]:
+    """What the command prints about a point: class, lle and Kaplan-Yorke
+    dimension to 4 significant digits, and the other axes taken at their
+    first values."""
+    s = result.summary
+    lines = [f"{s['motion']} ({s.get('impact') or 'diverged'}), lle {_g(s.get('lle'))}, "
+             f"Kaplan-Yorke {_g(s.get('kaplan_yorke'))}"]
+    if result.first_values:
+        axes = ", ".join(f"{k} = {v:g}" for k, v in result.first_values.items())
+        lines.append(f"other axes at their first values: {axes} (use --set to choose)")
+    return lines
 
 
 def add_arguments(parser) -> None:
     parser.add_argument("study", help="study spec (YAML): integration settings and base parameters")
     parser.add_argument("--omega", type=float, required=True, help="mesh frequency of the point")
     parser.add_argument("--set", action="append", metavar="KEY=VALUE", dest="sets",
-                        help="override a model parameter (repeatable)")
+                        help="override a model parameter other than omega (repeatable)")
     parser.add_argument("-o", "--out", help="output directory (default: as for run)")
 
 
 def main(args) -> int:
-    npz, js = point(args.study, args.omega, parse_sets(args.sets), args.out)
-    import json
-
-    s = json.loads(js.read_text())
-    lle = "n/a" if s.get("lle") is None else f"{s['lle']:.4g}"
-    print(f"{s['motion']} ({s.get('impact') or 'diverged'}), lle {lle}, "
-          f"Kaplan-Yorke {s.get('kaplan_yorke')}")
-    print(f"data: {npz}  summary: {js}")
+    result, paths = point(args.study, args.omega, parse_sets(args.sets), args.out)
+    print("\n".join(describe(result)))
+    print(f"report: {paths['html']}  data: {paths['npz']}  summary: {paths['json']}")
     return 0

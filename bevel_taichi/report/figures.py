@@ -313,11 +313,12 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
 
 
 @_styled
-def point(data: dict, title: str) -> Figure:
+def point(data: dict, title: str, b: float | None = None) -> Figure:
     """One trajectory in a 2x2 grid: time history (x_n, and F on a second
-    axis when given), phase portrait (x_n, dx_n/dt), Poincaré map and the
-    amplitude spectrum of x_n against frequency in multiples of the mesh
-    frequency. ``data`` as prepared by render.point_data."""
+    axis when given), phase portrait (x_n, dx_n/dt) with the backlash lines
+    x_n = ±b when ``b`` is given, Poincaré map and the amplitude spectrum of
+    x_n against frequency in multiples of the mesh frequency (orders).
+    ``data`` as prepared by render.point_data."""
     fig = Figure(figsize=(WIDTH, 5.6), layout="constrained")
     (th, ph), (pm, sp) = fig.subplots(2, 2)
     pm.sharex(ph)   # the section's points lie on the orbit: same scales, orbit shown faintly
@@ -334,12 +335,17 @@ def point(data: dict, title: str) -> Figure:
         tf.spines["right"].set_visible(True)
     ph.plot(data["x_n"], data["v_n"], color=OKABE_ITO[0], lw=0.5)
     ph.set(xlabel=xn, ylabel=vn, title="phase portrait")
+    if b is not None:
+        for edge in (-b, b):
+            ph.axvline(edge, color=OKABE_ITO[7], ls=":", lw=0.8)
+        ph.annotate(f"±{SYMBOLS['b']}", (b, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
+                    textcoords="offset points", ha="left", va="top", fontsize=7)
     pm.plot(data["x_n"], data["v_n"], color="#cccccc", lw=0.4)
     pm.plot(data["poincare_x_n"], data["poincare_v_n"], ls="none", marker="o", ms=3,
             color=OKABE_ITO[1], rasterized=True)
     pm.set(xlabel=xn, ylabel=vn, title="Poincaré map (t = kT)")
     sp.semilogy(data["order"], data["amplitude"], color=OKABE_ITO[2], lw=0.8)
-    sp.set(xlabel="frequency / mesh frequency ω/2π", ylabel=f"|{xn}| amplitude",
+    sp.set(xlabel="order: frequency / mesh frequency ω/2π", ylabel=f"|{xn}| amplitude",
            title="amplitude spectrum", xlim=(0, min(8.0, data["order"][-1])))
     top = float(np.nanmax(data["amplitude"][1:])) if data["amplitude"].size > 1 else 1.0
     if top > 0:

@@ -31,8 +31,9 @@ The report shows what the results contain. Optional inputs, used when present:
                               multiples of T = 2π/ω inside ``t``)
   ``poincare_t``              (m,) sample times (optional, see above)
   ``freq``, ``amplitude``     single-sided amplitude spectrum of x_n, frequency
-                              in multiples of ω/2π (optional; else computed
-                              here with a Hann window)
+                              in multiples of the mesh frequency ω/2π, Hann
+                              window (optional; else computed here the same
+                              way, by bevel_taichi.point.amplitude_spectrum)
   ==========================  ===================================================
 """
 
@@ -57,6 +58,7 @@ import yaml
 from .. import __version__, store
 from ..errors import InputError, RunError
 from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
+from ..point import amplitude_spectrum
 from ..spec import load_study
 from . import figures
 
@@ -269,8 +271,10 @@ def _spectra(summary: dict) -> dict | None:
 
 def point_data(arrays, omega: float) -> dict:
     """Arrays of one stored trajectory (npz keys in the module docstring),
-    completed with its Poincaré samples and the Hann-windowed amplitude
-    spectrum of x_n (frequency as a multiple of ω/2π)."""
+    completed with its Poincaré samples and, when it has none, the amplitude
+    spectrum of x_n by :func:`bevel_taichi.point.amplitude_spectrum` (Hann
+    window, frequency in multiples of the mesh frequency ω/2π), the
+    convention ``bevel-taichi point`` stores."""
     t = np.asarray(arrays["t"], float)
     out = {k: np.asarray(arrays[k], float) for k in ("t", "x_n", "v_n", "F") if k in arrays}
     if "poincare_x_n" in arrays and "poincare_v_n" in arrays:
@@ -285,9 +289,7 @@ def point_data(arrays, omega: float) -> dict:
         return out
     uniform = np.linspace(t[0], t[-1], t.size)
     x = np.interp(uniform, t, out["x_n"])
-    window = np.hanning(t.size)
-    out["amplitude"] = 2.0 * np.abs(np.fft.rfft((x - x.mean()) * window)) / window.sum()
-    out["order"] = np.fft.rfftfreq(t.size, uniform[1] - uniform[0]) / (omega / (2 * np.pi))
+    out["order"], out["amplitude"] = amplitude_spectrum(x, uniform[1] - uniform[0], omega)
     return out
 
 

@@ -143,7 +143,8 @@ def _attractor_states(study, rows, starts) -> np.ndarray:
 def spectra(study) -> list[dict]:
     """Full Lyapunov spectra at the points of ``analysis.spectrum_at``: the
     named values, the first value of every other sweep axis, the study's base
-    parameters for the rest."""
+    parameters for the rest; each with its motion class and the largest
+    exponent over the recorded window (``lle``) that class comes from."""
     out = []
     for where in study.analysis.spectrum_at:
         values = {k: float(v[0]) for k, v in study.axes.items()}
@@ -154,8 +155,10 @@ def spectra(study) -> list[dict]:
         exps = engine.lyapunov_spectrum(study, row[0], run["final_state"][0],
                                         study.analysis.spectrum_periods)
         finite = np.isfinite(exps).all()
+        lle = float(run["lle"][0])
         out.append({**values, "exponents": [float(x) for x in exps] if finite else None,
-                    "kaplan_yorke": kaplan_yorke(exps) if finite else None, "motion": str(motion[0])})
+                    "kaplan_yorke": kaplan_yorke(exps) if finite else None, "motion": str(motion[0]),
+                    "lle": lle if np.isfinite(lle) else None})
     return out
 
 

@@ -39,11 +39,14 @@ DIVERGED_COLOUR = OKABE_ITO[3]
 _PERIODIC_COLOURS = (OKABE_ITO[0], OKABE_ITO[5], OKABE_ITO[2], OKABE_ITO[6])
 _LONG_PERIOD_COLOUR = OKABE_ITO[4]
 _CLASS_COLOURS = {"QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "DIV": OKABE_ITO[7]}
-#: Bifurcation marks: a text label per mark when a panel has at most this
-#: many, else its number only; labels closer than LABEL_GAP (fraction of the
-#: x range) to the previous label are left out (the table lists every mark).
-MAX_NAMED_MARKS = 8
-LABEL_GAP = 0.015
+#: Bifurcation marks: their numbers sit in a strip above the panel (ticks of
+#: a secondary x axis at the top), one style on every panel; a number closer
+#: than LABEL_GAP (fraction of the x range) to the previous one is left out
+#: (the table lists every mark).
+LABEL_GAP = 0.02
+MARK_LABEL_SIZE = 6.5
+#: gid of the secondary axis that carries the mark numbers.
+MARK_STRIP = "bifurcation-marks"
 #: Poincaré clouds: y limits span the 1-99 % quantiles plus this many times
 #: their spread on each side; samples beyond are flagged at the panel edge.
 OUTLIER_SPREADS = 2.0
@@ -117,20 +120,27 @@ def _mark_diverged(ax, xs, diverged, colour) -> bool:
 
 
 def _mark_bifurcations(ax, marks, xs, with_text: bool, by_direction: bool) -> None:
-    """Dashed line and shaded bracket per mark, numbered as in the report's table."""
-    named, gap, last = len(marks) <= MAX_NAMED_MARKS, LABEL_GAP * float(np.ptp(xs) or 1.0), -np.inf
+    """Dashed line and shaded bracket per mark; with ``with_text``, the marks'
+    numbers (as in the report's table) as tick labels of a secondary x axis
+    along the top edge, so no label covers the data."""
+    gap, last = LABEL_GAP * float(np.ptp(xs) or 1.0), -np.inf
+    ticks, texts, colours = [], [], []
     for m in sorted(marks, key=lambda m: m["omega"]):
         colour = DIRECTION_COLOURS.get(m.get("direction") or "", DIRECTION_COLOURS[""]) if by_direction \
             else DIRECTION_COLOURS[""]
         if m.get("omega_lo") is not None and m.get("omega_hi") is not None:
             ax.axvspan(m["omega_lo"], m["omega_hi"], color="#999999", alpha=0.25, lw=0)
-        ax.axvline(m["omega"], color=colour, ls="--", lw=0.8 if named else 0.5, alpha=1.0 if named else 0.6)
+        ax.axvline(m["omega"], color=colour, ls="--", lw=0.6, alpha=0.8)
         if with_text and m["omega"] - last >= gap:
             last = m["omega"]
-            text = f"#{m['n']} {str(m.get('kind', '')).replace('_', ' ')}" if named else str(m["n"])
-            ax.annotate(text, (m["omega"], 0.98), xycoords=("data", "axes fraction"), rotation=90,
-                        ha="right", va="top", fontsize=7 if named else 6, color=colour,
-                        bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.7})
+            ticks.append(m["omega"]), texts.append(str(m["n"])), colours.append(colour)
+    if ticks:
+        strip = ax.secondary_xaxis("top")
+        strip.set_gid(MARK_STRIP)
+        strip.set_xticks(ticks, texts)
+        strip.tick_params(axis="x", length=2, pad=1, labelsize=MARK_LABEL_SIZE)
+        for text, colour in zip(strip.get_xticklabels(), colours):
+            text.set_color(colour)
 
 
 def _robust_ylim(ax, xs, y) -> bool:
@@ -194,8 +204,8 @@ def bifurcation(ds, var: str, x: str, lines: list[Line]) -> Figure:
                                         label="samples beyond the range shown")
         _mark_bifurcations(ax, line.marks, xs, with_text=True, by_direction=by_direction)
         if line.marks:
-            handles["bifurcation"] = Line2D([], [], ls="--", lw=0.8, color="#1a1a1a",
-                                            label="bifurcation, numbered as in the table (bracket shaded)")
+            handles["bifurcation"] = Line2D([], [], ls="--", lw=0.6, color="#1a1a1a",
+                                            label="bifurcation, numbered above as in the table (bracket shaded)")
         ax.set_ylabel(f"{SYMBOLS.get(var, var)}(kT)")
         if line.label:
             ax.set_title(line.label, loc="left", fontweight="bold")

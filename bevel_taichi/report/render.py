@@ -73,7 +73,11 @@ MAX_STACKED_WITH_MAPS = 3
 MAP_THRESHOLD = 6
 MAX_MAPS = 4
 MAX_LISTED_DIVERGED = 50
-_SPECTRUM_KEYS = ("exponents", "kaplan_yorke", "motion")
+#: Rows of the located-points table shown before the rest fold into a disclosure.
+MAX_LOCATED_SHOWN = 20
+#: Written by ``bevel-taichi check``; the report shows it when present.
+CHECK = "check.json"
+_SPECTRUM_KEYS = ("exponents", "kaplan_yorke", "motion", "lle")
 #: Keys the tables read from summary entries (absent ones show as '—').
 _MARK_KEYS = ("kind", "omega", "omega_lo", "omega_hi", "from", "to", "direction")
 _EXPECT_KEYS = ("kind", "omega_expected", "omega_measured", "difference", "status")
@@ -200,7 +204,8 @@ def _axis_effects(ds, x: str, others: list[str], f_g) -> list[dict]:
     """Per other axis with several values: mean x_n RMS, x_n peak-to-peak and
     F RMS per value (over the points where no value of that axis diverged),
     their change against the first value, the peak dynamic load factor, and
-    a sentence saying how mean F RMS moves with the axis."""
+    a sentence with the overall change of mean F RMS and its trend (the
+    per-value numbers are in the table only)."""
     ok = ~ds["diverged"]
     quantities = {"x_n_rms": ds["x_n_rms"], "x_n_pp": ds["x_n_max"] - ds["x_n_min"], "F_rms": ds["F_rms"]}
     dlf = ds["F_max"] / f_g
@@ -221,9 +226,7 @@ def _axis_effects(ds, x: str, others: list[str], f_g) -> list[dict]:
                  else "does not change monotonically")
         sentence = (f"Mean {SYMBOLS['F']} RMS over {SYMBOLS.get(x, x)} changes by {pct(change['F_rms'][-1])} from "
                     f"{sym} = {num(values[0])} ({num(f[0])}) to {sym} = {num(values[-1])} ({num(f[-1])}); "
-                    f"it {trend} with {sym} ("
-                    + ", ".join(f"{sym} = {num(values[i])}: {pct(change['F_rms'][i])}" for i in range(1, values.size))
-                    + ").")
+                    f"it {trend} with {sym}" + (" (each value in the table)." if values.size > 2 else "."))
         if axis == "xi_p":
             pp = change["x_n_pp"][-1]
             sentence += (f" Higher mesh damping {'lowers' if pp < 0 else 'does not lower'} the vibration amplitude "
@@ -242,6 +245,21 @@ def _by_line(marks: list[dict], others: list[str]) -> list[dict]:
     return [{"line": line, "rows": rows} for line, rows in groups.items()]
 
 
+def _fold(groups: list[dict], shown: int = MAX_LOCATED_SHOWN) -> dict:
+    """Split the grouped rows after the first ``shown`` rows: {"head": groups,
+    "rest": groups, "n_rest": rows folded, "n_lines"}; a group cut in two
+    repeats its line in the rest."""
+    head, rest, n = [], [], 0
+    for g in groups:
+        take = max(0, min(len(g["rows"]), shown - n))
+        if take:
+            head.append({"line": g["line"], "rows": g["rows"][:take]})
+        if take < len(g["rows"]):
+            rest.append({"line": g["line"], "rows": g["rows"][take:]})
+        n += take
+    return {"head": head, "rest": rest, "n_rest": sum(len(g["rows"]) for g in rest), "n_lines": len(groups)}
+
+
 def _diverged(ds) -> dict:
     codes = json.loads(ds.attrs.get("status_codes", "{}"))
     flat = ds["diverged"].values.ravel()
@@ -258,15 +276,70 @@ def _diverged(ds) -> dict:
     return {"count": int(idx.size), "total": int(flat.size), "rows": rows}
 
 
-def _spectra(summary: dict) -> dict | None:
+def _disagrees(motion, lam1, threshold: float) -> bool:
+    """True when the spectrum's first exponent and the motion class tell
+    different stories: CH with λ₁ <= threshold, or a periodic or
+    quasi-periodic class with λ₁ > threshold (the classification's rule)."""
+    if lam1 is None or not motion or motion == "DIV":
+        return False
+    return (lam1 > threshold) != (motion == "CH")
+
+
+def _spectra(summary: dict, study) -> dict | None:
+    """The spectra table: each row's parameters, the motion class with the
+    largest exponent it was classified by (over the recorded window, when
+    the summary holds it), the spectrum (over spectrum_periods), and a flag
+    where the spectrum's λ₁ and the class disagree."""
     spectra = summary.get("spectra")
     if not spectra:
         return None
     params = [k for k in spectra[0] if k not in _SPECTRUM_KEYS]
-    rows = [{"params": [s.get(k) for k in params], "exponents": list(s.get("exponents") or []),
-             "sum": float(np.sum(s.get("exponents") or [np.nan])), "kaplan_yorke": s.get("kaplan_yorke"),
-             "motion": s.get("motion")} for s in spectra]
-    return {"params": [SYMBOLS.get(k, k) for k in params], "rows": rows}
+    threshold = study.analysis.chaos_threshold
+    rows = []
+    for s in spectra:
+        exps = list(s.get("exponents") or [])
+        rows.append({"params": [s.get(k) for k in params], "exponents": exps, "lle": s.get("lle"),
+                     "sum": float(np.sum(exps or [np.nan])), "kaplan_yorke": s.get("kaplan_yorke"),
+                     "motion": s.get("motion"),
+                     "flag": _disagrees(s.get("motion"), exps[0] if exps else None, threshold)})
+    return {"params": [SYMBOLS.get(k, k) for k in params], "rows": rows,
+            "record_periods": study.integration.record_periods,
+            "spectrum_periods": study.analysis.spectrum_periods, "threshold": threshold,
+            "has_lle": any(r["lle"] is not None for r in rows), "flagged": any(r["flag"] for r in rows)}
+
+
+def _line_label(line: dict) -> str:
+    """``ξₚ = 1, down``: a line's other-axis values, and its direction."""
+    return ", ".join(str(v) if k == "direction" else f"{SYMBOLS.get(k, k)} = {num(v)}"
+                     for k, v in line.items()) or "—"
+
+
+def _expect(summary: dict, line_keys: list[str]) -> list[dict]:
+    """Rows of the expected-against-measured table, each with its line label."""
+    return [{**dict.fromkeys(_EXPECT_KEYS), **e, "line": _line_label({k: e[k] for k in line_keys if k in e})}
+            for e in summary.get("expect") or []]
+
+
+def _check(out: Path, spec_hash: str | None) -> dict | None:
+    """OUT/check.json as the report shows it (None when absent): verdict,
+    reference, rows with their line labels; ``error`` when it cannot be read,
+    ``stale`` when it checked another spec than the results'."""
+    path = out / CHECK
+    if not path.is_file():
+        return None
+    try:
+        body = json.loads(path.read_text(encoding="utf-8"))
+        rows = body.get("rows") if isinstance(body, dict) else None
+        if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+            raise ValueError("expected an object with a list of row objects under 'rows'")
+    except (OSError, ValueError) as exc:
+        return {"error": f"{CHECK} could not be read ({exc}); run bevel-taichi check again to rewrite it"}
+    passed = bool(body.get("passed", all(r.get("status") == "ok" for r in rows)))
+    return {"error": None, "passed": passed, "reference": body.get("reference"), "spec_hash": body.get("spec_hash"),
+            "stale": bool(body.get("spec_hash")) and spec_hash is not None and body.get("spec_hash") != spec_hash,
+            "rows": [{"kind": r.get("kind"), "line": _line_label(r.get("line") or {}),
+                      **{k: r.get(k) for k in ("expected", "measured", "difference", "tolerance")},
+                      "status": r.get("status") or "—"} for r in rows]}
 
 
 def point_data(arrays, omega: float) -> dict:
@@ -334,8 +407,9 @@ def _maps(ds, x: str, others: list[str], figs: _Figures) -> list[dict]:
     return maps
 
 
-def _points(out: Path, summary: dict, figs: _Figures) -> list[dict]:
-    """One 2x2 figure per stored trajectory; a note for a missing data file."""
+def _points(out: Path, summary: dict, figs: _Figures, b: float) -> list[dict]:
+    """One 2x2 figure per stored trajectory (backlash lines at the point's b,
+    else the study's ``b``); a note for a missing data file."""
     points = []
     for i, p in enumerate(_point_entries(out, summary)):
         values = {k: p[k] for k in sorted((k for k in PARAM_NAMES if k in p), key=lambda k: k != "omega")}
@@ -347,7 +421,7 @@ def _points(out: Path, summary: dict, figs: _Figures) -> list[dict]:
             data = point_data(arrays, float(p["omega"] if "omega" in p else arrays["omega"]))
         facts = "; ".join(fmt.format(p[k] if isinstance(p[k], str) else num(p[k]))
                           for k, fmt in _POINT_FACTS if p.get(k) is not None)
-        fig = figs.add(f"point_{i + 1}", figures.point(data, title),
+        fig = figs.add(f"point_{i + 1}", figures.point(data, title, b=float(p.get("b", b))),
                        f"Trajectory at {title}{' (' + facts + ')' if facts else ''}: time history, phase "
                        f"portrait, Poincaré map, amplitude spectrum", f"trajectory at {title}")
         points.append({"title": title, "figure": fig, "missing": None})
@@ -374,10 +448,11 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     marks = [{**m, "n": i + 1} for i, m in enumerate(summary.get("bifurcations") or [])]
     lines = _lines(ds, x, axes, marks if x == "omega" else [])
     others = [a for a in axes if a != x]
+    line_keys = others + (["direction"] if "direction" in ds.dims else [])
     dense = bool(others) and max(ds.sizes[a] for a in others) > MAP_THRESHOLD
     shown = _thin(lines, MAX_STACKED_WITH_MAPS if dense else MAX_STACKED)
     thinned = "" if len(shown) == len(lines) else f" ({len(shown)} of {len(lines)} lines, evenly spaced)"
-    base_fg = study.base_parameters["f_g"]
+    base_fg, base_b = study.base_parameters["f_g"], study.base_parameters["b"]
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
     figs = _Figures()
@@ -396,13 +471,15 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "spec": json.loads(ds.attrs["spec"]),
         "parameters": _parameters(study),
         "x": x,
-        "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": _points(out, summary, figs),
+        "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": _points(out, summary, figs, base_b),
         "effects": _axis_effects(ds, x, others, f_g),
         "peak_dlf": _peak_dlf(ds, axes, f_g), "f_g": None if "f_g" in ds.dims else base_fg,
-        "bifurcations": _by_line(marks, others), "n_bifurcations": len(marks),
+        "bifurcations": _fold(_by_line(marks, others)), "n_bifurcations": len(marks),
         "by_direction": "direction" in ds.dims,
-        "expect": [{**dict.fromkeys(_EXPECT_KEYS), **e} for e in summary.get("expect") or []],
-        "spectra": _spectra(summary),
+        "show_line": bool(line_keys),
+        "expect": _expect(summary, line_keys),
+        "check": _check(out, ds.attrs.get("spec_hash")),
+        "spectra": _spectra(summary, study),
         "diverged": _diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds,
     }

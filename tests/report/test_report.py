@@ -238,6 +238,16 @@ def test_damping_effect_sentence(plain):
     assert re.search(r"Higher mesh damping (lowers|does not lower) the vibration amplitude", text)
 
 
+def test_effect_sentence_leaves_per_value_numbers_to_the_table(both):
+    html, _ = page(both)
+    section = re.search(r'<h3 id="effect-xi_p">.*?</h3>\s*<p>(.*?)</p>\s*<table>(.*?)</table>', html, re.S)
+    sentence, table = Page(section.group(1)).plain, Page(section.group(2)).plain
+    assert re.match(r"Mean F RMS over ω changes by [+−]\d+\.\d % from ξₚ = 0.08 \([\d.]+\) to ξₚ = 1 \([\d.]+\); "
+                    r"it (falls monotonically|rises monotonically|does not change monotonically) with ξₚ", sentence)
+    assert "ξₚ = 0.5" not in sentence and sentence.count("%") <= 3   # overall change, not one per value
+    assert " 0.5 " in f" {table} " and table.count("%") == 6         # the middle value's numbers: in the table
+
+
 def test_optional_inputs_are_shown(both):
     _, p = page(both)
     text = p.plain

@@ -17,7 +17,7 @@ import yaml
 
 from bevel_taichi import store
 from bevel_taichi.cli import main
-from bevel_taichi.point import amplitude_spectrum
+from bevel_taichi.point import PointResult, amplitude_spectrum, write_point
 from bevel_taichi.report import figures
 from bevel_taichi.report.render import num, point_data
 
@@ -236,3 +236,14 @@ def test_point_replaces_its_own_files(spec, tmp_path, monkeypatch):
     monkeypatch.setattr(store, "owned", lambda where: set(ours))
     assert main(["point", str(spec), "--omega", "0.3", "-o", str(out)]) == 0
     assert (out / "point_omega0.3.html").read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
+
+
+def test_page_of_a_diverged_point_says_so_without_a_figure(tmp_path):
+    summary = {"parameters": {"omega": 1.0}, "motion": "DIV", "period": 0, "diverged": True,
+               "record_periods": 32, "spectrum_periods": 60, "lle": None, "exponents": None,
+               "kaplan_yorke": None, "impact": ""}
+    paths = write_point(tmp_path, PointResult({"omega": 1.0}, summary, {}, {}))
+    assert set(paths) == {"npz", "json", "html"} and not (tmp_path / "figures").exists()
+    p = Page(paths["html"].read_text(encoding="utf-8"))
+    assert not p.srcs and "exponents" not in p.tables
+    assert "The trajectory diverged" in p.plain and "DIV" in p.plain

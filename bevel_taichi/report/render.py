@@ -13,9 +13,14 @@ The report shows what the results contain. Optional inputs, used when present:
   and ``motion`` (class labels "P1", "P2", ..., "QP", "CH", "DIV");
 - summary keys ``bifurcations`` (list of {kind, omega, omega_lo, omega_hi,
   from, to, direction, <other axis>: value}), ``expect`` (list of {kind,
-  omega_expected, omega_measured, difference, status}), ``spectra`` (list of
-  {<parameter>: value, ..., exponents: [14 floats], kaplan_yorke, motion}),
+  omega_expected, omega_measured, difference, status, <line keys>}),
+  ``spectra`` (list of {<parameter>: value, ..., exponents: [14 floats],
+  kaplan_yorke, motion, lle}: the spectrum over spectrum_periods, the motion
+  class and the largest exponent ``lle`` over the recorded window),
   ``created`` (ISO date of the run; else summary.json's modification time);
+- ``OUT/check.json`` from ``bevel-taichi check`` ({study, spec_hash,
+  reference, passed, rows: [{kind, line: {...}, expected, measured,
+  difference, tolerance, status}]}): the "Regression check" section;
 - stored trajectories: the entries of summary ``points`` (list of
   {"omega": w, "data": "points/....npz", <other parameter>: value, ...}) and
   every ``OUT/point_*.json`` that ``bevel-taichi point`` writes
@@ -337,7 +342,8 @@ def _check(out: Path, spec_hash: str | None) -> dict | None:
     passed = bool(body.get("passed", all(r.get("status") == "ok" for r in rows)))
     return {"error": None, "passed": passed, "reference": body.get("reference"), "spec_hash": body.get("spec_hash"),
             "stale": bool(body.get("spec_hash")) and spec_hash is not None and body.get("spec_hash") != spec_hash,
-            "rows": [{"kind": r.get("kind"), "line": _line_label(r.get("line") or {}),
+            "rows": [{"kind": r.get("kind"),
+                      "line": _line_label(r["line"] if isinstance(r.get("line"), dict) else {}),
                       **{k: r.get(k) for k in ("expected", "measured", "difference", "tolerance")},
                       "status": r.get("status") or "—"} for r in rows]}
 

@@ -243,7 +243,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
 def _drop_report(out: Path) -> None:
     """Remove the tool's report and figures of replaced results (they
     describe another spec)."""
-    stale = [rel for rel in store.owned(out) if rel == "report.html" or rel.startswith("figures/")]
+    stale = [rel for rel in store.owned(out, by="report") if rel == "report.html" or rel.startswith("figures/")]
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
     store.disown(out, *stale)

@@ -157,6 +157,7 @@ def write_point(out: str | os.PathLike, result: PointResult, study=None) -> dict
     files = point_files(result)
     out.mkdir(parents=True, exist_ok=True)
     _refuse_foreign(out, files)
+    store.claim(out, *files.values(), by="point")   # before writing: an interrupt leaves nothing unclaimed
     paths = {k: out / rel for k, rel in files.items()}
     tmp = out / f".{paths['npz'].stem}.tmp.npz"
     np.savez_compressed(tmp, **result.arrays)
@@ -169,6 +170,6 @@ def write_point(out: str | os.PathLike, result: PointResult, study=None) -> dict
         _replace(paths["png"], png)
     else:
         paths.pop("png")
+        store.disown(out, files["png"])
     _replace(paths["html"], html)
-    store.claim(out, *(files[k] for k in paths))
     return paths

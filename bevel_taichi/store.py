@@ -245,13 +245,18 @@ def _marker(out: Path) -> dict | None:
     return data if isinstance(data, dict) and isinstance(data.get("paths"), list) else None
 
 
-def _update_marker(out: str | os.PathLike, paths, spec_hash=None, *, drop=()) -> None:
+def _update_marker(out: str | os.PathLike, paths, spec_hash=None, *, drop=(), by: str | None = None) -> None:
     """Add ``paths`` to (and remove ``drop`` from) the marker of ``out``,
-    atomically; set its spec hash when one is given."""
+    atomically; set its spec hash when one is given; ``by`` also files
+    ``paths`` under that writer's name."""
     out = Path(out)
     marker = _marker(out) or {"tool": "bevel-taichi", "spec_hash": None, "paths": []}
-    names = (set(marker["paths"]) | {str(p) for p in paths}) - {str(p) for p in drop}
-    marker["paths"] = sorted(names)
+    added, dropped = {str(p) for p in paths}, {str(p) for p in drop}
+    marker["paths"] = sorted((set(marker["paths"]) | added) - dropped)
+    writers = {name: set(files) - dropped for name, files in marker.get("writers", {}).items()}
+    if by is not None:
+        writers[by] = writers.get(by, set()) | added
+    marker["writers"] = {name: sorted(files) for name, files in sorted(writers.items()) if files}
     if spec_hash is not None:
         marker["spec_hash"] = spec_hash
     marker["version"] = __version__
@@ -260,13 +265,16 @@ def _update_marker(out: str | os.PathLike, paths, spec_hash=None, *, drop=()) ->
     os.replace(tmp, out / MARKER)
 
 
-def claim(out: str | os.PathLike, *relative_paths: str, spec_hash: str | None = None) -> None:
+def claim(out: str | os.PathLike, *relative_paths: str, spec_hash: str | None = None,
+          by: str | None = None) -> None:
     """Record that the tool wrote ``relative_paths`` (relative to ``out``)
     into ``out``: every writer calls this after writing a file there, so a
     later run may replace or delete exactly those. Creates the marker (spec
     hash null) when ``out`` has none yet; ``spec_hash`` sets the hash of the
-    results the directory holds."""
-    _update_marker(out, relative_paths, spec_hash)
+    results the directory holds; ``by`` names the writer ("report",
+    "point", ...), so that it can tell its own files from another writer's
+    (the report removes only the figures the report wrote)."""
+    _update_marker(out, relative_paths, spec_hash, by=by)
 
 
 def disown(out: str | os.PathLike, *relative_paths: str) -> None:
@@ -275,10 +283,13 @@ def disown(out: str | os.PathLike, *relative_paths: str) -> None:
         _update_marker(out, (), drop=relative_paths)
 
 
-def owned(out: str | os.PathLike) -> set[str]:
-    """The paths the marker of ``out`` lists (empty set without a marker)."""
+def owned(out: str | os.PathLike, by: str | None = None) -> set[str]:
+    """The paths the marker of ``out`` lists (empty set without a marker);
+    with ``by``, only those claimed by that writer."""
     marker = _marker(Path(out))
-    return set(marker["paths"]) if marker else set()
+    if not marker:
+        return set()
+    return set(marker["paths"]) if by is None else set(marker.get("writers", {}).get(by, ()))
 
 
 def marked(out: str | os.PathLike) -> bool:
@@ -419,12 +430,3 @@ def existing_hash(out: str | os.PathLike) -> str | None:
         return json.loads((Path(out) / SUMMARY).read_text()).get("spec_hash")
     except (OSError, ValueError):
         return None
-
-
-def claim(out: str | os.PathLike, *relative_paths: str) -> None:
-    """Record ``relative_paths`` (relative to ``out``) as written by this tool."""
-
-
-def owned(out: str | os.PathLike) -> set[str]:
-    """Paths (relative to ``out``) this tool recorded as its own writes."""
-    return set()

@@ -8,7 +8,6 @@ import io
 import json
 import re
 from html.parser import HTMLParser
-from pathlib import Path
 
 import matplotlib.image
 import numpy as np
@@ -152,14 +151,11 @@ def two_axes(tmp_path_factory):
     path = folder / "pt2.yaml"
     path.write_text(yaml.safe_dump(AXES_SPEC))
     out = folder / "out"
-    with pytest.MonkeyPatch.context() as mp:
-        claimed = []
-        mp.setattr(store, "claim", lambda where, *paths: claimed.append((Path(where), paths)))
-        buf = io.StringIO()
-        with contextlib.redirect_stdout(buf):
-            assert main(["point", str(path), "--omega", "0.9", "-o", str(out)]) == 0
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert main(["point", str(path), "--omega", "0.9", "-o", str(out)]) == 0
     s = json.loads((out / "point_omega0.9_xi_p0.08.json").read_text())
-    return out, buf.getvalue(), s, claimed
+    return out, buf.getvalue(), s, store.owned(out, by="point")
 
 
 def test_point_prints_rounded_numbers_and_the_other_axes(two_axes):
@@ -201,7 +197,7 @@ def test_point_page_has_the_four_panels_and_the_exponent_table(two_axes):
                    "ξₚ = 0.08", "at their first values"):
         assert needle in p.plain, needle
     written = {f"{name}.npz", f"{name}.json", f"{name}.html", f"figures/{name}.png"}
-    assert len(claimed) == 1 and claimed[0][0] == out and set(claimed[0][1]) == written
+    assert claimed == written and written <= store.owned(out)
 
 
 def test_point_figure_draws_four_panels_and_the_backlash():
@@ -232,8 +228,8 @@ def test_point_replaces_its_own_files(spec, tmp_path, monkeypatch):
     out = tmp_path / "out"
     assert main(["point", str(spec), "--omega", "0.3", "-o", str(out)]) == 0
     ours = {"point_omega0.3.npz", "point_omega0.3.json", "point_omega0.3.html", "figures/point_omega0.3.png"}
+    assert ours <= store.owned(out)
     (out / "point_omega0.3.html").write_text("stale")
-    monkeypatch.setattr(store, "owned", lambda where: set(ours))
     assert main(["point", str(spec), "--omega", "0.3", "-o", str(out)]) == 0
     assert (out / "point_omega0.3.html").read_text(encoding="utf-8").startswith("<!DOCTYPE html>")
 

@@ -101,7 +101,7 @@ def test_users_figure_survives_a_rerender(capsys, tiny, tmp_path):
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
     (out / "figures" / "my_plot.png").write_bytes(b"user's plot")
     (out / "figures" / "stale.png").write_bytes(b"an earlier report's figure")
-    store.claim(out, "figures/stale.png")
+    store.claim(out, "figures/stale.png", by="report")
     rc, _, err = run_cli(capsys, "report", out)
     assert rc == 0, err
     assert (out / "figures" / "my_plot.png").read_bytes() == b"user's plot"
@@ -246,3 +246,15 @@ def test_resume_over_complete_results_says_nothing_was_run(capsys, tiny, tmp_pat
     assert rc == 0, err
     assert "nothing was run" in stdout and "already" in stdout
     assert snapshot(out) == before
+
+
+def test_a_points_figure_survives_a_rerender_of_the_report(capsys, tiny, tmp_path):
+    out = tmp_path / "out"
+    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
+    rc, _, err = run_cli(capsys, "point", tiny, "--omega", "0.9", "-o", out)
+    assert rc == 0, err
+    figure = next(rel for rel in store.owned(out, by="point") if rel.startswith("figures/"))
+    before = (out / figure).read_bytes()
+    assert run_cli(capsys, "report", out)[0] == 0
+    assert (out / figure).read_bytes() == before and figure in store.owned(out)
+    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0   # the point's files are the tool's

@@ -509,8 +509,8 @@ def _write_figures(out: Path, files: dict[str, bytes]) -> None:
     folder = out / FIGURES
     folder.mkdir(exist_ok=True)
     new = {f"{FIGURES}/{name}.png": data for name, data in files.items()}
-    stale = sorted(rel for rel in store.owned(out) if rel.startswith(f"{FIGURES}/") and rel not in new)
-    store.claim(out, *new)
+    stale = sorted(rel for rel in store.owned(out, by="report") if rel.startswith(f"{FIGURES}/") and rel not in new)
+    store.claim(out, *new, by="report")
     for rel, data in new.items():
         _write_atomic(out / rel, data)
     for rel in stale:
@@ -537,7 +537,7 @@ def render_report(out_dir: str | os.PathLike) -> Path:
                          f"replace: move them away and render again")
     try:
         _write_figures(out, pngs)
-        store.claim(out, REPORT)
+        store.claim(out, REPORT, by="report")
         _write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:
         raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc

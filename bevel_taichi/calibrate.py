@@ -259,8 +259,10 @@ def run(study: Study, spec: CalibrateSpec, *, progress: Callable[[str], None] | 
 
 
 def table(result: Mapping) -> str:
-    """Best parameters and the per-target outcome, as aligned text."""
+    """Best parameters and the per-target outcome, as aligned text (no line
+    column when no target names a line)."""
     from .regression import line_label
+    from .textable import aligned
 
     lines = [f"score {result['score']:.5g} (start {result['start_score']:.5g})"
              if result.get("start_score") is not None else f"score {result['score']:.5g}"]
@@ -276,9 +278,7 @@ def table(result: Mapping) -> str:
         else:
             wanted, got = f"{t['omega']:.5f}", "none" if m["omega"] is None else f"{m['omega']:.5f}"
         body.append((t["kind"], line_label(t["line"]), wanted, got, f"{t['distance']:.4g}", f"{t['weight']:g}"))
-    widths = [max(len(x) for x in col) for col in zip(head, *body)]
-    lines += ["  ".join(x.ljust(w) for x, w in zip(row, widths)).rstrip() for row in (head, *body)]
-    lines.insert(len(result["best"]) + 2, "  ".join("-" * w for w in widths))
+    lines += aligned(head, body, drop=() if any(t["line"] for t in result["targets"]) else ("line",))
     lines.append(f"{result['evaluations']} candidates in {result['seconds']:.1f} s "
                  f"({result['seconds_per_candidate']:.2f} s each), {result['generations']} generations")
     return "\n".join(lines)

@@ -10,12 +10,14 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
 import xml.etree.ElementTree as ET
 
 import pytest
 
 from bevel_taichi.cli import main
-from bevel_taichi.regression import Expected, compare, exit_code, table
+from bevel_taichi.regression import CAPTURE, Expected, compare, exit_code, table
+from bevel_taichi.spec import load_study
 
 SDOF = """\
 name: sdof
@@ -62,7 +64,7 @@ def test_compare_takes_the_nearest_point_of_the_kind_on_the_line():
 
 
 def test_compare_statuses_and_tolerances():
-    measured = [_rec("grazing", 0.50), _rec("jump", 0.57), _rec("chaos_onset", 1.3)]
+    measured = [_rec("grazing", 0.50), _rec("jump", 0.57), _rec("jump", 0.571), _rec("chaos_onset", 1.3)]
     expected = [Expected("grazing", 0.5004, 1e-3, {}), Expected("jump", 0.5673, 1e-3, {}),
                 Expected("jump", 0.5673, 5e-3, {}), Expected("period_doubling", 0.87, 1e-3, {}),
                 Expected("grazing", 0.5, 1e-3, {"direction": "down"})]
@@ -72,18 +74,52 @@ def test_compare_statuses_and_tolerances():
     assert exit_code(rows[:1]) == 0
 
 
+def test_compare_pairs_only_within_the_capture_distance():
+    """A doubling expected at 0.362 is not "moved" to one measured at 1.007:
+    beyond CAPTURE tolerances it is missing and the measured one unexpected."""
+    measured = [_rec("period_doubling", 1.007), _rec("period_doubling", 0.3625 + 9e-3)]
+    rows = compare([Expected("period_doubling", 0.3625, 1e-3, {})], measured[:1])
+    assert [(r.status, r.expected, r.measured) for r in rows] == [
+        ("missing", 0.3625, None), ("unexpected", None, 1.007)]
+    assert CAPTURE == 10.0
+    rows = compare([Expected("period_doubling", 0.3625, 1e-3, {})], measured)
+    assert [(r.status, r.measured) for r in rows] == [("moved", 0.3625 + 9e-3), ("unexpected", 1.007)]
+
+
+def test_compare_pairs_one_to_one_nearest_first():
+    """Two expected points near one measured point: the nearer takes it, the
+    other is missing (not matched a second time); a second measured point
+    within reach goes to the other expected point."""
+    expected = [Expected("grazing", 0.500, 1e-3, {}), Expected("grazing", 0.502, 1e-3, {})]
+    rows = compare(expected, [_rec("grazing", 0.5015)])
+    assert [(r.status, r.measured) for r in rows] == [("missing", None), ("ok", 0.5015)]
+    rows = compare(expected, [_rec("grazing", 0.5015), _rec("grazing", 0.5004)])
+    assert [(r.status, r.measured) for r in rows] == [("ok", 0.5004), ("ok", 0.5015)]
+    # the nearest pair first, even when the other expected point comes first in order
+    rows = compare(expected, [_rec("grazing", 0.5019), _rec("grazing", 0.507)])
+    assert [(r.status, r.measured) for r in rows] == [("moved", 0.507), ("ok", 0.5019)]
+
+
 def test_compare_checks_only_the_expected_kinds_by_default():
     rows = compare([Expected("grazing", 0.5, 1e-3, {})], [_rec("grazing", 0.5), _rec("jump", 0.6)])
     assert [r.status for r in rows] == ["ok"]
 
 
 def test_table_is_readable():
-    rows = compare([Expected("jump", 0.5673, 1e-3, {"xi_p": 1.0})], [_rec("jump", 0.58, xi_p=1.0)])
+    rows = compare([Expected("jump", 0.5673, 1e-3, {"xi_p": 1.0})], [_rec("jump", 0.575, xi_p=1.0)])
     text = table(rows)
     assert text.splitlines()[0].split() == ["kind", "line", "expected", "measured", "difference",
                                             "tolerance", "status"]
-    assert _row(text, "jump").split() == ["jump", "xi_p=1", "0.56730", "0.58000", "+1.27e-02", "1.0e-03", "MOVED"]
+    assert _row(text, "jump").split() == ["jump", "xi_p=1", "0.56730", "0.57500", "+7.70e-03", "1.0e-03", "MOVED"]
     assert text.splitlines()[-1].startswith("FAIL: 1 expected (0 ok, 1 moved, 0 missing), 0 unexpected")
+
+
+def test_table_of_a_one_line_study_has_no_line_column():
+    rows = compare([Expected("jump", 0.5673, 1e-3, {})], [_rec("jump", 0.5675)])
+    text = table(rows)
+    assert text.splitlines()[0].split() == ["kind", "expected", "measured", "difference", "tolerance", "status"]
+    assert _row(text, "jump").split() == ["jump", "0.56730", "0.56750", "+2.00e-04", "1.0e-03", "ok"]
+    assert "line" in table(rows, show_line=True).splitlines()[0]
 
 
 # --- the command ----------------------------------------------------------------
@@ -100,25 +136,79 @@ def test_check_passes_on_its_own_reference(base, capsys):
     assert main(["check", str(base["study"]), "--reference", str(base["ref"]), "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "PASS: 2 expected (2 ok" in text and "MOVED" not in text
+    record = json.loads((out / "check.json").read_text())
+    assert record["passed"] is True and record["study"] == "sdof" and record["reference"] == str(base["ref"])
+    assert record["spec_hash"] == json.loads((out / "summary.json").read_text())["spec_hash"]
+    assert [(r["kind"], r["status"], r["line"]) for r in record["rows"]] == [
+        (p["kind"], "ok", {}) for p in base["points"]]
+    assert set(record["rows"][0]) == {"kind", "line", "expected", "measured", "difference", "tolerance", "status"}
 
 
-def test_a_moved_point_fails_with_the_offending_row(base, capsys):
-    """A larger mesh damping moves the grazing well beyond the tolerance."""
+def test_a_far_moved_point_is_missing_and_unexpected(base, capsys):
+    """A larger mesh damping moves the grazing by ~0.03, beyond its capture
+    distance (10 x 1e-3): the expected grazing is missing and the measured one
+    unexpected, each on its own row."""
     study = _study(base["folder"], xi_p=0.08, name="damped.yaml")
     out = base["folder"] / "damped"
     assert main(["check", str(study), "--reference", str(base["ref"]), "-o", str(out)]) == 1
     text = capsys.readouterr().out
-    row = _row(text, "grazing").split()
     expected = next(p["omega"] for p in base["points"] if p["kind"] == "grazing")
-    assert row[2] == f"{expected:.5f}" and row[-1] == "MOVED"
-    assert abs(float(row[3]) - expected) > 1e-2
+    rows = [line.split() for line in text.splitlines() if line.startswith("grazing ")]
+    assert [r[-1] for r in rows] == ["MISSING", "UNEXPECTED"]
+    assert rows[0][1:3] == [f"{expected:.5f}", "-"]
+    assert abs(float(rows[1][2]) - expected) > 10 * 1e-3
     assert "was measured with another spec" in text
+    record = json.loads((out / "check.json").read_text())
+    assert record["passed"] is False
+    statuses = [(r["kind"], r["status"]) for r in record["rows"]]
+    assert ("grazing", "missing") in statuses and ("grazing", "unexpected") in statuses
+    missing = next(r for r in record["rows"] if r["status"] == "missing")
+    assert missing["expected"] == expected and missing["measured"] is None and missing["difference"] is None
+
+
+def test_check_measures_an_edited_spec_into_the_same_out(base, tmp_path, capsys):
+    """The run directory is the check's cache: after the study's model is
+    edited, checking into the same OUT measures the new spec (no refusal, no
+    advice to pass an option check does not have)."""
+    out = tmp_path / "out"
+    shutil.copytree(base["out"], out)
+    study = tmp_path / "sdof.yaml"
+    study.write_text(base["study"].read_text())
+    assert json.loads((out / "summary.json").read_text())["spec_hash"] == load_study(study).hash
+    study.write_text(base["study"].read_text().replace("xi_p: 0.05", "xi_p: 0.08"))
+    new_hash = load_study(study).hash
+    assert main(["check", str(study), "--reference", str(base["ref"]), "-o", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "--force" not in captured.out + captured.err and "Traceback" not in captured.err
+    assert json.loads((out / "summary.json").read_text())["spec_hash"] == new_hash
+    assert json.loads((out / "check.json").read_text())["spec_hash"] == new_hash
+    assert "MISSING" in _row(captured.out, "grazing")
+
+
+def test_update_keeps_the_points_of_unchecked_kinds(base, tmp_path, capsys):
+    """--update rewrites the points of the checked kinds and leaves those of
+    other kinds in the file as they were."""
+    graze = next(p["omega"] for p in base["points"] if p["kind"] == "grazing")
+    kept = [{"kind": "jump", "omega": 0.61, "tolerance": 0.002},
+            {"kind": "period_doubling", "omega": 0.65, "direction": "up"}]
+    ref = tmp_path / "ref.json"
+    ref.write_text(json.dumps({"tolerance": 5e-4, "kinds": ["grazing"],
+                               "points": [{"kind": "grazing", "omega": graze + 3e-4}] + kept}))
+    args = ["check", str(base["study"]), "--reference", str(ref), "--results", str(base["out"])]
+    assert main(args + ["--update"]) == 0
+    data = json.loads(ref.read_text())
+    assert data["tolerance"] == 5e-4 and data["kinds"] == ["grazing"]
+    assert data["points"] == [{"kind": "grazing", "omega": graze}] + kept
+    capsys.readouterr()
+    assert main(args) == 1          # the kept jump and doubling are not measured: missing
+    out = capsys.readouterr().out
+    assert _row(out, "grazing").split()[-1] == "ok" and _row(out, "jump").split()[-1] == "MISSING"
 
 
 def test_junit_counts_failures(base, tmp_path):
     graze, jump = (next(p["omega"] for p in base["points"] if p["kind"] == k) for k in ("grazing", "jump"))
     expect = (f"expect:\n  tolerance: 1.0e-3\n  points:\n    - {{kind: grazing, omega: {graze!r}}}\n"
-              f"    - {{kind: jump, omega: {jump + 0.01!r}}}\n    - {{kind: period_doubling, omega: 0.6}}\n")
+              f"    - {{kind: jump, omega: {jump + 0.005!r}}}\n    - {{kind: period_doubling, omega: 0.6}}\n")
     study = _study(tmp_path, expect=expect)
     junit = tmp_path / "reports" / "check.xml"
     assert main(["check", str(study), "--results", str(base["out"]), "--junit", str(junit)]) == 1
@@ -128,7 +218,7 @@ def test_junit_counts_failures(base, tmp_path):
     failures = [c.find("failure") for c in cases]
     assert [f is None for f in failures] == [True, False, False]
     assert [f.get("type") for f in failures[1:]] == ["moved", "missing"]
-    assert re.search(r"expected 0\.54\d*, measured 0\.53\d*, difference -0\.01", failures[1].get("message"))
+    assert re.search(r"expected 0\.53\d*, measured 0\.53\d*, difference -0\.005", failures[1].get("message"))
 
 
 def test_unexpected_points_fail(base, tmp_path, capsys):
@@ -184,12 +274,12 @@ def test_run_of_a_study_with_expectations_reports_them(base, tmp_path):
     report shows them beside the located points."""
     g = next(p for p in base["points"] if p["kind"] == "grazing")
     expect = (f"expect:\n  tolerance: 1.0e-3\n  kinds: [grazing]\n  points:\n"
-              f"    - {{kind: grazing, omega: {g['omega'] + 0.01:.6f}}}\n")
+              f"    - {{kind: grazing, omega: {g['omega'] + 0.005:.6f}}}\n")
     study = _study(tmp_path, expect=expect)
     out = tmp_path / "out"
     assert main(["run", str(study), "-o", str(out), "--quiet"]) == 0
     summary = json.loads((out / "summary.json").read_text())
     (row,) = summary["expect"]
-    assert row["status"] == "moved" and row["difference"] == pytest.approx(-0.01, abs=2e-4)
+    assert row["status"] == "moved" and row["difference"] == pytest.approx(-0.005, abs=2e-4)
     html = (out / "report.html").read_text()
     assert "Expected against measured" in html and "moved" in html

@@ -1,13 +1,17 @@
 """``bevel-taichi``: a thin argparse layer over :mod:`bevel_taichi.commands`.
 
-Exit codes: 0 ok, 1 run failure, 2 invalid input (spec or command line),
-130 interrupted. Errors are printed as one message per line, no traceback.
+Each command module's ``HELP`` text is its ``--help`` description (the first
+line the one-line summary of ``bevel-taichi --help``); the module docstrings
+are for developers. Exit codes: 0 ok, 1 run failure, 2 invalid input (spec
+or command line), 130 interrupted. Errors are printed as one message per
+line, no traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import re
 import sys
 
 from . import __version__
@@ -15,13 +19,37 @@ from .commands import COMMANDS
 from .errors import BevelError, SpecError
 
 
+HELP = """\
+Find and explain the nonlinear dynamics of bevel-gear transmissions.
+
+Describe a parameter study in YAML (a grid over mesh frequency omega and any
+other model parameter); every grid point is integrated in float64, its motion
+classified (P1, P2, ..., QP, CH) and the bifurcation points located along
+omega, into a results directory with a summary and an HTML report. Run
+'bevel-taichi COMMAND --help' for a command's options.
+
+Exit status: 0 ok, 1 run failure, 2 invalid input, 130 interrupted.
+"""
+
+
+def _plain(doc: str) -> str:
+    """A docstring without reStructuredText markup, for a command module
+    that has no HELP text."""
+    doc = re.sub(r":\w+:`~?([^`]+)`", lambda m: m.group(1).rsplit(".", 1)[-1], doc)
+    return doc.replace("``", "")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="bevel-taichi", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"bevel-taichi {__version__}")
+    parser = argparse.ArgumentParser(prog="bevel-taichi", description=HELP,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"bevel-taichi {__version__}",
+                        help="print the version and exit")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name in COMMANDS:
         module = importlib.import_module(f".commands.{name}", __package__)
-        p = sub.add_parser(name, help=module.__doc__.splitlines()[0], description=module.__doc__)
+        text = getattr(module, "HELP", None) or _plain(module.__doc__)
+        p = sub.add_parser(name, help=text.strip().splitlines()[0].rstrip("."), description=text,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
         module.add_arguments(p)
         p.set_defaults(_main=module.main)
     return parser

@@ -27,12 +27,6 @@ from .analyze import analyze
 from .errors import InputError
 from .grid import Grid
 
-#: Grids whose estimated memory exceeds this share of physical memory, or
-#: whose estimated run time exceeds MAX_SECONDS, are refused unless forced.
-MAX_MEMORY_SHARE = 0.5
-MAX_SECONDS = 7 * 24 * 3600.0
-
-
 def _progress_bar(total: int, initial: int, quiet: bool, label: str):
     if quiet:
         return None
@@ -44,21 +38,11 @@ def _progress_bar(total: int, initial: int, quiet: bool, label: str):
 
 def guard_size(study, force: bool) -> None:
     """Refuse an absurd grid before anything is allocated (unless ``force``)."""
-    from .commands.validate import estimate
+    from .estimate import size_problem
 
-    est = estimate(study, os.cpu_count() or 1)
-    try:
-        physical = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):
-        physical = 16 * 2**30
-    too_big = est["memory_bytes"] > MAX_MEMORY_SHARE * physical
-    too_long = est["seconds_estimate"] > MAX_SECONDS
-    if (too_big or too_long) and not force:
-        raise InputError(
-            f"study '{study.name}' is too large: {est['trajectories']:.3g} trajectories, "
-            f"~{est['memory_bytes'] / 2**30:.1f} GiB of results (this machine has "
-            f"{physical / 2**30:.0f} GiB), ~{est['seconds_estimate'] / 3600:.1f} h here; "
-            f"shrink the grid or pass --force")
+    problem = size_problem(study, os.cpu_count() or 1)
+    if problem is not None and not force:
+        raise InputError(f"{problem}; shrink the grid or pass --force")
 
 
 def _open_store(out, study, chunks, shapes, *, force: bool):

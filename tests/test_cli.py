@@ -311,3 +311,97 @@ def test_usage_error_returns_2(capsys):
     rc, out, err = run_cli(capsys, "run", "x.yaml", "--arch", "tpu")
     assert rc == 2
     assert "--arch" in err
+
+
+# --- validate: estimate and size guard ------------------------------------------
+
+def _time_range(out: str) -> tuple[float, float]:
+    m = re.search(r"time\s+~([\d.]+)-([\d.]+) s here", out)
+    assert m, out
+    return float(m[1]), float(m[2])
+
+
+def test_validate_prints_a_time_range_with_its_stages(capsys, tiny):
+    from bevel_taichi.estimate import estimate
+
+    rc, out, err = run_cli(capsys, "validate", tiny)
+    assert rc == 0, err
+    low, high = _time_range(out)
+    assert 0 < low <= high
+    assert "compiling" in out and "report" in out and f"{STEPS} steps/period" in out
+    est = estimate(load_study(tiny), 2)
+    assert 0 < est["seconds_low"] <= est["seconds_high"]
+    for low, high in est["stages"].values():
+        assert 0 <= low <= high
+
+
+def test_validate_estimate_counts_what_the_study_compiles(tmp_path):
+    """The tangent variant compiles only with the Lyapunov exponent, rk45's
+    kernels are the slower ones to compile, and refinement or Floquet
+    multipliers add analysis time."""
+    from bevel_taichi.estimate import estimate
+
+    def stages(extra):
+        return estimate(load_study(write_spec(tmp_path, TINY + extra)), 2)["stages"]
+
+    plain = stages("analysis: {lyapunov: false, refine: false, floquet: false}\n")
+    tangent = stages("analysis: {lyapunov: true, refine: false, floquet: false}\n")
+    refined = stages("analysis: {lyapunov: true, refine: true, floquet: false}\n")
+    rk45_spec = write_spec(tmp_path, TINY.replace("method: rk4", "method: rk45")
+                           + "analysis: {lyapunov: false, refine: false, floquet: false}\n")
+    rk45 = estimate(load_study(rk45_spec), 2)["stages"]
+    assert plain["compile"][1] < tangent["compile"][0]
+    assert plain["compile"][1] < rk45["compile"][0]
+    assert tangent["kernel"][1] > plain["kernel"][1] and rk45["kernel"][1] > plain["kernel"][1]
+    assert refined["analysis"][1] > tangent["analysis"][1]
+
+
+def test_validate_rk45_prints_its_tolerances_not_a_step_count(capsys, tmp_path):
+    spec = write_spec(tmp_path, TINY.replace("method: rk4", "method: rk45\n  rtol: 1.0e-8\n  atol: 1.0e-11"))
+    rc, out, err = run_cli(capsys, "validate", spec)
+    assert rc == 0, err
+    assert "adaptive, rtol 1e-08, atol 1e-11" in out and "steps/period" not in out
+
+
+def test_validate_refuses_a_grid_run_would_refuse(capsys, tmp_path):
+    spec = write_spec(tmp_path, """\
+        name: huge
+        sweep:
+          omega: {start: 0.1, stop: 2.5, num: 100000}
+          xi_p: {start: 0.01, stop: 1.0, num: 10000}
+        """)
+    rc, out, err = run_cli(capsys, "validate", spec)
+    assert rc == 2
+    assert "valid study" not in out and "Traceback" not in err
+    assert str(spec) in err and "too large" in err and "1e+09 trajectories" in err
+
+
+# --- help texts -------------------------------------------------------------------
+
+def _commands():
+    from bevel_taichi.commands import COMMANDS
+
+    return COMMANDS
+
+
+@pytest.mark.parametrize("command", [None, *_commands()])
+def test_help_reads_as_user_documentation(capsys, command):
+    """Every --help: no reStructuredText markup, every option listed with a sentence."""
+    import argparse
+
+    from bevel_taichi.cli import build_parser
+
+    parser = build_parser()
+    if command is not None:
+        sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+        parser = sub.choices[command]
+    rc, out, err = run_cli(capsys, *([command] if command else []), "--help")
+    assert rc == 0 and "usage: bevel-taichi" in out
+    assert "``" not in out and ":mod:" not in out and ":func:" not in out and ":class:" not in out
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            assert all(name in out for name in action.choices)
+            continue
+        assert action.help and action.help != argparse.SUPPRESS, action.dest
+        for option in action.option_strings or [action.dest]:
+            assert option in out, (command, option)

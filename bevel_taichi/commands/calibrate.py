@@ -19,9 +19,22 @@ from pydantic import ValidationError
 from .. import calibrate as cal
 from ..errors import InputError, RunError
 from ..spec import CalibrateSpec, load_study
+from ..textable import validation_problems
 from .run import default_out
 
 RESULT = "calibration.json"
+
+HELP = """\
+Fit free model parameters so that located bifurcation points land on targets.
+
+Reads the spec's calibrate: block (free parameters with their bounds, and
+targets: a bifurcation point of a kind at an omega, or no chaos in an omega
+interval), searches the free parameters by differential evolution, each
+generation's candidates integrated as one batch, and prints the best values
+and each target's outcome. Writes OUT/calibration.json with the best values,
+the score, per-target distances and measured points, the number of
+candidates and the time taken. The options override the block's settings.
+"""
 
 
 def calibrate(path, out=None, *, progress=None, **overrides) -> dict:
@@ -34,8 +47,7 @@ def calibrate(path, out=None, *, progress=None, **overrides) -> dict:
     try:
         spec = CalibrateSpec.model_validate({**study.calibration.model_dump(), **overrides})
     except ValidationError as exc:
-        raise InputError("; ".join(f"{'.'.join(map(str, e['loc']))}: {e['msg']}"
-                                   for e in exc.errors(include_url=False))) from None
+        raise InputError(validation_problems(exc)) from None
     result = cal.run(study, spec, progress=progress)
     out = Path(out) if out is not None else default_out(study)
     target, tmp = out / RESULT, out / f".{RESULT}.tmp"
@@ -51,10 +63,14 @@ def calibrate(path, out=None, *, progress=None, **overrides) -> dict:
 
 def add_arguments(parser) -> None:
     parser.add_argument("study", help="study spec (YAML) with a calibrate: block")
-    parser.add_argument("-o", "--out", help="directory for calibration.json (default: as for run)")
-    parser.add_argument("--maxiter", type=int, help="generations (default: the block's maxiter)")
-    parser.add_argument("--popsize", type=int, help="population per free parameter (default: the block's)")
-    parser.add_argument("--seed", type=int, help="random seed (default: the block's)")
+    parser.add_argument("-o", "--out", metavar="OUT",
+                        help="directory for calibration.json (default: the spec's output, else runs/<name>/)")
+    parser.add_argument("--maxiter", type=int, metavar="N",
+                        help="number of generations of the search (default: the block's maxiter)")
+    parser.add_argument("--popsize", type=int, metavar="N",
+                        help="candidates per generation and free parameter (default: the block's popsize)")
+    parser.add_argument("--seed", type=int, metavar="N",
+                        help="random seed of the search, for a repeatable result (default: the block's seed)")
 
 
 def main(args) -> int:

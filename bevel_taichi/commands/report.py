@@ -4,6 +4,14 @@ from __future__ import annotations
 
 from pathlib import Path
 
+HELP = """\
+Re-render the design report of a results directory without simulating.
+
+Reads OUT/results.zarr and OUT/summary.json (and OUT/check.json when a check
+wrote one) and writes OUT/report.html, a self-contained page to open from
+disk, with its figures in OUT/figures/. Exits 2 when OUT holds no results.
+"""
+
 
 def report(out) -> Path:
     """Write ``out/report.html`` (and ``out/figures/*.png``) from
@@ -15,7 +23,7 @@ def report(out) -> Path:
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("out", help="results directory (holding results.zarr and summary.json)")
+    parser.add_argument("out", help="results directory of a run (holding results.zarr and summary.json)")
 
 
 def main(args) -> int:

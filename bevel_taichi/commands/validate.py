@@ -1,45 +1,53 @@
-"""``bevel-taichi validate STUDY.yaml``: check a spec, print grid size and work."""
+"""``bevel-taichi validate``: load a spec, refuse it as run would (invalid,
+or too large), print its grid, method, work and the time range of
+:func:`bevel_taichi.estimate.estimate`."""
 
 from __future__ import annotations
 
+import os
+
+from ..errors import InputError
+from ..estimate import estimate, size_problem
 from ..spec import Study, load_study
 
-#: Nominal rk4 rate on one core (trajectory-steps per second), used only for
-#: the estimate `validate` prints: the 1e5-point map ran at 54 M per core with
-#: its Lyapunov periods (benchmarks/NOTES.md, section 17).
-NOMINAL_STEPS_PER_S_PER_CORE = 5.4e7
-#: An rk45 period (rtol 1e-9) costs about this many rk4 periods at 256 steps
-#: (measured 2.60x, NOTES.md section 17).
-RK45_STEP_COST = 2.6
+HELP = """\
+Check a study spec without running it.
 
-
-def estimate(study: Study, cores: int = 1) -> dict:
-    """Grid size, RK steps, memory and a rough time for ``study``."""
-    integ = study.integration
-    n = study.n_points * (2 if integ.mode == "continuation" and integ.direction == "both" else 1)
-    periods = integ.transient_periods + integ.record_periods
-    steps = float(n) * periods * integ.steps_per_period
-    cost = steps * (RK45_STEP_COST if integ.method == "rk45" else 1.0)
-    per_point = 8 * (14 * 3 + 29 + 8 + len(study.record) * integ.record_periods)
-    return {
-        "trajectories": n,
-        "periods": periods,
-        "rk_steps": steps,
-        "memory_bytes": n * per_point,
-        "seconds_estimate": cost / (NOMINAL_STEPS_PER_S_PER_CORE * max(cores, 1)),
-    }
+Prints every problem of an invalid spec (one FILE:LINE:COL: key: message line
+each) and exits 2, as run would. A valid spec's grid size, integration
+method, work (RK steps, memory of the results) and the wall time a run on
+this machine is expected to take are printed: a range, from the start of the
+command to the written report, with Taichi's kernels compiled on first use
+(a second run loads them from its cache). A grid so large that run would
+refuse it is reported as such and exits 2.
+"""
 
 
 def validate(path) -> tuple[Study, dict]:
-    """Load and validate ``path``; return the study and its work estimate."""
-    import os
-
+    """Load and validate ``path``; return the study and its work estimate.
+    InputError when run would refuse the grid as too large."""
     study = load_study(path)
-    return study, estimate(study, os.cpu_count() or 1)
+    cores = os.cpu_count() or 1
+    problem = size_problem(study, cores)
+    if problem is not None:
+        raise InputError(f"{path}: {problem}; run refuses it (unless --force): shrink the grid")
+    return study, estimate(study, cores)
+
+
+def _method(study: Study) -> str:
+    integ = study.integration
+    steps = (f"adaptive, rtol {integ.rtol:g}, atol {integ.atol:g}" if integ.method == "rk45"
+             else f"{integ.steps_per_period} steps/period")
+    return f"{integ.method}, {integ.mode}, {steps}, {integ.transient_periods} + {integ.record_periods} periods"
+
+
+def _range(pair) -> str:
+    low, high = pair
+    return f"{low:.2g}-{high:.2g}" if high < 10 else f"{low:.0f}-{high:.0f}"
 
 
 def add_arguments(parser) -> None:
-    parser.add_argument("study", help="study spec (YAML)")
+    parser.add_argument("study", help="study spec (YAML) to check")
 
 
 def main(args) -> int:
@@ -47,10 +55,14 @@ def main(args) -> int:
     shape = " x ".join(str(s) for s in study.grid_shape)
     print(f"{args.study}: valid study '{study.name}'")
     print(f"  grid     {shape} ({', '.join(study.axes)}) = {est['trajectories']} trajectories")
-    integ = study.integration
-    print(f"  method   {integ.method}, {integ.mode}, {integ.steps_per_period} steps/period, "
-          f"{integ.transient_periods} + {integ.record_periods} periods")
-    print(f"  work     {est['rk_steps']:.3g} RK steps, ~{est['memory_bytes'] / 2**20:.1f} MiB, "
-          f"~{est['seconds_estimate']:.0f} s here (rough estimate)")
+    print(f"  method   {_method(study)}")
+    steps = (f"{est['trajectories'] * est['periods']:.3g} trajectory periods"
+             if study.integration.method == "rk45" else f"{est['rk_steps']:.3g} RK steps")
+    print(f"  work     {steps}, ~{est['memory_bytes'] / 2**20:.1f} MiB of results")
+    stages = est["stages"]
+    print(f"  time     ~{_range((est['seconds_low'], est['seconds_high']))} s here "
+          f"({os.cpu_count() or 1} cores): kernels {_range(stages['kernel'])} s, "
+          f"compiling {_range(stages['compile'])} s on first use, analysis {_range(stages['analysis'])} s, "
+          f"report {_range(stages['report'])} s")
     print(f"  hash     {study.hash[:16]}")
     return 0

@@ -1,0 +1,139 @@
+"""What a study will cost before it runs: grid size, RK steps, memory and
+the wall time a user waits for ``bevel-taichi run`` (a low-high range).
+
+The time is the sum of ranges for each stage of a run on a cold kernel cache:
+
+* start-up (``STARTUP_SECONDS``): importing Taichi, xarray and the package,
+  initialising Taichi, writing results.zarr;
+* compilation (``COMPILE_SECONDS``): each kernel variant the run needs, the
+  plain one always and its tangent variant when ``analysis.lyapunov`` is on
+  (Taichi caches them, so a second run loads them in 0.3-0.6 s instead);
+* the sweep's kernel time: RK steps over ``STEPS_PER_S_PER_CORE`` times the
+  cores, an rk45 period costing ``RK45_STEP_COST`` rk4 periods at the same
+  steps per period and the tangent vector ``LYAPUNOV_COST`` times;
+* the analysis: ``ANALYSIS_SHARE`` of the kernel time when refinement or
+  Floquet multipliers are on (they integrate more trajectories), else
+  ``CLASSIFY_SHARE``, plus ``ANALYSIS_SECONDS`` of fixed work;
+* the report (``REPORT_SECONDS``).
+
+:func:`size_problem` is the test behind the size guard of ``run`` (and the
+refusal of ``validate``): a grid whose results would take more than
+``MAX_MEMORY_SHARE`` of physical memory, or whose estimate exceeds
+``MAX_SECONDS``.
+"""
+
+from __future__ import annotations
+
+import os
+
+from . import model
+from .kernels.sweep import STATS_FIELDS
+
+#: Trajectory RK4 steps per second and core (low, high) of the sweep kernel:
+#: 22-28 M per core for the 240-1443-point shipped studies with the tangent
+#: vector on 2 shared cores, up to 76 M without it for 10,000 trajectories
+#: (benchmarks/NOTES.md).
+STEPS_PER_S_PER_CORE = (2.0e7, 7.6e7)
+#: An rk45 period (rtol 1e-9) costs about this many rk4 periods at 256 steps
+#: (measured 2.60x, benchmarks/NOTES.md section 17).
+RK45_STEP_COST = 2.6
+#: Cost of a sweep with the tangent vector (Lyapunov exponent) against a plain one.
+LYAPUNOV_COST = (1.05, 1.3)
+#: Compile seconds per kernel variant on a cold cache: (plain, tangent).
+COMPILE_SECONDS = {"rk4": ((1.5, 2.0), (2.5, 3.0)), "rk45": ((4.0, 5.0), (7.0, 8.0))}
+#: Analysis time as a share of the sweep's kernel time, with refinement or
+#: Floquet multipliers on, and with classification alone.
+ANALYSIS_SHARE = (0.8, 0.95)
+CLASSIFY_SHARE = (0.0, 0.1)
+ANALYSIS_SECONDS = (0.2, 0.6)
+#: Start-up (imports, Taichi initialisation, writing the store) and report seconds.
+STARTUP_SECONDS = (2.0, 4.0)
+REPORT_SECONDS = (1.0, 3.0)
+
+#: Grids whose estimated memory exceeds this share of physical memory, or
+#: whose estimated run time exceeds MAX_SECONDS, are refused unless forced.
+MAX_MEMORY_SHARE = 0.5
+MAX_SECONDS = 7 * 24 * 3600.0
+
+#: Numbers (8 bytes each) held per trajectory besides its Poincaré samples:
+#: initial, final and tangent state, the parameter row, the window
+#: statistics, and the status, failure time and Lyapunov exponent.
+VALUES_PER_POINT = 3 * model.N_STATE + len(model.PARAM_NAMES) + len(STATS_FIELDS) + 3
+
+
+def _scale(pair, factor):
+    return (pair[0] * factor, pair[1] * factor)
+
+
+def _add(*pairs):
+    return (sum(p[0] for p in pairs), sum(p[1] for p in pairs))
+
+
+def trajectories(study) -> int:
+    """Trajectories of a run: the grid points, twice for a continuation both ways."""
+    integ = study.integration
+    return study.n_points * (2 if integ.mode == "continuation" and integ.direction == "both" else 1)
+
+
+def stages(study, cores: int = 1) -> dict:
+    """(low, high) seconds of each stage of a run of ``study`` (see module docs)."""
+    integ, analysis = study.integration, study.analysis
+    steps = float(trajectories(study)) * (integ.transient_periods + integ.record_periods) \
+        * integ.steps_per_period
+    cost = steps * (RK45_STEP_COST if integ.method == "rk45" else 1.0)
+    rate = _scale(STEPS_PER_S_PER_CORE, max(cores, 1))
+    kernel = (cost / rate[1], cost / rate[0])
+    if analysis.lyapunov:
+        kernel = (kernel[0] * LYAPUNOV_COST[0], kernel[1] * LYAPUNOV_COST[1])
+    plain, tangent = COMPILE_SECONDS[integ.method]
+    share = ANALYSIS_SHARE if analysis.refine or analysis.floquet else CLASSIFY_SHARE
+    return {
+        "startup": STARTUP_SECONDS,
+        "compile": _add(plain, tangent) if analysis.lyapunov else plain,
+        "kernel": kernel,
+        "analysis": _add((kernel[0] * share[0], kernel[1] * share[1]), ANALYSIS_SECONDS),
+        "report": REPORT_SECONDS,
+    }
+
+
+def estimate(study, cores: int = 1) -> dict:
+    """Grid size, RK steps (nominal for rk45), memory and the wall-time range
+    (``seconds_low``, ``seconds_high``; ``compile_seconds`` the compile part) of a
+    run of ``study`` on ``cores`` cores."""
+    integ = study.integration
+    n = trajectories(study)
+    periods = integ.transient_periods + integ.record_periods
+    parts = stages(study, cores)
+    low, high = _add(*parts.values())
+    return {
+        "trajectories": n,
+        "periods": periods,
+        "rk_steps": float(n) * periods * integ.steps_per_period,
+        "memory_bytes": n * 8 * (VALUES_PER_POINT + len(study.record) * integ.record_periods),
+        "seconds_low": low,
+        "seconds_high": high,
+        "compile_seconds": parts["compile"],
+        "stages": parts,
+    }
+
+
+def physical_memory() -> int:
+    """Bytes of physical memory (16 GiB when the system does not say)."""
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return 16 * 2**30
+
+
+def size_problem(study, cores: int = 1) -> str | None:
+    """Why ``run`` refuses ``study`` as too large (None: it does not): its
+    results would exceed MAX_MEMORY_SHARE of physical memory, or its estimated
+    time MAX_SECONDS."""
+    est = estimate(study, cores)
+    physical = physical_memory()
+    if est["memory_bytes"] <= MAX_MEMORY_SHARE * physical and est["seconds_low"] <= MAX_SECONDS:
+        return None
+    return (f"study '{study.name}' is too large: {est['trajectories']:.3g} trajectories, "
+            f"~{est['memory_bytes'] / 2**30:.1f} GiB of results (this machine has "
+            f"{physical / 2**30:.0f} GiB), ~{est['seconds_low'] / 3600:.1f}-"
+            f"{est['seconds_high'] / 3600:.1f} h here")

@@ -1,8 +1,12 @@
 """CLI subcommands: one module each, every command also a plain function.
 
-Each module has ``add_arguments(parser)`` and ``main(args) -> int``; the
-plain function beside them (``validate``, ``run``, ``point``, ``report``) is what ``main`` calls and
-what Python users and tests call in-process.
+Each module has ``HELP`` (the user-facing ``--help`` text: plain prose, no
+markup), ``add_arguments(parser)`` and ``main(args) -> int``. ``main`` parses
+nothing itself: it calls one plain function (``validate``, ``run``,
+``point``, ``report``, ``calibrate`` beside it, or
+:func:`bevel_taichi.regression.check`), which is also what Python users and
+tests call in-process, and prints. Nothing below the CLI imports this
+package.
 """
 
 COMMANDS = ("validate", "run", "point", "report", "check", "calibrate")

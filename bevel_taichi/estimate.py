@@ -117,6 +117,14 @@ def estimate(study, cores: int = 1) -> dict:
     }
 
 
+def cores() -> int:
+    """Threads a run uses: ``BEVEL_TAICHI_THREADS``, else the machine's cores."""
+    try:
+        return max(int(os.environ.get("BEVEL_TAICHI_THREADS", 0)), 0) or os.cpu_count() or 1
+    except ValueError:
+        return os.cpu_count() or 1
+
+
 def physical_memory() -> int:
     """Bytes of physical memory (16 GiB when the system does not say)."""
     try:

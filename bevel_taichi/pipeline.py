@@ -38,9 +38,9 @@ def _progress_bar(total: int, initial: int, quiet: bool, label: str):
 
 def guard_size(study, force: bool) -> None:
     """Refuse an absurd grid before anything is allocated (unless ``force``)."""
-    from .estimate import size_problem
+    from .estimate import cores, size_problem
 
-    problem = size_problem(study, os.cpu_count() or 1)
+    problem = size_problem(study, cores())
     if problem is not None and not force:
         raise InputError(f"{problem}; shrink the grid or pass --force")
 

@@ -4,10 +4,8 @@ or too large), print its grid, method, work and the time range of
 
 from __future__ import annotations
 
-import os
-
 from ..errors import InputError
-from ..estimate import estimate, size_problem
+from ..estimate import cores, estimate, size_problem
 from ..spec import Study, load_study
 
 HELP = """\
@@ -27,11 +25,10 @@ def validate(path) -> tuple[Study, dict]:
     """Load and validate ``path``; return the study and its work estimate.
     InputError when run would refuse the grid as too large."""
     study = load_study(path)
-    cores = os.cpu_count() or 1
-    problem = size_problem(study, cores)
+    problem = size_problem(study, cores())
     if problem is not None:
         raise InputError(f"{path}: {problem}; run refuses it (unless --force): shrink the grid")
-    return study, estimate(study, cores)
+    return study, estimate(study, cores())
 
 
 def _method(study: Study) -> str:
@@ -59,9 +56,9 @@ def main(args) -> int:
     steps = (f"{est['trajectories'] * est['periods']:.3g} trajectory periods"
              if study.integration.method == "rk45" else f"{est['rk_steps']:.3g} RK steps")
     print(f"  work     {steps}, ~{est['memory_bytes'] / 2**20:.1f} MiB of results")
-    stages = est["stages"]
+    stages, n = est["stages"], cores()
     print(f"  time     ~{_range((est['seconds_low'], est['seconds_high']))} s here "
-          f"({os.cpu_count() or 1} cores): kernels {_range(stages['kernel'])} s, "
+          f"({n} core{'s' if n != 1 else ''}): kernels {_range(stages['kernel'])} s, "
           f"compiling {_range(stages['compile'])} s on first use, analysis {_range(stages['analysis'])} s, "
           f"report {_range(stages['report'])} s")
     print(f"  hash     {study.hash[:16]}")

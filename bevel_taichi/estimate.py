@@ -7,7 +7,7 @@ The time is the sum of ranges for each stage of a run on a cold kernel cache:
   initialising Taichi, writing results.zarr;
 * compilation (``COMPILE_SECONDS``): each kernel variant the run needs, the
   plain one always and its tangent variant when ``analysis.lyapunov`` is on
-  (Taichi caches them, so a second run loads them in 0.3-0.6 s instead);
+  (Taichi caches them, so a later run loads them in ``CACHED_COMPILE_SECONDS``);
 * the sweep's kernel time: RK steps over ``STEPS_PER_S_PER_CORE`` times the
   cores, an rk45 period costing ``RK45_STEP_COST`` rk4 periods at the same
   steps per period and the tangent vector ``LYAPUNOV_COST`` times;
@@ -41,6 +41,9 @@ RK45_STEP_COST = 2.6
 LYAPUNOV_COST = (1.05, 1.3)
 #: Compile seconds per kernel variant on a cold cache: (plain, tangent).
 COMPILE_SECONDS = {"rk4": ((1.5, 2.0), (2.5, 3.0)), "rk45": ((4.0, 5.0), (7.0, 8.0))}
+#: Seconds to load the kernels from Taichi's cache instead (1.0-2.2 s measured
+#: for both rk4 variants of the shipped studies on 2 shared cores).
+CACHED_COMPILE_SECONDS = (0.5, 2.0)
 #: Analysis time as a share of the sweep's kernel time, with refinement or
 #: Floquet multipliers on, and with classification alone.
 ANALYSIS_SHARE = (0.8, 0.95)
@@ -98,13 +101,15 @@ def stages(study, cores: int = 1) -> dict:
 
 def estimate(study, cores: int = 1) -> dict:
     """Grid size, RK steps (nominal for rk45), memory and the wall-time range
-    (``seconds_low``, ``seconds_high``; ``compile_seconds`` the compile part) of a
-    run of ``study`` on ``cores`` cores."""
+    of a run of ``study`` on ``cores`` cores: ``seconds_low``/``seconds_high``
+    on a cold kernel cache, ``cached_low``/``cached_high`` once Taichi has
+    cached the kernels; ``stages`` holds each stage's range."""
     integ = study.integration
     n = trajectories(study)
     periods = integ.transient_periods + integ.record_periods
     parts = stages(study, cores)
     low, high = _add(*parts.values())
+    cached = _add(*(v for k, v in parts.items() if k != "compile"), CACHED_COMPILE_SECONDS)
     return {
         "trajectories": n,
         "periods": periods,
@@ -112,7 +117,8 @@ def estimate(study, cores: int = 1) -> dict:
         "memory_bytes": n * 8 * (VALUES_PER_POINT + len(study.record) * integ.record_periods),
         "seconds_low": low,
         "seconds_high": high,
-        "compile_seconds": parts["compile"],
+        "cached_low": cached[0],
+        "cached_high": cached[1],
         "stages": parts,
     }
 

@@ -331,6 +331,8 @@ def test_validate_prints_a_time_range_with_its_stages(capsys, tiny):
     assert "compiling" in out and "report" in out and f"{STEPS} steps/period" in out
     est = estimate(load_study(tiny), 2)
     assert 0 < est["seconds_low"] <= est["seconds_high"]
+    assert 0 < est["cached_low"] <= est["cached_high"] and est["cached_high"] < est["seconds_high"]
+    assert re.search(r"~[\d.]+-[\d.]+ s once Taichi has cached the kernels", out), out
     for low, high in est["stages"].values():
         assert 0 <= low <= high
 

@@ -14,10 +14,11 @@ Check a study spec without running it.
 Prints every problem of an invalid spec (one FILE:LINE:COL: key: message line
 each) and exits 2, as run would. A valid spec's grid size, integration
 method, work (RK steps, memory of the results) and the wall time a run on
-this machine is expected to take are printed: a range, from the start of the
-command to the written report, with Taichi's kernels compiled on first use
-(a second run loads them from its cache). A grid so large that run would
-refuse it is reported as such and exits 2.
+this machine is expected to take are printed: a range from the start of the
+command to the written report, first with Taichi compiling the kernels the
+study needs, then once Taichi has cached them, and the range of each stage
+(kernels, compilation, analysis, report, start-up). A grid so large that run
+would refuse it is reported as such and exits 2.
 """
 
 
@@ -57,9 +58,11 @@ def main(args) -> int:
              if study.integration.method == "rk45" else f"{est['rk_steps']:.3g} RK steps")
     print(f"  work     {steps}, ~{est['memory_bytes'] / 2**20:.1f} MiB of results")
     stages, n = est["stages"], cores()
-    print(f"  time     ~{_range((est['seconds_low'], est['seconds_high']))} s here "
-          f"({n} core{'s' if n != 1 else ''}): kernels {_range(stages['kernel'])} s, "
-          f"compiling {_range(stages['compile'])} s on first use, analysis {_range(stages['analysis'])} s, "
-          f"report {_range(stages['report'])} s")
+    print(f"  time     ~{_range((est['seconds_low'], est['seconds_high']))} s here on {n} "
+          f"core{'s' if n != 1 else ''} (~{_range((est['cached_low'], est['cached_high']))} s once "
+          f"Taichi has cached the kernels)")
+    print(f"           kernels {_range(stages['kernel'])} s, compiling {_range(stages['compile'])} s, "
+          f"analysis {_range(stages['analysis'])} s, report {_range(stages['report'])} s, "
+          f"start-up {_range(stages['startup'])} s")
     print(f"  hash     {study.hash[:16]}")
     return 0

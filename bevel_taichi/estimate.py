@@ -30,7 +30,7 @@ from . import model
 from .kernels.sweep import STATS_FIELDS
 
 #: Trajectory RK4 steps per second and core (low, high) of the sweep kernel:
-#: 22-28 M per core for the 240-1443-point shipped studies with the tangent
+#: 22-32 M per core for the 240-1443-point shipped studies with the tangent
 #: vector on 2 shared cores, up to 76 M without it for 10,000 trajectories
 #: (benchmarks/NOTES.md).
 STEPS_PER_S_PER_CORE = (2.0e7, 7.6e7)

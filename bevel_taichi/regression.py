@@ -402,7 +402,7 @@ def measure(study, out: Path) -> dict:
     from .pipeline import guard_size, run_study
 
     guard_size(study, False)
-    run_study(study, out, force=True)
+    run_study(study, out, force=True, report=False)   # check renders the report once, with the check
     return stored_summary(out, study)
 
 
@@ -417,18 +417,23 @@ def check_record(out: Path, *, study, reference: Path | None, rows: Sequence[Row
                   "difference": r.difference, "tolerance": r.tolerance, "status": r.status} for r in rows],
     }
     target, tmp = out / CHECK_RECORD, out / f".{CHECK_RECORD}.tmp"
+    store.claim(out, CHECK_RECORD, by="check")
     try:
         tmp.write_text(json.dumps(body, indent=2, allow_nan=False) + "\n", encoding="utf-8")
         os.replace(tmp, target)
     except OSError as exc:
         raise RunError(f"cannot write {target}: {exc.strerror or exc}") from None
-    store.claim(out, CHECK_RECORD)
     return target
 
 
-def _write_junit(path, rows: Sequence[Row], suite: str, seconds: float) -> None:
+def _write_junit(path, rows: Sequence[Row], suite: str, seconds: float, out: Path) -> None:
+    """Write the JUnit XML to ``path``; claimed as the tool's when it lies in
+    the results directory ``out`` (so a later run may replace it)."""
     tree = junit(rows, suite=suite, seconds=seconds)
+    rel = Path(os.path.relpath(Path(path).resolve(), out.resolve()))
     try:
+        if rel.parts[0] != "..":
+            store.claim(out, rel.as_posix(), by="check")
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         tree.write(path, encoding="utf-8", xml_declaration=True)
     except OSError as exc:
@@ -483,7 +488,7 @@ def check(study, out, *, reference=None, results=None, junit_path=None, update: 
     points = expectations(expected) if expected is not None else []
     rows = compare(points, measured, kinds=None if expected is None else expected.kinds, line_keys=keys)
     if junit_path is not None:
-        _write_junit(junit_path, rows, study.name, time.perf_counter() - t0)
+        _write_junit(junit_path, rows, study.name, time.perf_counter() - t0, where)
     if update:
         _update(reference, study, expected, measured, rows)
     check_record(where, study=study, reference=reference, rows=rows)

@@ -430,7 +430,3 @@ def existing_hash(out: str | os.PathLike) -> str | None:
         return json.loads((Path(out) / SUMMARY).read_text()).get("spec_hash")
     except (OSError, ValueError):
         return None
-
-
-def claim(out: str | os.PathLike, *relative_paths: str) -> None:
-    """Record paths the tool wrote in OUT."""

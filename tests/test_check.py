@@ -15,6 +15,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
+from bevel_taichi import store
 from bevel_taichi.cli import main
 from bevel_taichi.regression import CAPTURE, Expected, compare, exit_code, table
 from bevel_taichi.spec import load_study
@@ -283,3 +284,15 @@ def test_run_of_a_study_with_expectations_reports_them(base, tmp_path):
     assert row["status"] == "moved" and row["difference"] == pytest.approx(-0.005, abs=2e-4)
     html = (out / "report.html").read_text()
     assert "Expected against measured" in html and "moved" in html
+
+
+def test_a_junit_file_inside_the_results_is_the_tools_on_the_next_run(base, tmp_path, capsys):
+    """The README's test command writes the JUnit XML into check's own results
+    directory; running it twice must not find a file the tool did not write."""
+    spec, out = base["study"], tmp_path / "out"
+    for _ in range(2):
+        rc = main(["check", str(spec), "--reference", str(base["ref"]), "-o", str(out),
+                   "--junit", str(out / "junit.xml")])
+        assert rc == 0, capsys.readouterr().err
+    assert "junit.xml" in store.owned(out) and "check.json" in store.owned(out)
+    assert store.foreign(out) == []

@@ -50,12 +50,23 @@ def describe(result) -> list[str]:
     return lines
 
 
+HELP = """Analyse one point of a study in depth.
+
+Integrates the study's model at mesh frequency --omega (other parameters from
+the spec, overridden with --set) and writes OUT/point_<tag>.npz (time history,
+Poincaré samples, amplitude spectrum), OUT/point_<tag>.json (motion, impact
+class, Lyapunov spectrum, Kaplan-Yorke dimension) and the page
+OUT/point_<tag>.html with its figure.
+"""
+
+
 def add_arguments(parser) -> None:
     parser.add_argument("study", help="study spec (YAML): integration settings and base parameters")
-    parser.add_argument("--omega", type=float, required=True, help="mesh frequency of the point")
+    parser.add_argument("--omega", type=float, required=True, metavar="W",
+                        help="mesh frequency omega of the point (dimensionless)")
     parser.add_argument("--set", action="append", metavar="KEY=VALUE", dest="sets",
                         help="override a model parameter other than omega (repeatable)")
-    parser.add_argument("-o", "--out", help="output directory (default: as for run)")
+    parser.add_argument("-o", "--out", help="output directory (default: the spec's output, else runs/<name>/)")
 
 
 def main(args) -> int:

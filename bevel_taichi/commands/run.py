@@ -11,6 +11,17 @@ from ..pipeline import complete, run_study
 from ..spec import Study, load_study
 from ..store import SUMMARY
 
+HELP = """Run a parameter study: integrate every grid point and analyse the results.
+
+Integrates one trajectory per grid point of the spec's sweep, classifies its
+motion (P1, P2, ..., QP, CH, DIV), computes Floquet multipliers and the largest
+Lyapunov exponent where the spec asks, locates and refines the bifurcation
+points along omega, and writes OUT/results.zarr, OUT/summary.json and the
+report OUT/report.html. Finished chunks are kept in OUT/.work, so an
+interrupted run resumes when the same command is run again. The tool replaces
+only what it wrote: a directory holding other files is refused.
+"""
+
 
 def default_out(study: Study) -> Path:
     """The spec's ``output`` if it has one, else ``runs/<name>`` in the CWD."""
@@ -47,7 +58,8 @@ def add_arguments(parser) -> None:
                         help="move results of another spec in OUT to OUT.previous-<hash> instead of "
                              "replacing them")
     parser.add_argument("--executor", choices=("local", "dask"), help="where chunks run (default: the spec's)")
-    parser.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT (default: a LocalCluster)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="Dask scheduler address (needs --executor dask; default: a LocalCluster)")
     parser.add_argument("--chunk", type=int, dest="chunk_trajectories", metavar="N",
                         help="trajectories per chunk (default: automatic)")
 

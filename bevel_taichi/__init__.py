@@ -7,12 +7,11 @@ one trajectory per grid point; the results land in ``OUT/results.zarr`` and
     import bevel_taichi as bt
     study = bt.load_study("studies/quickstart.yaml")
     ds = bt.run_study(study, out="runs/quickstart")   # xarray.Dataset
+    ds.attrs["summary"]["bifurcations"]                # summary.json's content, also without out
 
 ``bt.init(arch=...)`` chooses the Taichi backend (default: the study's arch,
 cpu unless it says otherwise); nothing initialises Taichi at import time.
 """
-
-__version__ = "0.1.0"
 
 import os as _os
 
@@ -20,13 +19,14 @@ import os as _os
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 _os.environ.setdefault("TI_LOG_LEVEL", "warn")
 
+from ._version import __version__  # noqa: E402
 from .engine import init  # noqa: E402
 from .errors import BevelError, InputError, RunError, SpecError  # noqa: E402
 from .model import DEFAULTS, PARAM_NAMES, PhysicalData  # noqa: E402
-from .pipeline import run_study  # noqa: E402
+from .pipeline import RunInterrupted, run_study  # noqa: E402
 from .spec import Study, load_study  # noqa: E402
 
 __all__ = [
     "BevelError", "DEFAULTS", "InputError", "PARAM_NAMES", "PhysicalData", "RunError",
-    "SpecError", "Study", "init", "load_study", "run_study", "__version__",
+    "RunInterrupted", "SpecError", "Study", "init", "load_study", "run_study", "__version__",
 ]

@@ -186,15 +186,17 @@ def spectrum_at(study, row: np.ndarray, periods: int) -> dict:
 def spectra(study) -> list[dict]:
     """Full Lyapunov spectra at the points of ``analysis.spectrum_at``: the
     named values, the first value of every other sweep axis, the study's base
-    parameters for the rest."""
+    parameters for the rest; each with its motion class and the largest
+    exponent over the recorded window (``lle``) that class comes from."""
     out = []
     for where in study.analysis.spectrum_at:
         values = {k: float(v[0]) for k, v in study.axes.items()}
         values.update({k: float(v) for k, v in where.items()})
         row = np.array([{**study.base_parameters, **values}[n] for n in model.PARAM_NAMES])
         point = spectrum_at(study, row, study.analysis.spectrum_periods)
+        lle = float(point["run"]["lle"][0])
         out.append({**values, "exponents": point["exponents"], "kaplan_yorke": point["kaplan_yorke"],
-                    "motion": point["motion"]})
+                    "motion": point["motion"], "lle": lle if np.isfinite(lle) else None})
     return out
 
 

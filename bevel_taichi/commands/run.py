@@ -1,4 +1,4 @@
-"""``bevel-taichi run STUDY.yaml [-o OUT] [--arch ...] [--quiet] [--no-report]``."""
+"""``bevel-taichi run STUDY.yaml [-o OUT] [--arch ...] [--quiet] [--no-report] [--keep-previous]``."""
 
 from __future__ import annotations
 
@@ -7,31 +7,35 @@ from pathlib import Path
 
 from ..engine import ARCHS
 from ..errors import InputError
-from ..pipeline import run_study
-from ..spec import Study, load_study
+from ..pipeline import complete, run_study
+from ..spec import load_study
 from ..store import SUMMARY
 
+HELP = """Run a parameter study: integrate every grid point and analyse the results.
 
-def default_out(study: Study) -> Path:
-    """The spec's ``output`` if it has one, else ``runs/<name>`` in the CWD."""
-    return study.output_dir or Path("runs") / study.name
+Integrates one trajectory per grid point of the spec's sweep, classifies its
+motion (P1, P2, ..., QP, CH, DIV), computes Floquet multipliers and the largest
+Lyapunov exponent where the spec asks, locates and refines the bifurcation
+points along omega, and writes OUT/results.zarr, OUT/summary.json and the
+report OUT/report.html. Finished chunks are kept in OUT/.work, so an
+interrupted run resumes when the same command is run again. The tool replaces
+only what it wrote: a directory holding other files is refused.
+"""
 
 
 def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report: bool = True,
-        **options) -> Path:
-    """Run the study at ``path`` into ``out`` (default :func:`default_out`)
-    and, unless ``report`` is false, write ``out/report.html``; return the
-    results directory. ``options`` go to
-    :func:`~bevel_taichi.pipeline.run_study` (resume, force, executor,
-    scheduler, chunk_trajectories)."""
+        **options) -> tuple[Path, bool]:
+    """Run the study at ``path`` into ``out`` (default: ``study.results_dir``),
+    writing ``out/report.html`` unless ``report`` is false; return the
+    results directory and whether anything was run (``--resume`` over
+    complete results runs nothing). ``options`` go to
+    :func:`~bevel_taichi.pipeline.run_study` (resume, force, keep_previous,
+    executor, scheduler, chunk_trajectories)."""
     study = load_study(path)
-    out = Path(out) if out is not None else default_out(study)
-    run_study(study, out, arch=arch, quiet=quiet, **options)
-    if report:
-        from .report import report as write_report
-
-        write_report(out)
-    return out
+    out = Path(out) if out is not None else study.results_dir
+    ran = not (options.get("resume") and complete(out, study))
+    run_study(study, out, arch=arch, quiet=quiet, report=report, **options)
+    return out, ran
 
 
 def add_arguments(parser) -> None:
@@ -44,9 +48,13 @@ def add_arguments(parser) -> None:
     parser.add_argument("--resume", action="store_true",
                         help="keep complete results of this spec in OUT (a partial run always resumes)")
     parser.add_argument("--force", action="store_true",
-                        help="replace results of another spec in OUT; run grids the size guard refuses")
+                        help="run a grid the size guard refuses (estimated memory or time too large)")
+    parser.add_argument("--keep-previous", action="store_true",
+                        help="move results of another spec in OUT to OUT.previous-<hash> instead of "
+                             "replacing them")
     parser.add_argument("--executor", choices=("local", "dask"), help="where chunks run (default: the spec's)")
-    parser.add_argument("--scheduler", help="Dask scheduler address, tcp://HOST:PORT (default: a LocalCluster)")
+    parser.add_argument("--scheduler", metavar="tcp://HOST:PORT",
+                        help="Dask scheduler address (needs --executor dask; default: a LocalCluster)")
     parser.add_argument("--chunk", type=int, dest="chunk_trajectories", metavar="N",
                         help="trajectories per chunk (default: automatic)")
 
@@ -54,10 +62,14 @@ def add_arguments(parser) -> None:
 def main(args) -> int:
     if args.chunk_trajectories is not None and args.chunk_trajectories < 1:
         raise InputError(f"--chunk must be >= 1 (got {args.chunk_trajectories})")
-    out = run(args.study, args.out, arch=args.arch, quiet=args.quiet, report=args.report,
-              resume=args.resume, force=args.force, executor=args.executor,
-              scheduler=args.scheduler, chunk_trajectories=args.chunk_trajectories)
+    out, ran = run(args.study, args.out, arch=args.arch, quiet=args.quiet, report=args.report,
+                   resume=args.resume, force=args.force, keep_previous=args.keep_previous,
+                   executor=args.executor, scheduler=args.scheduler,
+                   chunk_trajectories=args.chunk_trajectories)
     s = json.loads((out / SUMMARY).read_text())
+    if not ran:
+        print(f"nothing was run: {out} already holds the complete results of this spec "
+              f"(hash {s['spec_hash'][:12]})")
     rate = f"{s['steps_per_s'] / 1e6:.1f} M RK steps/s" if s["steps_per_s"] else "n/a"
     print(f"{s['study']}: {s['trajectories']} trajectories on {s['arch']} in {s['seconds']:.2f} s "
           f"kernel time ({rate}; compile {s['compile_seconds']:.1f} s), {s['diverged']} diverged")

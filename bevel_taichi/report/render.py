@@ -13,9 +13,14 @@ The report shows what the results contain. Optional inputs, used when present:
   and ``motion`` (class labels "P1", "P2", ..., "QP", "CH", "DIV");
 - summary keys ``bifurcations`` (list of {kind, omega, omega_lo, omega_hi,
   from, to, direction, <other axis>: value}), ``expect`` (list of {kind,
-  omega_expected, omega_measured, difference, status}), ``spectra`` (list of
-  {<parameter>: value, ..., exponents: [14 floats], kaplan_yorke, motion}),
+  omega_expected, omega_measured, difference, status, <line keys>}),
+  ``spectra`` (list of {<parameter>: value, ..., exponents: [14 floats],
+  kaplan_yorke, motion, lle}: the spectrum over spectrum_periods, the motion
+  class and the largest exponent ``lle`` over the recorded window),
   ``created`` (ISO date of the run; else summary.json's modification time);
+- ``OUT/check.json`` from ``bevel-taichi check`` ({study, spec_hash,
+  reference, passed, rows: [{kind, line: {...}, expected, measured,
+  difference, tolerance, status}]}): the "Regression check" section;
 - stored trajectories: the entries of summary ``points`` (list of
   {"omega": w, "data": "points/....npz", <other parameter>: value, ...}) and
   every ``OUT/point_*.json`` that ``bevel-taichi point`` writes
@@ -31,8 +36,9 @@ The report shows what the results contain. Optional inputs, used when present:
                               multiples of T = 2π/ω inside ``t``)
   ``poincare_t``              (m,) sample times (optional, see above)
   ``freq``, ``amplitude``     single-sided amplitude spectrum of x_n, frequency
-                              in multiples of ω/2π (optional; else computed
-                              here with a Hann window)
+                              in multiples of the mesh frequency ω/2π, Hann
+                              window (optional; else computed here the same
+                              way, by bevel_taichi.point.amplitude_spectrum)
   ==========================  ===================================================
 """
 
@@ -45,8 +51,6 @@ import itertools
 import json
 import math
 import os
-import shutil
-import tempfile
 from importlib import resources
 from pathlib import Path
 
@@ -54,9 +58,12 @@ import jinja2
 import numpy as np
 import yaml
 
-from .. import __version__, store
+from .. import store
+from .._version import __version__
+from ..files import write_atomic
 from ..errors import InputError, RunError
 from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
+from ..point import amplitude_spectrum
 from ..spec import load_study
 from . import figures
 
@@ -71,7 +78,11 @@ MAX_STACKED_WITH_MAPS = 3
 MAP_THRESHOLD = 6
 MAX_MAPS = 4
 MAX_LISTED_DIVERGED = 50
-_SPECTRUM_KEYS = ("exponents", "kaplan_yorke", "motion")
+#: Rows of the located-points table shown before the rest fold into a disclosure.
+MAX_LOCATED_SHOWN = 20
+#: Written by ``bevel-taichi check``; the report shows it when present.
+CHECK = "check.json"
+_SPECTRUM_KEYS = ("exponents", "kaplan_yorke", "motion", "lle")
 #: Keys the tables read from summary entries (absent ones show as '—').
 _MARK_KEYS = ("kind", "omega", "omega_lo", "omega_hi", "from", "to", "direction")
 _EXPECT_KEYS = ("kind", "omega_expected", "omega_measured", "difference", "status")
@@ -198,7 +209,8 @@ def _axis_effects(ds, x: str, others: list[str], f_g) -> list[dict]:
     """Per other axis with several values: mean x_n RMS, x_n peak-to-peak and
     F RMS per value (over the points where no value of that axis diverged),
     their change against the first value, the peak dynamic load factor, and
-    a sentence saying how mean F RMS moves with the axis."""
+    a sentence with the overall change of mean F RMS and its trend (the
+    per-value numbers are in the table only)."""
     ok = ~ds["diverged"]
     quantities = {"x_n_rms": ds["x_n_rms"], "x_n_pp": ds["x_n_max"] - ds["x_n_min"], "F_rms": ds["F_rms"]}
     dlf = ds["F_max"] / f_g
@@ -219,9 +231,7 @@ def _axis_effects(ds, x: str, others: list[str], f_g) -> list[dict]:
                  else "does not change monotonically")
         sentence = (f"Mean {SYMBOLS['F']} RMS over {SYMBOLS.get(x, x)} changes by {pct(change['F_rms'][-1])} from "
                     f"{sym} = {num(values[0])} ({num(f[0])}) to {sym} = {num(values[-1])} ({num(f[-1])}); "
-                    f"it {trend} with {sym} ("
-                    + ", ".join(f"{sym} = {num(values[i])}: {pct(change['F_rms'][i])}" for i in range(1, values.size))
-                    + ").")
+                    f"it {trend} with {sym}" + (" (each value in the table)." if values.size > 2 else "."))
         if axis == "xi_p":
             pp = change["x_n_pp"][-1]
             sentence += (f" Higher mesh damping {'lowers' if pp < 0 else 'does not lower'} the vibration amplitude "
@@ -240,6 +250,21 @@ def _by_line(marks: list[dict], others: list[str]) -> list[dict]:
     return [{"line": line, "rows": rows} for line, rows in groups.items()]
 
 
+def _fold(groups: list[dict], shown: int = MAX_LOCATED_SHOWN) -> dict:
+    """Split the grouped rows after the first ``shown`` rows: {"head": groups,
+    "rest": groups, "n_rest": rows folded, "n_lines"}; a group cut in two
+    repeats its line in the rest."""
+    head, rest, n = [], [], 0
+    for g in groups:
+        take = max(0, min(len(g["rows"]), shown - n))
+        if take:
+            head.append({"line": g["line"], "rows": g["rows"][:take]})
+        if take < len(g["rows"]):
+            rest.append({"line": g["line"], "rows": g["rows"][take:]})
+        n += take
+    return {"head": head, "rest": rest, "n_rest": sum(len(g["rows"]) for g in rest), "n_lines": len(groups)}
+
+
 def _diverged(ds) -> dict:
     codes = json.loads(ds.attrs.get("status_codes", "{}"))
     flat = ds["diverged"].values.ravel()
@@ -256,21 +281,79 @@ def _diverged(ds) -> dict:
     return {"count": int(idx.size), "total": int(flat.size), "rows": rows}
 
 
-def _spectra(summary: dict) -> dict | None:
+def _disagrees(motion, lam1, threshold: float) -> bool:
+    """True when the spectrum's first exponent and the motion class tell
+    different stories: CH with λ₁ <= threshold, or a periodic or
+    quasi-periodic class with λ₁ > threshold (the classification's rule)."""
+    if lam1 is None or not motion or motion == "DIV":
+        return False
+    return (lam1 > threshold) != (motion == "CH")
+
+
+def _spectra(summary: dict, study) -> dict | None:
+    """The spectra table: each row's parameters, the motion class with the
+    largest exponent it was classified by (over the recorded window, when
+    the summary holds it), the spectrum (over spectrum_periods), and a flag
+    where the spectrum's λ₁ and the class disagree."""
     spectra = summary.get("spectra")
     if not spectra:
         return None
     params = [k for k in spectra[0] if k not in _SPECTRUM_KEYS]
-    rows = [{"params": [s.get(k) for k in params], "exponents": list(s.get("exponents") or []),
-             "sum": float(np.sum(s.get("exponents") or [np.nan])), "kaplan_yorke": s.get("kaplan_yorke"),
-             "motion": s.get("motion")} for s in spectra]
-    return {"params": [SYMBOLS.get(k, k) for k in params], "rows": rows}
+    threshold = study.analysis.chaos_threshold
+    rows = []
+    for s in spectra:
+        exps = list(s.get("exponents") or [])
+        rows.append({"params": [s.get(k) for k in params], "exponents": exps, "lle": s.get("lle"),
+                     "sum": float(np.sum(exps or [np.nan])), "kaplan_yorke": s.get("kaplan_yorke"),
+                     "motion": s.get("motion"),
+                     "flag": _disagrees(s.get("motion"), exps[0] if exps else None, threshold)})
+    return {"params": [SYMBOLS.get(k, k) for k in params], "rows": rows,
+            "record_periods": study.integration.record_periods,
+            "spectrum_periods": study.analysis.spectrum_periods, "threshold": threshold,
+            "has_lle": any(r["lle"] is not None for r in rows), "flagged": any(r["flag"] for r in rows)}
+
+
+def _line_label(line: dict) -> str:
+    """``ξₚ = 1, down``: a line's other-axis values, and its direction."""
+    return ", ".join(str(v) if k == "direction" else f"{SYMBOLS.get(k, k)} = {num(v)}"
+                     for k, v in line.items()) or "—"
+
+
+def _expect(summary: dict, line_keys: list[str]) -> list[dict]:
+    """Rows of the expected-against-measured table, each with its line label."""
+    return [{**dict.fromkeys(_EXPECT_KEYS), **e, "line": _line_label({k: e[k] for k in line_keys if k in e})}
+            for e in summary.get("expect") or []]
+
+
+def _check(out: Path, spec_hash: str | None) -> dict | None:
+    """OUT/check.json as the report shows it (None when absent): verdict,
+    reference, rows with their line labels; ``error`` when it cannot be read,
+    ``stale`` when it checked another spec than the results'."""
+    path = out / CHECK
+    if not path.is_file():
+        return None
+    try:
+        body = json.loads(path.read_text(encoding="utf-8"))
+        rows = body.get("rows") if isinstance(body, dict) else None
+        if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+            raise ValueError("expected an object with a list of row objects under 'rows'")
+    except (OSError, ValueError) as exc:
+        return {"error": f"{CHECK} could not be read ({exc}); run bevel-taichi check again to rewrite it"}
+    passed = bool(body.get("passed", all(r.get("status") == "ok" for r in rows)))
+    return {"error": None, "passed": passed, "reference": body.get("reference"), "spec_hash": body.get("spec_hash"),
+            "stale": bool(body.get("spec_hash")) and spec_hash is not None and body.get("spec_hash") != spec_hash,
+            "rows": [{"kind": r.get("kind"),
+                      "line": _line_label(r["line"] if isinstance(r.get("line"), dict) else {}),
+                      **{k: r.get(k) for k in ("expected", "measured", "difference", "tolerance")},
+                      "status": r.get("status") or "—"} for r in rows]}
 
 
 def point_data(arrays, omega: float) -> dict:
     """Arrays of one stored trajectory (npz keys in the module docstring),
-    completed with its Poincaré samples and the Hann-windowed amplitude
-    spectrum of x_n (frequency as a multiple of ω/2π)."""
+    completed with its Poincaré samples and, when it has none, the amplitude
+    spectrum of x_n by :func:`bevel_taichi.point.amplitude_spectrum` (Hann
+    window, frequency in multiples of the mesh frequency ω/2π), the
+    convention ``bevel-taichi point`` stores."""
     t = np.asarray(arrays["t"], float)
     out = {k: np.asarray(arrays[k], float) for k in ("t", "x_n", "v_n", "F") if k in arrays}
     if "poincare_x_n" in arrays and "poincare_v_n" in arrays:
@@ -285,9 +368,7 @@ def point_data(arrays, omega: float) -> dict:
         return out
     uniform = np.linspace(t[0], t[-1], t.size)
     x = np.interp(uniform, t, out["x_n"])
-    window = np.hanning(t.size)
-    out["amplitude"] = 2.0 * np.abs(np.fft.rfft((x - x.mean()) * window)) / window.sum()
-    out["order"] = np.fft.rfftfreq(t.size, uniform[1] - uniform[0]) / (omega / (2 * np.pi))
+    out["order"], out["amplitude"] = amplitude_spectrum(x, uniform[1] - uniform[0], omega)
     return out
 
 
@@ -332,8 +413,9 @@ def _maps(ds, x: str, others: list[str], figs: _Figures) -> list[dict]:
     return maps
 
 
-def _points(out: Path, summary: dict, figs: _Figures) -> list[dict]:
-    """One 2x2 figure per stored trajectory; a note for a missing data file."""
+def _points(out: Path, summary: dict, figs: _Figures, b: float) -> list[dict]:
+    """One 2x2 figure per stored trajectory (backlash lines at the point's b,
+    else the study's ``b``); a note for a missing data file."""
     points = []
     for i, p in enumerate(_point_entries(out, summary)):
         values = {k: p[k] for k in sorted((k for k in PARAM_NAMES if k in p), key=lambda k: k != "omega")}
@@ -345,7 +427,7 @@ def _points(out: Path, summary: dict, figs: _Figures) -> list[dict]:
             data = point_data(arrays, float(p["omega"] if "omega" in p else arrays["omega"]))
         facts = "; ".join(fmt.format(p[k] if isinstance(p[k], str) else num(p[k]))
                           for k, fmt in _POINT_FACTS if p.get(k) is not None)
-        fig = figs.add(f"point_{i + 1}", figures.point(data, title),
+        fig = figs.add(f"point_{i + 1}", figures.point(data, title, b=float(p.get("b", b))),
                        f"Trajectory at {title}{' (' + facts + ')' if facts else ''}: time history, phase "
                        f"portrait, Poincaré map, amplitude spectrum", f"trajectory at {title}")
         points.append({"title": title, "figure": fig, "missing": None})
@@ -372,10 +454,11 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     marks = [{**m, "n": i + 1} for i, m in enumerate(summary.get("bifurcations") or [])]
     lines = _lines(ds, x, axes, marks if x == "omega" else [])
     others = [a for a in axes if a != x]
+    line_keys = others + (["direction"] if "direction" in ds.dims else [])
     dense = bool(others) and max(ds.sizes[a] for a in others) > MAP_THRESHOLD
     shown = _thin(lines, MAX_STACKED_WITH_MAPS if dense else MAX_STACKED)
     thinned = "" if len(shown) == len(lines) else f" ({len(shown)} of {len(lines)} lines, evenly spaced)"
-    base_fg = study.base_parameters["f_g"]
+    base_fg, base_b = study.base_parameters["f_g"], study.base_parameters["b"]
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
     figs = _Figures()
@@ -394,35 +477,49 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "spec": json.loads(ds.attrs["spec"]),
         "parameters": _parameters(study),
         "x": x,
-        "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": _points(out, summary, figs),
+        "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": _points(out, summary, figs, base_b),
         "effects": _axis_effects(ds, x, others, f_g),
         "peak_dlf": _peak_dlf(ds, axes, f_g), "f_g": None if "f_g" in ds.dims else base_fg,
-        "bifurcations": _by_line(marks, others), "n_bifurcations": len(marks),
+        "bifurcations": _fold(_by_line(marks, others)), "n_bifurcations": len(marks),
         "by_direction": "direction" in ds.dims,
-        "expect": [{**dict.fromkeys(_EXPECT_KEYS), **e} for e in summary.get("expect") or []],
-        "spectra": _spectra(summary),
+        "show_line": bool(line_keys),
+        "expect": _expect(summary, line_keys),
+        "check": _check(out, ds.attrs.get("spec_hash")),
+        "spectra": _spectra(summary, study),
         "diverged": _diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds,
     }
     return ctx, figs.png
 
 
-def _replace_dir(target: Path, files: dict[str, bytes]) -> None:
-    tmp = Path(tempfile.mkdtemp(prefix=".figures-", dir=target.parent))
-    tmp.chmod(0o755)   # mkdtemp makes it private; the figures are as public as the report
-    try:
-        for name, data in files.items():
-            (tmp / f"{name}.png").write_bytes(data)
-        shutil.rmtree(target, ignore_errors=True)
-        os.replace(tmp, target)
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+def _not_ours(out: Path, rels) -> list[str]:
+    """Those of ``rels`` that exist in ``out`` but its marker does not list."""
+    mine = store.owned(out)
+    return [rel for rel in rels if (out / rel).exists() and rel not in mine]
+
+
+def _write_figures(out: Path, files: dict[str, bytes]) -> None:
+    """Write ``out/figures/<name>.png`` for ``files`` and remove the figures
+    an earlier report wrote that this one does not: only files the marker
+    lists are replaced or removed, so figures a user put there stay."""
+    folder = out / FIGURES
+    folder.mkdir(exist_ok=True)
+    new = {f"{FIGURES}/{name}.png": data for name, data in files.items()}
+    stale = sorted(rel for rel in store.owned(out, by="report") if rel.startswith(f"{FIGURES}/") and rel not in new)
+    store.claim(out, *new, by="report")
+    for rel, data in new.items():
+        write_atomic(out / rel, data)
+    for rel in stale:
+        (out / rel).unlink(missing_ok=True)
+    store.disown(out, *stale)
 
 
 def render_report(out_dir: str | os.PathLike) -> Path:
     """Write ``out_dir/report.html`` (and ``out_dir/figures/*.png``) from the
     stored results; return the report's path. InputError when ``out_dir``
-    holds no results."""
+    holds no results, or when a report or figure to be written is there
+    already and the directory's marker does not list it (a user's file is
+    never replaced)."""
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
     if missing:
@@ -430,11 +527,14 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     ds, summary = store.read(out)
     ctx, pngs = context(out, ds, summary)
     html = environment().get_template(TEMPLATE).render(ctx)
+    theirs = _not_ours(out, [REPORT] + [f"{FIGURES}/{name}.png" for name in pngs])
+    if theirs:
+        raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
+                         f"replace: move them away and render again")
     try:
-        _replace_dir(out / FIGURES, pngs)
-        tmp = out / f".{REPORT}.tmp"
-        tmp.write_text(html, encoding="utf-8")
-        os.replace(tmp, out / REPORT)
+        _write_figures(out, pngs)
+        store.claim(out, REPORT, by="report")
+        write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:
         raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc
     return out / REPORT

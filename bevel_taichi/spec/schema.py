@@ -269,6 +269,12 @@ class Study:
     arch = property(lambda self: self.spec.arch)
 
     @property
+    def results_dir(self) -> Path:
+        """Where results go by default: the spec's ``output`` if it gives
+        one, else ``runs/<name>`` in the working directory."""
+        return self.output_dir or Path("runs") / self.name
+
+    @property
     def grid_shape(self) -> tuple[int, ...]:
         return tuple(len(values) for values in self.axes.values())
 

@@ -1,7 +1,10 @@
 """Explicit Runge–Kutta methods as data (Butcher tableaus).
 
-One stepper (:mod:`bevel_taichi.kernels.sweep`) reads these; adding a method
-means adding a tableau, not a kernel. References: Hairer, Nørsett & Wanner,
+The kernels read these: a tableau with an embedded error estimate
+(``b_error``) runs in the adaptive kernel (:mod:`.adaptive`), one without in
+the fixed-step kernel (:mod:`.fixed`), so adding a method means adding a
+tableau to :data:`METHODS`, not a kernel. :class:`StepControl` holds the
+adaptive kernel's step-size controller constants. References: Hairer, Nørsett & Wanner,
 *Solving ODEs I*, Table II.1.1 (classic RK4) and Table II.5.2 (Dormand–Prince
 5(4), the coefficients of scipy's RK45 / MATLAB's ode45).
 """
@@ -27,6 +30,11 @@ class ButcherTableau:
     @property
     def stages(self) -> int:
         return len(self.c)
+
+    @property
+    def adaptive(self) -> bool:
+        """True for an embedded pair (runs in the adaptive kernel)."""
+        return self.b_error is not None
 
     def __post_init__(self):
         s = len(self.c)
@@ -69,4 +77,28 @@ DOPRI5 = ButcherTableau(
     fsal=True,
 )
 
+#: The methods a study may name (``integration.method``), by name.
 METHODS: dict[str, ButcherTableau] = {t.name: t for t in (RK4, DOPRI5)}
+
+
+@dataclass(frozen=True)
+class StepControl:
+    """Step-size controller of the adaptive kernel. After a step with error
+    norm e the next step is h * safety * e^(-1/order), at most ``max_growth``
+    times h after an accepted step and at least ``min_shrink`` times h after
+    a rejected one; ``error_floor`` keeps e^(-1/order) finite for e = 0.
+    Steps are capped at ``max_step_fraction`` of the period, which keeps
+    omega h <= pi/8, where the kernel's stage-angle series is exact to
+    rounding. A lane whose step falls below ``underflow_fraction`` of the
+    period fails (step underflow)."""
+
+    safety: float = 0.9
+    max_growth: float = 5.0
+    min_shrink: float = 0.2
+    error_floor: float = 1e-10
+    max_step_fraction: float = 1.0 / 16.0
+    underflow_fraction: float = 1e-13
+
+
+#: The controller the adaptive kernel uses.
+STEP_CONTROL = StepControl()

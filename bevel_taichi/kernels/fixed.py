@@ -1,0 +1,131 @@
+"""Fixed-step kernels: h = T/steps_per_period, T = 2 pi/omega, for any
+tableau without an error estimate (RK4, ...).
+
+Every trajectory is at the same fraction of its period at the same step, so
+the forcing's cos/sin at each stage come from one table shared by all
+threads (:func:`.lanes.forcing_table`; no trig calls in the loop).
+:func:`fixed_step_kernel` runs ``lanes`` trajectories per thread with the
+observers of :mod:`.sweep`; :func:`trace_kernel` stores the dense history of
+one trajectory per thread.
+"""
+
+# no "from __future__ import annotations": Taichi reads kernel annotations as objects
+
+import functools
+
+import taichi as ti
+from taichi.lang.impl import subscript
+
+from ..model import N_STATE, PARAM_NAMES, RECORDABLE
+from . import rhs
+from .lanes import (TWO_PI, arr1, arr2, arr3, f64, iarr1, live_lanes, load_group, observe,
+                    quiet_compile, store_group)
+from .stages import end_of_period, recordables, record, rk_stages, stage_state
+from .tableaus import ButcherTableau
+
+
+def _table_pair(table, n, st):
+    """(C, S) of stage st of step n, read from the forcing table."""
+    return rhs.bind(subscript(None, table, n, st, 0)), rhs.bind(subscript(None, table, n, st, 1))
+
+
+def _table_angle(table, n):
+    """Stage -> (C, S) of step n."""
+    return lambda st: _table_pair(table, n, st)
+
+
+def _observe_step(acc, weight, s, c, C, S):
+    """Window statistics updated at a step start with forcing pair (C, S)."""
+    x_n, _, force = rhs.mesh(s, c, C, S)
+    acc_new = observe(acc, weight, x_n, force, c["b"], c["b_j"], s[:6])
+    for j in range(len(acc)):
+        acc[j]._assign(acc_new[j])
+
+
+def _advance(tableau: ButcherTableau, s, d, c, h, table, n, tangent: bool):
+    """s (and the tangent d) <- one step n of the tableau, in place."""
+    ys, ks, _, kds = rk_stages(tableau, s, c, h, _table_angle(table, n), d, tangent)
+    s_new = [rhs.bind(v) for v in stage_state(s, ks, tableau.b, h)]
+    for k in range(N_STATE):
+        s[k]._assign(s_new[k])
+    if tangent:
+        d_new = [rhs.bind(v) for v in stage_state(d, kds, tableau.b, h)]
+        for k in range(N_STATE):
+            d[k]._assign(d_new[k])
+
+
+@functools.cache
+def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False,
+                      constants: tuple = ()):
+    """Build (once per process and arch) the fixed-step sweep kernel;
+    ``constants``: (name, value) pairs of parameters built into it as
+    numbers (the columns of ``params`` for them are not read).
+
+    Arguments: state (n, 14), params (n, len(PARAM_NAMES)), table (N, stages, 2),
+    period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
+    stats (n, len(STATS_FIELDS)), status (n,), fail_time (n,), bound, then
+    tangent (n, 14), lyap (n,), lyap_from, renormalize (ignored unless built
+    with ``tangent``). n is a multiple of ``lanes``. A trajectory that
+    diverges has its state reset to zero, so its lane keeps stepping harmlessly.
+    """
+    L = lanes
+
+    @ti.kernel
+    def sweep(state: arr2, params: arr2, table: arr3, period0: ti.i32, n_periods: ti.i32,
+              transient: ti.i32, rec_codes: iarr1, poincare: arr3, stats: arr2,
+              status: iarr1, fail_time: arr1, bound: f64,
+              tangent_vec: arr2, lyap: arr1, lyap_from: ti.i32, renormalize: ti.i32):
+        n_steps = table.shape[0]
+        for g in range(state.shape[0] // L):
+            base = g * L
+            s, d, acc, p = load_group(state, tangent_vec, stats, params, base, L, tangent, constants)
+            live = live_lanes(status, base, L)
+            c = rhs.coefficients(p)
+            period = TWO_PI / p["omega"]
+            h = period / n_steps
+            weight = 1.0 / n_steps
+            for q in range(period0, period0 + n_periods):
+                recording = q >= transient
+                for n in range(n_steps):
+                    if recording:
+                        C0, S0 = _table_pair(table, n, 0)
+                        _observe_step(acc, weight, s, c, C0, S0)
+                        if n == 0:
+                            record(poincare, rec_codes, base, q - transient, recordables(s, c, C0, S0))
+                    _advance(tableau, s, d, c, h, table, n, tangent)
+                live = end_of_period(s, d, live, q, period, bound, base, status, fail_time, lyap,
+                                     lyap_from, renormalize, L, tangent, True)
+            store_group(state, tangent_vec, stats, base, s, d, acc, tangent)
+
+    return quiet_compile(sweep)
+
+
+@functools.cache
+def trace_kernel(tableau: ButcherTableau):
+    """Build the fixed-step *trace* kernel: like :func:`fixed_step_kernel`
+    (one trajectory per thread) but it stores every recordable quantity
+    (x_n, v_n, F and the 14 states, RECORDABLE order) at every step start of
+    ``n_periods`` periods into ``trace`` (n, n_periods * N, 17): the dense
+    time history behind a single-point study. No observers, no divergence
+    handling (the caller checks finiteness)."""
+    n_codes = len(RECORDABLE)
+
+    @ti.kernel
+    def trace_run(state: arr2, params: arr2, table: arr3, n_periods: ti.i32, trace: arr3):
+        n_steps = table.shape[0]
+        for i in range(state.shape[0]):
+            s = [state[i, k] for k in ti.static(range(N_STATE))]
+            p = {name: params[i, j] for j, name in ti.static(enumerate(PARAM_NAMES))}
+            c = rhs.coefficients(p)
+            h = TWO_PI / p["omega"] / n_steps
+            for q in range(n_periods):
+                for n in range(n_steps):
+                    values = recordables(s, c, table[n, 0, 0], table[n, 0, 1])
+                    for m in ti.static(range(n_codes)):
+                        trace[i, q * n_steps + n, m] = values[m]
+                    _advance(tableau, s, s, c, h, table, n, False)
+            for k in ti.static(range(N_STATE)):
+                state[i, k] = s[k]
+
+    return quiet_compile(trace_run)
+

@@ -1,0 +1,60 @@
+"""The layout of a run's raw results, shared by the kernels, the engine and
+the store (no Taichi here: the store and the analysis read it without
+initialising a backend).
+
+A kernel writes, per trajectory: Poincaré samples, window statistics
+(columns :data:`STATS_FIELDS`), a status code (:data:`STATUS`) with the time
+of failure, the final state and, with a tangent vector, the summed log growth
+behind the largest Lyapunov exponent. :class:`RawResult` holds these arrays
+for a set of trajectories.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+import numpy as np
+
+from .model import RECORDABLE
+
+#: Status codes written by the kernels.
+STATUS = {0: "ok", 1: "diverged", 2: "step_budget", 3: "step_underflow"}
+#: Bearing coordinates whose clearance is watched (state indices 0..5).
+BEARING_COORDS = ("x1", "y1", "z1", "x2", "y2", "z2")
+#: Columns of the ``stats`` array: x_n and F extremes and weighted sums of
+#: squares, the total weight (1 per recorded period), the weight of time the
+#: teeth are separated (|x_n| <= b), and per bearing coordinate the minimum of
+#: |q| - b_j (<= 0: that bearing lost contact inside its clearance).
+STATS_FIELDS = ("x_n_min", "x_n_max", "x_n_sumsq", "F_min", "F_max", "F_sumsq", "weight",
+                "separated") + tuple(f"{q}_gap_min" for q in BEARING_COORDS)
+#: Initial value of each window statistic (identity of its min/max/sum).
+STATS_START = (np.inf, -np.inf, 0.0, np.inf, -np.inf, 0.0, 0.0, 0.0) + (np.inf,) * len(BEARING_COORDS)
+#: Index of each recordable quantity in a kernel's ``rec_codes``.
+RECORD_CODES = {name: i for i, name in enumerate(RECORDABLE)}
+
+
+def init_outputs(n: int, n_record: int, record_periods: int):
+    """Fresh (poincare, stats, status, fail_time) arrays for n trajectories."""
+    stats = np.tile(np.array(STATS_START), (n, 1))
+    return (np.full((n, n_record, record_periods), np.nan), stats,
+            np.zeros(n, np.int32), np.full(n, np.nan))
+
+
+@dataclass
+class RawResult:
+    """Raw outputs of a set of trajectories, flat over trajectories."""
+
+    poincare: np.ndarray        # (n, n_record, record_periods)
+    stats: np.ndarray           # (n, len(STATS_FIELDS))
+    status: np.ndarray          # (n,) int32, codes of STATUS
+    fail_time: np.ndarray       # (n,) time of failure, NaN when ok
+    final_state: np.ndarray     # (n, 14)
+    lle: np.ndarray | None      # (n,) largest Lyapunov exponent per unit t, or None
+
+    def as_dict(self) -> dict:
+        """The fields by name (shallow: the arrays themselves)."""
+        return {f: getattr(self, f) for f in RAW_FIELDS}
+
+
+#: Field names of :class:`RawResult`, in order.
+RAW_FIELDS = tuple(f.name for f in fields(RawResult))

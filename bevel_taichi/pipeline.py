@@ -109,7 +109,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
             and store.ChunkStore(out).manifest() is None:
         return store.read(out)[0]
     guard_size(study, force)
-    used = engine.init(arch or study.arch)
+    used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
     grid = Grid.from_study(study)
     integ = study.integration
     chunks = grid.chunks(chunk_trajectories or study.executor.chunk_trajectories)

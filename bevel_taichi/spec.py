@@ -31,6 +31,7 @@ from pydantic import (AfterValidator, AllowInfNan, BaseModel, BeforeValidator, C
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from .errors import SpecError, SpecIssue
+from .kernels.tableaus import METHODS
 from .model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, PhysicalData, parameters
 
 __all__ = ["AnalysisSpec", "CalibrateSpec", "ExpectSpec", "IntegrationSpec", "Linspace", "PhysicalSpec", "Study", "StudySpec", "load_study"]
@@ -146,7 +147,7 @@ PhysicalSpec = create_model(
 class IntegrationSpec(_Strict):
     """How each trajectory is integrated and sampled (times in excitation periods)."""
 
-    method: Literal["rk4", "rk45"] = "rk4"
+    method: Annotated[str, _member(METHODS, "method")] = "rk4"   # a tableaus.METHODS name
     steps_per_period: Annotated[Int, Field(ge=8)] = 256   # rk45: initial step and min/max step guard
     transient_periods: Annotated[Int, Field(ge=0)] = 400
     record_periods: Annotated[Int, Field(ge=1)] = 64

@@ -27,6 +27,7 @@ import numpy as np
 import xarray as xr
 
 from . import __version__
+from .engine.backend import backend_info
 from .errors import RunError
 from .model import STATE_NAMES
 
@@ -79,6 +80,7 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
         "bevel_taichi_version": __version__,
         "taichi_version": ".".join(map(str, ti.__version__)),
         "arch": arch,
+        "backend": json.dumps(backend_info()),
         "status_codes": json.dumps(STATUS),
         "rk_steps": run.rk_steps,
         "kernel_seconds": run.seconds,
@@ -97,6 +99,7 @@ def _summary_core(study, grid, run, arch: str) -> dict:
         "study": study.name,
         "spec_hash": study.hash,
         "arch": arch,
+        "backend": backend_info(),
         "method": study.integration.method,
         "grid_shape": list(grid.shape),
         "dims": list(grid.dims),

@@ -1,4 +1,4 @@
-"""The sweep kernels realign their stack frame (sweep._aligned_frame), so the
+"""The sweep kernels realign their stack frame (kernels.lanes.aligned_frame), so the
 lane vectors LLVM spills are moved with aligned instructions; without the
 helper the frame keeps the 16-byte alignment it is entered with and the
 spills straddle cache lines (benchmarks/NOTES.md section 15). Checked on the
@@ -24,9 +24,9 @@ SCRIPT = textwrap.dedent("""
     import numpy as np
     import bevel_taichi as bt
     from bevel_taichi import engine, model
-    from bevel_taichi.kernels import sweep
+    from bevel_taichi.kernels import lanes
     if {identity!r}:
-        sweep._aligned_frame = lambda x: x
+        lanes.aligned_frame = lambda x: x
     engine._CPU_TUNING.update(print_kernel_asm=True, offline_cache=False)
     bt.init("cpu", threads=1)
     rows = np.tile([model.DEFAULTS[k] for k in model.PARAM_NAMES], (8, 1))

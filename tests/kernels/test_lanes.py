@@ -13,7 +13,8 @@ from conftest import study_dict
 
 import bevel_taichi as bt
 from bevel_taichi import engine, model
-from bevel_taichi.kernels import sweep
+from bevel_taichi.kernels import adaptive, lanes as klanes
+from bevel_taichi.kernels.tableaus import STEP_CONTROL
 
 OMEGAS = [0.3, 0.55, 0.9, 1.3, 1.8, 2.0]   # 6 rows: not a multiple of 4 or 8, the last lanes are padding
 
@@ -84,7 +85,7 @@ def test_forcing_angle_series_is_exact_to_rounding(node):
     range it must be within 2 ulp of libm."""
     x_max = node * math.pi / 8
     x = np.linspace(-x_max, x_max, 2001)
-    cos, sin = zip(*(sweep._cos_sin_small(float(v), x_max) for v in x))
+    cos, sin = zip(*(adaptive.cos_sin_small(float(v), x_max) for v in x))
     np.testing.assert_allclose(cos, np.cos(x), rtol=0, atol=4.5e-16)
     np.testing.assert_allclose(sin, np.sin(x), rtol=0, atol=4.5e-16)
 
@@ -107,11 +108,11 @@ def test_step_factor_root_matches_numpy():
     def roots(src, dst):
         for g in range(src.shape[0] // 4):
             v = ti.types.vector(4, ti.f64)([src[4 * g + l] for l in ti.static(range(4))])
-            y = sweep._inverse_root(v, 5)
+            y = adaptive.inverse_root(v, 5)
             for l in ti.static(range(4)):
                 dst[4 * g + l] = y[l]
 
-    roots.__annotations__ = {"src": sweep.arr1, "dst": sweep.arr1}  # not strings (future import)
+    roots.__annotations__ = {"src": klanes.arr1, "dst": klanes.arr1}  # not strings (future import)
     ti.kernel(roots)(values, out)
     finite = np.isfinite(x)
     np.testing.assert_allclose(out[:len(x)][finite], x[finite] ** -0.2, rtol=1e-14, atol=0)
@@ -142,12 +143,12 @@ def test_error_norm_matches_numpy(rtol, atol):
     def norms(a, e, dst, r, t):
         for g in range(a.shape[0] // width):
             base = width * g
-            weights = sweep._error_weights(sweep._gather(a, base, width, 14), r, t)
-            value = sweep._error_norm(sweep._gather(e, base, width, 14), weights)
+            weights = adaptive.error_weights(klanes.gather(a, base, width, 14), r, t)
+            value = adaptive.error_norm(klanes.gather(e, base, width, 14), weights)
             for l in ti.static(range(width)):
                 dst[base + l] = value[l]
 
-    norms.__annotations__ = {"a": sweep.arr2, "e": sweep.arr2, "dst": sweep.arr1, "r": ti.f64,
+    norms.__annotations__ = {"a": klanes.arr2, "e": klanes.arr2, "dst": klanes.arr1, "r": ti.f64,
                              "t": ti.f64}  # not strings (future import)
     ti.kernel(norms)(s, err, out, rtol, atol)
     np.testing.assert_allclose(out, expected, rtol=1e-14, atol=0)
@@ -174,7 +175,7 @@ def test_adaptive_steps_stay_within_the_series_range(monkeypatch):
     b = runner.batch(_rows([0.5, 2.0]), model.static_equilibrium(model.DEFAULTS)[None].repeat(2, 0))
     runner.advance(b, 0, 4, 2)   # recording periods 2 and 3: the two Poincaré slots
     period = 2 * math.pi / b.params[:, model.PARAM_INDEX["omega"]]
-    assert (b.step <= period * sweep.MAX_STEP_FRACTION * (1 + 1e-12)).all()
+    assert (b.step <= period * STEP_CONTROL.max_step_fraction * (1 + 1e-12)).all()
     assert (b.steps[:2] >= 4 * 16).all()
 
 
@@ -183,7 +184,7 @@ def test_monodromy_in_blocks_equals_one_batch(monkeypatch):
     rows = _rows([0.4, 0.8, 1.2, 1.6, 2.0])
     states = np.repeat(model.static_equilibrium(model.DEFAULTS)[None], len(rows), axis=0)
     whole = engine.monodromy(study, rows, states, 1)
-    monkeypatch.setattr(engine, "MONODROMY_BLOCK", 2)
+    monkeypatch.setattr(engine.variational, "MONODROMY_BLOCK", 2)
     blocks = engine.monodromy(study, rows, states, 1)
     np.testing.assert_array_equal(blocks, whole)
 
@@ -192,7 +193,7 @@ SCALARISED = """
 import sys, numpy as np
 from bevel_taichi import engine
 # the GPU configuration on the CPU: Taichi's scalarised matrices, one trajectory per thread
-engine._CPU_TUNING = {k: v for k, v in engine._CPU_TUNING.items() if k != "real_matrix_scalarize"}
+engine.backend._CPU_TUNING.pop("real_matrix_scalarize")
 engine.LANES["cpu"] = 1
 import bevel_taichi as bt
 bt.init("cpu")
@@ -223,7 +224,7 @@ def test_gpu_code_path_agrees_with_the_simd_lanes(tmp_path):
 
 def test_cpu_kernels_compile_with_their_own_options_and_lanes(monkeypatch):
     """rk4 and rk45 run engine.LANES lanes on the CPU and compile without
-    Taichi's advanced optimisation (engine._CPU_COMPILE); the setting is
+    Taichi's advanced optimisation (engine.backend._CPU_COMPILE); the setting is
     Taichi's global config, so it must be back as it was once each kernel is
     built."""
     import taichi as ti
@@ -231,13 +232,13 @@ def test_cpu_kernels_compile_with_their_own_options_and_lanes(monkeypatch):
     monkeypatch.delenv("BEVEL_TAICHI_LANES", raising=False)
     cfg = ti.lang.impl.current_cfg()
     seen = []
-    real = engine._compile_options
+    real = engine.backend.compile_options_set
 
     def spy(options):
         seen.append(dict(options))
         return real(options)
 
-    monkeypatch.setattr(engine, "_compile_options", spy)
+    monkeypatch.setattr(engine.backend, "compile_options_set", spy)
     for method in ("rk45", "rk4"):
         study = bt.load_study(study_dict(integration=dict(method=method, transient_periods=1,
                                                           record_periods=1)))

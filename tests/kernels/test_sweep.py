@@ -268,7 +268,7 @@ def test_rk45_step_control_matches_a_numpy_dopri5():
     within a period and no two implementations keep the same steps."""
     import bevel_taichi as bt
     from bevel_taichi import engine
-    from bevel_taichi.kernels import sweep
+    from bevel_taichi.kernels.tableaus import STEP_CONTROL
 
     omega, periods, rtol, atol = 0.9, 3, 1e-7, 1e-10
     p = dict(model.DEFAULTS, omega=omega, b=0.0, b_j=0.0)
@@ -284,6 +284,6 @@ def test_rk45_step_control_matches_a_numpy_dopri5():
         before = b.steps[0]
         runner.advance(b, q, 1, 10**6)
         counts.append(int(b.steps[0] - before))
-    expected, s_ref = _dopri5_reference(p, s0, periods, rtol, atol, 64.0, sweep.MAX_STEP_FRACTION)
+    expected, s_ref = _dopri5_reference(p, s0, periods, rtol, atol, 64.0, STEP_CONTROL.max_step_fraction)
     assert counts == expected
     np.testing.assert_allclose(b.state[0], s_ref, rtol=0, atol=1e-13)

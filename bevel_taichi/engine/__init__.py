@@ -1,0 +1,22 @@
+"""Running trajectories on a Taichi backend.
+
+* :mod:`.backend` -- :func:`init` (the one place ``ti.init`` is called,
+  never at import time), lanes, compile options, :func:`backend_info`;
+* :mod:`.runner` -- :class:`Batch`, :class:`Runner`, :func:`integrate`,
+  :func:`integrate_rows` and continuation runs;
+* :mod:`.variational` -- :func:`monodromy`, :func:`lyapunov_spectrum` and
+  :func:`trace`.
+
+``from bevel_taichi import engine; engine.integrate_rows(...)`` reaches them
+all from here.
+"""
+
+from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,
+                      compile_options, compile_options_set, ensure, init, lanes)
+from .runner import (_NEVER, Batch, Integration, Runner, _finish, _guard, _pad, initial_states,
+                     integrate, integrate_rows)
+from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
+
+__all__ = ["ARCHS", "LANES", "MONODROMY_BLOCK", "Batch", "Integration", "Runner", "backend_info",
+           "compile_options", "compile_options_set", "ensure", "init", "initial_states",
+           "integrate", "integrate_rows", "lanes", "lyapunov_spectrum", "monodromy", "trace"]

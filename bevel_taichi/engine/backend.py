@@ -1,0 +1,152 @@
+"""The Taichi backend: :func:`init` is the one place ``ti.init`` is called
+(never at import time), with the CPU tuning whenever the CPU is what runs,
+whatever arch was asked for; :func:`backend_info` says what runs.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import os
+
+from ..errors import InputError
+
+ARCHS = ("cpu", "cuda", "vulkan", "auto")
+_state = {"arch": None, "asked": None, "threads": None, "source": None}
+
+#: Trajectories per thread in the sweep kernels, by arch: on the CPU they are
+#: the lanes of real SIMD vectors (8 lanes of float64 fill an AVX-512
+#: register); a GPU already runs one trajectory per thread in lockstep.
+LANES = {"cpu": 8, "cuda": 1, "vulkan": 1}
+#: Taichi options set while a sweep kernel compiles on the CPU: Taichi's
+#: whole-kernel CSE pass is quadratic in the kernel's size and LLVM does the
+#: same job afterwards, so without it the 8-lane kernels compile several
+#: times faster and run about as fast.
+_CPU_COMPILE = {"advanced_optimization": False}
+#: Taichi CPU scheduling: hand out blocks of 2 iterations (lane groups: 16
+#: trajectories at 8 lanes) to the threads dynamically. The default cuts the
+#: loop into fixed blocks of >= 512 per thread, so a small batch (a
+#: refinement round of ~45 trajectories) would run on one core; blocks of 1
+#: make threads write neighbouring rows of the statistics array (false
+#: sharing). real_matrix_scalarize=False keeps lane vectors as LLVM vectors,
+#: so each arithmetic operation acts on all lanes in one SIMD instruction.
+_CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,
+                   default_cpu_block_dim=2, real_matrix_scalarize=False)
+
+
+def _ti_init(ti, target, threads: int) -> str:
+    """ti.init on ``target`` (float64; the CPU tuning for the CPU); returns
+    the arch Taichi actually took (it falls back to the CPU by itself when
+    a GPU is missing, without the CPU tuning)."""
+    names = {ti.x64: "cpu", ti.arm64: "cpu", ti.cuda: "cuda", ti.vulkan: "vulkan"}
+    with contextlib.redirect_stdout(io.StringIO()):  # ti.init prints "Starting on arch=..."
+        ti.init(arch=target, default_fp=ti.f64, default_ip=ti.i32, cpu_max_num_threads=threads,
+                **(_CPU_TUNING if target == ti.cpu else {}))
+    return names.get(ti.lang.impl.current_cfg().arch, "cpu")
+
+
+def _start(ti, arch: str, threads: int) -> str:
+    """Initialise Taichi for ``arch``; the arch in use. A GPU request that
+    lands on the CPU is reset and, for ``auto`` only, initialised again as a
+    CPU run, so the CPU always runs with its tuning."""
+    if arch == "cpu":
+        return _ti_init(ti, ti.cpu, threads)
+    # "auto" tries CUDA, then Vulkan. (Not ti.gpu: its probe list includes
+    # OpenGL/GLES, whose probing crashed the process on a machine without a
+    # GPU or display.)
+    for target in {"cuda": [ti.cuda], "vulkan": [ti.vulkan], "auto": [ti.cuda, ti.vulkan]}[arch]:
+        used = _ti_init(ti, target, threads)
+        if used != "cpu":
+            return used
+        ti.reset()
+    if arch != "auto":
+        return "cpu"          # Taichi is left reset: the caller refuses the request
+    return _ti_init(ti, ti.cpu, threads)
+
+
+def init(arch: str = "cpu", *, threads: int | None = None, source: str = "--arch") -> str:
+    """Initialise Taichi for ``arch`` (cpu, cuda, vulkan or auto) in float64.
+
+    Calling it again with the same arch does nothing; another arch resets
+    Taichi first. ``auto`` takes a GPU when Taichi finds one and falls back to
+    the CPU; an explicit GPU arch that is unavailable is an
+    :class:`~bevel_taichi.errors.InputError` whose message names ``source``,
+    where the choice came from (``"--arch"``, ``"spec key arch"``, ...).
+    Returns the arch in use.
+    """
+    import taichi as ti
+
+    if arch not in ARCHS:
+        raise InputError(f"unknown arch {arch!r}; choose one of {', '.join(ARCHS)}")
+    if _state["arch"] is not None:
+        if arch in (_state["arch"], "auto"):
+            return _state["arch"]
+        ti.reset()
+        _state["arch"] = None
+    threads = threads or int(os.environ.get("BEVEL_TAICHI_THREADS", os.cpu_count() or 1))
+    used = _start(ti, arch, threads)
+    if used != arch and arch != "auto":
+        raise InputError(_unavailable(arch, source))
+    _state.update(arch=used, asked=arch, threads=threads, source=source)
+    return used
+
+
+def _unavailable(arch: str, source: str) -> str:
+    """The message for a GPU arch that Taichi cannot start here."""
+    where = f"arch: {arch} in the spec" if source == "spec key arch" else f"{source} {arch}"
+    fix = ("set arch: cpu (or arch: auto, which falls back to the CPU) in the spec"
+           if source == "spec key arch" else
+           "use --arch cpu, or --arch auto, which falls back to the CPU")
+    return f"{where}: Taichi found no usable {arch} backend on this machine ({fix})"
+
+
+def ensure(arch: str, source: str = "spec key arch") -> str:
+    """The arch in use, initialising Taichi for ``arch`` first if nothing has."""
+    return _state["arch"] or init(arch, source=source)
+
+
+def lanes() -> int:
+    """Trajectories per thread of the sweep kernels for the arch in use
+    (``BEVEL_TAICHI_LANES`` overrides it, for benchmarks and tests)."""
+    return int(os.environ.get("BEVEL_TAICHI_LANES", LANES.get(_state["arch"] or "cpu", 1)))
+
+
+def compile_options() -> dict:
+    """Taichi options set while the sweep kernels compile on the arch in use."""
+    return dict(_CPU_COMPILE) if _state["arch"] == "cpu" else {}
+
+
+def backend_info() -> dict:
+    """What runs: the arch in use and the one asked for (and where that
+    choice came from), lanes and threads of the sweep kernels, and the Taichi
+    options in force (init options and those set while kernels compile).
+    Empty values (None) before :func:`init`."""
+    import taichi as ti
+
+    arch = _state["arch"]
+    init_options = {}
+    if arch is not None:
+        cfg = ti.lang.impl.current_cfg()
+        keys = _CPU_TUNING if arch == "cpu" else ("real_matrix_scalarize",)
+        init_options = {k: getattr(cfg, k) for k in keys}
+    return {"arch": arch, "arch_requested": _state["asked"], "arch_source": _state["source"],
+            "lanes": lanes() if arch else None, "threads": _state["threads"],
+            "init_options": init_options, "compile_options": compile_options()}
+
+
+@contextlib.contextmanager
+def compile_options_set(options: dict):
+    """Taichi compile options set for the kernels compiled inside (Taichi
+    reads its config when a kernel compiles, and its offline cache keys on
+    it), restored afterwards."""
+    import taichi as ti
+
+    cfg = ti.lang.impl.current_cfg()
+    before = {k: getattr(cfg, k) for k in options}
+    try:
+        for k, v in options.items():
+            setattr(cfg, k, v)
+        yield
+    finally:
+        for k, v in before.items():
+            setattr(cfg, k, v)

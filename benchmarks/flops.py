@@ -212,7 +212,7 @@ RK4_B = (1 / 6, 1 / 3, 1 / 3, 1 / 6)
 
 
 def _combine(s, ks, weights, hw):
-    """sweep._stage_state with the products (w h) precomputed in ``hw``."""
+    """stages.stage_state with the products (w h) precomputed in ``hw``."""
     out = []
     for comp in range(len(s)):
         acc = s[comp]
@@ -237,7 +237,7 @@ def count_step(tangent_too: bool = False, observers: bool = False, swept=SWEPT) 
     Counted.tally = Counter()
     hw = {w: h * w for w in sorted({*RK4_B, 0.5, 1.0})}   # per-step scalars
     per_step_scalars = _flops(Counted.tally)
-    if observers:   # sweep._accumulate: x_n and F at the step start, 14 accumulators
+    if observers:   # lanes.observe: x_n and F at the step start, 14 accumulators
         x_n, _, force = mesh(s, c, Counted(table[0][0], False), Counted(table[0][1], False))
         w = Counted(1 / 256, False)
         for q in (x_n, force):
@@ -263,16 +263,17 @@ def count_step(tangent_too: bool = False, observers: bool = False, swept=SWEPT) 
 
 def count_dopri5_step() -> dict:
     """Operation tally of one attempted step of the adaptive kernel
-    (``sweep.adaptive_kernel``, DOPRI5, FSAL: 6 new right-hand sides), with
+    (``adaptive.adaptive_kernel``, DOPRI5, FSAL: 6 new right-hand sides), with
     its extra arithmetic: the forcing angle at the 5 distinct nodes by the
-    Taylor series (cut per node, ``sweep._series_terms``) and a rotation
+    Taylor series (cut per node, ``adaptive.series_terms``) and a rotation
     (``_stage_angle``), the error estimate, the error weights of the new
     state and the error norm (abs counted apart) and the step-size factor
-    0.9 e^(-1/5) by Newton's method (``sweep._inverse_root``; its bit-pattern
+    0.9 e^(-1/5) by Newton's method (``adaptive.inverse_root``; its bit-pattern
     first guess is integer work, not counted). The solution is the last
     stage's input (FSAL), not summed again. Per-step scalars (c h, a h, b h)
     count once, as in the RK4 count."""
-    from bevel_taichi.kernels import sweep
+    from bevel_taichi.kernels import adaptive
+    from bevel_taichi.kernels.tableaus import STEP_CONTROL
     from bevel_taichi.kernels.tableaus import DOPRI5 as tab
 
     p = dict(model.DEFAULTS)
@@ -289,11 +290,11 @@ def count_dopri5_step() -> dict:
     Counted.tally = Counter()
     angles = {0.0: (C, S)}
     for node in tab.c[1:]:
-        if node not in angles:    # sweep._cos_sin_small + sweep._rotate
+        if node not in angles:    # adaptive.cos_sin_small + adaptive._rotate
             x = wd * node
             x2 = x * x
             cos, sin = 1.0, 1.0
-            for k in range(sweep._series_terms(node * 2 * math.pi * sweep.MAX_STEP_FRACTION), 0, -1):
+            for k in range(adaptive.series_terms(node * 2 * math.pi * STEP_CONTROL.max_step_fraction), 0, -1):
                 cos = 1.0 - x2 * (1.0 / ((2 * k - 1) * (2 * k))) * cos
                 sin = 1.0 - x2 * (1.0 / ((2 * k) * (2 * k + 1))) * sin
             sin = x * sin
@@ -305,17 +306,17 @@ def count_dopri5_step() -> dict:
         ks.append(derivative(ys[-1], c, *angles[tab.c[st]]))
     s_new = ys[-1]                           # FSAL: b = a[last]
     err = _combine([0.0] * len(s), ks, tab.b_error, hw)
-    weights = [1.0 / (1e-12 + 1e-9 * abs(v)) for v in s_new]   # sweep._error_weights, for the next step
+    weights = [1.0 / (1e-12 + 1e-9 * abs(v)) for v in s_new]   # adaptive.error_weights, for the next step
     acc = 0.0
-    for comp in range(len(s)):               # sweep._error_norm (this step's weights: the same count)
+    for comp in range(len(s)):               # adaptive.error_norm (this step's weights: the same count)
         ratio = err[comp] * weights[comp]
         acc = acc + ratio * ratio
     e = acc * (1.0 / 14)
     Counted.tally["sqrt"] += 1
     e = Counted(math.sqrt(e.v))
-    y = Counted((e.v + 1e-10) ** -0.2)       # sweep._inverse_root: first guess, then Newton
+    y = Counted((e.v + 1e-10) ** -0.2)       # adaptive.inverse_root: first guess, then Newton
     x = e + 1e-10
-    for _ in range(sweep._ROOT_NEWTON_STEPS):
+    for _ in range(adaptive.ROOT_NEWTON_STEPS):
         y_p = y
         for _ in range(tab.order - 1):
             y_p = y_p * y

@@ -6,7 +6,7 @@ Taichi kernel (bevel_taichi/kernels/sweep.py, docs/model.md):
 * classic RK4 with h = T/steps_per_period, T = 2 pi/omega;
 * ``transient`` periods, then ``record`` periods in which the observers run:
   the Poincaré sample x_n at every period start and, at every step start, the
-  window statistics of sweep.STATS_FIELDS (x_n and F min/max/sum of squares,
+  window statistics of layout.STATS_FIELDS (x_n and F min/max/sum of squares,
   weight, time separated, bearing-gap minima), weight 1/steps_per_period;
 * once per period, a trajectory whose |state|_1 exceeds ``bound`` (or is not
   finite) is marked diverged and its state zeroed.
@@ -116,7 +116,7 @@ class Problem:
 @dataclass
 class Out:
     """A contender's results. ``poincare`` (n, record): x_n at the period
-    starts of the recording window; ``stats`` (n, 14) as sweep.STATS_FIELDS
+    starts of the recording window; ``stats`` (n, 14) as layout.STATS_FIELDS
     (None where a contender does not compute them); ``rk_steps``: trajectory
     RK steps taken (adaptive ones count attempted steps)."""
 

@@ -111,15 +111,16 @@ def reference_rk45(p: Problem, rtol: float = 1e-11, atol: float = 1e-13) -> Out:
 def fixed_dopri5(p: Problem) -> Out:
     """Dormand–Prince 5 at the fixed step h = T/steps_per_period: the
     project's fixed-step kernel (sweep.fixed_step_kernel) run with the DOPRI5
-    tableau, called directly (engine.Runner only offers rk4 for fixed steps)."""
+    tableau, called directly (the registered methods pair DOPRI5 with the adaptive kernel)."""
     from bevel_taichi import engine
+    from bevel_taichi import layout
     from bevel_taichi.kernels import sweep, tableaus
 
     engine._state["arch"] or engine.init("cpu")
     tab = tableaus.DOPRI5
     kernel = sweep.fixed_step_kernel(tab, 1, False)
     b = engine.Batch.new(p.params, p.states, 1, p.record, 1)
-    codes = np.array([sweep.RECORD_CODES["x_n"]], np.int32)
+    codes = np.array([layout.RECORD_CODES["x_n"]], np.int32)
     t0 = time.perf_counter()
     kernel(b.state, b.params, sweep.forcing_table(p.steps_per_period, tab), 0, p.periods,
            p.transient, codes, b.poincare, b.stats, b.status, b.fail_time, p.bound, b.tangent,

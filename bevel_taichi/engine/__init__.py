@@ -11,9 +11,9 @@
 all from here.
 """
 
-from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,
+from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,  # noqa: F401
                       compile_options, compile_options_set, ensure, init, lanes)
-from .runner import (_NEVER, Batch, Integration, Runner, _finish, _guard, _pad, initial_states,
+from .runner import (_NEVER, Batch, Integration, Runner, _finish, _guard, _pad, initial_states,  # noqa: F401
                      integrate, integrate_rows)
 from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
 

@@ -20,7 +20,7 @@ import taichi as ti
 from ..model import N_STATE
 from . import rhs
 from .lanes import (TWO_PI, above, arr1, arr2, arr3, at_least, at_most, below, f64, filled,
-                    gather1, iarr1, lane_sum, live_lanes, load_group, observe, pick,
+                    gather1, iarr1, lane_sum, live_lanes, load_group, observe_into, pick,
                     quiet_compile, scatter1, store_group)
 from .stages import end_of_period, recordables, record, rk_stages, stage_state
 from .tableaus import STEP_CONTROL, ButcherTableau, StepControl
@@ -123,6 +123,12 @@ def _rotating_angle(tableau: ButcherTableau, C, S, step_angle, max_fraction: flo
     return angle
 
 
+def _first_step(last, guess, h_max):
+    """The step to start with: the last step taken where there is one (> 0),
+    else ``guess``; at most h_max."""
+    return rhs.lanewise(ti.min, rhs.lanewise(pick, rhs.lanewise(above, last, 0.0), last, guess), h_max)
+
+
 def _next_step(control: StepControl, order: int, hh, e, accept, h_max):
     """Step size after a step hh with error norm e: hh * safety e^(-1/order)
     (the local error is O(h^order)), at most max_growth times hh after an
@@ -207,8 +213,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
             omega = p["omega"]
             period = TWO_PI / omega
             h_max = period * control.max_step_fraction
-            h = gather1(step, base, L)
-            h = lanewise(ti.min, lanewise(pick, lanewise(above, h, 0.0), h, period / h0_div), h_max)
+            h = _first_step(gather1(step, base, L), period / h0_div, h_max)
             n_taken = gather1(steps, base, L)
             k1 = rhs.derivative(s, c, 1.0, 0.0)   # omega t = 0 mod 2 pi at a period start
             weights = error_weights(s, rtol, atol)
@@ -232,10 +237,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     accept = active * lanewise(at_most, e, 1.0)
                     if recording:
                         x_n, _, force = rhs.mesh(s, c, C, S)
-                        acc_new = observe(acc, accept * hh / period, x_n, force, c["b"], c["b_j"],
-                                          s[:6], accept)
-                        for j in ti.static(range(len(acc))):
-                            acc[j] = acc_new[j]
+                        observe_into(acc, accept * hh / period, x_n, force, c, s, accept)
                     _accept(tableau, accept, s, d, k1, weights, ys, ks, kds, hh, rtol, atol, tangent)
                     C = lanewise(pick, accept, CS[last][0], C)
                     S = lanewise(pick, accept, CS[last][1], S)

@@ -18,7 +18,7 @@ from taichi.lang.impl import subscript
 
 from ..model import N_STATE, PARAM_NAMES, RECORDABLE
 from . import rhs
-from .lanes import (TWO_PI, arr1, arr2, arr3, f64, iarr1, live_lanes, load_group, observe,
+from .lanes import (TWO_PI, arr1, arr2, arr3, f64, iarr1, live_lanes, load_group, observe_into,
                     quiet_compile, store_group)
 from .stages import end_of_period, recordables, record, rk_stages, stage_state
 from .tableaus import ButcherTableau
@@ -32,14 +32,6 @@ def _table_pair(table, n, st):
 def _table_angle(table, n):
     """Stage -> (C, S) of step n."""
     return lambda st: _table_pair(table, n, st)
-
-
-def _observe_step(acc, weight, s, c, C, S):
-    """Window statistics updated at a step start with forcing pair (C, S)."""
-    x_n, _, force = rhs.mesh(s, c, C, S)
-    acc_new = observe(acc, weight, x_n, force, c["b"], c["b_j"], s[:6])
-    for j in range(len(acc)):
-        acc[j]._assign(acc_new[j])
 
 
 def _advance(tableau: ButcherTableau, s, d, c, h, table, n, tangent: bool):
@@ -89,7 +81,8 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                 for n in range(n_steps):
                     if recording:
                         C0, S0 = _table_pair(table, n, 0)
-                        _observe_step(acc, weight, s, c, C0, S0)
+                        x_n, _, force = rhs.mesh(s, c, C0, S0)
+                        observe_into(acc, weight, x_n, force, c, s)
                         if n == 0:
                             record(poincare, rec_codes, base, q - transient, recordables(s, c, C0, S0))
                     _advance(tableau, s, d, c, h, table, n, tangent)

@@ -209,6 +209,14 @@ def observe(acc, w, x_n, force, b, bj, bearings, mask=1.0):
     return new
 
 
+def observe_into(acc, w, x_n, force, c, s, mask=1.0):
+    """:func:`observe` applied to the kernel variables ``acc`` in place (the
+    bearing coordinates are the state's first six components)."""
+    new = [rhs.bind(v) for v in observe(acc, w, x_n, force, c["b"], c["b_j"], s[:6], mask)]
+    for old, value in zip(acc, new):
+        old._assign(value)
+
+
 def quiet_compile(kernel):
     """Taichi warns when a kernel calls a plain Python function; ours do on
     purpose (expression builders inlined at compile time)."""

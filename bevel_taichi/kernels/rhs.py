@@ -6,7 +6,7 @@ while it is compiled, so the 14 state components stay separate variables in
 registers and no loop over components survives into the machine code.
 
 On the CPU the lanes are real SIMD vectors (``ti.init(real_matrix_scalarize=
-False)``: LLVM ``<L x double>`` arithmetic, benchmarks/NOTES.md section 9).
+False)``: LLVM ``<L x double>`` arithmetic).
 Taichi 1.7 lowers only the binary arithmetic of such vectors; comparisons,
 selects, min/max, abs, unary minus and math functions abort the compiler. So
 the arithmetic here is written without unary minus, and everything else goes
@@ -70,7 +70,7 @@ def _gap1(x, b):
 def gap(x, b):
     """f(x; b) = x - clamp(x, -b, b): zero inside the gap, x -/+ b outside.
     The clamp is written with selects: ti.min/ti.max add a NaN compare and a
-    blend per call (benchmarks/NOTES.md, section 6); a NaN x still gives NaN."""
+    blend per call; a NaN x still gives NaN."""
     return bind(lanewise(_gap1, x, b))
 
 

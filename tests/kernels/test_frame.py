@@ -1,7 +1,7 @@
-"""The sweep kernels realign their stack frame (kernels.lanes.aligned_frame), so the
-lane vectors LLVM spills are moved with aligned instructions; without the
-helper the frame keeps the 16-byte alignment it is entered with and the
-spills straddle cache lines (benchmarks/NOTES.md section 15). Checked on the
+"""The sweep kernels realign their stack frame (kernels.lanes.aligned_frame),
+so the lane vectors LLVM spills are moved with aligned instructions; without
+the helper the frame keeps the 16-byte alignment it is entered with and the
+spills straddle cache lines. Checked on the
 machine code Taichi prints, in a fresh process (print_kernel_asm is an
 ti.init option, and the session's runtime must stay as it is)."""
 

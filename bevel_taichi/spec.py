@@ -84,6 +84,15 @@ def _member(allowed: tuple[str, ...], what: str):
     return BeforeValidator(check)
 
 
+def _method(value: Any) -> Any:
+    """A method of the tableau registry (read when a spec is validated, so a
+    tableau registered at run time counts); the error lists them all."""
+    if value not in METHODS:
+        names = [f"'{m}'" for m in METHODS]
+        raise ValueError(f"must be {', '.join(names[:-1])} or {names[-1]} (got {_show(value)})")
+    return value
+
+
 def _state_length(values: list[float]) -> list[float]:
     if len(values) != N_STATE:
         raise ValueError(f"must have exactly {N_STATE} values, one per state variable (got {len(values)})")
@@ -147,7 +156,7 @@ PhysicalSpec = create_model(
 class IntegrationSpec(_Strict):
     """How each trajectory is integrated and sampled (times in excitation periods)."""
 
-    method: Annotated[str, _member(METHODS, "method")] = "rk4"   # a tableaus.METHODS name
+    method: Annotated[str, BeforeValidator(_method)] = "rk4"
     steps_per_period: Annotated[Int, Field(ge=8)] = 256   # rk45: initial step and min/max step guard
     transient_periods: Annotated[Int, Field(ge=0)] = 400
     record_periods: Annotated[Int, Field(ge=1)] = 64

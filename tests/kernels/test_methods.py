@@ -62,11 +62,11 @@ def test_unknown_method_lists_the_registered_ones(registered):
         bt.load_study(study_dict(integration={"method": "euler"}))
     message = str(info.value)
     assert "integration.method" in message
-    assert "(allowed: rk4, rk45, heun, kutta38)" in message
+    assert "must be 'rk4', 'rk45', 'heun' or 'kutta38' (got 'euler')" in message
 
 
 def test_spec_accepts_a_registered_method_only_while_registered(monkeypatch):
-    with pytest.raises(SpecError, match="unknown method 'heun'"):
+    with pytest.raises(SpecError, match=r"must be 'rk4' or 'rk45' \(got 'heun'\)"):
         bt.load_study(study_dict(integration={"method": "heun"}))
     monkeypatch.setitem(tableaus.METHODS, "heun", HEUN)
     assert bt.load_study(study_dict(integration={"method": "heun"})).integration.method == "heun"

@@ -27,20 +27,21 @@ from __future__ import annotations
 import os
 
 from . import model
-from .kernels.sweep import STATS_FIELDS
+from .kernels.tableaus import METHODS
+from .layout import STATS_FIELDS
 
 #: Trajectory RK4 steps per second and core (low, high) of the sweep kernel:
 #: 22-32 M per core for the 240-1443-point shipped studies with the tangent
 #: vector on 2 shared cores, up to 76 M without it for 10,000 trajectories
 #: (benchmarks/NOTES.md).
 STEPS_PER_S_PER_CORE = (2.0e7, 7.6e7)
-#: An rk45 period (rtol 1e-9) costs about this many rk4 periods at 256 steps
-#: (measured 2.60x, benchmarks/NOTES.md section 17).
+#: A period of the adaptive method (rk45 at rtol 1e-9) costs about this many
+#: periods of rk4 at 256 steps (benchmarks/NOTES.md).
 RK45_STEP_COST = 2.6
 #: Cost of a sweep with the tangent vector (Lyapunov exponent) against a plain one.
 LYAPUNOV_COST = (1.05, 1.3)
 #: Compile seconds per kernel variant on a cold cache: (plain, tangent).
-COMPILE_SECONDS = {"rk4": ((1.5, 2.0), (2.5, 3.0)), "rk45": ((4.0, 5.0), (7.0, 8.0))}
+COMPILE_SECONDS = {"fixed": ((1.5, 2.0), (2.5, 3.0)), "adaptive": ((4.0, 5.0), (7.0, 8.0))}
 #: Seconds to load the kernels from Taichi's cache instead (1.0-2.2 s measured
 #: for both rk4 variants of the shipped studies on 2 shared cores).
 CACHED_COMPILE_SECONDS = (0.5, 2.0)
@@ -83,12 +84,13 @@ def stages(study, cores: int = 1) -> dict:
     integ, analysis = study.integration, study.analysis
     steps = float(trajectories(study)) * (integ.transient_periods + integ.record_periods) \
         * integ.steps_per_period
-    cost = steps * (RK45_STEP_COST if integ.method == "rk45" else 1.0)
+    adaptive = METHODS[integ.method].adaptive
+    cost = steps * (RK45_STEP_COST if adaptive else 1.0)
     rate = _scale(STEPS_PER_S_PER_CORE, max(cores, 1))
     kernel = (cost / rate[1], cost / rate[0])
     if analysis.lyapunov:
         kernel = (kernel[0] * LYAPUNOV_COST[0], kernel[1] * LYAPUNOV_COST[1])
-    plain, tangent = COMPILE_SECONDS[integ.method]
+    plain, tangent = COMPILE_SECONDS["adaptive" if adaptive else "fixed"]
     share = ANALYSIS_SHARE if analysis.refine or analysis.floquet else CLASSIFY_SHARE
     return {
         "startup": STARTUP_SECONDS,

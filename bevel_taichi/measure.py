@@ -21,6 +21,7 @@ from .analysis import bifurcations as bif
 from .analysis import classify, floquet, impact_regime
 from .analysis.lyapunov import kaplan_yorke
 from .grid import Grid, Line
+from .layout import stat
 
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
@@ -48,7 +49,7 @@ class Measurement:
         peak-to-peak of x_n."""
         if motion is None:
             motion, _ = self.classify(out["poincare"], out["lle"], out["status"])
-        x_min, x_max = out["stats"][:, 0], out["stats"][:, 1]
+        x_min, x_max = stat(out["stats"], "x_n_min"), stat(out["stats"], "x_n_max")
         return {"motion": motion, "impact": impact_regime(x_min, params[:, _B]),
                 "x_n_min": x_min, "amplitude": x_max - x_min}
 

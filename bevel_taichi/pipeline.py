@@ -24,9 +24,10 @@ import numpy as np
 import xarray as xr
 
 from . import engine, executors, regression, store
-from .measure import measure_run
 from .errors import InputError
 from .grid import Grid
+from .layout import STATS_FIELDS
+from .measure import measure_run
 
 def _progress_bar(total: int, initial: int, quiet: bool, label: str):
     if quiet:
@@ -201,7 +202,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
             return store.read(out)[0]
     kind = _executor_kind(executor, study, scheduler)
     guard_size(study, force)
-    used = engine.init(arch or study.arch)
+    used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
     ex, owned = _make_executor(executor, kind, scheduler or study.executor.scheduler)
     state = {"cs": None, "written": False}
     try:
@@ -243,7 +244,6 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
          chunk_trajectories) -> xr.Dataset:
     """The body of :func:`run_study` once its inputs are checked: chunks
     through ``ex`` (into ``out/.work`` or memory), analysis, results."""
-    from .kernels.sweep import STATS_FIELDS
 
     grid = Grid.from_study(study)
     integ = study.integration

@@ -28,8 +28,10 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
-from .files import write_atomic
+from .engine.backend import backend_info
 from .errors import RunError
+from .files import write_atomic
+from .layout import BEARING_COORDS, STATUS, stat
 from .model import DESCRIPTIONS, RECORDABLE, STATE_NAMES
 
 RESULTS = "results.zarr"
@@ -50,7 +52,6 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
     impact, floquet_*)."""
     import taichi as ti
 
-    from .kernels.sweep import BEARING_COORDS, STATUS
 
     dims, shape = grid.dims, grid.shape
     coords = grid.coords()
@@ -62,14 +63,15 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
         data[f"poincare_{name}"] = (dims + ("sample",), run.poincare[:, r, :].reshape(shape + (-1,)))
     st = run.stats
     with np.errstate(invalid="ignore", divide="ignore"):
-        data["x_n_min"] = (dims, st[:, 0].reshape(shape))
-        data["x_n_max"] = (dims, st[:, 1].reshape(shape))
-        data["x_n_rms"] = (dims, np.sqrt(st[:, 2] / st[:, 6]).reshape(shape))
-        data["F_min"] = (dims, st[:, 3].reshape(shape))
-        data["F_max"] = (dims, st[:, 4].reshape(shape))
-        data["F_rms"] = (dims, np.sqrt(st[:, 5] / st[:, 6]).reshape(shape))
-        data["separation_fraction"] = (dims, (st[:, 7] / st[:, 6]).reshape(shape))
-    data["bearing_gap_min"] = (dims + ("bearing",), st[:, 8:].reshape(shape + (-1,)))
+        weight = stat(st, "weight")
+        data["x_n_min"] = (dims, stat(st, "x_n_min").reshape(shape))
+        data["x_n_max"] = (dims, stat(st, "x_n_max").reshape(shape))
+        data["x_n_rms"] = (dims, np.sqrt(stat(st, "x_n_sumsq") / weight).reshape(shape))
+        data["F_min"] = (dims, stat(st, "F_min").reshape(shape))
+        data["F_max"] = (dims, stat(st, "F_max").reshape(shape))
+        data["F_rms"] = (dims, np.sqrt(stat(st, "F_sumsq") / weight).reshape(shape))
+        data["separation_fraction"] = (dims, (stat(st, "separated") / weight).reshape(shape))
+    data["bearing_gap_min"] = (dims + ("bearing",), stat(st, "bearing_gap_min").reshape(shape + (-1,)))
     if run.lle is not None:
         data["lle"] = (dims, run.lle.reshape(shape))
     data["diverged"] = (dims, (run.status != 0).reshape(shape))
@@ -87,6 +89,7 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
         "bevel_taichi_version": __version__,
         "taichi_version": ".".join(map(str, ti.__version__)),
         "arch": arch,
+        "backend": json.dumps(backend_info()),
         "status_codes": json.dumps(STATUS),
         "rk_steps": run.rk_steps,
         "kernel_seconds": run.seconds,
@@ -157,6 +160,7 @@ def _summary_core(study, grid, run, arch: str) -> dict:
         "study": study.name,
         "spec_hash": study.hash,
         "arch": arch,
+        "backend": backend_info(),
         "method": study.integration.method,
         "grid_shape": list(grid.shape),
         "dims": list(grid.dims),

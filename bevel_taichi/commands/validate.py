@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 from ..estimate import cores, estimate, size_problem
+from ..kernels.tableaus import METHODS
 from ..spec import Study, load_study
 
 HELP = """\
@@ -34,7 +35,7 @@ def validate(path) -> tuple[Study, dict]:
 
 def _method(study: Study) -> str:
     integ = study.integration
-    steps = (f"adaptive, rtol {integ.rtol:g}, atol {integ.atol:g}" if integ.method == "rk45"
+    steps = (f"adaptive, rtol {integ.rtol:g}, atol {integ.atol:g}" if METHODS[integ.method].adaptive
              else f"{integ.steps_per_period} steps/period")
     return f"{integ.method}, {integ.mode}, {steps}, {integ.transient_periods} + {integ.record_periods} periods"
 
@@ -55,7 +56,7 @@ def main(args) -> int:
     print(f"  grid     {shape} ({', '.join(study.axes)}) = {est['trajectories']} trajectories")
     print(f"  method   {_method(study)}")
     steps = (f"{est['trajectories'] * est['periods']:.3g} trajectory periods"
-             if study.integration.method == "rk45" else f"{est['rk_steps']:.3g} RK steps")
+             if METHODS[study.integration.method].adaptive else f"{est['rk_steps']:.3g} RK steps")
     print(f"  work     {steps}, ~{est['memory_bytes'] / 2**20:.1f} MiB of results")
     stages, n = est["stages"], cores()
     print(f"  time     ~{_range((est['seconds_low'], est['seconds_high']))} s here on {n} "

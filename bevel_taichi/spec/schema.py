@@ -21,6 +21,7 @@ import numpy as np
 from pydantic import (AfterValidator, AllowInfNan, BaseModel, BeforeValidator, ConfigDict,
                       Discriminator, Field, Tag, TypeAdapter, create_model)
 
+from ..kernels.tableaus import METHODS
 from ..model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, PhysicalData
 
 #: Largest number of points one linspace axis may ask for (a memory guard:
@@ -69,6 +70,15 @@ def _member(allowed: tuple[str, ...], what: str):
             raise ValueError(_unknown(what, value, allowed))
         return value
     return BeforeValidator(check)
+
+
+def _method(value: Any) -> Any:
+    """A method of the tableau registry (read when a spec is validated, so a
+    tableau registered at run time counts); the error lists them all."""
+    if value not in METHODS:
+        names = [f"'{m}'" for m in METHODS]
+        raise ValueError(f"must be {', '.join(names[:-1])} or {names[-1]} (got {_show(value)})")
+    return value
 
 
 def _state_length(values: list[float]) -> list[float]:
@@ -134,7 +144,7 @@ PhysicalSpec = create_model(
 class IntegrationSpec(_Strict):
     """How each trajectory is integrated and sampled (times in excitation periods)."""
 
-    method: Literal["rk4", "rk45"] = "rk4"
+    method: Annotated[str, BeforeValidator(_method)] = "rk4"
     steps_per_period: Annotated[Int, Field(ge=8)] = 256   # rk45: initial step and min/max step guard
     transient_periods: Annotated[Int, Field(ge=0)] = 400
     record_periods: Annotated[Int, Field(ge=1)] = 64

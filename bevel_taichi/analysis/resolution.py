@@ -1,0 +1,130 @@
+"""Period detection at the resolution the samples have, with drift and
+margin flags.
+
+:func:`resolve_period` is the period test of ``periodicity.detect_period``
+with the tolerance set by the attractor alone: lag p is accepted when, for
+every recorded variable,
+
+    max_k |x_{k+p} - x_k| <= atol + rtol * ptp(x)
+
+where ``atol`` is the caller's absolute accuracy of the samples (the
+integration error plus round-off, in the variable's units; scalar or one
+value per variable) and ptp the variable's peak-to-peak over the window.
+No offset such as |mean(x)| or one length unit enters: a P2 whose two
+samples differ by 3e-4 around a mean of 1, repeating to 1e-13, is P2. The
+price is that the result is only as good as ``atol``: an ``atol`` below the
+true sample accuracy turns noisy periodic points non-periodic (they come
+back ``undecided`` when the miss is within ``margin`` of the tolerance).
+
+Besides the period, per point:
+
+``drifting``  the window is still a transient: at the best lag q (the one
+              with the smallest miss relative to its tolerance) the signed
+              returns x_{k+q} - x_k of some variable all share one sign
+              (a monotone creep, or a monotone approach to an orbit), or
+              their magnitudes shrink steadily (the largest return of each
+              quarter of the window below the previous quarter's over
+              ``shrink``, default 1.5: an oscillating approach). Chaos and
+              tori return with both signs and without a trend; measured on
+              the logistic map at 41 r in [3.6, 4] (intermittency next to
+              the period-3 window included) and 200 rotations, 64 samples:
+              no false drift.
+``undecided`` no period, but the best lag misses its tolerance by less than
+              the factor ``margin`` (default 10): a tighter integration or
+              a longer window may still make it periodic.
+``miss``      the best lag's miss over its tolerance (>= 0; <= 1 periodic).
+
+Limits: as for every finite-window test, a torus whose rotation number is
+within about rtol / (pi q) of a rational m/q (q <= max_period) is period q;
+a drift below the tolerance is not seen (it does not spoil the period); a
+window of fewer than 8 returns at the best lag gives ``drifting`` False.
+Pure numpy, vectorised over points (the loop is over lags).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .periodicity import _as_points
+
+#: Miss factor below which a failed period test is "undecided".
+MARGIN = 10.0
+#: Quarter-to-quarter ratio of the largest returns that reads as a transient.
+SHRINK = 1.5
+_MIN_RETURNS = 8
+
+
+def _tolerance(x: np.ndarray, rtol: float, atol) -> np.ndarray:
+    """atol + rtol * ptp per variable: shape (..., n_vars)."""
+    a = np.broadcast_to(np.asarray(atol, dtype=float), x.shape[-2:-1])
+    if np.any(a < 0) or rtol < 0:
+        raise ValueError("atol and rtol must be >= 0")
+    return a + rtol * np.ptp(x, axis=-1)
+
+
+def _creeps(ret: np.ndarray, tol: np.ndarray) -> np.ndarray:
+    """Signed returns (..., n_vars, m): some variable's returns all above
+    tolerance and of one sign."""
+    big = np.abs(ret) > tol[..., None]
+    pos = (ret > 0) & big
+    neg = (ret < 0) & big
+    return (pos.all(axis=-1) | neg.all(axis=-1)).any(axis=-1)
+
+
+def _shrinks(ret: np.ndarray, shrink: float) -> np.ndarray:
+    """Return magnitudes (max over variables) falling steadily: the maximum
+    of each quarter of the returns below the previous quarter's over
+    ``shrink``. A laminar phase of intermittent chaos lowers one quarter,
+    not every one."""
+    mag = np.abs(ret).max(axis=-2)
+    q = mag.shape[-1] // 4
+    peaks = np.stack([mag[..., i * q:(i + 1) * q].max(axis=-1) for i in range(4)], axis=-1)
+    return (peaks[..., 1:] * shrink < peaks[..., :-1]).all(axis=-1)
+
+
+def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
+                   var_axis: int | None = None, margin: float = MARGIN,
+                   shrink: float = SHRINK) -> dict[str, np.ndarray]:
+    """Period per point at the samples' resolution (see module docs).
+
+    ``samples``: (..., n_samples), or with ``var_axis`` one axis of
+    variables; ``atol``: absolute sample accuracy, scalar or per variable.
+    Returns a dict of arrays of the leading shape: ``period`` (int, 0: none
+    found or diverged), ``drifting`` and ``undecided`` (bool, False where a
+    period was found or the point diverged), ``miss`` (float, NaN where
+    diverged) and ``lag`` (the best lag, 0 where diverged). Only lags
+    p <= n_samples // 2 are tested.
+    """
+    if max_period < 1:
+        raise ValueError("max_period must be >= 1")
+    x = _as_points(samples, var_axis)
+    lead, n = x.shape[:-2], x.shape[-1]
+    top = min(int(max_period), n // 2)
+    finite = np.isfinite(x).all(axis=(-2, -1))
+    xs = np.where(finite[..., None, None], x, 0.0)
+    tol = _tolerance(xs, rtol, atol)
+    period = np.zeros(lead, dtype=np.int64)
+    best = np.full(lead, np.inf)
+    lag = np.zeros(lead, dtype=np.int64)
+    drifting = np.zeros(lead, dtype=bool)
+    open_ = finite.copy()
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for p in range(1, top + 1):
+            ret = xs[..., p:] - xs[..., :-p]
+            err = np.abs(ret).max(axis=-1)
+            miss = np.where(err <= tol, err / np.where(tol > 0, tol, 1.0),
+                            err / tol).max(axis=-1)
+            fits = open_ & (miss <= 1.0)
+            period[fits] = p
+            better = open_ & (miss < best)
+            best[better], lag[better] = miss[better], p
+            if ret.shape[-1] >= _MIN_RETURNS:
+                drift = _creeps(ret, tol) | _shrinks(ret, shrink)
+                drifting[better] = drift[better]
+            open_ &= ~fits
+    periodic = period > 0
+    drifting &= ~periodic & finite
+    undecided = finite & ~periodic & (best <= margin)
+    best = np.where(finite, best, np.nan)
+    return {"period": period, "drifting": drifting, "undecided": undecided,
+            "miss": best, "lag": np.where(finite, lag, 0)}

@@ -1,0 +1,84 @@
+"""The class decision from period, drift and exponent +- error: logistic
+chaos and periodicity, a quasi-periodic rotation, a negative-exponent
+non-periodic sequence, drift, the period margin and the closed-curve test."""
+
+from __future__ import annotations
+
+import numpy as np
+from known_maps import GOLDEN, logistic, logistic_log_growth, rotation
+
+from bevel_taichi.analysis.decision import closed_curve, decide
+from bevel_taichi.analysis.lyapunov import with_error
+
+N = 256
+
+
+def logistic_point(r):
+    """Samples and (lle, se) from 16 blocks of the same window (T = 1)."""
+    x = logistic(r, n=N)
+    sums = logistic_log_growth(r, x).reshape(16, N // 16).sum(-1)
+    lle, se = with_error(sums, N // 16, 1.0)
+    return x, lle, se
+
+
+def one(samples, lle, se, **kw):
+    got = decide(samples, lle, se, atol=1e-12, **kw)
+    return str(got["motion"]), int(got["period"]), str(got["reason"])
+
+
+def test_logistic_chaos_is_ch_and_periodic_is_p2():
+    x, lle, se = logistic_point(3.9)
+    assert lle > 3 * se > 0
+    assert one(x, lle, se) == ("CH", 0, "")
+    x, lle, se = logistic_point(3.2)
+    assert lle < 0
+    assert one(x, lle, se) == ("P2", 2, "")
+
+
+def test_quasi_periodic_rotation_is_qp():
+    x = rotation(GOLDEN, n=N)
+    assert one(x, 0.0, 1e-4) == ("QP", 0, "")
+    # zero within its error bar, but the bar too wide to resolve zero
+    assert one(x, 0.0, 0.05) == ("UN", 0, "exponent_uncertain")
+    assert one(x, np.nan, 1e-4) == ("UN", 0, "exponent_uncertain")
+
+
+def test_negative_exponent_nonperiodic_is_unresolved():
+    # a stable period-40 orbit seen through max_period 32: no period, lle < 0
+    x = np.resize(np.cos(2 * np.pi * np.arange(40) / 40 * 9), N)
+    assert one(x, -0.05, 1e-3) == ("UN", 0, "negative_nonperiodic")
+    assert one(x, -0.05, 1e-3, max_period=40) == ("P40", 40, "")
+
+
+def test_drift_margin_and_curve_reasons():
+    k = np.arange(N)
+    assert one(0.4 + 0.2 * np.exp(-k / 50), -0.02, 1e-3) == ("UN", 0, "drifting")
+    rng = np.random.default_rng(8)
+    noisy = 0.7 + 5e-12 * rng.uniform(-1, 1, N)  # misses atol 1e-12 by < 10x
+    assert one(noisy, -0.1, 1e-3, rtol=0.0) == ("UN", 0, "period_margin")
+    # logistic chaos given a zero exponent: no invariant curve, so not QP
+    x, _, _ = logistic_point(3.9)
+    assert one(x, 0.0, 1e-4) == ("UN", 0, "no_invariant_curve")
+
+
+def test_vectorised_shape_divergence_and_reason_codes():
+    x = np.stack([logistic(3.9, n=N), logistic(3.2, n=N), rotation(GOLDEN, n=N),
+                  np.full(N, np.nan)])
+    got = decide(x.reshape(2, 2, N), np.array([[0.5, -0.9], [0.0, 0.0]]), 1e-3, atol=1e-12,
+                 diverged=np.array([[False, False], [False, False]]))
+    np.testing.assert_array_equal(got["motion"], [["CH", "P2"], ["QP", "DIV"]])
+    np.testing.assert_array_equal(got["period"], [[0, 2], [0, 0]])
+    assert (got["reason"] == "").all()
+    flagged = decide(x[:2], 0.5, 1e-3, atol=1e-12, diverged=[True, False])
+    np.testing.assert_array_equal(flagged["motion"], ["DIV", "P2"])
+
+
+def test_closed_curve_on_rotations_two_variables_and_chaos():
+    rhos = np.random.default_rng(6).uniform(0.05, 0.45, 100)
+    tori = np.stack([np.exp(2 * np.cos(2 * np.pi * r * np.arange(64) + r)) for r in rhos])
+    assert closed_curve(tori).all()
+    t = 2 * np.pi * GOLDEN * np.arange(64)
+    assert closed_curve(np.stack([np.cos(t), np.sin(t) + 0.2 * np.cos(2 * t)]), var_axis=0)
+    assert not closed_curve(logistic(np.linspace(3.9, 4.0, 11))).any()
+    assert not closed_curve(rotation(GOLDEN, n=10))  # too few samples
+    assert not closed_curve(np.ones(64))

@@ -32,10 +32,10 @@ def rotation(rho, n=64, phase=0.0):
     return np.cos(2 * np.pi * rho * np.arange(n) + phase)
 
 
-def logistic_cycle(r, p, iterations=3000, x0=0.3):
-    """Multipliers (1-element complex array) of the p-cycle reached from x0
-    by iterating and then Newton-polishing x = f^p(x); None when no cycle of
-    least period p is found there."""
+def logistic_orbit(r, p, iterations=3000, x0=0.3):
+    """The p-cycle (array of its p points) reached from x0 by iterating and
+    then Newton-polishing x = f^p(x); None when no cycle of least period p
+    is found there."""
     x = x0
     for _ in range(iterations):
         x = r * x * (1 - x)
@@ -52,15 +52,22 @@ def logistic_cycle(r, p, iterations=3000, x0=0.3):
             return None
         if abs(step) < 1e-15:
             break
-    y, mult = x, 1.0
-    for j in range(1, p + 1):
-        mult *= r * (1 - 2 * y)
-        y = r * y * (1 - y)
-        if j < p and abs(y - x) < 1e-9:
-            return None  # a shorter cycle: not least period p
-    if abs(y - x) > 1e-10:
+    pts = [x]
+    for _ in range(p):
+        pts.append(r * pts[-1] * (1 - pts[-1]))
+    pts = np.array(pts)
+    if abs(pts[-1] - x) > 1e-10 or (np.abs(pts[1:-1] - x) < 1e-9).any():
+        return None  # not a cycle, or a shorter one
+    return pts[:-1]
+
+
+def logistic_cycle(r, p, **kw):
+    """Multipliers (1-element complex array: prod f'(x_i) over the cycle) of
+    ``logistic_orbit``; None where there is no such cycle."""
+    pts = logistic_orbit(r, p, **kw)
+    if pts is None:
         return None
-    return np.array([mult + 0j])
+    return np.array([np.prod(r * (1 - 2 * pts)) + 0j])
 
 
 def delayed_logistic_multipliers(a):

@@ -1,0 +1,168 @@
+"""Bifurcation kinds typed by Floquet multipliers, with their evidence.
+
+A periodic orbit loses stability where a multiplier leaves the unit circle
+(e.g. Kuznetsov, "Elements of Applied Bifurcation Theory", ch. 4; Nayfeh &
+Balachandran, "Applied Nonlinear Dynamics", ch. 5):
+
+``period_doubling``  a real multiplier through -1 (flip); the orbit of
+                     twice the period is born with its multiplier at +1
+                     (its multipliers are the squares);
+``fold``             a real multiplier through +1 (saddle-node: the orbit
+                     meets a saddle and both vanish, the jump at the end of
+                     a hysteresis loop);
+``neimark_sacker``   a complex pair through the circle (a torus is born:
+                     quasi-periodic motion).
+
+:func:`type_bifurcation` takes the multipliers on each side of a bracket
+and says which multiplier crossed, whether the crossing is *smooth* (the
+critical multiplier's distance to its crossing point shrinks towards the
+bracket and ends within ``tol``: a local bifurcation resolved by the
+samples) and why. A kind that label changes alone suggest but the
+multipliers do not support (a doubling whose flip multiplier jumps without
+approaching -1, as at a grazing contact of an impacting orbit, where the
+multipliers are discontinuous) is reported with ``smooth: False``.
+
+For a flip, :func:`splitting_exponent` fits the growth of the doubled
+orbit's splitting, ``split ~ |mu - mu_c|^beta``: beta = 1/2 for a
+supercritical (soft) flip. Pure numpy; the dicts JSON-serialise.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .floquet import REAL_TOL
+
+KINDS = ("period_doubling", "fold", "neimark_sacker")
+#: Distance of the critical multiplier to its crossing point that counts as "at" it.
+TOL = 0.1
+
+
+def _real(mu: np.ndarray) -> np.ndarray:
+    return np.abs(mu.imag) <= REAL_TOL * np.maximum(1.0, np.abs(mu))
+
+
+def _leading(mu: np.ndarray) -> tuple[str, complex]:
+    """The largest-modulus multiplier and its type: flip, fold or ns."""
+    m = mu[np.argmax(np.abs(mu))]
+    if not _real(np.array([m]))[0]:
+        return "neimark_sacker", complex(m)
+    return ("period_doubling" if m.real < 0 else "fold"), complex(m)
+
+
+def _distance(mu: np.ndarray, kind: str) -> float:
+    """Distance of the kind's critical multiplier to its crossing point:
+    |mu + 1| (nearest real negative), |mu - 1| (nearest real positive) or
+    ||mu| - 1| (complex pair of largest modulus); inf where there is none."""
+    real = _real(mu)
+    if kind == "neimark_sacker":
+        cand = mu[~real]
+        return float(np.abs(np.abs(cand) - 1).min()) if cand.size else np.inf
+    target = -1.0 if kind == "period_doubling" else 1.0
+    cand = mu.real[real & (np.sign(mu.real) == target)]
+    return float(np.abs(cand - target).min()) if cand.size else np.inf
+
+
+def _outside(mu: np.ndarray, kind: str) -> bool:
+    """The kind's multiplier is beyond the unit circle (it has crossed)."""
+    real = _real(mu)
+    if kind == "neimark_sacker":
+        return bool((np.abs(mu[~real]) > 1).any())
+    sel = mu.real[real]
+    return bool((sel < -1).any()) if kind == "period_doubling" else bool((sel > 1).any())
+
+
+def _as_sequence(side) -> list[np.ndarray]:
+    """None, one (m,) array or a sequence of them -> list of complex arrays."""
+    if side is None:
+        return []
+    if isinstance(side, np.ndarray) and side.ndim == 1:
+        return [side.astype(complex)]
+    seq = list(side)
+    if seq and np.ndim(seq[0]) == 0:
+        return [np.asarray(seq, dtype=complex)]
+    return [np.asarray(m, dtype=complex) for m in seq if m is not None]
+
+
+def as_pairs(mu) -> list[list[float]]:
+    """Multipliers as JSON-ready [re, im] pairs."""
+    return [[float(m.real), float(m.imag)] for m in np.asarray(mu, dtype=complex).ravel()]
+
+
+def splitting_exponent(params, split, critical: float | None = None) -> dict:
+    """Least-squares beta of ln(split) = a + beta ln|param - critical|.
+
+    Without ``critical`` it is estimated first as the root of the linear
+    fit of split^2 against param (exact for a supercritical flip, split^2
+    linear in the distance), so beta then tests consistency with 1/2 only.
+    Needs >= 3 points with split > 0 on one side of critical. Returns
+    {"exponent", "critical", "supercritical"} (|beta - 1/2| < 0.15).
+    """
+    p = np.asarray(params, dtype=float)
+    s = np.asarray(split, dtype=float)
+    if p.shape != s.shape or p.size < 3 or not (s > 0).all():
+        raise ValueError("splitting needs >= 3 (param, split > 0) pairs")
+    if critical is None:
+        slope, icept = np.polyfit(p, s * s, 1)
+        critical = -icept / slope
+    dist = np.abs(p - critical)
+    if not (dist > 0).all():
+        raise ValueError("splitting parameters must differ from the critical value")
+    beta = float(np.polyfit(np.log(dist), np.log(s), 1)[0])
+    return {"exponent": beta, "critical": float(critical),
+            "supercritical": bool(abs(beta - 0.5) < 0.15)}
+
+
+def type_bifurcation(before, after=None, *, period_before: int | None = None,
+                     period_after: int | None = None, splitting=None, critical=None,
+                     tol: float = TOL, fallback: str | None = None) -> dict:
+    """The kind of the bifurcation between two sides of a bracket.
+
+    ``before``: the stable orbit's multipliers, one (m,) array or a
+    sequence of them at parameters approaching the bracket (last nearest);
+    ``after``: the same orbit's multipliers beyond it (first nearest), None
+    or empty where it does not exist there (a fold), or the doubled orbit's
+    when ``period_after == 2 * period_before``. ``splitting``: optional
+    (params, split) of the doubled orbit near the point, ``critical`` the
+    located parameter (see :func:`splitting_exponent`). ``fallback``: the
+    kind to report when no multiplier reaches the circle (e.g. the caller's
+    label kind; None otherwise).
+
+    Returns {"kind", "smooth", "multipliers_before", "multipliers_after",
+    "evidence", "distance"} (+ "splitting_exponent", "supercritical").
+    """
+    seq_b, seq_a = _as_sequence(before), _as_sequence(after)
+    if not seq_b:
+        raise ValueError("type_bifurcation needs the multipliers before the bracket")
+    doubled = bool(period_before and period_after and period_after == 2 * period_before)
+    kind, lead = _leading(seq_b[-1])
+    if doubled:
+        kind = "period_doubling"
+    dist = [_distance(m, kind) for m in seq_b]
+    approach = dist[-1] <= tol and all(b <= a for a, b in zip(dist, dist[1:]))
+    if seq_a and not doubled:
+        crossed = _outside(seq_a[0], kind)
+        beyond = f"; after: {'outside' if crossed else 'inside'} the circle"
+    elif seq_a:  # the doubled orbit's multiplier is born at +1
+        crossed = _distance(seq_a[0], "fold") <= 2 * tol + 2 * dist[-1]
+        beyond = f"; the doubled orbit's multiplier {'near' if crossed else 'far from'} +1"
+    else:
+        crossed = kind == "fold"
+        beyond = "; no orbit beyond" if kind == "fold" else "; no multipliers beyond"
+    smooth = bool(approach and crossed)
+    if not smooth and not doubled and not approach and not crossed:
+        kind = fallback
+    target = {"period_doubling": "-1", "fold": "+1", "neimark_sacker": "|mu| = 1"}
+    evidence = (f"leading multiplier {lead.real:.6g}{lead.imag:+.6g}j; distance to "
+                f"{target.get(kind, 'the circle')} {dist[-1]:.3g} "
+                f"({'shrinking' if approach else 'not approaching'} over {len(dist)} "
+                f"point{'s' * (len(dist) > 1)}){beyond}")
+    out = {"kind": kind, "smooth": smooth, "multipliers_before": as_pairs(seq_b[-1]),
+           "multipliers_after": as_pairs(seq_a[0]) if seq_a else [], "evidence": evidence,
+           "distance": float(dist[-1]) if np.isfinite(dist[-1]) else None}
+    if splitting is not None and kind == "period_doubling":
+        fit = splitting_exponent(*splitting, critical=critical)
+        out["splitting_exponent"] = fit["exponent"]
+        out["supercritical"] = fit["supercritical"]
+        out["evidence"] += f"; splitting ~ distance^{fit['exponent']:.3f}"
+    return out

@@ -1,0 +1,80 @@
+"""Bifurcation kinds from Floquet multipliers on maps with known answers:
+the logistic map's flips and period-3 fold, the delayed logistic map's
+Neimark-Sacker point, a doubling without a smooth crossing, the
+supercritical splitting exponent, and JSON output."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+from known_maps import delayed_logistic_multipliers, logistic_cycle, logistic_orbit
+
+from bevel_taichi.analysis.kinds import splitting_exponent, type_bifurcation
+
+FOLD3 = 1 + math.sqrt(8)
+
+
+def test_flip_of_the_fixed_point_at_r3():
+    before = [logistic_cycle(r, 1) for r in (2.9, 2.95, 2.99)]
+    got = type_bifurcation(before, logistic_cycle(3.01, 1))
+    assert got["kind"] == "period_doubling" and got["smooth"]
+    assert got["distance"] == pytest.approx(0.01)
+    assert got["multipliers_after"] == [[pytest.approx(-1.01), 0.0]]
+    # the doubled orbit beyond: its multiplier is born at +1
+    doubled = type_bifurcation(before, logistic_cycle(3.01, 2), period_before=1, period_after=2)
+    assert doubled["kind"] == "period_doubling" and doubled["smooth"]
+    json.dumps(doubled, allow_nan=False)
+
+
+def test_doubling_without_approach_is_not_smooth():
+    # labels P1 -> P2, but the multiplier jumps from -0.5: not a smooth flip
+    far = [np.array([-0.5 + 0j])]
+    got = type_bifurcation(far, logistic_cycle(3.2, 2), period_before=1, period_after=2)
+    assert got["kind"] == "period_doubling" and not got["smooth"]
+    assert "not approaching" in got["evidence"]
+    # a receding multiplier is not an approach either, even when it ends near -1
+    recede = [np.array([-0.95 + 0j]), np.array([-0.9 + 0j])]
+    assert not type_bifurcation(recede, np.array([-1.1 + 0j]))["smooth"]
+
+
+def test_period3_fold_of_the_logistic_map():
+    before = [logistic_cycle(FOLD3 + d, 3) for d in (1e-3, 1e-4, 1e-5)]  # mu -> +1
+    assert logistic_cycle(FOLD3 - 1e-3, 3) is None  # no period-3 orbit below
+    got = type_bifurcation(before, None)
+    assert got["kind"] == "fold" and got["smooth"] and got["multipliers_after"] == []
+
+
+def test_neimark_sacker_of_the_delayed_logistic_map():
+    before = [delayed_logistic_multipliers(a) for a in (1.9, 1.95, 1.99)]
+    got = type_bifurcation(before, delayed_logistic_multipliers(2.01))
+    assert got["kind"] == "neimark_sacker" and got["smooth"]
+    assert len(got["multipliers_before"]) == 2
+    assert abs(complex(*got["multipliers_before"][0])) == pytest.approx(math.sqrt(0.99))
+
+
+def test_no_multiplier_at_the_circle_gives_the_fallback():
+    inside = [np.array([0.3 + 0j, -0.2 + 0j])]
+    got = type_bifurcation(inside, np.array([0.31 + 0j, -0.2 + 0j]), fallback="grazing")
+    assert got["kind"] == "grazing" and not got["smooth"]
+    assert type_bifurcation(inside, np.array([0.31 + 0j]))["kind"] is None
+    with pytest.raises(ValueError, match="before"):
+        type_bifurcation(None)
+
+
+def test_supercritical_splitting_exponent():
+    rs = 3 + np.array([1e-3, 2e-3, 4e-3, 8e-3, 1.6e-2])
+    split = [np.ptp(logistic_orbit(r, 2)) for r in rs]
+    fit = splitting_exponent(rs, split, critical=3.0)
+    assert fit["exponent"] == pytest.approx(0.5, abs=0.01) and fit["supercritical"]
+    free = splitting_exponent(rs, split)
+    assert free["critical"] == pytest.approx(3.0, abs=1e-4)
+    before = [logistic_cycle(r, 1) for r in (2.9, 2.99)]
+    got = type_bifurcation(before, logistic_cycle(3.01, 1), splitting=(rs, split), critical=3.0)
+    assert got["splitting_exponent"] == pytest.approx(0.5, abs=0.01) and got["supercritical"]
+    # a linear growth (beta = 1) is not a supercritical flip
+    assert not splitting_exponent(rs, rs - 3, critical=3.0)["supercritical"]
+    with pytest.raises(ValueError, match="3"):
+        splitting_exponent(rs[:2], split[:2])

@@ -1,12 +1,12 @@
 """Locating a local bifurcation by bisection on the stability of an orbit,
 then typing it by the multiplier that crossed.
 
-:func:`locate` shrinks a bracket [lo, hi] of a parameter at one end of
-which the tracked orbit is stable (every |mu| < 1) and at the other not
-(unstable, or absent: ``evaluate`` returns None). Each round evaluates
-``points`` interior parameters in one call (so the caller can integrate
-them in one batch) and keeps the sub-bracket where stability first
-changes, walking from the stable end; it stops when the bracket is
+:func:`locate_bifurcation` shrinks a bracket [lo, hi] of a parameter at
+one end of which the tracked orbit is stable (every |mu| < 1) and at the
+other not (unstable, or absent: ``evaluate`` returns None). Each round
+evaluates ``points`` interior parameters in one call (so the caller can
+integrate them in one batch) and keeps the sub-bracket where stability
+first changes, walking from the stable end; it stops when the bracket is
 narrower than ``tol``, so its middle is within tol / 2 of the stability
 boundary. The stable-side evaluations approach the boundary monotonically:
 they are the ``before`` sequence of ``kinds.type_bifurcation``, the nearest
@@ -50,8 +50,9 @@ def _start(evaluate: Evaluate, lo: float, hi: float):
     return (hi, mu_hi), (lo, mu_lo)
 
 
-def locate(evaluate: Evaluate, lo: float, hi: float, *, tol: float = 1e-4, points: int = 1,
-           type_tol: float = TOL, period: int | None = None, max_rounds: int = 200) -> dict:
+def locate_bifurcation(evaluate: Evaluate, lo: float, hi: float, *, tol: float = 1e-4,
+                       points: int = 1, type_tol: float = TOL, period: int | None = None,
+                       max_rounds: int = 200) -> dict:
     """The stability boundary of an orbit in [lo, hi] and its kind.
 
     ``evaluate``: parameters (1-d array) -> one multiplier array (or None:

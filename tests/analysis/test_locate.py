@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 from known_maps import delayed_logistic_multipliers, logistic_cycle
 
-from bevel_taichi.analysis.locate import locate, stable
+from bevel_taichi.analysis.locate import locate_bifurcation as locate, stable
 
 R3 = 3.5440903595519  # Feigenbaum's r_3: the P4 -> P8 flip
 

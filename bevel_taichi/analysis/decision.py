@@ -35,14 +35,14 @@ itself: listing, in angular order, the angular rank of each point's
 successor gives a sequence with one cyclic descent (for one orientation).
 Chaos scrambles the order. Accepted when the descents of one orientation
 are at most ``max(2, order_tol * n)`` (default 5 %), to allow for round-off
-at near-coincident angles. Measured on 64 samples of 500 rotations with
-rho uniform in (0.03, 0.47): cos 100 %, cos + 0.3 cos(2.) 99.8 %, |cos|
-97.8 %, exp(2 cos) 100 % accepted (embedding dimension 2: 100 / 48 / 70 /
-64 %); none of 180 non-periodic logistic-map points at r in [3.57, 4] and
-none of 21 Hénon windows accepted. Limits: a curve that folds in the
-projection, rho within a few hundredths of 0 or 1/2 (under one turn in
-the window, or nearly period 2) and fewer than 16 samples fail (UN,
-``no_invariant_curve``: the safe side).
+at near-coincident angles. Measured on 64 samples (``python
+tests/analysis/test_decision.py``) of 500 rotations with rho uniform in
+(0.03, 0.47): cos 100 %, cos + 0.3 cos(2.) 99.8 %, |cos| 97.8 %,
+exp(2 cos) 100 % accepted; none of the 180 non-periodic logistic-map
+points at 200 r in [3.57, 4] and none of 22 Hénon windows accepted.
+Limits: a curve that folds in the projection, rho within a few hundredths
+of 0 or 1/2 (under one turn in the window, or nearly period 2) and fewer
+than 16 samples fail (UN, ``no_invariant_curve``: the safe side).
 """
 
 from __future__ import annotations

@@ -22,6 +22,10 @@ multipliers do not support (a doubling whose flip multiplier jumps without
 approaching -1, as at a grazing contact of an impacting orbit, where the
 multipliers are discontinuous) is reported with ``smooth: False``.
 
+The multipliers are those of the stroboscopic (period) map of a forced
+system, as ``floquet.multipliers`` gives them: there is no trivial
+multiplier +1 (an autonomous flow's would have to be removed first).
+
 For a flip, :func:`splitting_exponent` fits the growth of the doubled
 orbit's splitting, ``split ~ |mu - mu_c|^beta``: beta = 1/2 for a
 supercritical (soft) flip. Pure numpy; the dicts JSON-serialise.

@@ -20,7 +20,8 @@ Besides the period, per point:
 
 ``drifting``  the window is still a transient: at the best lag q (the one
               with the smallest miss relative to its tolerance) the signed
-              returns x_{k+q} - x_k of some variable all share one sign
+              returns x_{k+q} - x_k of some variable that exceed the
+              tolerance (at least a quarter of them) all share one sign
               (a monotone creep, or a monotone approach to an orbit), or
               their magnitudes shrink steadily (the largest return of each
               quarter of the window below the previous quarter's over
@@ -28,7 +29,8 @@ Besides the period, per point:
               tori return with both signs and without a trend; measured on
               the logistic map at 41 r in [3.6, 4] (intermittency next to
               the period-3 window included) and 200 rotations, 64 samples:
-              no false drift.
+              no false drift (``test_chaos_and_tori_do_not_read_as_drift``
+              in tests/analysis/test_resolution.py).
 ``undecided`` no period, but the best lag misses its tolerance by less than
               the factor ``margin`` (default 10): a tighter integration or
               a longer window may still make it periodic.
@@ -63,12 +65,13 @@ def _tolerance(x: np.ndarray, rtol: float, atol) -> np.ndarray:
 
 
 def _creeps(ret: np.ndarray, tol: np.ndarray) -> np.ndarray:
-    """Signed returns (..., n_vars, m): some variable's returns all above
-    tolerance and of one sign."""
+    """Signed returns (..., n_vars, m): for some variable, at least a quarter
+    of the returns exceed the tolerance and all of those share one sign."""
     big = np.abs(ret) > tol[..., None]
-    pos = (ret > 0) & big
-    neg = (ret < 0) & big
-    return (pos.all(axis=-1) | neg.all(axis=-1)).any(axis=-1)
+    pos = ((ret > 0) & big).any(axis=-1)
+    neg = ((ret < 0) & big).any(axis=-1)
+    enough = big.sum(axis=-1) >= max(1, ret.shape[-1] // 4)
+    return (enough & (pos != neg)).any(axis=-1)
 
 
 def _shrinks(ret: np.ndarray, shrink: float) -> np.ndarray:
@@ -120,7 +123,9 @@ def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
             best[better], lag[better] = miss[better], p
             if ret.shape[-1] >= _MIN_RETURNS:
                 drift = _creeps(ret, tol) | _shrinks(ret, shrink)
-                drifting[better] = drift[better]
+            else:
+                drift = np.zeros(lead, dtype=bool)
+            drifting[better] = drift[better]
             open_ &= ~fits
     periodic = period > 0
     drifting &= ~periodic & finite

@@ -82,3 +82,29 @@ def test_closed_curve_on_rotations_two_variables_and_chaos():
     assert not closed_curve(logistic(np.linspace(3.9, 4.0, 11))).any()
     assert not closed_curve(rotation(GOLDEN, n=10))  # too few samples
     assert not closed_curve(np.ones(64))
+
+
+def curve_acceptance():
+    """Acceptance rates of closed_curve quoted in analysis/decision.py."""
+    from known_maps import logistic as logi
+    from bevel_taichi.analysis.resolution import resolve_period
+
+    rhos = np.random.default_rng(0).uniform(0.03, 0.47, 500)
+    shapes = {"cos": np.cos, "cos + 0.3 cos(2.)": lambda t: np.cos(t) + 0.3 * np.cos(2 * t),
+              "|cos|": lambda t: np.abs(np.cos(t)), "exp(2 cos)": lambda t: np.exp(2 * np.cos(t))}
+    for name, f in shapes.items():
+        tori = np.stack([f(2 * np.pi * r * np.arange(64) + 3 * r) for r in rhos])
+        print(f"{name:<20} {100 * closed_curve(tori).mean():.1f} % accepted")
+    x = logi(np.linspace(3.57, 4.0, 200))
+    chaos = x[resolve_period(x, atol=1e-12)["period"] == 0]
+    print(f"logistic, non-periodic: {closed_curve(chaos).sum()} of {len(chaos)} accepted")
+    h, y, out = 0.1, 0.1, []
+    for _ in range(2000):
+        h, y = 1 - 1.4 * h * h + y, 0.3 * h
+        out.append(h)
+    henon = np.stack([out[s:s + 64] for s in range(500, 1900, 64)])
+    print(f"Henon windows: {closed_curve(henon).sum()} of {len(henon)} accepted")
+
+
+if __name__ == "__main__":
+    curve_acceptance()

@@ -132,6 +132,12 @@ def type_bifurcation(before, after=None, *, period_before: int | None = None,
     kind to report when no multiplier reaches the circle (e.g. the caller's
     label kind; None otherwise).
 
+    ``smooth`` is True when the critical multiplier approaches its
+    crossing point (distance shrinking, last within ``tol``) and the after
+    side, where given, agrees: the same orbit's multiplier outside the
+    circle, or the doubled orbit's near +1. Without an after side the
+    approach alone decides.
+
     Returns {"kind", "smooth", "multipliers_before", "multipliers_after",
     "evidence", "distance"} (+ "splitting_exponent", "supercritical").
     """
@@ -150,10 +156,11 @@ def type_bifurcation(before, after=None, *, period_before: int | None = None,
     elif seq_a:  # the doubled orbit's multiplier is born at +1
         crossed = _distance(seq_a[0], "fold") <= 2 * tol + 2 * dist[-1]
         beyond = f"; the doubled orbit's multiplier {'near' if crossed else 'far from'} +1"
-    else:
-        crossed = kind == "fold"
-        beyond = "; no orbit beyond" if kind == "fold" else "; no multipliers beyond"
-    smooth = bool(approach and crossed)
+    elif kind == "fold":
+        crossed, beyond = True, "; no orbit beyond"
+    else:  # nothing known beyond: the approach alone decides
+        crossed, beyond = None, "; no multipliers beyond"
+    smooth = bool(approach and crossed is not False)
     if not smooth and not doubled and not approach and not crossed:
         kind = fallback
     target = {"period_doubling": "-1", "fold": "+1", "neimark_sacker": "|mu| = 1"}

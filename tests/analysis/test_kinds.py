@@ -23,6 +23,9 @@ def test_flip_of_the_fixed_point_at_r3():
     assert got["kind"] == "period_doubling" and got["smooth"]
     assert got["distance"] == pytest.approx(0.01)
     assert got["multipliers_after"] == [[pytest.approx(-1.01), 0.0]]
+    assert type_bifurcation(before)["smooth"]         # nothing known beyond: the approach
+    inside = type_bifurcation(before, np.array([-0.98 + 0j]))
+    assert inside["kind"] == "period_doubling" and not inside["smooth"]
     # the doubled orbit beyond: its multiplier is born at +1
     doubled = type_bifurcation(before, logistic_cycle(3.01, 2), period_before=1, period_after=2)
     assert doubled["kind"] == "period_doubling" and doubled["smooth"]

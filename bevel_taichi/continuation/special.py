@@ -1,0 +1,240 @@
+"""Special points of branches, and switching onto period-doubled branches.
+
+Test functions of a point with n-period monodromy ``M`` (multipliers mu):
+
+* fold: ``det(M - I)``, a real multiplier through +1. A sign change where
+  the parameter component of the tangent also changes sign is a ``fold``;
+  without the turn it is a ``branch_point`` (branches cross);
+* period doubling: ``det(M + I)``, a real multiplier through -1;
+* Neimark-Sacker: the product of ``|mu|^2 - 1`` over complex pairs, kept
+  only where the located point has a complex pair on the unit circle (the
+  product also changes sign where a pair inside or outside turns real);
+* grazing: the problem's event function of the orbit (for the gear, its
+  contact minimum ``min x_n - b``). The vector field stays continuous while
+  its Jacobian jumps, so this is a special point even where no multiplier
+  crosses.
+
+A sign change between consecutive points brackets a point, located on the
+arclength ``s`` from the first: the corrector of :mod:`.arclength` solves at
+``t_k . (u - u_k) = s`` and the Illinois variant of regula falsi drives the
+test function to zero until the bracket in ``s`` is below ``locate_tol``
+(all brackets in the same flow calls). The first interval of a switched
+branch starts at the doubling point itself, where the doubled map has a
+multiplier exactly +1, and is not tested.
+
+:func:`switch` starts the 2n-period branch at a period doubling: from the
+located orbit perturbed by ``ds`` along the eigenvector ``v`` of the
+multiplier -1, the corrector solves with the constraint
+``v . (x - x*) = ds`` (parameter free), so it lands on the new branch rather
+than back on the old orbit. :func:`follow` continues, locates and switches
+in turn up to ``max_period``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .arclength import Branch, Settings, advance, correct, tangents
+from .shooting import multipliers
+
+#: A located fold, doubling or Neimark-Sacker point whose critical multiplier
+#: misses +1, -1 or the unit circle by more than this is a non-smooth crossing:
+#: the multiplier jumped over it (a switch of the piecewise-linear contact
+#: inside an RK step), and the point is reported with ``smooth`` False.
+SMOOTH_TOL = 1e-6
+
+@dataclass
+class SpecialPoint:
+    """A located point: kind, branch, the interval [index, index + 1] it lies
+    in, parameter value, orbit state, multipliers, tangent, the critical
+    multiplier and (period doubling) its eigenvector, the test function's
+    value there, whether the location converged, the event value, and
+    whether the critical multiplier reached its target (:data:`SMOOTH_TOL`)."""
+
+    kind: str
+    branch: Branch
+    index: int
+    p: float
+    state: np.ndarray
+    multipliers: np.ndarray
+    monodromy: np.ndarray
+    tangent: np.ndarray
+    critical: complex
+    eigenvector: np.ndarray | None
+    value: float
+    converged: bool
+    event: float = np.nan
+    smooth: bool = True
+
+
+def test_values(mono: np.ndarray) -> dict[str, np.ndarray]:
+    """Fold, period-doubling and Neimark-Sacker test functions of (m, n, n) matrices."""
+    n = mono.shape[-1]
+    mu = multipliers(mono)
+    pairs = np.where(mu.imag > 1e-9, np.abs(mu) ** 2 - 1, 1.0)
+    return {"fold": np.linalg.det(mono - np.eye(n)), "period_doubling": np.linalg.det(mono + np.eye(n)),
+            "neimark_sacker": pairs.prod(axis=1).real}
+
+
+def _brackets(branch: Branch, skip_first: bool) -> list[tuple[str, int]]:
+    """(test, k) for every sign change of a test function between k and k+1."""
+    values = test_values(np.array(branch.monodromy))
+    values["grazing"] = np.array(branch.events)
+    out = []
+    for name, v in values.items():
+        change = np.flatnonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)
+        out += [(name, int(k)) for k in change if not (skip_first and k == 0)]
+    return sorted(out, key=lambda item: item[1])
+
+
+def _values_at(problem, u, mono, items) -> np.ndarray:
+    """Each bracket's own test function at the corrected points ``u``."""
+    values = test_values(mono)
+    f = np.array([np.nan if name == "grazing" else values[name][i] for i, (_, _, name) in enumerate(items)])
+    graze = np.array([name == "grazing" for _, _, name in items])
+    if graze.any():
+        f[graze] = _events(problem, u, items)[graze]
+    return f
+
+
+def _solve_at(problem, items, s, settings):
+    """Correct every bracket's point at arclength s from its left end."""
+    branches = [b for b, _, _ in items]
+    anchor = np.array([b.u(k) for b, k, _ in items])
+    right = np.array([b.u(k + 1) for b, k, _ in items])
+    t = np.array([b.tangents[k] for b, k, _ in items])
+    s1 = np.einsum("ij,ij->i", t, right - anchor)
+    guess = anchor + (s / s1)[:, None] * (right - anchor)
+    base = np.array([b.params for b in branches])
+    periods = np.array([b.period for b in branches])
+    u, status, _, mono, dp = correct(problem, guess, anchor, t, s, base, problem.parameter_index,
+                                     periods, settings)
+    return u, status, mono, dp
+
+
+def _events(problem, u, items):
+    if problem.event is None:
+        return np.full(len(items), np.nan)
+    out = np.empty(len(items))
+    n, j = u.shape[1] - 1, problem.parameter_index
+    for i, (b, _, _) in enumerate(items):
+        row = b.params.copy()
+        row[j] = u[i, n]
+        out[i] = problem.event(u[i:i + 1, :n], row[None], b.period)[0]
+    return out
+
+
+def locate(problem, branches: list[Branch], settings: Settings) -> list[SpecialPoint]:
+    """Find and locate the special points of every branch (module docs); each
+    is also appended to its branch's ``special`` list."""
+    items = [(b, k, name) for b in branches for name, k in _brackets(b, b.origin is not None)]
+    if not items:
+        return []
+    lo = np.zeros(len(items))
+    hi = np.array([np.dot(b.tangents[k], b.u(k + 1) - b.u(k)) for b, k, _ in items])
+    f_lo = np.array([_value(b, k, name) for b, k, name in items])
+    f_hi = np.array([_value(b, k + 1, name) for b, k, name in items])
+    side = np.zeros(len(items), int)
+    for _ in range(settings.locate_iter):
+        s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
+        u, status, mono, dp = _solve_at(problem, items, s, settings)
+        f = _values_at(problem, u, mono, items)
+        left = np.sign(f) == np.sign(f_lo)
+        lo, f_lo = np.where(left, s, lo), np.where(left, f, f_lo)
+        hi, f_hi = np.where(left, hi, s), np.where(left, f_hi, f)
+        f_hi = np.where(left & (side == 1), f_hi / 2, f_hi)      # Illinois: halve the stale end
+        f_lo = np.where(~left & (side == -1), f_lo / 2, f_lo)
+        side = np.where(left, 1, -1)
+        if (np.abs(hi - lo) <= settings.locate_tol).all() or (f == 0).all():
+            break
+    t = tangents(mono, dp, np.array([b.tangents[k] for b, k, _ in items]))
+    done = (status == "converged") & ((np.abs(hi - lo) <= settings.locate_tol) | (f == 0))
+    events = _events(problem, u, items)
+    points = [_point(items[i], u[i], mono[i], t[i], f[i], done[i], events[i]) for i in range(len(items))]
+    points = [p for p in points if p is not None]
+    for p in points:
+        p.branch.special.append(p)
+    return points
+
+
+def _value(branch: Branch, k: int, name: str) -> float:
+    if name == "grazing":
+        return branch.events[k]
+    return test_values(np.asarray(branch.monodromy[k])[None])[name][0]
+
+
+def _point(item, u, mono, t, value, converged, event) -> SpecialPoint | None:
+    branch, k, name = item
+    mu = multipliers(mono[None])[0]
+    target = {"fold": 1.0, "period_doubling": -1.0}.get(name)
+    vec = None
+    if target is not None:
+        critical = mu[np.argmin(np.abs(mu - target))]
+    else:
+        critical = mu[np.argmin(np.abs(np.abs(mu) - 1))]
+    if name == "fold" and np.sign(branch.tangents[k][-1]) == np.sign(branch.tangents[k + 1][-1]):
+        name = "branch_point"
+    if name == "neimark_sacker" and not (abs(critical.imag) > 1e-6 and abs(abs(critical) - 1) < 1e-4):
+        return None
+    miss = 0.0                                     # grazing: no multiplier target
+    if name == "neimark_sacker":
+        miss = abs(abs(critical) - 1)
+    elif target is not None:
+        miss = abs(critical - target)
+    if name == "period_doubling":
+        w, v = np.linalg.eig(mono)
+        vec = np.real(v[:, np.argmin(np.abs(w + 1))])
+        vec /= np.linalg.norm(vec)
+    return SpecialPoint(name, branch, k, float(u[-1]), u[:-1].copy(), mu, mono.copy(), t,
+                        complex(critical), vec, float(value), bool(converged), float(event),
+                        bool(miss <= SMOOTH_TOL))
+
+
+def switch(problem, points: list[SpecialPoint], settings: Settings) -> list[Branch]:
+    """A 2n-period branch from each period doubling in ``points`` (module
+    docs). Its first point is the doubling point itself (tangent along the
+    eigenvector), its second the corrected perturbed orbit; a correction that
+    fails gives a branch of one point with the corrector's status."""
+    pds = [p for p in points if p.kind == "period_doubling" and p.converged]
+    if not pds:
+        return []
+    n = len(pds[0].state)
+    anchor = np.array([np.append(p.state, p.p) for p in pds])
+    t = np.array([np.append(p.eigenvector, 0.0) for p in pds])
+    ds = np.full(len(pds), settings.ds)
+    base = np.array([p.branch.params for p in pds])
+    periods = np.array([2 * p.branch.period for p in pds])
+    u, status, iters, mono, dp = correct(problem, anchor + ds[:, None] * t, anchor, t, ds, base,
+                                         problem.parameter_index, periods, settings)
+    ok = status == "converged"
+    tan = np.full_like(t, np.nan)
+    if ok.any():
+        tan[ok] = tangents(mono[ok], dp[ok], t[ok])
+    out = []
+    for i, p in enumerate(pds):
+        b = Branch(int(periods[i]), p.branch.params.copy(), settings.ds, origin=p)
+        b.append(p.state, p.p, t[i], p.monodromy @ p.monodromy, 0, p.event)
+        if ok[i]:
+            b.append(u[i, :n], u[i, n], tan[i], mono[i], iters[i],
+                     _events(problem, u[i:i + 1], [(b, 0, "")])[0])
+        else:
+            b.status = str(status[i])
+        out.append(b)
+    return out
+
+
+def follow(problem, branches: list[Branch], settings: Settings) -> list[Branch]:
+    """Continue ``branches``, locate their special points, switch at every
+    period doubling whose doubled period is at most ``max_period`` and treat
+    the new branches the same way. Returns every branch, the new ones after
+    the ones they came from."""
+    done: list[Branch] = []
+    queue = list(branches)
+    while queue:
+        advance(problem, queue, settings)
+        points = locate(problem, queue, settings)
+        done += queue
+        queue = switch(problem, [p for p in points if 2 * p.branch.period <= settings.max_period], settings)
+    return done

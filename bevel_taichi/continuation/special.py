@@ -6,9 +6,10 @@ Test functions of a point with n-period monodromy ``M`` (multipliers mu):
   the parameter component of the tangent also changes sign is a ``fold``;
   without the turn it is a ``branch_point`` (branches cross);
 * period doubling: ``det(M + I)``, a real multiplier through -1;
-* Neimark-Sacker: the product of ``|mu|^2 - 1`` over complex pairs, kept
-  only where the located point has a complex pair on the unit circle (the
-  product also changes sign where a pair inside or outside turns real);
+* Neimark-Sacker: the product of ``|mu|^2 - 1`` over complex pairs, tested
+  only between points with as many complex pairs (the product also changes
+  sign where a pair turns real) and kept where the located point has a
+  complex pair on the unit circle;
 * grazing: the problem's event function of the orbit (for the gear, its
   contact minimum ``min x_n - b``). The vector field stays continuous while
   its Jacobian jumps, so this is a special point even where no multiplier
@@ -16,9 +17,10 @@ Test functions of a point with n-period monodromy ``M`` (multipliers mu):
 
 A sign change between consecutive points brackets a point, located on the
 arclength ``s`` from the first: the corrector of :mod:`.arclength` solves at
-``t_k . (u - u_k) = s`` and the Illinois variant of regula falsi drives the
-test function to zero until the bracket in ``s`` is below ``locate_tol``
-(all brackets in the same flow calls). The first interval of a switched
+``t_k . (u - u_k) = s`` and the Illinois variant of regula falsi (with
+bisection steps where it stalls) drives the test function to zero until the
+bracket in ``s`` is below ``locate_tol`` (all brackets in the same flow
+calls). The first interval of a switched
 branch starts at the doubling point itself, where the doubled map has a
 multiplier exactly +1, and is not tested.
 
@@ -80,11 +82,17 @@ def test_values(mono: np.ndarray) -> dict[str, np.ndarray]:
 
 def _brackets(branch: Branch, skip_first: bool) -> list[tuple[str, int]]:
     """(test, k) for every sign change of a test function between k and k+1."""
-    values = test_values(np.array(branch.monodromy))
+    mono = np.array(branch.monodromy)
+    values = test_values(mono)
     values["grazing"] = np.array(branch.events)
+    mu = multipliers(mono)
+    pairs = (mu.imag > 1e-9).sum(axis=1)           # complex pairs; NS only where their number holds
     out = []
     for name, v in values.items():
-        change = np.flatnonzero(np.sign(v[:-1]) * np.sign(v[1:]) < 0)
+        change = np.sign(v[:-1]) * np.sign(v[1:]) < 0
+        if name == "neimark_sacker":
+            change &= pairs[:-1] == pairs[1:]
+        change = np.flatnonzero(change)
         out += [(name, int(k)) for k in change if not (skip_first and k == 0)]
     return sorted(out, key=lambda item: item[1])
 
@@ -126,31 +134,51 @@ def _events(problem, u, items):
     return out
 
 
+def _bracket_search(problem, items, settings):
+    """Illinois regula falsi on every bracket's test function over the
+    arclength, with a bisection step whenever the previous step did not halve
+    the bracket (test functions of piecewise-smooth systems may jump). A
+    bracket stops when narrower than ``locate_tol`` or at an exact zero; the
+    others go on in the same calls. Returns per bracket the last corrected
+    point, status, monodromy, dPhi/dp, test value and final width."""
+    m, n1 = len(items), len(items[0][0].u(0))
+    lo = np.zeros(m)
+    hi = np.array([np.dot(b.tangents[k], b.u(k + 1) - b.u(k)) for b, k, _ in items])
+    f_lo = np.array([_value(b, k, name) for b, k, name in items])
+    f_hi = np.array([_value(b, k + 1, name) for b, k, name in items])
+    side, slow = np.zeros(m, int), np.zeros(m, bool)
+    u, status = np.full((m, n1), np.nan), np.full(m, "max_iter", dtype=object)
+    mono, dp, f = np.full((m, n1 - 1, n1 - 1), np.nan), np.full((m, n1 - 1), np.nan), np.full(m, np.nan)
+    active = np.ones(m, bool)
+    for _ in range(settings.locate_iter):
+        i = np.flatnonzero(active)
+        if i.size == 0:
+            break
+        sub = [items[j] for j in i]
+        s = np.where(slow[i], 0.5 * (lo[i] + hi[i]), (lo[i] * f_hi[i] - hi[i] * f_lo[i]) / (f_hi[i] - f_lo[i]))
+        u[i], status[i], mono[i], dp[i] = _solve_at(problem, sub, s, settings)
+        f[i] = _values_at(problem, u[i], mono[i], sub)
+        width = hi[i] - lo[i]
+        left = np.sign(f[i]) == np.sign(f_lo[i])
+        lo[i], hi[i] = np.where(left, s, lo[i]), np.where(left, hi[i], s)
+        f_lo[i], f_hi[i] = np.where(left, f[i], f_lo[i]), np.where(left, f_hi[i], f[i])
+        f_hi[i] = np.where(left & (side[i] == 1), f_hi[i] / 2, f_hi[i])   # Illinois: halve the stale end
+        f_lo[i] = np.where(~left & (side[i] == -1), f_lo[i] / 2, f_lo[i])
+        side[i] = np.where(left, 1, -1)
+        slow[i] = ~slow[i] & (hi[i] - lo[i] > 0.5 * width)
+        active[i] = (hi[i] - lo[i] > settings.locate_tol) & (f[i] != 0) & (status[i] == "converged")
+    return u, status.astype(str), mono, dp, f, hi - lo
+
+
 def locate(problem, branches: list[Branch], settings: Settings) -> list[SpecialPoint]:
     """Find and locate the special points of every branch (module docs); each
     is also appended to its branch's ``special`` list."""
     items = [(b, k, name) for b in branches for name, k in _brackets(b, b.origin is not None)]
     if not items:
         return []
-    lo = np.zeros(len(items))
-    hi = np.array([np.dot(b.tangents[k], b.u(k + 1) - b.u(k)) for b, k, _ in items])
-    f_lo = np.array([_value(b, k, name) for b, k, name in items])
-    f_hi = np.array([_value(b, k + 1, name) for b, k, name in items])
-    side = np.zeros(len(items), int)
-    for _ in range(settings.locate_iter):
-        s = (lo * f_hi - hi * f_lo) / (f_hi - f_lo)
-        u, status, mono, dp = _solve_at(problem, items, s, settings)
-        f = _values_at(problem, u, mono, items)
-        left = np.sign(f) == np.sign(f_lo)
-        lo, f_lo = np.where(left, s, lo), np.where(left, f, f_lo)
-        hi, f_hi = np.where(left, hi, s), np.where(left, f_hi, f)
-        f_hi = np.where(left & (side == 1), f_hi / 2, f_hi)      # Illinois: halve the stale end
-        f_lo = np.where(~left & (side == -1), f_lo / 2, f_lo)
-        side = np.where(left, 1, -1)
-        if (np.abs(hi - lo) <= settings.locate_tol).all() or (f == 0).all():
-            break
+    u, status, mono, dp, f, width = _bracket_search(problem, items, settings)
     t = tangents(mono, dp, np.array([b.tangents[k] for b, k, _ in items]))
-    done = (status == "converged") & ((np.abs(hi - lo) <= settings.locate_tol) | (f == 0))
+    done = (status == "converged") & ((width <= settings.locate_tol) | (f == 0))
     events = _events(problem, u, items)
     points = [_point(items[i], u[i], mono[i], t[i], f[i], done[i], events[i]) for i in range(len(items))]
     points = [p for p in points if p is not None]

@@ -182,12 +182,9 @@ def start(problem, state, params_row, periods: int = 1, *, direction: float = 1.
     previous = np.zeros((1, x.shape[1] + 1))
     previous[0, -1] = direction
     t = tangents(res.monodromy[:1], dp, previous)[0]
-    branch.append(x[0], row[j], t, res.monodromy[0], res.iterations[0], _event(problem, x, row[None], periods))
+    event = problem.event(x, row[None], periods)[0] if problem.event is not None else np.nan
+    branch.append(x[0], row[j], t, res.monodromy[0], res.iterations[0], event)
     return branch
-
-
-def _event(problem, x, rows, periods):
-    return problem.event(x, rows, periods)[0] if problem.event is not None else np.nan
 
 
 def _step(problem, branches: list[Branch], settings: Settings) -> None:

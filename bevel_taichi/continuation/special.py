@@ -71,7 +71,7 @@ class SpecialPoint:
     smooth: bool = True
 
 
-def test_values(mono: np.ndarray) -> dict[str, np.ndarray]:
+def indicators(mono: np.ndarray) -> dict[str, np.ndarray]:
     """Fold, period-doubling and Neimark-Sacker test functions of (m, n, n) matrices."""
     n = mono.shape[-1]
     mu = multipliers(mono)
@@ -83,7 +83,7 @@ def test_values(mono: np.ndarray) -> dict[str, np.ndarray]:
 def _brackets(branch: Branch, skip_first: bool) -> list[tuple[str, int]]:
     """(test, k) for every sign change of a test function between k and k+1."""
     mono = np.array(branch.monodromy)
-    values = test_values(mono)
+    values = indicators(mono)
     values["grazing"] = np.array(branch.events)
     mu = multipliers(mono)
     pairs = (mu.imag > 1e-9).sum(axis=1)           # complex pairs; NS only where their number holds
@@ -99,11 +99,11 @@ def _brackets(branch: Branch, skip_first: bool) -> list[tuple[str, int]]:
 
 def _values_at(problem, u, mono, items) -> np.ndarray:
     """Each bracket's own test function at the corrected points ``u``."""
-    values = test_values(mono)
+    values = indicators(mono)
     f = np.array([np.nan if name == "grazing" else values[name][i] for i, (_, _, name) in enumerate(items)])
-    graze = np.array([name == "grazing" for _, _, name in items])
-    if graze.any():
-        f[graze] = _events(problem, u, items)[graze]
+    graze = np.flatnonzero([name == "grazing" for _, _, name in items])
+    if graze.size:
+        f[graze] = _events(problem, u[graze], [items[i] for i in graze])
     return f
 
 
@@ -123,14 +123,18 @@ def _solve_at(problem, items, s, settings):
 
 
 def _events(problem, u, items):
+    """The problem's event function at points ``u`` of the items' branches
+    (NaN without one), one call per period."""
+    out = np.full(len(items), np.nan)
     if problem.event is None:
-        return np.full(len(items), np.nan)
-    out = np.empty(len(items))
+        return out
     n, j = u.shape[1] - 1, problem.parameter_index
-    for i, (b, _, _) in enumerate(items):
-        row = b.params.copy()
-        row[j] = u[i, n]
-        out[i] = problem.event(u[i:i + 1, :n], row[None], b.period)[0]
+    rows = np.array([b.params for b, _, _ in items])
+    rows[:, j] = u[:, n]
+    periods = np.array([b.period for b, _, _ in items])
+    for q in np.unique(periods):
+        sel = periods == q
+        out[sel] = problem.event(u[sel, :n], rows[sel], int(q))
     return out
 
 
@@ -155,7 +159,8 @@ def _bracket_search(problem, items, settings):
         if i.size == 0:
             break
         sub = [items[j] for j in i]
-        s = np.where(slow[i], 0.5 * (lo[i] + hi[i]), (lo[i] * f_hi[i] - hi[i] * f_lo[i]) / (f_hi[i] - f_lo[i]))
+        secant = (lo[i] * f_hi[i] - hi[i] * f_lo[i]) / (f_hi[i] - f_lo[i])
+        s = np.where(slow[i], 0.5 * (lo[i] + hi[i]), secant)
         u[i], status[i], mono[i], dp[i] = _solve_at(problem, sub, s, settings)
         f[i] = _values_at(problem, u[i], mono[i], sub)
         width = hi[i] - lo[i]
@@ -190,7 +195,7 @@ def locate(problem, branches: list[Branch], settings: Settings) -> list[SpecialP
 def _value(branch: Branch, k: int, name: str) -> float:
     if name == "grazing":
         return branch.events[k]
-    return test_values(np.asarray(branch.monodromy[k])[None])[name][0]
+    return indicators(np.asarray(branch.monodromy[k])[None])[name][0]
 
 
 def _point(item, u, mono, t, value, converged, event) -> SpecialPoint | None:

@@ -46,7 +46,8 @@ def test_monodromy_matches_central_differences_across_contact_switch(problem, or
     _, mono = problem.flow(x[None], row[None], 1)
     h = 1e-7
     k = model.N_STATE
-    ends = problem.flow_states(np.concatenate([x + h * np.eye(k), x - h * np.eye(k)]), np.tile(row, (2 * k, 1)), 1)
+    shifted = np.concatenate([x + h * np.eye(k), x - h * np.eye(k)])
+    ends = problem.flow_states(shifted, np.tile(row, (2 * k, 1)), 1)
     fd = ((ends[:k] - ends[k:]) / (2 * h)).T
     assert np.linalg.norm(fd - mono[0]) < 1e-6 * np.linalg.norm(mono[0])
 

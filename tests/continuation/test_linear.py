@@ -34,7 +34,8 @@ def test_branch_is_the_closed_form_response(branch):
     exact = closed_form(omega)
     np.testing.assert_allclose(states, exact, rtol=0, atol=1e-8)
     amplitude = np.hypot(states[:, 0], states[:, 1] / omega)
-    np.testing.assert_allclose(amplitude, np.abs(FORCE / (1 - omega ** 2 + 2j * ZETA * omega)), rtol=0, atol=1e-8)
+    exact_amplitude = np.abs(FORCE / (1 - omega ** 2 + 2j * ZETA * omega))
+    np.testing.assert_allclose(amplitude, exact_amplitude, rtol=0, atol=1e-8)
 
 
 def test_no_special_points_and_all_stable(branch):

@@ -93,13 +93,15 @@ class Branch:
 
 
 def param_rows(base: np.ndarray, index: int, p: np.ndarray) -> np.ndarray:
+    """Copies of the base rows with column ``index`` set to ``p``."""
     rows = np.array(base, dtype=float)
     rows[:, index] = p
     return rows
 
 
 def evaluate(problem, x, rows, periods):
-    """Flow, monodromy and dPhi/dp of every row, one batched call per period."""
+    """Flow, monodromy and dPhi/dp of every row: per period, one flow call
+    for all its rows and one (states only, twice the rows) for dPhi/dp."""
     m, n = x.shape
     end, mono, dp = np.empty((m, n)), np.empty((m, n, n)), np.empty((m, n))
     periods = np.asarray(periods)
@@ -110,14 +112,21 @@ def evaluate(problem, x, rows, periods):
     return end, mono, dp
 
 
-def tangents(mono, dp, previous):
-    """Unit null vectors of ``[M - I, dPhi/dp]`` oriented along ``previous``
-    (bordered solve ``[[M - I, dPhi/dp], [previous]] t = e_last``)."""
+def bordered(mono, dp, last_row):
+    """The (m, n+1, n+1) matrices ``[[M - I, dPhi/dp], [last_row]]``."""
     m, n = dp.shape
     a = np.zeros((m, n + 1, n + 1))
     a[:, :n, :n] = mono - np.eye(n)
     a[:, :n, n] = dp
-    a[:, n] = previous
+    a[:, n] = last_row
+    return a
+
+
+def tangents(mono, dp, previous):
+    """Unit null vectors of ``[M - I, dPhi/dp]`` oriented along ``previous``
+    (bordered solve ``[[M - I, dPhi/dp], [previous]] t = e_last``)."""
+    m, n = dp.shape
+    a = bordered(mono, dp, previous)
     rhs = np.zeros((m, n + 1))
     rhs[:, n] = 1.0
     t, _ = solve_batch(a, rhs)
@@ -149,10 +158,7 @@ def correct(problem, guess, anchor, tangent, s, base, index, periods, settings):
         keep = ~bad & ~done
         if it == settings.max_iter or not keep.any():
             break
-        a = np.zeros((keep.sum(), n1, n1))
-        a[:, :n, :n] = mono[active[keep]] - np.eye(n)
-        a[:, :n, n] = dp[active[keep]]
-        a[:, n] = tangent[active[keep]]
+        a = bordered(mono[active[keep]], dp[active[keep]], tangent[active[keep]])
         step, singular = solve_batch(a, -np.concatenate([g[keep], c[keep, None]], axis=1))
         status[active[keep][singular]] = "singular"
         go = active[keep][~singular]

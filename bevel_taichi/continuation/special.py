@@ -20,16 +20,18 @@ arclength ``s`` from the first: the corrector of :mod:`.arclength` solves at
 ``t_k . (u - u_k) = s`` and the Illinois variant of regula falsi (with
 bisection steps where it stalls) drives the test function to zero until the
 bracket in ``s`` is below ``locate_tol`` (all brackets in the same flow
-calls). The first interval of a switched
-branch starts at the doubling point itself, where the doubled map has a
-multiplier exactly +1, and is not tested.
+calls). The first interval of a switched branch starts at the doubling point
+itself, where the doubled map has a multiplier exactly +1, and is not tested.
 
 :func:`switch` starts the 2n-period branch at a period doubling: from the
 located orbit perturbed by ``ds`` along the eigenvector ``v`` of the
 multiplier -1, the corrector solves with the constraint
 ``v . (x - x*) = ds`` (parameter free), so it lands on the new branch rather
-than back on the old orbit. :func:`follow` continues, locates and switches
-in turn up to ``max_period``.
+than back on the old orbit. One side suffices: the orbit reached from
+``x* - ds v`` is the same one, a period later. A non-smooth doubling
+(``smooth`` False: the multiplier jumped over -1) is switched at the same way,
+along the eigenvector of the multiplier nearest -1. :func:`follow`
+continues, locates and switches in turn up to ``max_period``.
 """
 
 from __future__ import annotations

@@ -48,3 +48,22 @@ def duffing(parameter: int = OMEGA, **kw) -> ODEProblem:
 
 def twin_well(parameter: int = F, **kw) -> ODEProblem:
     return ODEProblem(twin_well_rhs, twin_well_jac, 2, parameter, OMEGA, **kw)
+
+
+def van_der_pol_rhs(t, x, p):
+    """Forced van der Pol x'' - mu (1 - x^2) x' + x = F cos(omega t); rows (mu, F, omega)."""
+    mu, f, omega = p.T
+    return np.stack([x[:, 1], mu * (1 - x[:, 0] ** 2) * x[:, 1] - x[:, 0] + f * np.cos(omega * t)], 1)
+
+
+def van_der_pol_jac(t, x, p):
+    mu = p[:, 0]
+    j = np.zeros((len(x), 2, 2))
+    j[:, 0, 1] = 1.0
+    j[:, 1, 0] = -1.0 - 2 * mu * x[:, 0] * x[:, 1]
+    j[:, 1, 1] = mu * (1 - x[:, 0] ** 2)
+    return j
+
+
+def van_der_pol(parameter: int = 1, **kw) -> ODEProblem:
+    return ODEProblem(van_der_pol_rhs, van_der_pol_jac, 2, parameter, 2, **kw)

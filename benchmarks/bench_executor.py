@@ -57,7 +57,7 @@ def main(argv=None) -> int:
                     summary = __import__("json").loads((Path(out) / "summary.json").read_text())
                 if i:
                     times[kind].append(wall)
-                    kernel[kind].append(summary["seconds"])
+                    kernel[kind].append(summary["kernel_seconds"])
                     steps = summary["rk_steps"]
     finally:
         dask.close()

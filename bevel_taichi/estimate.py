@@ -27,6 +27,7 @@ from __future__ import annotations
 import os
 
 from . import model
+from .grid import Grid
 from .kernels.tableaus import METHODS
 from .layout import STATS_FIELDS
 
@@ -75,8 +76,7 @@ def _add(*pairs):
 
 def trajectories(study) -> int:
     """Trajectories of a run: the grid points, twice for a continuation both ways."""
-    integ = study.integration
-    return study.n_points * (2 if integ.mode == "continuation" and integ.direction == "both" else 1)
+    return Grid.from_study(study).size
 
 
 def stages(study, cores: int = 1) -> dict:

@@ -10,7 +10,7 @@ for Poincaré samples and ``state`` for final states. Variables:
 |x_n| <= b), ``bearing_gap_min`` (per bearing coordinate, min |q| - b_j:
 <= 0 means contact loss inside the clearance), ``lle`` (when computed),
 ``motion``/``period``/``impact``/``floquet_*`` (the analysis, when run),
-``diverged`` (bool), ``status`` (code, see
+``failed`` (bool: status != 0), ``diverged`` (bool: status 1), ``status`` (code, see
 ``attrs['status_codes']``), ``fail_time`` and ``final_state``. Attributes: the
 resolved spec (JSON), its hash, package and Taichi versions, arch, timings.
 """
@@ -74,7 +74,8 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
     data["bearing_gap_min"] = (dims + ("bearing",), stat(st, "bearing_gap_min").reshape(shape + (-1,)))
     if run.lle is not None:
         data["lle"] = (dims, run.lle.reshape(shape))
-    data["diverged"] = (dims, (run.status != 0).reshape(shape))
+    data["failed"] = (dims, (run.status != 0).reshape(shape))
+    data["diverged"] = (dims, (run.status == 1).reshape(shape))
     data["status"] = (dims, run.status.reshape(shape))
     data["fail_time"] = (dims, run.fail_time.reshape(shape))
     data["final_state"] = (dims + ("state",), run.final_state.reshape(shape + (-1,)))
@@ -128,7 +129,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "floquet_abs_max": ("largest |Floquet multiplier|", "largest modulus of the Floquet multipliers"),
     "floquet_neg": ("Floquet multiplier nearest -1", "real Floquet multiplier nearest -1"),
     "floquet_pos": ("Floquet multiplier nearest +1", "real Floquet multiplier nearest +1"),
-    "diverged": ("diverged", "true where the trajectory failed (status != 0)"),
+    "failed": ("failed", "true where the trajectory did not complete its window (status != 0)"),
+    "diverged": ("diverged", "true where the state left the divergence bound or turned non-finite (status 1)"),
     "status": ("integration status", "0 ok, 1 diverged, 2 rk45 step budget, 3 step underflow"),
     "fail_time": ("failure time", "dimensionless time at which the trajectory failed (NaN if none)"),
     "final_state": ("final state", "the 14 state variables at the end of the recorded window"),
@@ -166,12 +168,13 @@ def _summary_core(study, grid, run, arch: str) -> dict:
         "dims": list(grid.dims),
         "trajectories": int(grid.size),
         "rk_steps": float(run.rk_steps),
-        "seconds": run.seconds,
+        "kernel_seconds": run.seconds,
         "steps_per_s": run.rk_steps / run.seconds if run.seconds > 0 else None,
         "compile_seconds": run.compile_seconds,
         "wall_seconds": run.timings.get("wall_seconds"),
-        "diverged": int((run.status != 0).sum()),
-        "version": __version__,
+        "failed": int((run.status != 0).sum()),
+        "diverged": int((run.status == 1).sum()),
+        "bevel_taichi_version": __version__,
     }
 
 

@@ -168,7 +168,7 @@ def test_run_end_to_end(capsys, tiny, tmp_path):
     assert (out / "results.zarr").is_dir()
     assert (out / "summary.json").is_file()
     s = json.loads((out / "summary.json").read_text())
-    for key in ("study", "grid_shape", "trajectories", "rk_steps", "seconds", "steps_per_s",
+    for key in ("study", "grid_shape", "trajectories", "rk_steps", "kernel_seconds", "steps_per_s",
                 "compile_seconds", "diverged"):
         assert key in s, key
     n = 4
@@ -176,7 +176,7 @@ def test_run_end_to_end(capsys, tiny, tmp_path):
     assert s["grid_shape"] == [n]
     assert s["trajectories"] == n
     assert s["rk_steps"] == n * (TRANSIENT + RECORD) * STEPS
-    assert s["seconds"] >= 0 and s["compile_seconds"] >= 0
+    assert s["kernel_seconds"] >= 0 and s["compile_seconds"] >= 0
     assert s["steps_per_s"] is None or s["steps_per_s"] > 0
     assert s["diverged"] == 0
     assert s["spec_hash"] == load_study(tiny).hash
@@ -282,7 +282,8 @@ def test_run_with_diverging_trajectory(capsys, tmp_path):
         good = ds[var].sel(xi_p=0.08).values
         assert np.isnan(bad).all(), var
         assert np.isfinite(good).all(), var
-    assert f"{summary['diverged']} diverged" in stdout
+    assert summary["failed"] == summary["diverged"]                 # negative damping: status 1 only
+    assert f"{summary['failed']} failed" in stdout
 
 
 # --- top-level options ----------------------------------------------------------

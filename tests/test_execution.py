@@ -15,6 +15,7 @@ from conftest import study_dict
 
 import bevel_taichi as bt
 from bevel_taichi import executors, store
+from bevel_taichi.grid import Grid
 from bevel_taichi.cli import main
 
 SPEC = study_dict(sweep={"omega": {"start": 0.3, "stop": 1.5, "num": 9}, "xi_p": [0.08, 0.3]},
@@ -144,7 +145,7 @@ def test_dask_results_identical_to_local_and_survive_a_killed_worker(tmp_path, m
     monkeypatch.setattr(store.ChunkStore, "write_chunk", kill_one)
     ds = bt.run_study(study, tmp_path / "killed", executor=dask_executor, chunk_trajectories=1,
                       report=False)
-    assert sorted(written) == list(range(study.n_points))      # each chunk once: none lost or doubled
+    assert sorted(written) == list(range(Grid.from_study(study).size))      # each chunk once: none lost or doubled
     xr.testing.assert_identical(_data(ds), _data(local))
 
 

@@ -13,6 +13,7 @@ from hypothesis import strategies as st
 
 from bevel_taichi import model
 from bevel_taichi.errors import SpecError
+from bevel_taichi.grid import Grid
 from bevel_taichi.spec import Study, load_study
 
 FULL = """\
@@ -60,7 +61,7 @@ def test_full_spec_resolves(tmp_path):
     assert study.name == "seed_baseline" and study.description == "The article's sweep."
     assert study.source == path.resolve()
     assert list(study.axes) == ["omega", "eps"]
-    assert study.grid_shape == (800, 3) and study.n_points == 2400
+    assert Grid.from_study(study).shape == (800, 3) and Grid.from_study(study).size == 2400
     assert all(a.dtype == np.float64 for a in study.axes.values())
     np.testing.assert_array_equal(study.axes["omega"], np.linspace(0.1, 2.5, 800))
     np.testing.assert_array_equal(study.axes["eps"], [0.5, 1.0, 1.2])
@@ -68,7 +69,7 @@ def test_full_spec_resolves(tmp_path):
     assert study.base_parameters == model.parameters(model.PhysicalData(), xi_p=0.08, b=1.0)
     assert study.record == ("x_n",) and study.arch == "cpu"
     assert study.integration.method == "rk4" and study.integration.initial_state == "static"
-    assert study.integration.rtol == 1e-9 and study.integration.chunk_periods is None
+    assert study.integration.rtol == 1e-9 and study.integration.periods_per_launch is None
     assert study.output_dir == (tmp_path / "runs" / "seed_baseline").resolve()
     d = study.to_dict()
     json.dumps(d)
@@ -109,7 +110,7 @@ def test_linspace_and_list_axes(tmp_path):
     np.testing.assert_array_equal(study.axes["omega"], [0.5, 0.75, 1.0, 1.25, 1.5])
     np.testing.assert_array_equal(study.axes["b"], [0.0, 0.25, 2.0])
     np.testing.assert_array_equal(study.axes["eps"], [0.3])
-    assert study.grid_shape == (5, 3, 1)
+    assert Grid.from_study(study).shape == (5, 3, 1)
 
 
 def test_physical_block_derives_base_parameters(tmp_path):

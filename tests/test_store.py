@@ -91,7 +91,8 @@ def test_variables(grid_run):
 def test_diverged_status_and_final_state(grid_run):
     _, _, ds = grid_run
     assert ds["diverged"].dtype == bool
-    np.testing.assert_array_equal(ds["diverged"].values, ds["status"].values != 0)
+    np.testing.assert_array_equal(ds["diverged"].values, ds["status"].values == 1)
+    np.testing.assert_array_equal(ds["failed"].values, ds["status"].values != 0)
     assert ds["final_state"].dims == ("omega", "eps", "state")
     assert list(ds["state"].values) == list(STATE_NAMES)
     assert ds.sizes["state"] == 14

@@ -42,10 +42,10 @@ def calibrate(path, out=None, *, progress=None, **overrides) -> dict:
     calibrate: block (maxiter, popsize, seed). Writes ``out/calibration.json``
     (``out`` default: as for run) and returns its mapping."""
     study = load_study(path)
-    if study.calibration is None:
+    if study.calibrate is None:
         raise InputError(f"{path}: the study has no calibrate: block")
     try:
-        spec = CalibrateSpec.model_validate({**study.calibration.model_dump(), **overrides})
+        spec = CalibrateSpec.model_validate({**study.calibrate.model_dump(), **overrides})
     except ValidationError as exc:
         raise InputError(validation_problems(exc)) from None
     result = cal.run(study, spec, progress=progress)

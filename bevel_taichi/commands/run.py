@@ -71,8 +71,8 @@ def main(args) -> int:
         print(f"nothing was run: {out} already holds the complete results of this spec "
               f"(hash {s['spec_hash'][:12]})")
     rate = f"{s['steps_per_s'] / 1e6:.1f} M RK steps/s" if s["steps_per_s"] else "n/a"
-    print(f"{s['study']}: {s['trajectories']} trajectories on {s['arch']} in {s['seconds']:.2f} s "
-          f"kernel time ({rate}; compile {s['compile_seconds']:.1f} s), {s['diverged']} diverged")
+    print(f"{s['study']}: {s['trajectories']} trajectories on {s['arch']} in {s['kernel_seconds']:.2f} s "
+          f"kernel time ({rate}; compile {s['compile_seconds']:.1f} s), {s['failed']} failed")
     print(f"results: {out / 'results.zarr'}  summary: {out / SUMMARY}"
           + (f"  report: {out / 'report.html'}" if args.report else ""))
     return 0

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from ..errors import InputError
 from ..estimate import cores, estimate, size_problem
+from ..grid import Grid
 from ..kernels.tableaus import METHODS
 from ..spec import Study, load_study
 
@@ -51,9 +52,10 @@ def add_arguments(parser) -> None:
 
 def main(args) -> int:
     study, est = validate(args.study)
-    shape = " x ".join(str(s) for s in study.grid_shape)
+    grid = Grid.from_study(study)
+    shape = " x ".join(str(s) for s in grid.shape)
     print(f"{args.study}: valid study '{study.name}'")
-    print(f"  grid     {shape} ({', '.join(study.axes)}) = {est['trajectories']} trajectories")
+    print(f"  grid     {shape} ({', '.join(grid.dims)}) = {est['trajectories']} trajectories")
     print(f"  method   {_method(study)}")
     steps = (f"{est['trajectories'] * est['periods']:.3g} trajectory periods"
              if METHODS[study.integration.method].adaptive else f"{est['rk_steps']:.3g} RK steps")

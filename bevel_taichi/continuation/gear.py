@@ -18,11 +18,10 @@ from __future__ import annotations
 import numpy as np
 
 from .. import engine, model
-from ..kernels.sweep import STATS_FIELDS
+from ..layout import stat
 from ..spec import load_study
 from .problem import Problem
 
-_X_N_MIN = STATS_FIELDS.index("x_n_min")
 
 
 class GearProblem(Problem):
@@ -88,5 +87,5 @@ class GearProblem(Problem):
     def event(self, states, params, periods):
         """``min x_n - b`` over the ``periods`` periods from each state."""
         out = self._run(states, params, periods)
-        x_min = np.where(out["status"] == 0, out["stats"][:, _X_N_MIN], np.nan)
+        x_min = np.where(out["status"] == 0, stat(out["stats"], "x_n_min"), np.nan)
         return x_min - np.asarray(params, float)[:, model.PARAM_INDEX["b"]]

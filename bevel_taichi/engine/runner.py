@@ -122,8 +122,8 @@ class Runner:
         return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes)
 
     def _chunk(self, n: int) -> int:
-        if self.integ.chunk_periods:
-            return self.integ.chunk_periods
+        if self.integ.periods_per_launch:
+            return self.integ.periods_per_launch
         work = max(n, 1) * self.integ.steps_per_period * (1 if self.fixed else 3)
         return max(1, int(_STEPS_PER_LAUNCH / work))
 

@@ -194,8 +194,8 @@ def bifurcation(ds, var: str, x: str, lines: list[Line]) -> Figure:
                     alpha=0.8, color=colour, rasterized=True)
             if name:
                 handles[name] = Line2D([], [], ls="none", marker="o", ms=4, color=colour, label=f"{name} sweep")
-            if _mark_diverged(ax, xs, sub["diverged"].isel(sel).values, DIVERGED_COLOUR):
-                handles["diverged"] = Line2D([], [], ls="none", marker="x", color=DIVERGED_COLOUR, label="diverged")
+            if _mark_diverged(ax, xs, sub["failed"].isel(sel).values, DIVERGED_COLOUR):
+                handles["diverged"] = Line2D([], [], ls="none", marker="x", color=DIVERGED_COLOUR, label="failed")
             if has_lle:
                 lles.append(sub["lle"].isel(sel).values[:, None])
                 axes[per * i + 1, 0].plot(xs, lles[-1][:, 0], color=colour, lw=0.9)

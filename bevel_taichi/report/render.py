@@ -9,7 +9,7 @@ equations as MathML, no external fetches. Each figure is also written as
 
 The report shows what the results contain. Optional inputs, used when present:
 
-- results variables ``lle`` (largest Lyapunov exponent, dims as ``diverged``)
+- results variables ``lle`` (largest Lyapunov exponent, dims as ``failed``)
   and ``motion`` (class labels "P1", "P2", ..., "QP", "CH", "DIV");
 - summary keys ``bifurcations`` (list of {kind, omega, omega_lo, omega_hi,
   from, to, direction, <other axis>: value}), ``expect`` (list of {kind,
@@ -176,7 +176,7 @@ def _thin(items: list, k: int) -> list:
 def _header(out: Path, ds, summary: dict, study) -> list[tuple[str, str]]:
     created = summary.get("created") or dt.datetime.fromtimestamp(
         (out / store.SUMMARY).stat().st_mtime, dt.timezone.utc).isoformat(timespec="seconds")
-    dims = list(ds["diverged"].dims)
+    dims = list(ds["failed"].dims)
     shape = " × ".join(str(ds.sizes[d]) for d in dims)
     integ = study.integration
     return [
@@ -185,12 +185,12 @@ def _header(out: Path, ds, summary: dict, study) -> list[tuple[str, str]]:
         ("versions", f"bevel-taichi {ds.attrs.get('bevel_taichi_version', '?')} (report {__version__}), "
                      f"Taichi {ds.attrs.get('taichi_version', '?')}"),
         ("arch", str(ds.attrs.get("arch", summary.get("arch", "?")))),
-        ("grid", f"{shape} ({', '.join(dims)}) = {num(int(ds['diverged'].size))} trajectories"),
+        ("grid", f"{shape} ({', '.join(dims)}) = {num(int(ds['failed'].size))} trajectories"),
         ("integration", f"{integ.method}, {integ.mode}"
                         f"{' (' + integ.direction + ')' if integ.mode == 'continuation' else ''}, "
                         f"{integ.steps_per_period} steps/period, {integ.transient_periods} transient + "
                         f"{integ.record_periods} recorded periods"),
-        ("run time", f"{seconds(summary.get('seconds'))} kernel, {seconds(summary.get('wall_seconds'))} wall, "
+        ("run time", f"{seconds(summary.get('kernel_seconds'))} kernel, {seconds(summary.get('wall_seconds'))} wall, "
                      f"{seconds(summary.get('compile_seconds'))} compile"
                      + (f", {seconds(summary['analysis_seconds'])} analysis" if "analysis_seconds" in summary else "")),
         ("throughput", rate(summary.get("steps_per_s"))),
@@ -211,12 +211,12 @@ def _axis_effects(ds, x: str, others: list[str], f_g) -> list[dict]:
     their change against the first value, the peak dynamic load factor, and
     a sentence with the overall change of mean F RMS and its trend (the
     per-value numbers are in the table only)."""
-    ok = ~ds["diverged"]
+    ok = ~ds["failed"]
     quantities = {"x_n_rms": ds["x_n_rms"], "x_n_pp": ds["x_n_max"] - ds["x_n_min"], "F_rms": ds["F_rms"]}
     dlf = ds["F_max"] / f_g
     effects = []
     for axis in (a for a in others if ds.sizes[a] > 1):
-        rest = [d for d in ds["diverged"].dims if d != axis]
+        rest = [d for d in ds["failed"].dims if d != axis]
         mask = ok & ok.all(dim=axis)
         means = {k: q.where(mask).mean(dim=rest).values for k, q in quantities.items()}
         change = {k: 100.0 * (m / m[0] - 1.0) for k, m in means.items()}
@@ -267,12 +267,12 @@ def _fold(groups: list[dict], shown: int = MAX_LOCATED_SHOWN) -> dict:
 
 def _diverged(ds) -> dict:
     codes = json.loads(ds.attrs.get("status_codes", "{}"))
-    flat = ds["diverged"].values.ravel()
+    flat = ds["failed"].values.ravel()
     idx = np.flatnonzero(flat)
-    dims = list(ds["diverged"].dims)
+    dims = list(ds["failed"].dims)
     rows = []
     for i in idx[:MAX_LISTED_DIVERGED]:
-        where = dict(zip(dims, np.unravel_index(i, ds["diverged"].shape)))
+        where = dict(zip(dims, np.unravel_index(i, ds["failed"].shape)))
         point = ds.isel(where)
         rows.append({"where": ", ".join(f"{SYMBOLS.get(d, d)} = {num(point[d].item()) if d != 'direction' else point[d].item()}"
                                         for d in dims),
@@ -435,7 +435,7 @@ def _points(out: Path, summary: dict, figs: _Figures, b: float) -> list[dict]:
 
 
 def _peak_dlf(ds, axes: list[str], f_g) -> dict | None:
-    dlf = (ds["F_max"] / f_g).where(~ds["diverged"])
+    dlf = (ds["F_max"] / f_g).where(~ds["failed"])
     if not np.isfinite(dlf.values).any():
         return None
     at = dlf.where(dlf == dlf.max(), drop=True)

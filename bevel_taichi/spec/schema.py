@@ -10,7 +10,6 @@ from __future__ import annotations
 import difflib
 import hashlib
 import json
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cached_property
@@ -145,7 +144,7 @@ class IntegrationSpec(_Strict):
     """How each trajectory is integrated and sampled (times in excitation periods)."""
 
     method: Annotated[str, BeforeValidator(_method)] = "rk4"
-    steps_per_period: Annotated[Int, Field(ge=8)] = 256   # rk45: initial step and min/max step guard
+    steps_per_period: Annotated[Int, Field(ge=8)] = 256   # fixed step h = T/steps; adaptive: first step guess
     transient_periods: Annotated[Int, Field(ge=0)] = 400
     record_periods: Annotated[Int, Field(ge=1)] = 64
     mode: Literal["independent", "continuation"] = "independent"
@@ -155,7 +154,7 @@ class IntegrationSpec(_Strict):
     atol: Positive = 1e-12
     max_steps: Annotated[Int, Field(ge=1)] = 10_000_000   # rk45 step budget per trajectory
     divergence_bound: Positive = 1e6
-    chunk_periods: Annotated[Int, Field(ge=1)] | None = None  # None: automatic
+    periods_per_launch: Annotated[Int, Field(ge=1)] | None = None  # None: automatic
 
 
 class AnalysisSpec(_Strict):
@@ -170,7 +169,7 @@ class AnalysisSpec(_Strict):
     refine_tol: Positive = 1e-4
     refine_points: Annotated[Int, Field(ge=1, le=64)] | None = None  # per bracket and round; null: automatic
     max_brackets: Annotated[Int, Field(ge=0)] = 200
-    jump_threshold: Positive = 0.1               # amplitude discontinuity, relative to b
+    jump_threshold: Positive = 0.1               # step of peak-to-peak x_n between neighbours that is a jump
     spectrum_at: list[dict[ParamName, Float]] = Field(default_factory=list)
     spectrum_periods: Annotated[Int, Field(ge=1)] = 200
 
@@ -274,7 +273,7 @@ class Study:
     analysis = property(lambda self: self.spec.analysis)
     expect = property(lambda self: self.spec.expect)
     executor = property(lambda self: self.spec.executor)
-    calibration = property(lambda self: self.spec.calibrate)
+    calibrate = property(lambda self: self.spec.calibrate)
     record = property(lambda self: tuple(self.spec.record))
     arch = property(lambda self: self.spec.arch)
 
@@ -283,14 +282,6 @@ class Study:
         """Where results go by default: the spec's ``output`` if it gives
         one, else ``runs/<name>`` in the working directory."""
         return self.output_dir or Path("runs") / self.name
-
-    @property
-    def grid_shape(self) -> tuple[int, ...]:
-        return tuple(len(values) for values in self.axes.values())
-
-    @property
-    def n_points(self) -> int:
-        return math.prod(self.grid_shape)
 
     def to_dict(self) -> dict[str, Any]:
         """The full spec with defaults filled in, axes as explicit lists and

@@ -211,8 +211,8 @@ def test_rk45_flags_divergence_too():
 
 def test_results_do_not_depend_on_chunking():
     base = dict(steps_per_period=64, transient_periods=10, record_periods=6)
-    a = run(study_dict(integration=dict(base, chunk_periods=1)))
-    b = run(study_dict(integration=dict(base, chunk_periods=7)))
+    a = run(study_dict(integration=dict(base, periods_per_launch=1)))
+    b = run(study_dict(integration=dict(base, periods_per_launch=7)))
     np.testing.assert_array_equal(a.poincare_x_n.values, b.poincare_x_n.values)
     np.testing.assert_array_equal(a.x_n_rms.values, b.x_n_rms.values)
 

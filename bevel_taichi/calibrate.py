@@ -102,7 +102,7 @@ def check_spec(study: Study, spec: CalibrateSpec) -> None:
     omega = study.axes.get("omega")
     if omega is None or len(omega) < 2:
         problems.append(("sweep", "calibrate needs an omega axis of at least 2 values"))
-    others = [k for k in study.axes if k != "omega"]
+    grid = Grid.from_study(study)
     for name, (lo, hi) in spec.free.items():
         if name in study.axes:
             problems.append((f"calibrate.free.{name}", f"'{name}' is a sweep axis; a free parameter must not be"))
@@ -110,8 +110,7 @@ def check_spec(study: Study, spec: CalibrateSpec) -> None:
             problems.append((f"calibrate.free.{name}", f"bounds must be [low, high] with low < high (got {lo}, {hi})"))
     for i, t in enumerate(spec.targets):
         at = f"calibrate.targets.{i}"
-        problems += [(f"{at}.{k}", f"'{k}' is not another sweep axis (line keys: {', '.join(others) or 'none'})")
-                     for k in target_line(t) if k not in others]
+        problems += [(f"{at}.{k}", why) for k in target_line(t) if (why := grid.line_key_problem(k))]
         if t.kind == "no_chaos":
             if t.omega is not None or t.omega_lo is None or t.omega_hi is None or not t.omega_lo < t.omega_hi:
                 problems.append((at, "no_chaos needs omega_lo < omega_hi (and no omega)"))

@@ -124,6 +124,15 @@ class Grid:
         when a continuation runs both ways (one direction names no line)."""
         return [k for k in self.axes if k != "omega"] + (["direction"] if len(self.directions) > 1 else [])
 
+    def line_key_problem(self, key: str) -> str | None:
+        """Why ``key`` cannot name a line as an extra key of an expected point
+        or a calibration target (None: it names another sweep axis)."""
+        others = [k for k in self.axes if k != "omega"]
+        if key in others:
+            return None
+        return (f"'{key}' is not another sweep axis of the study "
+                f"(line keys: {', '.join(others) or 'none, the study has one line'})")
+
     def slot_order(self) -> np.ndarray:
         """Storage order of trajectories in a chunked run: slot k holds flat
         trajectory ``slot_order()[k]``. Independent runs keep grid order;

@@ -23,7 +23,6 @@ from ..spec import load_study
 from .problem import Problem
 
 
-
 class GearProblem(Problem):
     """Continuation of the gear model in ``parameter`` (any model parameter).
 

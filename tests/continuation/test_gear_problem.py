@@ -11,7 +11,7 @@ import bevel_taichi as bt
 from bevel_taichi import engine, model
 from bevel_taichi.continuation import arclength as al, shooting, special
 from bevel_taichi.continuation.gear import GearProblem
-from bevel_taichi.kernels.sweep import STATS_FIELDS
+from bevel_taichi.layout import stat
 
 SPEC = {"name": "gear_continuation", "sweep": {"omega": [0.5]},
         "integration": {"steps_per_period": 64, "transient_periods": 0, "record_periods": 1}}
@@ -42,7 +42,7 @@ def test_monodromy_matches_central_differences_across_contact_switch(problem, or
     stats = engine.integrate_rows(problem.study_for(1), row[None], x[None])["stats"][0]
     b = row[model.PARAM_INDEX["b"]]
     # the teeth separate and re-engage during this period: x_n crosses b
-    assert stats[STATS_FIELDS.index("x_n_min")] < b < stats[STATS_FIELDS.index("x_n_max")]
+    assert stat(stats, "x_n_min") < b < stat(stats, "x_n_max")
     _, mono = problem.flow(x[None], row[None], 1)
     h = 1e-7
     k = model.N_STATE

@@ -9,4 +9,4 @@ tests call in-process, and prints. Nothing below the CLI imports this
 package.
 """
 
-COMMANDS = ("validate", "run", "point", "report", "check", "calibrate")
+COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "diff")

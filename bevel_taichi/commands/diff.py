@@ -1,0 +1,45 @@
+"""``bevel-taichi diff OUT_A OUT_B [--html FILE] [--tolerance T]``: what changed between two runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from ..diff import TOLERANCE, diff_runs, html, text
+from ..errors import RunError
+from ..files import write_atomic
+
+HELP = """Compare two results directories of a study: what changed?
+
+Prints the spec values that differ, the located bifurcation points that
+moved, appeared or disappeared (paired by kind and line, nearest first), and
+the grid points whose motion class changed (point by point when both runs
+have the same grid, else by class counts). Reads stored results only.
+Exit 0 when nothing changed, 1 when something did, 2 on invalid input.
+"""
+
+
+def diff(a, b, *, html_path=None, tolerance: float = TOLERANCE):
+    """Compare ``a`` and ``b``; write the HTML page to ``html_path`` when given."""
+    d = diff_runs(a, b, tolerance=tolerance)
+    if html_path is not None:
+        try:
+            write_atomic(Path(html_path), html(d))
+        except OSError as exc:
+            raise RunError(f"cannot write {html_path}: {exc.strerror or exc}") from None
+    return d
+
+
+def add_arguments(parser) -> None:
+    parser.add_argument("a", metavar="OUT_A", help="the first results directory (the one before the edit)")
+    parser.add_argument("b", metavar="OUT_B", help="the second results directory")
+    parser.add_argument("--html", metavar="FILE", help="also write the comparison as an HTML page")
+    parser.add_argument("--tolerance", type=float, default=TOLERANCE, metavar="T",
+                        help=f"located points within T in omega are the same point (default {TOLERANCE:g})")
+
+
+def main(args) -> int:
+    d = diff(args.a, args.b, html_path=args.html, tolerance=args.tolerance)
+    print(text(d))
+    if args.html:
+        print(f"page: {args.html}")
+    return 0 if d.unchanged else 1

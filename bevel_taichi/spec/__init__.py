@@ -5,10 +5,10 @@ resolved :class:`Study`; :mod:`~bevel_taichi.spec.source` reads YAML and
 reports every problem at its file, line and key (:func:`load_study`).
 """
 
-from .schema import (AnalysisSpec, BifurcationKind, CalibrateSpec, CalibrationTarget, ExecutorSpec,
+from .schema import (AnalysisSpec, BifurcationKind, CalibrateSpec, CalibrationTarget, ContinuationSpec, ExecutorSpec,
                      ExpectedPoint, ExpectSpec, IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec)
 from .source import load_study
 
-__all__ = ["AnalysisSpec", "BifurcationKind", "CalibrateSpec", "CalibrationTarget", "ExecutorSpec",
+__all__ = ["AnalysisSpec", "BifurcationKind", "CalibrateSpec", "CalibrationTarget", "ContinuationSpec", "ExecutorSpec",
            "ExpectSpec", "ExpectedPoint", "IntegrationSpec", "Linspace", "PhysicalSpec", "Study", "StudySpec",
            "load_study"]

@@ -175,19 +175,36 @@ class AnalysisSpec(_Strict):
     spectrum_periods: Annotated[Int, Field(ge=1)] = 200
 
 
-BifurcationKind = Annotated[str, _member(
-    ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
-     "chaos_onset", "chaos_exit", "period_change"), "bifurcation kind")]
+BIFURCATION_KINDS = ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
+                     "chaos_onset", "chaos_exit", "period_change")
+BifurcationKind = Annotated[str, _member(BIFURCATION_KINDS, "bifurcation kind")]
+
+
+#: Kinds of the special points ``bevel-taichi continue`` locates on branches.
+CONTINUATION_KINDS = ("fold", "period_doubling", "neimark_sacker", "grazing", "branch_point")
+
+
+def _kind_for_source(value: Any, info) -> Any:
+    """A sweep point's kind is a bifurcation kind, a continuation point's a
+    special-point kind (``source`` is validated first, so it is known here)."""
+    source = info.data.get("source", "sweep")
+    allowed = CONTINUATION_KINDS if source == "continuation" else BIFURCATION_KINDS
+    if value not in allowed:
+        raise ValueError(_unknown(f"{source} point kind", value, allowed))
+    return value
 
 
 class ExpectedPoint(BaseModel):
     """One expected bifurcation point: its kind and omega, optionally its own
     tolerance and the values of the other axes (and direction) of its line,
-    given as extra keys named like the axes (e.g. ``xi_p: 0.08``)."""
+    given as extra keys named like the axes (e.g. ``xi_p: 0.08``). ``source``
+    says which measurement it is compared with: the sweep's located points
+    (default) or the special points of ``bevel-taichi continue``."""
 
     model_config = ConfigDict(extra="allow", frozen=True)
 
-    kind: BifurcationKind
+    source: Literal["sweep", "continuation"] = "sweep"
+    kind: Annotated[str, BeforeValidator(_kind_for_source)]
     omega: Positive
     tolerance: Positive | None = None
     direction: Literal["up", "down"] | None = None
@@ -227,6 +244,31 @@ class CalibrateSpec(_Strict):
     seed: Int = 0
 
 
+class ContinuationSpec(_Strict):
+    """bevel-taichi continue: periodic orbits followed in one parameter by
+    shooting and pseudo-arclength continuation (bevel_taichi.continuation).
+    ``range`` defaults to the span of that parameter's sweep axis; the
+    other sweep axes are held at each of their values in turn (one
+    continuation per line). Orbits are sought by integrating
+    ``transient_periods`` periods at ``probes`` evenly spaced values of the
+    range (the first one included); ``match_tol`` (relative to the state's
+    size) decides whether such an attractor lies on a branch already."""
+
+    parameter: ParamName = "omega"
+    range: Annotated[list[Float], Field(min_length=2, max_length=2)] | None = None
+    transient_periods: Annotated[Int, Field(ge=1)] = 300
+    probes: Annotated[Int, Field(ge=1, le=1000)] = 6
+    match_tol: Positive = 2e-2
+    ds: Positive = 0.02
+    ds_min: Positive = 1e-6
+    ds_max: Positive = 0.05
+    max_points: Annotated[Int, Field(ge=2)] = 400
+    tol: Positive = 1e-9
+    max_iter: Annotated[Int, Field(ge=1)] = 8
+    max_period: Annotated[Int, Field(ge=1)] = 4
+    locate_tol: Positive = 1e-10
+
+
 class ExecutorSpec(_Strict):
     """Where chunks run (bevel_taichi.executors); does not change results."""
 
@@ -248,6 +290,7 @@ class StudySpec(_Strict):
     expect: ExpectSpec | None = None
     executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     calibrate: CalibrateSpec | None = None
+    continuation: ContinuationSpec | None = None
     record: Annotated[list[RecordName], Field(min_length=1)] = ["x_n"]
     arch: Literal["cpu", "cuda", "vulkan", "auto"] = "cpu"
     output: Annotated[str, Field(min_length=1)] | None = None
@@ -275,6 +318,7 @@ class Study:
     expect = property(lambda self: self.spec.expect)
     executor = property(lambda self: self.spec.executor)
     calibration = property(lambda self: self.spec.calibrate)
+    continuation = property(lambda self: self.spec.continuation or ContinuationSpec())
     record = property(lambda self: tuple(self.spec.record))
     arch = property(lambda self: self.spec.arch)
 
@@ -305,10 +349,11 @@ class Study:
     @cached_property
     def hash(self) -> str:
         """sha256 of the canonical JSON of :meth:`to_dict`, less what does not
-        change results (output, arch, description, executor, and the expect
-        and calibrate blocks, which only read results). Key order is fixed by
+        change results (output, arch, description, executor, and the expect,
+        calibrate and continuation blocks, which only read results or make
+        their own). Key order is fixed by
         :meth:`to_dict`; the sweep keeps spec order since it sets the grid layout."""
-        ignored = ("output", "arch", "description", "expect", "calibrate", "executor")
+        ignored = ("output", "arch", "description", "expect", "calibrate", "executor", "continuation")
         body = {k: v for k, v in self.to_dict().items() if k not in ignored}
         text = json.dumps(body, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()

@@ -23,7 +23,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import SpecError, SpecIssue
 from ..model import PhysicalData, parameters
-from .schema import (_FLOAT, _MINIMUM, _TAGS, AnalysisSpec, CalibrateSpec, ExecutorSpec, ExpectSpec,
+from .schema import (_FLOAT, _MINIMUM, _TAGS, AnalysisSpec, CalibrateSpec, ContinuationSpec, ExecutorSpec, ExpectSpec,
                      IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, _show, _unknown)
 
 # --- YAML ---------------------------------------------------------------------
@@ -128,7 +128,7 @@ _MESSAGES = {
 #: The model validating the mapping at a loc, for did-you-mean hints (sweep.<axis>: Linspace).
 _MODEL_AT = {(): StudySpec, ("physical",): PhysicalSpec, ("integration",): IntegrationSpec,
              ("analysis",): AnalysisSpec, ("expect",): ExpectSpec, ("calibrate",): CalibrateSpec,
-             ("executor",): ExecutorSpec}
+             ("executor",): ExecutorSpec, ("continuation",): ContinuationSpec}
 
 
 def _pydantic_problems(exc: ValidationError) -> list[tuple[tuple, str, bool]]:
@@ -196,6 +196,8 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
             if axis.get("num") != 1:    # a single point is start alone
                 bound(name, axis.get("stop"), ("sweep", name, "stop"))
 
+    if isinstance(data.get("continuation"), Mapping):
+        problems += _continuation_checks(data["continuation"], sweep)
     if "physical" in data:
         try:
             derived = PhysicalData(**PhysicalSpec.model_validate(data["physical"]).model_dump()).dimensionless()
@@ -207,6 +209,34 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
         bad = [k for k, v in derived.items() if not math.isfinite(v) and k not in model]
         if bad:
             problems.append((("physical",), f"gives non-finite model parameters: {', '.join(bad)}", False))
+    return problems
+
+
+def _continuation_checks(block: Mapping, sweep: Mapping | None) -> list[tuple[tuple, str, bool]]:
+    """The continuation block's cross-key rules: ds_min <= ds <= ds_max, a
+    range low < high, and a range given unless the parameter is a sweep axis."""
+    valid = {}
+    for key, value in block.items():    # each key on its own: pydantic reports the invalid ones
+        try:
+            ContinuationSpec.model_validate({key: value})
+            valid[key] = value
+        except ValidationError:
+            pass
+    c, problems = ContinuationSpec.model_validate(valid), []
+    if c.ds_min > c.ds_max:
+        problems.append((("continuation", "ds_min"), f"must be <= ds_max ({c.ds_min:g} > {c.ds_max:g})", False))
+    elif not c.ds_min <= c.ds <= c.ds_max:
+        problems.append((("continuation", "ds"), f"must lie in [ds_min, ds_max] = [{c.ds_min:g}, {c.ds_max:g}] "
+                                                 f"(got {c.ds:g})", False))
+    if c.range is not None and not c.range[0] < c.range[1]:
+        problems.append((("continuation", "range"), f"must be [low, high] with low < high (got "
+                                                    f"[{c.range[0]:g}, {c.range[1]:g}])", False))
+    if c.range is None and sweep is not None and c.parameter not in sweep:
+        where = ("continuation", "parameter") if "parameter" in block else ("continuation",)
+        problems.append((where, f"'{c.parameter}' is not a sweep axis, so the continuation needs a "
+                                f"range: [low, high]", False))
+    if c.range is not None and c.parameter in _MINIMUM and c.range[0] <= 0 and _MINIMUM[c.parameter] == ">":
+        problems.append((("continuation", "range"), f"{c.parameter} must be > 0 (got {c.range[0]:g})", False))
     return problems
 
 

@@ -178,11 +178,25 @@ def continue_line(line: Line, found: dict, values: np.ndarray, settings: Setting
             return
 
 
+def _render(out) -> tuple[str | None, str | None]:
+    """Re-render OUT's report with the continuation: (its path, None) or
+    (None, the error's message); the continuation files stay either way."""
+    from ..errors import BevelError
+    from ..report import render_report   # matplotlib and jinja2 load only when a report is made
+
+    try:
+        return str(render_report(out)), None
+    except BevelError as exc:
+        return None, str(exc)
+
+
 def continue_study(study, out=None, parameter: str | None = None) -> dict:
     """Continue the periodic orbits of ``study`` over its continuation range
     (module docs); with ``out`` write branches.zarr, continuation.json and
     the report there. Returns the continuation record (continuation.json's
-    mapping) with the Branch objects under ``"lines"`` (not written)."""
+    mapping) with the Branch objects under ``"lines"``, and with ``out`` the
+    report's path under ``"report"`` (or its error under ``"report_error"``);
+    these three are not written."""
     from .output import record, write
 
     t0 = time.perf_counter()
@@ -200,5 +214,6 @@ def continue_study(study, out=None, parameter: str | None = None) -> dict:
     result = record(study, parameter, (low, high), lines, found["trajectories"], time.perf_counter() - t0)
     if out is not None:
         write(out, study, result, lines)
+        result["report"], result["report_error"] = _render(out)
     result["lines"] = lines
     return result

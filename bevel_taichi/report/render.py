@@ -65,7 +65,7 @@ from ..errors import InputError, RunError
 from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import figures
+from . import branches, figures
 
 TEMPLATE = "report.html.j2"
 REPORT = "report.html"
@@ -485,6 +485,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "show_line": bool(line_keys),
         "expect": _expect(summary, line_keys),
         "check": _check(out, ds.attrs.get("spec_hash")),
+        "continuation": branches.section(out, figs.add, ds),
         "spectra": _spectra(summary, study),
         "diverged": _diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds,
@@ -522,6 +523,8 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     never replaced)."""
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
+    if missing and branches.read(out) is not None:
+        return branches.render_alone(out)   # a continuation without a sweep
     if missing:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
     ds, summary = store.read(out)

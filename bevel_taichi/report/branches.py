@@ -1,0 +1,168 @@
+"""The report's continuation section: the branches of ``bevel-taichi continue``.
+
+:func:`section` reads ``OUT/continuation.json`` and ``OUT/branches.zarr``
+(:mod:`bevel_taichi.continuation.output`) and returns the section's context
+with its figure, or None when OUT holds no continuation. The figure
+(:func:`diagram`) draws, per line (at most MAX_LINES), x_n at the orbit's
+period starts against the parameter: stable points joined by solid lines,
+unstable by dashed ones, the special points marked by kind, and the sweep's
+Poincaré cloud of x_n underneath in grey when the sweep results in OUT come
+from the same spec and the parameter is omega. :func:`render_alone` writes
+``OUT/report.html`` as this section alone when OUT holds no sweep results.
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from pathlib import Path
+
+import numpy as np
+
+from .. import store
+from .._version import __version__
+from ..continuation.output import read
+from ..errors import InputError, RunError
+from ..files import write_atomic
+from ..model import SYMBOLS
+from . import figures
+
+MAX_LINES = 6
+ALONE_TEMPLATE = "continuation.html.j2"
+#: Marker and colour of each special-point kind (Okabe-Ito palette).
+KIND_STYLE = {"fold": ("s", figures.OKABE_ITO[1]), "period_doubling": ("D", figures.OKABE_ITO[2]),
+              "neimark_sacker": ("*", figures.OKABE_ITO[3]), "grazing": ("^", figures.OKABE_ITO[4]),
+              "branch_point": ("X", figures.OKABE_ITO[7])}
+_BRANCH_COLOURS = (figures.OKABE_ITO[0], figures.OKABE_ITO[5], figures.OKABE_ITO[2], figures.OKABE_ITO[4])
+
+
+def _runs(stable: np.ndarray) -> list[tuple[int, int, bool]]:
+    """(start, stop, stable) of every run of equal stability; runs share
+    their end points so the drawn curve has no gaps."""
+    out, a = [], 0
+    for k in range(1, len(stable) + 1):
+        if k == len(stable) or stable[k] != stable[a]:
+            out.append((a, min(k + 1, len(stable)), bool(stable[a])))
+            a = k
+    return out
+
+
+def _cloud(ax, sweep, line: dict) -> None:
+    """The sweep's Poincaré samples of x_n on ``line``, in light grey."""
+    sel = sweep["poincare_x_n"].sel({k: v for k, v in line.items() if k in sweep.dims}, method="nearest")
+    omega = np.broadcast_to(sel["omega"].values[:, None], sel.shape)
+    ax.plot(omega.ravel(), sel.values.ravel(), ",", color="#9a9a9a", zorder=0)
+
+
+def _draw_line(ax, bds, body: dict, ids: list[int]) -> None:
+    """Branches ``ids`` and their special points on one panel."""
+    par = body["parameter"]
+    for i in ids:
+        pts = np.flatnonzero(bds["branch_index"].values == i)
+        if pts.size == 0:
+            continue
+        p, y = bds[par].values[pts], bds["poincare_x_n"].values[pts]
+        colour = _BRANCH_COLOURS[(body["branches"][i]["period"].bit_length() - 1) % len(_BRANCH_COLOURS)]
+        for a, b, ok in _runs(bds["stable"].values[pts]):
+            ax.plot(p[a:b], y[a:b], "-" if ok else "--", color=colour, lw=1.3 if ok else 1.0)
+    seen = set()
+    for j in np.flatnonzero(np.isin(bds["special_branch"].values, ids)):
+        kind = str(bds["special_kind"].values[j])
+        marker, colour = KIND_STYLE.get(kind, ("o", "#000000"))
+        y = bds["special_poincare_x_n"].values[j]
+        y = y[np.isfinite(y)]
+        ax.plot(np.full(len(y), bds[f"special_{par}"].values[j]), y, marker, color=colour, ms=6, ls="none",
+                mec="white", mew=0.5, zorder=5, label=None if kind in seen else kind.replace("_", " "))
+        seen.add(kind)
+
+
+@figures._styled
+def diagram(bds, body: dict, sweep=None):
+    """The branches' bifurcation diagram (module docs); ``sweep``: the
+    sweep's results Dataset to draw underneath, or None."""
+    from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+
+    keys, par = body["line_keys"], body["parameter"]
+    groups: dict[tuple, list[int]] = {}
+    for b in body["branches"]:
+        groups.setdefault(tuple(b[k] for k in keys), []).append(b["id"])
+    lines = list(groups.items())[:MAX_LINES]
+    fig = Figure(figsize=(figures.WIDTH, 2.8 * max(1, len(lines))), layout="constrained")
+    axes = fig.subplots(max(1, len(lines)), 1, squeeze=False)[:, 0]
+    for ax, (values, ids) in zip(axes, lines):
+        line = dict(zip(keys, values))
+        if sweep is not None:
+            _cloud(ax, sweep, line)
+        _draw_line(ax, bds, body, ids)
+        ax.set_ylabel(figures.label("x_n"))
+        title = ", ".join(f"{SYMBOLS.get(k, k)} = {v:g}" for k, v in line.items())
+        if title:
+            ax.set_title(title)
+        handles, labels = ax.get_legend_handles_labels()
+        handles += [Line2D([], [], color="#333", ls="-"), Line2D([], [], color="#333", ls="--")]
+        labels += ["stable", "unstable"]
+        ax.legend(handles, labels, loc="best", ncol=4)
+    axes[-1].set_xlabel(figures.label(par))
+    return fig
+
+
+def _sweep_of(out: Path, body: dict):
+    """The sweep's Dataset when OUT holds one of the same spec with x_n
+    Poincaré samples and the parameter is omega; else None."""
+    if body["parameter"] != "omega" or store.existing_hash(out) != body["spec_hash"]:
+        return None
+    try:
+        ds, _ = store.read(out)
+    except (OSError, ValueError, KeyError):
+        return None
+    return ds if "poincare_x_n" in ds and "omega" in ds.dims else None
+
+
+def section(out: Path, add_figure, sweep=None) -> dict | None:
+    """The continuation section's context (None without a continuation in
+    OUT); ``add_figure(name, fig, caption, alt)`` embeds the figure."""
+    found = read(out)
+    if found is None:
+        return None
+    body, bds = found
+    if sweep is None:
+        sweep = _sweep_of(out, body)
+    elif sweep.attrs.get("spec_hash") != body["spec_hash"] or body["parameter"] != "omega":
+        sweep = None
+    par = body["parameter"]
+    fig = add_figure("continuation", diagram(bds, body, sweep),
+                     f"Branches of periodic orbits against {SYMBOLS.get(par, par)}: {SYMBOLS['x_n']} at the "
+                     f"orbit's period starts, stable solid, unstable dashed, special points marked by kind"
+                     + ("; the sweep's Poincaré samples in grey" if sweep is not None else ""),
+                     f"continuation branches against {par}")
+    return {"figure": fig, "parameter": par, "range": body["range"], "branches": body["branches"],
+            "special": body["special_points"], "line_keys": body["line_keys"],
+            "missing_start": body["missing_start"], "seconds": body["seconds"], "points": body["points"],
+            "over_sweep": sweep is not None}
+
+
+def render_alone(out: Path) -> Path:
+    """Write OUT/report.html as the continuation section alone (OUT holds
+    no sweep results); InputError when OUT holds no continuation either."""
+    from .render import REPORT, _Figures, _not_ours, _write_figures, environment
+
+    figs = _Figures()
+    ctx = section(out, figs.add)
+    if ctx is None:
+        raise InputError(f"{out}: no results here; run `bevel-taichi run STUDY.yaml -o {out}` "
+                         f"or `bevel-taichi continue STUDY.yaml -o {out}` first")
+    found = read(out)
+    html = environment().get_template(ALONE_TEMPLATE).render(
+        {"study": found[0]["study"], "continuation": ctx, "version": __version__,
+         "rendered": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")})
+    theirs = _not_ours(out, [REPORT] + [f"figures/{name}.png" for name in figs.png])
+    if theirs:
+        raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
+                         f"replace: move them away and render again")
+    try:
+        _write_figures(out, figs.png)
+        store.claim(out, REPORT, by="report")
+        write_atomic(out / REPORT, html.encode("utf-8"))
+    except OSError as exc:
+        raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc
+    return out / REPORT

@@ -36,12 +36,14 @@ _BRANCH_COLOURS = (figures.OKABE_ITO[0], figures.OKABE_ITO[5], figures.OKABE_ITO
 
 
 def _runs(stable: np.ndarray) -> list[tuple[int, int, bool]]:
-    """(start, stop, stable) of every run of equal stability; runs share
-    their end points so the drawn curve has no gaps."""
-    out, a = [], 0
-    for k in range(1, len(stable) + 1):
-        if k == len(stable) or stable[k] != stable[a]:
-            out.append((a, min(k + 1, len(stable)), bool(stable[a])))
+    """(start, stop, stable) slices of every run of equal stability; an
+    unstable run reaches one point into its stable neighbours, so the curve
+    has no gaps and no stable stretch is drawn past its last stable point."""
+    out, a, n = [], 0, len(stable)
+    for k in range(1, n + 1):
+        if k == n or stable[k] != stable[a]:
+            ok = bool(stable[a])
+            out.append((a, k, ok) if ok else (max(a - 1, 0), min(k + 1, n), ok))
             a = k
     return out
 
@@ -50,7 +52,7 @@ def _cloud(ax, sweep, line: dict) -> None:
     """The sweep's Poincaré samples of x_n on ``line``, in light grey."""
     sel = sweep["poincare_x_n"].sel({k: v for k, v in line.items() if k in sweep.dims}, method="nearest")
     omega = np.broadcast_to(sel["omega"].values[:, None], sel.shape)
-    ax.plot(omega.ravel(), sel.values.ravel(), ",", color="#9a9a9a", zorder=0)
+    ax.plot(omega.ravel(), sel.values.ravel(), ".", ms=1.5, color="#9a9a9a", zorder=0)
 
 
 def _draw_line(ax, bds, body: dict, ids: list[int]) -> None:

@@ -37,7 +37,13 @@ Reference file (JSON), written by ``bevel-taichi check --update``::
     }
 
 ``points`` entries are those of an ``expect:`` block: kind, omega, optional
-tolerance and direction, and the other axes' values as extra keys.
+tolerance and direction, the other axes' values as extra keys, and
+``source``: ``sweep`` (default) or ``continuation``. Continuation points
+(kinds fold, period_doubling, neimark_sacker, grazing, branch_point) are
+compared, by the same rules, with the special points of ``bevel-taichi
+continue``, which the check runs into the results directory when there are
+any (:func:`continuation_rows`); their rows carry ``source`` in check.json
+and ``--update`` keeps them as they were.
 ``--update`` rewrites the points of the checked kinds from the measured ones
 and keeps the points of every other kind as they were.
 """
@@ -85,6 +91,7 @@ class Expected:
     tolerance: float
     line: dict
     own_tolerance: float | None = None
+    source: str = "sweep"             # sweep | continuation: which measured points it is compared with
 
 
 @dataclass(frozen=True)
@@ -99,6 +106,12 @@ class Row:
     status: str                       # ok | moved | missing | unexpected
     source: Expected | None = None    # the expected point (None: unexpected)
     index: int | None = None          # position of the measured entry in the measured list
+    origin: str = "sweep"             # sweep | continuation: where the measured points came from
+
+    @property
+    def label(self) -> str:
+        """The kind, marked ``(continuation)`` for a continuation point."""
+        return self.kind if self.origin == "sweep" else f"{self.kind} ({self.origin})"
 
     @property
     def difference(self) -> float | None:
@@ -114,7 +127,7 @@ def expectations(spec: ExpectSpec) -> list[Expected]:
         line = dict(p.model_extra or {})
         if p.direction is not None:
             line["direction"] = p.direction
-        out.append(Expected(p.kind, p.omega, p.tolerance or spec.tolerance, line, p.tolerance))
+        out.append(Expected(p.kind, p.omega, p.tolerance or spec.tolerance, line, p.tolerance, p.source))
     return out
 
 
@@ -280,7 +293,7 @@ def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
     if show_line is None:
         show_line = any(r.line for r in rows)
     head = ("kind", "line", "expected", "measured", "difference", "tolerance", "status")
-    body = [(r.kind, line_label(r.line), _num(r.expected, ".5f"), _num(r.measured, ".5f"),
+    body = [(r.label, line_label(r.line), _num(r.expected, ".5f"), _num(r.measured, ".5f"),
              _num(r.difference, "+.2e"), _num(r.tolerance, ".1e"), r.status.upper() if r.status != "ok" else "ok")
             for r in rows]
     lines = aligned(head, body, drop=() if show_line else ("line",))
@@ -295,8 +308,8 @@ def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
 def _case_name(r: Row) -> str:
     where = "" if not r.line else f" [{line_label(r.line)}]"
     if r.status == "unexpected":
-        return f"unexpected {r.kind} at omega={r.measured:.6g}{where}"
-    return f"{r.kind} at omega={r.expected:.6g}{where}"
+        return f"unexpected {r.label} at omega={r.measured:.6g}{where}"
+    return f"{r.label} at omega={r.expected:.6g}{where}"
 
 
 def junit(rows: Sequence[Row], *, suite: str, seconds: float = 0.0) -> ET.ElementTree:
@@ -413,7 +426,8 @@ def check_record(out: Path, *, study, reference: Path | None, rows: Sequence[Row
         "reference": None if reference is None else str(reference),
         "passed": exit_code(rows) == 0,
         "rows": [{"kind": r.kind, "line": dict(r.line), "expected": r.expected, "measured": r.measured,
-                  "difference": r.difference, "tolerance": r.tolerance, "status": r.status} for r in rows],
+                  "difference": r.difference, "tolerance": r.tolerance, "status": r.status,
+                  **({} if r.origin == "sweep" else {"source": r.origin})} for r in rows],
     }
     target = out / CHECK_RECORD
     store.claim(out, CHECK_RECORD, by="check")
@@ -444,12 +458,31 @@ def _update(reference: Path, study, expected: ExpectSpec | None, measured, rows)
     if expected is None:
         checked, keep, tolerance, kinds = None, [], ExpectSpec().tolerance, None
     else:
-        checked = expected.kinds or sorted({p.kind for p in expected.points}) or None
+        sweep_points = [p for p in expected.points if p.source == "sweep"]
+        checked = expected.kinds or sorted({p.kind for p in sweep_points}) or None
         keep = [p.model_dump(mode="json", exclude_unset=True) for p in expected.points
-                if checked is not None and p.kind not in checked]
+                if p.source == "continuation" or (checked is not None and p.kind not in checked)]
         tolerance, kinds = expected.tolerance, expected.kinds
     write_reference(reference, study=study.name, spec_hash=study.hash, tolerance=tolerance, kinds=kinds,
                     points=reference_points(measured, rows, checked, line_keys(study), keep))
+
+
+def continuation_rows(study, out: Path, expected: Sequence[Expected], keys: Sequence[str]) -> list[Row]:
+    """Rows of the continuation points among the expectations: ``bevel-taichi
+    continue`` runs into ``out`` (omega as the parameter) and its special
+    points are compared with them by the same pairing rules; unexpected are
+    the special points of the kinds expected."""
+    if not expected:
+        return []
+    from dataclasses import replace
+
+    from .continuation.run import continue_study
+
+    if study.continuation.parameter != "omega":
+        raise InputError(f"{study.source or study.name}: continuation points are checked in omega, and "
+                         f"continuation.parameter is {study.continuation.parameter}")
+    measured = continue_study(study, out, report=False)["special_points"]
+    return [replace(r, origin="continuation") for r in compare(expected, measured, line_keys=keys)]
 
 
 def _render(out: Path) -> Exception | None:
@@ -484,11 +517,13 @@ def check(study, out, *, reference=None, results=None, junit_path=None, update: 
     summary = stored_summary(where, study) if results is not None else measure(study, where)
     measured, keys = summary["bifurcations"], line_keys(study)
     points = expectations(expected) if expected is not None else []
-    rows = compare(points, measured, kinds=None if expected is None else expected.kinds, line_keys=keys)
-    if junit_path is not None:
-        _write_junit(junit_path, rows, study.name, time.perf_counter() - t0, where)
+    rows = compare([e for e in points if e.source == "sweep"], measured,
+                   kinds=None if expected is None else expected.kinds, line_keys=keys)
     if update:
         _update(reference, study, expected, measured, rows)
+    rows += continuation_rows(study, where, [e for e in points if e.source == "continuation"], keys)
+    if junit_path is not None:
+        _write_junit(junit_path, rows, study.name, time.perf_counter() - t0, where)
     check_record(where, study=study, reference=reference, rows=rows)
     code = 0 if update else exit_code(rows)
     return CheckResult(rows, code, study.name, where, reference, update, tuple(notes),

@@ -23,8 +23,11 @@ spec's expect: block. A measured point stands for an expected one of the same
 kind on the same line within {regression.CAPTURE:g} times the point's tolerance; nearer than the
 tolerance it is ok, farther it has moved; an expected point with no measured
 point in reach is missing, and a measured point of a checked kind that stands
-for none is unexpected. Prints a table and writes OUT/check.json and the
-report.
+for none is unexpected. Expected points marked source: continuation are
+compared the same way with the special points of bevel-taichi continue
+(folds, period doublings, Neimark-Sacker points, grazings, branch points),
+which the check then also runs into OUT. Prints a table and writes
+OUT/check.json and the report.
 
 Exit status: 0 when every expected point is ok and nothing unexpected
 appeared, 1 otherwise, 2 on invalid input. With --update it rewrites the

@@ -190,10 +190,10 @@ def _render(out) -> tuple[str | None, str | None]:
         return None, str(exc)
 
 
-def continue_study(study, out=None, parameter: str | None = None) -> dict:
+def continue_study(study, out=None, parameter: str | None = None, *, report: bool = True) -> dict:
     """Continue the periodic orbits of ``study`` over its continuation range
     (module docs); with ``out`` write branches.zarr, continuation.json and
-    the report there. Returns the continuation record (continuation.json's
+    (unless ``report`` is False) the report there. Returns the continuation record (continuation.json's
     mapping) with the Branch objects under ``"lines"``, and with ``out`` the
     report's path under ``"report"`` (or its error under ``"report_error"``);
     these three are not written."""
@@ -214,6 +214,7 @@ def continue_study(study, out=None, parameter: str | None = None) -> dict:
     result = record(study, parameter, (low, high), lines, found["trajectories"], time.perf_counter() - t0)
     if out is not None:
         write(out, study, result, lines)
-        result["report"], result["report_error"] = _render(out)
+        if report:
+            result["report"], result["report_error"] = _render(out)
     result["lines"] = lines
     return result

@@ -163,3 +163,27 @@ def test_foreign_files_in_out_are_refused_untouched(tmp_path, capsys):
 def test_continuation_block_leaves_the_spec_hash_alone():
     plain = {k: v for k, v in SPEC.items() if k != "continuation"}
     assert bt.load_study(plain).hash == bt.load_study(SPEC).hash
+
+
+def test_branch_matching_interpolates_and_reaches_past_the_ends():
+    """A probe's attractor is on a branch when one of its iterates is near the
+    branch interpolated at its value, also one segment past the branch's end
+    (a branch stops short of the range's edge), and of the same period only."""
+    from bevel_taichi.continuation.arclength import Branch
+    from bevel_taichi.continuation.run import interpolated, on_branch
+
+    b = Branch(2, np.zeros(3), 0.1)
+    b.states, b.p = [np.array([0.0, 0.0]), np.array([1.0, 2.0]), np.array([2.0, 2.0])], [0.0, 0.1, 0.2]
+    np.testing.assert_allclose(interpolated(b, 0.05)[0], [0.5, 1.0])
+    np.testing.assert_allclose(interpolated(b, 0.25)[0], [2.5, 2.0])      # past the last point
+    assert interpolated(b, 0.45) == []
+    other = np.array([[9.0, 9.0], [0.5, 1.0]])                            # the second iterate matches
+    assert on_branch([b], other, 0.05, 2, 1e-9) and not on_branch([b], other, 0.05, 1, 1e-9)
+    assert not on_branch([b], other[:1], 0.05, 2, 1e-2)
+
+
+def test_diagram_runs_draw_stable_parts_only_up_to_their_last_stable_point():
+    from bevel_taichi.report.branches import _runs
+
+    stable = np.array([True, True, False, False, True])
+    assert _runs(stable) == [(0, 2, True), (1, 5, False), (4, 5, True)]

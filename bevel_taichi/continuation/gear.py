@@ -64,7 +64,7 @@ class GearProblem(Problem):
             spec["sweep"] = {self.parameter: [self.base[self.parameter]]}
             spec["integration"].update(transient_periods=0, record_periods=periods, mode="independent")
             spec["record"] = ["x_n"]
-            for key in ("expect", "calibrate", "output"):
+            for key in ("expect", "calibrate", "output", "continuation"):
                 spec.pop(key, None)
             self._copies[periods] = load_study(spec)
         return self._copies[periods]

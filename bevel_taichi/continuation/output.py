@@ -2,10 +2,10 @@
 record: branches, special points, counts) and ``OUT/branches.zarr`` (an
 xarray Dataset, one entry per branch point on dimension ``point``).
 
-branches.zarr: per point ``branch_index`` (its branch id), the parameter's value
-(a variable named like the parameter), ``state`` (the orbit's state at a
-period start, dimension ``component``: the state variables' names), ``poincare_x_n`` (x_n at the orbit's n period starts, NaN
-past n), ``x_n_min``/``x_n_max`` over the orbit (the kernels' statistics at
+branches.zarr: per point ``branch_index`` (its branch id), the parameter's
+value (a variable named like the parameter), ``state`` (the orbit's state at
+a period start; dimension ``component``, the state variables' names),
+``poincare_x_n`` (x_n at the orbit's n period starts, NaN past n), ``x_n_min``/``x_n_max`` over the orbit (the kernels' statistics at
 the RK step starts, from integrating the orbit's n periods), ``stable``,
 ``multipliers_real``/``multipliers_imag`` and ``iterations`` (Newton
 corrector steps). Per branch (dimension ``branch``): ``period``, ``status``
@@ -110,12 +110,11 @@ def _rows(problem, branch, ps) -> np.ndarray:
     return rows
 
 
-def dataset(study, result: dict, lines) -> xr.Dataset:
-    """branches.zarr's Dataset (module docs)."""
-    parameter, cols = result["parameter"], {}
-    keys = ("branch", "p", "state", "stable", "mu", "iterations", "lo", "hi", "pts")
-    sp_keys = ("kind", "p", "branch", "smooth", "pts")
-    acc, sp = {k: [] for k in keys}, {k: [] for k in sp_keys}
+def _collect(lines) -> tuple[dict, dict]:
+    """Per branch point and per special point, the arrays of branches.zarr
+    as lists (branch ids in record order, orbit statistics integrated)."""
+    acc = {k: [] for k in ("branch", "p", "state", "stable", "mu", "iterations", "lo", "hi", "pts")}
+    sp = {k: [] for k in ("kind", "p", "branch", "smooth", "pts")}
     bid = 0
     for line in lines:
         pr = line.problem
@@ -125,25 +124,28 @@ def dataset(study, result: dict, lines) -> xr.Dataset:
                 states = np.array(b.states + [s.state for s in b.special])
                 ps = np.array(b.p + [s.p for s in b.special])
                 lo, hi, pts = _orbit_stats(pr, states, _rows(pr, b, ps), [b.period] * len(ps))
-                acc["branch"] += [bid] * n
-                acc["p"] += b.p
-                acc["state"] += list(states[:n])
-                acc["stable"] += list(b.stable)
-                acc["mu"] += list(b.multipliers)
-                acc["iterations"] += b.iterations
-                acc["lo"] += list(lo[:n])
-                acc["hi"] += list(hi[:n])
-                acc["pts"] += list(pts[:n])
+                for key, values in (("branch", [bid] * n), ("p", b.p), ("state", states[:n]),
+                                    ("stable", b.stable), ("mu", b.multipliers), ("iterations", b.iterations),
+                                    ("lo", lo[:n]), ("hi", hi[:n]), ("pts", pts[:n])):
+                    acc[key] += list(values)
                 for k, s in enumerate(b.special):
-                    sp["kind"].append(s.kind)
-                    sp["p"].append(s.p)
-                    sp["branch"].append(bid)
-                    sp["smooth"].append(s.smooth)
-                    sp["pts"].append(pts[n + k])
+                    for key, value in (("kind", s.kind), ("p", s.p), ("branch", bid), ("smooth", s.smooth),
+                                       ("pts", pts[n + k])):
+                        sp[key].append(value)
             bid += 1
+    return acc, sp
+
+
+def dataset(study, result: dict, lines) -> xr.Dataset:
+    """branches.zarr's Dataset (module docs)."""
+    parameter = result["parameter"]
+    acc, sp = _collect(lines)
     width = max([1] + [len(x) for x in acc["pts"] + sp["pts"]])
-    pad = lambda rows: np.array([np.pad(r, (0, width - len(r)), constant_values=np.nan) for r in rows]  # noqa: E731
-                                ).reshape(len(rows), width)
+
+    def pad(rows):
+        return np.array([np.pad(r, (0, width - len(r)), constant_values=np.nan) for r in rows]
+                        ).reshape(len(rows), width)
+
     mu = np.array(acc["mu"]).reshape(-1, model.N_STATE)
     data = {
         "branch_index": ("point", np.array(acc["branch"], int)),
@@ -165,8 +167,8 @@ def dataset(study, result: dict, lines) -> xr.Dataset:
         "special_poincare_x_n": (("special", "sample"), pad(sp["pts"])),
     }
     for key in result["line_keys"]:
-        cols[key] = ("branch", np.array([b[key] for b in result["branches"]], float))
-    ds = xr.Dataset({**data, **cols}, coords={"component": list(model.STATE_NAMES)})
+        data[key] = ("branch", np.array([b[key] for b in result["branches"]], float))
+    ds = xr.Dataset(data, coords={"component": list(model.STATE_NAMES)})
     ds.attrs.update({"study": study.name, "spec_hash": study.hash, "parameter": parameter,
                      "spec": json.dumps(study.to_dict())})
     return ds

@@ -63,9 +63,10 @@ def settings_of(study, low: float, high: float) -> Settings:
 
 
 def resolve_range(study, parameter: str) -> tuple[float, float]:
-    """The block's range, else the span of the parameter's sweep axis."""
+    """The block's range (when the block names this parameter), else the
+    span of the parameter's sweep axis."""
     c = study.continuation
-    if c.range is not None:
+    if c.range is not None and parameter == c.parameter:
         return float(c.range[0]), float(c.range[1])
     if parameter not in study.axes:
         raise InputError(f"--parameter {parameter}: not a sweep axis of {study.name}, so the continuation "

@@ -9,7 +9,6 @@ import json
 import pytest
 from test_continue_command import SPEC, cli, write
 
-from bevel_taichi import regression
 
 FOLDS = (0.720631, 0.772116)     # measured by `bevel-taichi continue` on SPEC
 

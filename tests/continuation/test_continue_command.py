@@ -187,3 +187,18 @@ def test_diagram_runs_draw_stable_parts_only_up_to_their_last_stable_point():
 
     stable = np.array([True, True, False, False, True])
     assert _runs(stable) == [(0, 2, True), (1, 5, False), (4, 5, True)]
+
+
+def test_parameter_option_continues_in_another_axis_one_line_per_omega(tmp_path, capsys):
+    spec = {**SPEC, "sweep": {"omega": [0.70, 0.74], "xi_p": {"start": 0.08, "stop": 0.10, "num": 3}}}
+    spec["model"] = {k: v for k, v in MODEL.items() if k != "xi_p"}
+    out = tmp_path / "out"
+    rc, stdout, err = cli(capsys, "continue", write(tmp_path, spec), "-o", out, "--parameter", "xi_p")
+    assert rc == 0, err
+    body = json.loads((out / "continuation.json").read_text())
+    assert body["parameter"] == "xi_p" and body["range"] == [0.08, 0.10] and body["line_keys"] == ["omega"]
+    assert {b["omega"] for b in body["branches"]} == {0.70, 0.74}
+    assert all(0.08 <= b["xi_p_min"] <= b["xi_p_max"] <= 0.10 for b in body["branches"])
+    ds = xr.open_zarr(out / "branches.zarr")
+    assert "xi_p" in ds and ds["omega"].dims == ("branch",)
+    assert 'id="continuation"' in (out / "report.html").read_text()

@@ -37,7 +37,13 @@ Reference file (JSON), written by ``bevel-taichi check --update``::
     }
 
 ``points`` entries are those of an ``expect:`` block: kind, omega, optional
-tolerance and direction, and the other axes' values as extra keys.
+tolerance and direction, the other axes' values as extra keys, and
+``source``: ``sweep`` (default) or ``continuation``. Continuation points
+(kinds fold, period_doubling, neimark_sacker, grazing, branch_point) are
+compared, by the same rules, with the special points of ``bevel-taichi
+continue``, which the check runs into the results directory when there are
+any (:func:`~.check.continuation_rows`); their rows carry ``source`` in
+check.json and ``--update`` keeps them as they were.
 ``--update`` rewrites the points of the checked kinds from the measured ones
 and keeps the points of every other kind as they were.
 

@@ -7,7 +7,7 @@ import json
 import os
 import time
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from .. import store
@@ -15,7 +15,7 @@ from ..errors import BevelError, InputError, RunError, SpecError, SpecIssue
 from ..files import write_atomic
 from ..grid import Grid
 from ..spec import ExpectSpec
-from .compare import Row, compare, exit_code, expectations, line_keys
+from .compare import Expected, Row, compare, exit_code, expectations, line_keys
 from .output import junit, table
 from .reference import read_reference, reference_points, write_reference
 
@@ -110,7 +110,8 @@ def check_record(out: Path, *, study, reference: Path | None, rows: Sequence[Row
         "reference": None if reference is None else str(reference),
         "passed": exit_code(rows) == 0,
         "rows": [{"kind": r.kind, "line": dict(r.line), "expected": r.expected, "measured": r.measured,
-                  "difference": r.difference, "tolerance": r.tolerance, "status": r.status} for r in rows],
+                  "difference": r.difference, "tolerance": r.tolerance, "status": r.status,
+                  **({} if r.origin == "sweep" else {"source": r.origin})} for r in rows],
     }
     target = out / CHECK_RECORD
     store.claim(out, CHECK_RECORD, by="check")
@@ -141,12 +142,29 @@ def _update(reference: Path, study, expected: ExpectSpec | None, measured, rows)
     if expected is None:
         checked, keep, tolerance, kinds = None, [], ExpectSpec().tolerance, None
     else:
-        checked = expected.kinds or sorted({p.kind for p in expected.points}) or None
+        sweep_points = [p for p in expected.points if p.source == "sweep"]
+        checked = expected.kinds or sorted({p.kind for p in sweep_points}) or None
         keep = [p.model_dump(mode="json", exclude_unset=True) for p in expected.points
-                if checked is not None and p.kind not in checked]
+                if p.source == "continuation" or (checked is not None and p.kind not in checked)]
         tolerance, kinds = expected.tolerance, expected.kinds
     write_reference(reference, study=study.name, spec_hash=study.hash, tolerance=tolerance, kinds=kinds,
                     points=reference_points(measured, rows, checked, line_keys(study), keep))
+
+
+def continuation_rows(study, out: Path, expected: Sequence[Expected], keys: Sequence[str]) -> list[Row]:
+    """Rows of the continuation points among the expectations: ``bevel-taichi
+    continue`` runs into ``out`` (omega as the parameter) and its special
+    points are compared with them by the same pairing rules; unexpected are
+    the special points of the kinds expected."""
+    if not expected:
+        return []
+    from ..continuation.run import continue_study
+
+    if study.continuation.parameter != "omega":
+        raise InputError(f"{study.source or study.name}: continuation points are checked in omega, and "
+                         f"continuation.parameter is {study.continuation.parameter}")
+    measured = continue_study(study, out, report=False)["special_points"]
+    return [replace(r, origin="continuation") for r in compare(expected, measured, line_keys=keys)]
 
 
 def _render(out: Path) -> Exception | None:
@@ -181,11 +199,13 @@ def check(study, out, *, reference=None, results=None, junit_path=None, update: 
     summary = stored_summary(where, study) if results is not None else measure(study, where)
     measured, keys = summary["bifurcations"], line_keys(study)
     points = expectations(expected) if expected is not None else []
-    rows = compare(points, measured, kinds=None if expected is None else expected.kinds, line_keys=keys)
-    if junit_path is not None:
-        _write_junit(junit_path, rows, study.name, time.perf_counter() - t0, where)
+    rows = compare([e for e in points if e.source == "sweep"], measured,
+                   kinds=None if expected is None else expected.kinds, line_keys=keys)
     if update:
         _update(reference, study, expected, measured, rows)
+    rows += continuation_rows(study, where, [e for e in points if e.source == "continuation"], keys)
+    if junit_path is not None:
+        _write_junit(junit_path, rows, study.name, time.perf_counter() - t0, where)
     check_record(where, study=study, reference=reference, rows=rows)
     code = 0 if update else exit_code(rows)
     return CheckResult(rows, code, study.name, where, reference, update, tuple(notes),

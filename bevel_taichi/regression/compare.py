@@ -29,6 +29,7 @@ class Expected:
     tolerance: float
     line: dict
     own_tolerance: float | None = None
+    source: str = "sweep"             # sweep | continuation: which measured points it is compared with
 
 
 @dataclass(frozen=True)
@@ -43,6 +44,12 @@ class Row:
     status: str                       # ok | moved | missing | unexpected
     source: Expected | None = None    # the expected point (None: unexpected)
     index: int | None = None          # position of the measured entry in the measured list
+    origin: str = "sweep"             # sweep | continuation: where the measured points came from
+
+    @property
+    def label(self) -> str:
+        """The kind, marked ``(continuation)`` for a continuation point."""
+        return self.kind if self.origin == "sweep" else f"{self.kind} ({self.origin})"
 
     @property
     def difference(self) -> float | None:
@@ -58,7 +65,7 @@ def expectations(spec: ExpectSpec) -> list[Expected]:
         line = dict(p.model_extra or {})
         if p.direction is not None:
             line["direction"] = p.direction
-        out.append(Expected(p.kind, p.omega, p.tolerance or spec.tolerance, line, p.tolerance))
+        out.append(Expected(p.kind, p.omega, p.tolerance or spec.tolerance, line, p.tolerance, p.source))
     return out
 
 

@@ -29,7 +29,7 @@ def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
     if show_line is None:
         show_line = any(r.line for r in rows)
     head = ("kind", "line", "expected", "measured", "difference", "tolerance", "status")
-    body = [(r.kind, line_label(r.line), _num(r.expected, ".5f"), _num(r.measured, ".5f"),
+    body = [(r.label, line_label(r.line), _num(r.expected, ".5f"), _num(r.measured, ".5f"),
              _num(r.difference, "+.2e"), _num(r.tolerance, ".1e"), r.status.upper() if r.status != "ok" else "ok")
             for r in rows]
     lines = aligned(head, body, drop=() if show_line else ("line",))
@@ -44,8 +44,8 @@ def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
 def _case_name(r: Row) -> str:
     where = "" if not r.line else f" [{line_label(r.line)}]"
     if r.status == "unexpected":
-        return f"unexpected {r.kind} at omega={r.measured:.6g}{where}"
-    return f"{r.kind} at omega={r.expected:.6g}{where}"
+        return f"unexpected {r.label} at omega={r.measured:.6g}{where}"
+    return f"{r.label} at omega={r.expected:.6g}{where}"
 
 
 def junit(rows: Sequence[Row], *, suite: str, seconds: float = 0.0) -> ET.ElementTree:

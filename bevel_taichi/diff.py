@@ -174,7 +174,7 @@ def text(d: RunDiff) -> str:
 
 def html(d: RunDiff) -> str:
     """The differences as a self-contained HTML page (the report's style)."""
-    from .report.render import environment
+    from .report.environment import environment
 
     return environment().get_template("diff.html.j2").render(
         d=d, tally={s: sum(p["status"] == s for p in d.points) for s in ("same", "moved", "removed", "added")},

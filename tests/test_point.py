@@ -18,7 +18,8 @@ from bevel_taichi import store
 from bevel_taichi.cli import main
 from bevel_taichi.point import PointResult, amplitude_spectrum, write_point
 from bevel_taichi.report import figures
-from bevel_taichi.report.render import num, point_data
+from bevel_taichi.report.environment import num
+from bevel_taichi.report.render import point_data
 
 SPEC = {
     "name": "pt",

@@ -2,8 +2,9 @@
 
 ``render_report(OUT)`` writes ``OUT/report.html`` (one self-contained file)
 and ``OUT/figures/*.png`` from ``OUT/results.zarr`` and ``OUT/summary.json``;
-figures live in :mod:`.figures`, the context and the Jinja environment in
-:mod:`.render`, the templates in the package's ``templates`` folder.
+figures live in :mod:`.figures`, the tables in :mod:`.tables`, the one
+Jinja environment and its filters in :mod:`.environment`, the context and the
+writing in :mod:`.render`, the templates in the package's ``templates`` folder.
 """
 
 from .render import render_report

@@ -146,7 +146,8 @@ def section(out: Path, add_figure, sweep=None) -> dict | None:
 def render_alone(out: Path) -> Path:
     """Write OUT/report.html as the continuation section alone (OUT holds
     no sweep results); InputError when OUT holds no continuation either."""
-    from .render import REPORT, _Figures, _not_ours, _write_figures, environment
+    from .environment import environment
+    from .render import REPORT, _Figures, _not_ours, _write_figures
 
     figs = _Figures()
     ctx = section(out, figs.add)

@@ -3,7 +3,7 @@
 :func:`render_point` turns a :class:`~bevel_taichi.point.PointResult` into a
 self-contained HTML page and the PNG of its figure; it writes nothing (the
 caller does). The page uses the report's Jinja environment
-(:func:`bevel_taichi.report.render.environment`) and its stylesheet, and
+(:func:`bevel_taichi.report.environment.environment`) and its stylesheet, and
 shows the four panels of :func:`bevel_taichi.report.figures.point`, the
 motion and impact class, the largest exponent over the recorded window, the
 14-exponent spectrum over ``spectrum_periods`` periods with its sum and
@@ -19,7 +19,8 @@ import numpy as np
 from .._version import __version__
 from ..model import DEFAULTS, PARAM_NAMES, SYMBOLS
 from . import figures
-from .render import environment, point_data
+from .environment import environment
+from .render import point_data
 
 TEMPLATE = "point.html.j2"
 
@@ -45,7 +46,7 @@ def _exponents(summary: dict) -> dict | None:
 
 def title_of(values: dict) -> str:
     """``ω = 1.3, ξₚ = 0.08``: the point's values, omega first."""
-    from .render import num
+    from .environment import num
 
     order = sorted(values, key=lambda k: k != "omega")
     return ", ".join(f"{SYMBOLS.get(k, k)} = {num(values[k])}" for k in order)

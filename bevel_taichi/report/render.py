@@ -2,7 +2,7 @@
 
 :func:`render_report` reads the stored results (it never simulates), builds
 one context dict, renders ``report.html.j2`` with the one Jinja environment
-(:func:`environment`: autoescape on, every custom filter registered there)
+(:func:`~.environment.environment`: autoescape on, every filter registered there)
 and writes a self-contained page: figures embedded as base64 PNG, CSS inline,
 equations as MathML, no external fetches. Each figure is also written as
 ``OUT/figures/<name>.png`` for slides.
@@ -44,118 +44,36 @@ The report shows what the results contain. Optional inputs, used when present:
 
 from __future__ import annotations
 
-import base64
-import datetime as dt
-import functools
 import itertools
 import json
-import math
 import os
-from importlib import resources
 from pathlib import Path
 
-import jinja2
 import numpy as np
-import yaml
 
 from .. import store
-from .._version import __version__
-from ..files import write_atomic
 from ..errors import InputError, RunError
-from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
+from ..files import write_atomic
+from ..model import PARAM_NAMES, SYMBOLS
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import branches, figures
+from . import branches, figures, tables
+from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
-TEMPLATE = "report.html.j2"
 REPORT = "report.html"
 FIGURES = "figures"
 #: At most this many lines are stacked in one diagram; more are thinned
 #: evenly, to MAX_STACKED_WITH_MAPS when two-parameter maps give the overview.
 MAX_STACKED = 6
 MAX_STACKED_WITH_MAPS = 3
-#: Two-parameter maps are drawn when the densest other axis has more values than this.
-MAP_THRESHOLD = 6
+#: Two-parameter maps (drawn when the densest other axis has more than
+#: MAP_THRESHOLD values): at most this many.
 MAX_MAPS = 4
-MAX_LISTED_DIVERGED = 50
-#: Rows of the located-points table shown before the rest fold into a disclosure.
-MAX_LOCATED_SHOWN = 20
-#: Written by ``bevel-taichi check``; the report shows it when present.
-CHECK = "check.json"
-_SPECTRUM_KEYS = ("exponents", "kaplan_yorke", "motion", "lle")
-#: Keys the tables read from summary entries (absent ones show as '—').
-_MARK_KEYS = ("kind", "omega", "omega_lo", "omega_hi", "from", "to", "direction")
-_EXPECT_KEYS = ("kind", "omega_expected", "omega_measured", "difference", "status")
 #: Scalars of a stored trajectory named in its figure caption.
 _POINT_FACTS = (("motion", "motion {}"), ("lle", "λ₁ = {}"), ("kaplan_yorke", "D_KY = {}"))
 
 
-def template_dir() -> Path:
-    """The folder holding the report templates: ``bevel_taichi/templates`` in
-    an installed package (the wheel ships them there), else ``templates/`` at
-    the root of a source checkout (also what an editable install sees)."""
-    candidates = [Path(str(resources.files("bevel_taichi") / "templates")),
-                  Path(__file__).resolve().parents[2] / "templates"]
-    for folder in candidates:
-        if (folder / TEMPLATE).is_file():
-            return folder
-    raise RunError(f"report template {TEMPLATE} not found in {' or '.join(map(str, candidates))}")
-
-
-# --- filters ------------------------------------------------------------------
-
-def num(value, digits: int = 4) -> str:
-    """A number with ``digits`` significant digits; '—' for None and NaN."""
-    if value is None or (isinstance(value, float) and not math.isfinite(value)):
-        return "—"
-    if isinstance(value, (int, np.integer)) and not isinstance(value, bool):
-        return f"{value:,}".replace(",", "\u2009")
-    return f"{float(value):.{digits}g}".replace("-", "−")
-
-
-def pct(value) -> str:
-    return "—" if value is None or not math.isfinite(value) else f"{value:+.1f} %".replace("-", "−")
-
-
-def seconds(value) -> str:
-    return "—" if value is None else f"{value:.2f} s"
-
-
-def rate(value) -> str:
-    return "—" if not value else f"{value / 1e6:.1f} M RK steps/s"
-
-
-def axis_text(values) -> str:
-    """An axis as a short text: its values when few, else its range and size."""
-    values = list(values)
-    if len(values) <= MAP_THRESHOLD:
-        return ", ".join(num(v) for v in values)
-    return f"{num(values[0])} … {num(values[-1])} ({len(values)} values)"
-
-
-def to_yaml(value) -> str:
-    return yaml.safe_dump(value, sort_keys=False, width=100, default_flow_style=None, allow_unicode=True)
-
-
-def data_uri(data: bytes) -> str:
-    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
-
-
-@functools.cache
-def environment() -> jinja2.Environment:
-    """The report's Jinja environment; every custom filter is registered here."""
-    env = jinja2.Environment(loader=jinja2.FileSystemLoader(template_dir()), autoescape=True,
-                             undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
-    env.filters.update(num=num, pct=pct, seconds=seconds, rate=rate, axis_text=axis_text,
-                       yaml=to_yaml, data_uri=data_uri, sym=lambda name: SYMBOLS.get(name, name))
-    return env
-
-
 # --- context ------------------------------------------------------------------
-
-def _values_label(values: dict) -> str:
-    return ", ".join(f"{SYMBOLS.get(a, a)} = {num(v)}" for a, v in values.items())
-
 
 def _lines(ds, x: str, axes: list[str], marks: list[dict]) -> list[figures.Line]:
     """Every combination of the axes other than ``x``, each with its marks."""
@@ -165,187 +83,12 @@ def _lines(ds, x: str, axes: list[str], marks: list[dict]) -> list[figures.Line]
         values = {a: float(ds[a].values[i]) for a, i in zip(others, index)}
         own = tuple(m for m in marks if m.get("omega") is not None
                     and all(np.isclose(m[a], v) for a, v in values.items() if a in m))
-        out.append(figures.Line(_values_label(values), dict(zip(others, index)), values, own))
+        out.append(figures.Line(tables.values_label(values), dict(zip(others, index)), values, own))
     return out
 
 
 def _thin(items: list, k: int) -> list:
     return items if len(items) <= k else [items[i] for i in np.unique(np.linspace(0, len(items) - 1, k).round().astype(int))]
-
-
-def _header(out: Path, ds, summary: dict, study) -> list[tuple[str, str]]:
-    created = summary.get("created") or dt.datetime.fromtimestamp(
-        (out / store.SUMMARY).stat().st_mtime, dt.timezone.utc).isoformat(timespec="seconds")
-    dims = list(ds["failed"].dims)
-    shape = " × ".join(str(ds.sizes[d]) for d in dims)
-    integ = study.integration
-    return [
-        ("results written", created),
-        ("report rendered", dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")),
-        ("versions", f"bevel-taichi {ds.attrs.get('bevel_taichi_version', '?')} (report {__version__}), "
-                     f"Taichi {ds.attrs.get('taichi_version', '?')}"),
-        ("arch", str(ds.attrs.get("arch", summary.get("arch", "?")))),
-        ("grid", f"{shape} ({', '.join(dims)}) = {num(int(ds['failed'].size))} trajectories"),
-        ("integration", f"{integ.method}, {integ.mode}"
-                        f"{' (' + integ.direction + ')' if integ.mode == 'continuation' else ''}, "
-                        f"{integ.steps_per_period} steps/period, {integ.transient_periods} transient + "
-                        f"{integ.record_periods} recorded periods"),
-        ("run time", f"{seconds(summary.get('kernel_seconds'))} kernel, {seconds(summary.get('wall_seconds'))} wall, "
-                     f"{seconds(summary.get('compile_seconds'))} compile"
-                     + (f", {seconds(summary['analysis_seconds'])} analysis" if "analysis_seconds" in summary else "")),
-        ("throughput", rate(summary.get("steps_per_s"))),
-        ("spec hash", str(ds.attrs.get("spec_hash", summary.get("spec_hash", "?")))),
-    ]
-
-
-def _parameters(study) -> list[dict]:
-    return [{"name": n, "symbol": SYMBOLS.get(n, n), "value": study.base_parameters[n], "default": DEFAULTS[n],
-             "changed": not np.isclose(study.base_parameters[n], DEFAULTS[n], rtol=1e-12, atol=0),
-             "description": DESCRIPTIONS.get(n, ""),
-             "swept": axis_text(study.axes[n]) if n in study.axes else None} for n in PARAM_NAMES]
-
-
-def _axis_effects(ds, x: str, others: list[str], f_g) -> list[dict]:
-    """Per other axis with several values: mean x_n RMS, x_n peak-to-peak and
-    F RMS per value (over the points where no value of that axis diverged),
-    their change against the first value, the peak dynamic load factor, and
-    a sentence with the overall change of mean F RMS and its trend (the
-    per-value numbers are in the table only)."""
-    ok = ~ds["failed"]
-    quantities = {"x_n_rms": ds["x_n_rms"], "x_n_pp": ds["x_n_max"] - ds["x_n_min"], "F_rms": ds["F_rms"]}
-    dlf = ds["F_max"] / f_g
-    effects = []
-    for axis in (a for a in others if ds.sizes[a] > 1):
-        rest = [d for d in ds["failed"].dims if d != axis]
-        mask = ok & ok.all(dim=axis)
-        means = {k: q.where(mask).mean(dim=rest).values for k, q in quantities.items()}
-        change = {k: 100.0 * (m / m[0] - 1.0) for k, m in means.items()}
-        peak = dlf.where(ok).max(dim=rest).values
-        values = ds[axis].values.astype(float)
-        rows = [{"value": values[i], "dlf": peak[i],
-                 **{k: means[k][i] for k in means}, **{f"{k}_change": change[k][i] if i else None for k in means}}
-                for i in range(values.size)]
-        sym, f = SYMBOLS.get(axis, axis), means["F_rms"]
-        steps = np.diff(f)
-        trend = ("falls monotonically" if (steps < 0).all() else "rises monotonically" if (steps > 0).all()
-                 else "does not change monotonically")
-        sentence = (f"Mean {SYMBOLS['F']} RMS over {SYMBOLS.get(x, x)} changes by {pct(change['F_rms'][-1])} from "
-                    f"{sym} = {num(values[0])} ({num(f[0])}) to {sym} = {num(values[-1])} ({num(f[-1])}); "
-                    f"it {trend} with {sym}" + (" (each value in the table)." if values.size > 2 else "."))
-        if axis == "xi_p":
-            pp = change["x_n_pp"][-1]
-            sentence += (f" Higher mesh damping {'lowers' if pp < 0 else 'does not lower'} the vibration amplitude "
-                         f"here: mean {SYMBOLS['x_n']} peak-to-peak {pct(pp)}, mean {SYMBOLS['x_n']} RMS "
-                         f"{pct(change['x_n_rms'][-1])}.")
-        effects.append({"axis": axis, "symbol": sym, "rows": rows, "sentence": sentence})
-    return effects
-
-
-def _by_line(marks: list[dict], others: list[str]) -> list[dict]:
-    """Located bifurcations grouped by line (other-axis values), in summary order."""
-    groups: dict[str, list[dict]] = {}
-    for m in marks:
-        row = {**dict.fromkeys(_MARK_KEYS), **m}
-        groups.setdefault(_values_label({a: m[a] for a in others if a in m}), []).append(row)
-    return [{"line": line, "rows": rows} for line, rows in groups.items()]
-
-
-def _fold(groups: list[dict], shown: int = MAX_LOCATED_SHOWN) -> dict:
-    """Split the grouped rows after the first ``shown`` rows: {"head": groups,
-    "rest": groups, "n_rest": rows folded, "n_lines"}; a group cut in two
-    repeats its line in the rest."""
-    head, rest, n = [], [], 0
-    for g in groups:
-        take = max(0, min(len(g["rows"]), shown - n))
-        if take:
-            head.append({"line": g["line"], "rows": g["rows"][:take]})
-        if take < len(g["rows"]):
-            rest.append({"line": g["line"], "rows": g["rows"][take:]})
-        n += take
-    return {"head": head, "rest": rest, "n_rest": sum(len(g["rows"]) for g in rest), "n_lines": len(groups)}
-
-
-def _diverged(ds) -> dict:
-    codes = json.loads(ds.attrs.get("status_codes", "{}"))
-    flat = ds["failed"].values.ravel()
-    idx = np.flatnonzero(flat)
-    dims = list(ds["failed"].dims)
-    rows = []
-    for i in idx[:MAX_LISTED_DIVERGED]:
-        where = dict(zip(dims, np.unravel_index(i, ds["failed"].shape)))
-        point = ds.isel(where)
-        rows.append({"where": ", ".join(f"{SYMBOLS.get(d, d)} = {num(point[d].item()) if d != 'direction' else point[d].item()}"
-                                        for d in dims),
-                     "status": codes.get(str(int(point["status"])), str(int(point["status"]))),
-                     "fail_time": float(point["fail_time"])})
-    return {"count": int(idx.size), "total": int(flat.size), "rows": rows}
-
-
-def _disagrees(motion, lam1, threshold: float) -> bool:
-    """True when the spectrum's first exponent and the motion class tell
-    different stories: CH with λ₁ <= threshold, or a periodic or
-    quasi-periodic class with λ₁ > threshold (the classification's rule)."""
-    if lam1 is None or not motion or motion == "DIV":
-        return False
-    return (lam1 > threshold) != (motion == "CH")
-
-
-def _spectra(summary: dict, study) -> dict | None:
-    """The spectra table: each row's parameters, the motion class with the
-    largest exponent it was classified by (over the recorded window, when
-    the summary holds it), the spectrum (over spectrum_periods), and a flag
-    where the spectrum's λ₁ and the class disagree."""
-    spectra = summary.get("spectra")
-    if not spectra:
-        return None
-    params = [k for k in spectra[0] if k not in _SPECTRUM_KEYS]
-    threshold = study.analysis.chaos_threshold
-    rows = []
-    for s in spectra:
-        exps = list(s.get("exponents") or [])
-        rows.append({"params": [s.get(k) for k in params], "exponents": exps, "lle": s.get("lle"),
-                     "sum": float(np.sum(exps or [np.nan])), "kaplan_yorke": s.get("kaplan_yorke"),
-                     "motion": s.get("motion"),
-                     "flag": _disagrees(s.get("motion"), exps[0] if exps else None, threshold)})
-    return {"params": [SYMBOLS.get(k, k) for k in params], "rows": rows,
-            "record_periods": study.integration.record_periods,
-            "spectrum_periods": study.analysis.spectrum_periods, "threshold": threshold,
-            "has_lle": any(r["lle"] is not None for r in rows), "flagged": any(r["flag"] for r in rows)}
-
-
-def _line_label(line: dict) -> str:
-    """``ξₚ = 1, down``: a line's other-axis values, and its direction."""
-    return ", ".join(str(v) if k == "direction" else f"{SYMBOLS.get(k, k)} = {num(v)}"
-                     for k, v in line.items()) or "—"
-
-
-def _expect(summary: dict, line_keys: list[str]) -> list[dict]:
-    """Rows of the expected-against-measured table, each with its line label."""
-    return [{**dict.fromkeys(_EXPECT_KEYS), **e, "line": _line_label({k: e[k] for k in line_keys if k in e})}
-            for e in summary.get("expect") or []]
-
-
-def _check(out: Path, spec_hash: str | None) -> dict | None:
-    """OUT/check.json as the report shows it (None when absent): verdict,
-    reference, rows with their line labels; ``error`` when it cannot be read,
-    ``stale`` when it checked another spec than the results'."""
-    path = out / CHECK
-    if not path.is_file():
-        return None
-    try:
-        body = json.loads(path.read_text(encoding="utf-8"))
-        rows = body.get("rows") if isinstance(body, dict) else None
-        if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
-            raise ValueError("expected an object with a list of row objects under 'rows'")
-    except (OSError, ValueError) as exc:
-        return {"error": f"{CHECK} could not be read ({exc}); run bevel-taichi check again to rewrite it"}
-    passed = bool(body.get("passed", all(r.get("status") == "ok" for r in rows)))
-    return {"error": None, "passed": passed, "reference": body.get("reference"), "spec_hash": body.get("spec_hash"),
-            "stale": bool(body.get("spec_hash")) and spec_hash is not None and body.get("spec_hash") != spec_hash,
-            "rows": [{"kind": r.get("kind"),
-                      "line": _line_label(r["line"] if isinstance(r.get("line"), dict) else {}),
-                      **{k: r.get(k) for k in ("expected", "measured", "difference", "tolerance")},
-                      "status": r.get("status") or "—"} for r in rows]}
 
 
 def point_data(arrays, omega: float) -> dict:
@@ -405,7 +148,7 @@ def _maps(ds, x: str, others: list[str], figs: _Figures) -> list[dict]:
     maps = []
     for index in _thin(list(itertools.product(*(range(ds.sizes[a]) for a in rest))), MAX_MAPS):
         fixed = dict(zip(rest, index))
-        title = _values_label({a: float(ds[a].values[i]) for a, i in fixed.items()})
+        title = tables.values_label({a: float(ds[a].values[i]) for a, i in fixed.items()})
         name = "map_" + "_".join([y] + [f"{a}{i}" for a, i in fixed.items()])
         maps.append(figs.add(name, figures.parameter_maps(ds, x, y, fixed, title),
                              f"Two-parameter map over ({SYMBOLS.get(x, x)}, {SYMBOLS.get(y, y)})"
@@ -419,7 +162,7 @@ def _points(out: Path, summary: dict, figs: _Figures, b: float) -> list[dict]:
     points = []
     for i, p in enumerate(_point_entries(out, summary)):
         values = {k: p[k] for k in sorted((k for k in PARAM_NAMES if k in p), key=lambda k: k != "omega")}
-        title, path = _values_label(values), out / p["data"]
+        title, path = tables.values_label(values), out / p["data"]
         if not path.is_file():
             points.append({"title": title, "figure": None, "missing": p["data"]})
             continue
@@ -439,7 +182,7 @@ def _peak_dlf(ds, axes: list[str], f_g) -> dict | None:
     if not np.isfinite(dlf.values).any():
         return None
     at = dlf.where(dlf == dlf.max(), drop=True)
-    return {"value": float(dlf.max()), "where": _values_label({d: float(at[d].values[0]) for d in axes})}
+    return {"value": float(dlf.max()), "where": tables.values_label({d: float(at[d].values[0]) for d in axes})}
 
 
 def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
@@ -473,21 +216,21 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
                          f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}", "amplitudes against omega")
     ctx = {
         "study": {"name": study.name, "description": study.description},
-        "header": _header(out, ds, summary, study),
+        "header": tables.header(out, ds, summary, study),
         "spec": json.loads(ds.attrs["spec"]),
-        "parameters": _parameters(study),
+        "parameters": tables.parameters(study),
         "x": x,
         "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": _points(out, summary, figs, base_b),
-        "effects": _axis_effects(ds, x, others, f_g),
+        "effects": tables.axis_effects(ds, x, others, f_g),
         "peak_dlf": _peak_dlf(ds, axes, f_g), "f_g": None if "f_g" in ds.dims else base_fg,
-        "bifurcations": _fold(_by_line(marks, others)), "n_bifurcations": len(marks),
+        "bifurcations": tables.fold(tables.by_line(marks, others)), "n_bifurcations": len(marks),
         "by_direction": "direction" in ds.dims,
         "show_line": bool(line_keys),
-        "expect": _expect(summary, line_keys),
-        "check": _check(out, ds.attrs.get("spec_hash")),
+        "expect": tables.expect(summary, line_keys),
+        "check": tables.check(out, ds.attrs.get("spec_hash")),
         "continuation": branches.section(out, figs.add, ds),
-        "spectra": _spectra(summary, study),
-        "diverged": _diverged(ds),
+        "spectra": tables.spectra(summary, study),
+        "diverged": tables.diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds,
     }
     return ctx, figs.png

@@ -26,7 +26,8 @@ from bevel_taichi import store
 from bevel_taichi.cli import main
 from bevel_taichi.model import PARAM_NAMES, SYMBOLS
 from bevel_taichi.report import render_report
-from bevel_taichi.report.render import point_data, template_dir
+from bevel_taichi.report.environment import template_dir
+from bevel_taichi.report.render import point_data
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EVIL = "<script>alert(1)</script> & \"quotes\""

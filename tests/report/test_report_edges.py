@@ -19,7 +19,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 import bevel_taichi as bt
 from bevel_taichi import store
 from bevel_taichi.report import figures, render_report
-from bevel_taichi.report.render import MAX_LOCATED_SHOWN
+from bevel_taichi.report.tables import MAX_LOCATED_SHOWN
 
 INTEGRATION = {"method": "rk4", "steps_per_period": 32, "transient_periods": 6, "record_periods": 8}
 OMEGA = {"start": 0.3, "stop": 2.2, "num": 20}

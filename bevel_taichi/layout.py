@@ -44,6 +44,18 @@ def stat(stats: np.ndarray, name: str) -> np.ndarray:
     return stats[..., STATS_INDEX[name]]
 
 
+#: Blocks the recorded window's log growth is summed in (the exponent's
+#: standard error is a batch-means error over them: at least 8 blocks).
+LYAP_BLOCKS = 8
+
+
+def lyap_block_periods(record_periods: int) -> np.ndarray:
+    """Periods per block of the recorded window: ``LYAP_BLOCKS`` blocks of
+    whole periods as equal as they can be (fewer when the window is shorter)."""
+    n = max(1, min(LYAP_BLOCKS, record_periods))
+    return np.array([len(c) for c in np.array_split(np.arange(record_periods), n)], dtype=np.int64)
+
+
 def init_outputs(n: int, n_record: int, record_periods: int):
     """Fresh (poincare, stats, status, fail_time) arrays for n trajectories."""
     stats = np.tile(np.array(STATS_START), (n, 1))
@@ -61,6 +73,7 @@ class RawResult:
     fail_time: np.ndarray       # (n,) time of failure, NaN when ok
     final_state: np.ndarray     # (n, 14)
     lle: np.ndarray | None      # (n,) largest Lyapunov exponent per unit t, or None
+    lyap_blocks: np.ndarray | None = None   # (n, n_blocks) log growth per block of the window
 
     def as_dict(self) -> dict:
         """The fields by name (shallow: the arrays themselves)."""

@@ -19,9 +19,9 @@ import numpy as np
 from . import engine, model
 from .analysis import bifurcations as bif
 from .analysis import classify, floquet, impact_regime
-from .analysis.lyapunov import kaplan_yorke
+from .analysis.lyapunov import kaplan_yorke, with_error
 from .grid import Grid, Line
-from .layout import stat
+from .layout import lyap_block_periods, stat
 
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
@@ -104,6 +104,17 @@ class Measurement:
     def detect(self, key: Hashable, points: list[bif.Point]) -> list[bif.Bracket]:
         """Brackets between neighbours of one line's points (sweep order)."""
         return bif.detect(key, points, jump_threshold=self.settings.jump_threshold)
+
+
+def lle_error(study, params: np.ndarray, blocks: np.ndarray | None) -> np.ndarray:
+    """Standard error of each row's largest exponent (per unit time) from
+    its per-block log growth (``lyapunov.with_error``); NaN without blocks
+    or with fewer than 2 of them."""
+    n = params.shape[0]
+    sizes = lyap_block_periods(study.integration.record_periods)
+    if blocks is None or blocks.shape[-1] < 2:
+        return np.full(n, np.nan)
+    return with_error(blocks, sizes, 2 * np.pi / params[:, _OMEGA])[1]
 
 
 def refine_points(n_brackets: int) -> int:
@@ -211,6 +222,8 @@ def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
     judged = m.judge(params, raw, motion)
     points = m.points(params, raw, judged)
     variables = {"motion": motion, "period": period, "impact": judged["impact"]}
+    if run.lle is not None:
+        variables["lle_se"] = lle_error(study, params, run.lyap_blocks)
     if study.analysis.floquet:
         variables.update(floquet_of(study, params, run.final_state, period))
     lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []

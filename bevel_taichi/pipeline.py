@@ -26,7 +26,7 @@ import xarray as xr
 from . import engine, executors, regression, store
 from .errors import InputError
 from .grid import Grid
-from .layout import STATS_FIELDS
+from .layout import STATS_FIELDS, lyap_block_periods
 from .measure import measure_run
 
 def _progress_bar(total: int, initial: int, quiet: bool, label: str):
@@ -252,7 +252,7 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     lyapunov = study.analysis.lyapunov
     shapes = {"poincare": ((n, r, K), "f8"), "stats": ((n, len(STATS_FIELDS)), "f8"),
               "status": ((n,), "i4"), "fail_time": ((n,), "f8"), "final_state": ((n, 14), "f8"),
-              "lle": ((n,), "f8")}
+              "lle": ((n,), "f8"), "lyap_blocks": ((n, len(lyap_block_periods(K))), "f8")}
     if out is not None:
         state["replaced"] = _take_over(out, study, keep_previous)
         cs, done = _open_store(out, study, chunks, shapes)
@@ -315,6 +315,7 @@ def _assemble(grid: Grid, raw: dict, done: dict, lyapunov: bool, wall: float) ->
         poincare=grid_order["poincare"], stats=grid_order["stats"], status=grid_order["status"],
         fail_time=grid_order["fail_time"], final_state=grid_order["final_state"],
         lle=grid_order["lle"] if lyapunov else None,
+        lyap_blocks=grid_order.get("lyap_blocks") if lyapunov else None,
         rk_steps=float(sum(m["rk_steps"] for m in done.values())),
         seconds=float(sum(m["seconds"] for m in done.values())),
         compile_seconds=float(sum(m["compile_seconds"] for m in done.values())),

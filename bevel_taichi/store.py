@@ -122,6 +122,8 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "bearing_gap_min": ("minimum bearing gap",
                         "per bearing coordinate, min |q| - b_j over the window (<= 0: contact lost)"),
     "lle": ("largest Lyapunov exponent", "largest Lyapunov exponent per unit of dimensionless time"),
+    "lle_se": ("standard error of lle", "batch-means standard error of lle over the recorded "
+               "window's blocks of whole periods (per unit of dimensionless time)"),
     "motion": ("motion class", "P1, P2, ... periodic; QP quasi-periodic; CH chaotic; DIV diverged"),
     "period": ("period", "number of forcing periods of a periodic motion (0 when not periodic)"),
     "impact": ("impact class", "no_impact, single_sided or double_sided tooth impacts"),

@@ -10,7 +10,11 @@ With ``lyapunov`` on, the last ``align + record`` periods run the tangent
 variant of the kernel: the tangent vector aligns with the most expanding
 direction during ``align`` periods, then the log of its per-period growth is
 summed over the recorded window, lle = sum / (record_periods T) (Benettin et
-al. 1980).
+al. 1980). The window runs in blocks of whole periods
+(:func:`~bevel_taichi.layout.lyap_block_periods`, one launch family each) and
+the sum is read after each, so the result also holds the log growth of every
+block (``lyap_blocks``): the exponent's standard error comes from them, the
+exponent itself is still the one running sum.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import numpy as np
 from .. import model
 from ..errors import RunError
 from ..grid import Grid
-from ..layout import RECORD_CODES, RawResult, init_outputs
+from ..layout import RECORD_CODES, RawResult, init_outputs, lyap_block_periods
 from . import backend
 
 #: Aim for kernel launches of about this many trajectory-steps, so progress
@@ -50,6 +54,7 @@ class Batch:
     step: np.ndarray
     steps: np.ndarray
     rows: int  # trajectories asked for; the arrays are padded to full lanes
+    blocks: np.ndarray | None = None  # (n, n_blocks) log growth per window block (Lyapunov runs)
 
     @classmethod
     def new(cls, params: np.ndarray, states: np.ndarray, n_record: int, record_periods: int,
@@ -178,7 +183,15 @@ class Runner:
         align = min(transient, record if align is None else align)
         start = transient - align
         self.advance(b, 0, start, transient)
-        self.advance(b, start, align + record, transient, tangent=True, lyap_from=transient)
+        self.advance(b, start, align, transient, tangent=True, lyap_from=transient)
+        sizes = lyap_block_periods(record)
+        b.blocks = np.zeros((b.state.shape[0], len(sizes)))
+        q = transient
+        for i, m in enumerate(sizes):
+            before = b.lyap.copy()
+            self.advance(b, q, int(m), transient, tangent=True, lyap_from=transient)
+            b.blocks[:, i] = b.lyap - before
+            q += int(m)
 
 
 @dataclass
@@ -198,13 +211,16 @@ def _finish(b: Batch, n: int, record_periods: int, lyapunov: bool):
     if lyapunov:
         period = 2 * np.pi / b.params[:n, model.PARAM_INDEX["omega"]]
         lle = b.lyap[:n] / (record_periods * period)
+    blocks = b.blocks[:n].copy() if lyapunov and b.blocks is not None else None
     out = dict(poincare=b.poincare[:n], stats=b.stats[:n], status=b.status[:n],
-               fail_time=b.fail_time[:n], final_state=b.state[:n], lle=lle)
+               fail_time=b.fail_time[:n], final_state=b.state[:n], lle=lle, lyap_blocks=blocks)
     bad = out["status"] != 0
     out["poincare"][bad] = np.nan
     out["stats"][bad] = np.nan
     if lle is not None:
         lle[bad] = np.nan
+    if blocks is not None:
+        blocks[bad] = np.nan
     return out
 
 
@@ -263,6 +279,8 @@ def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bo
     poincare, stats, status, fail_time = init_outputs(n_omega * n_lines, len(study.record), record)
     final = np.zeros((n_omega * n_lines, model.N_STATE))
     lle = np.full(n_omega * n_lines, np.nan) if lyapunov else None
+    blocks = (np.full((n_omega * n_lines, len(lyap_block_periods(record))), np.nan)
+              if lyapunov else None)
     state = initial_states(study, params[order[0]])
     slot = np.arange(n_lines) * n_omega                     # slot of line j's k-th point: j n_omega + k
     for k, row in enumerate(order):
@@ -275,11 +293,12 @@ def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bo
         final[at] = out["final_state"]
         if lyapunov:
             lle[at] = out["lle"]
+            blocks[at] = out["lyap_blocks"]
         state = out["final_state"].copy()
         failed = out["status"] != 0
         if failed.any():
             state[failed] = initial_states(study, params[row][failed])
     return dict(poincare=poincare, stats=stats, status=status, fail_time=fail_time,
-                final_state=final, lle=lle)
+                final_state=final, lle=lle, lyap_blocks=blocks)
 
 

@@ -1,0 +1,62 @@
+"""The Lyapunov window in blocks: the exponent is the same running sum as
+in one launch, the blocks add up to it, and the dataset carries the
+exponent's standard error."""
+
+from __future__ import annotations
+
+import numpy as np
+from conftest import run, study_dict
+
+import bevel_taichi as bt
+from bevel_taichi import engine, model
+from bevel_taichi.grid import Grid
+from bevel_taichi.layout import LYAP_BLOCKS, lyap_block_periods
+from bevel_taichi.measure import lle_error
+
+SPEC = study_dict(sweep={"omega": [0.45, 0.9, 1.35]},
+                  integration={"steps_per_period": 64, "transient_periods": 40, "record_periods": 24})
+
+
+def _rows(study):
+    return Grid.from_study(study).parameters()
+
+
+def test_block_periods_are_whole_and_cover_the_window():
+    assert lyap_block_periods(64).tolist() == [8] * 8
+    assert lyap_block_periods(20).sum() == 20 and len(lyap_block_periods(20)) == LYAP_BLOCKS
+    assert lyap_block_periods(3).tolist() == [1, 1, 1]
+
+
+def test_blocks_leave_the_exponent_unchanged_and_sum_to_it():
+    study = bt.load_study(SPEC)
+    rows = _rows(study)
+    out = engine.integrate_rows(study, rows, lyapunov=True)
+    # one launch per period: the kernels do not depend on launch boundaries,
+    # so the blocks' launches give the exponent of one running sum, bit for bit
+    per_period = bt.load_study(study_dict(SPEC, integration={"chunk_periods": 1}))
+    again = engine.integrate_rows(per_period, rows, lyapunov=True)
+    assert np.array_equal(out["lle"], again["lle"])
+    assert out["lyap_blocks"].shape == (3, LYAP_BLOCKS)
+    T = 2 * np.pi / rows[:, model.PARAM_INDEX["omega"]]
+    np.testing.assert_allclose(out["lyap_blocks"].sum(axis=1) / (24 * T), out["lle"], rtol=1e-12)
+    plain = engine.integrate_rows(study, rows)
+    assert plain["lyap_blocks"] is None
+
+
+def test_dataset_has_the_standard_error_and_it_is_the_batch_means_error():
+    study = bt.load_study(SPEC)
+    ds = run(SPEC)
+    assert "lle_se" in ds and ds.lle_se.attrs["long_name"]
+    out = engine.integrate_rows(study, _rows(study), lyapunov=True)
+    blocks = out["lyap_blocks"]
+    T = 2 * np.pi / _rows(study)[:, model.PARAM_INDEX["omega"]]
+    rates = blocks / (3 * T[:, None])                     # 8 equal blocks of 3 periods
+    expected = rates.std(axis=1, ddof=1) / np.sqrt(LYAP_BLOCKS)
+    np.testing.assert_allclose(ds.lle_se.values, expected, rtol=1e-9)
+    np.testing.assert_allclose(lle_error(study, _rows(study), blocks), expected, rtol=1e-9)
+    assert (ds.lle_se.values > 0).all()
+
+
+def test_no_standard_error_without_the_exponent():
+    ds = run(study_dict(SPEC, analysis={"lyapunov": False}))
+    assert "lle_se" not in ds and "lle" not in ds

@@ -16,12 +16,12 @@ from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 
-from . import engine, model
+from . import chaos_bands, classification, engine, model
 from .analysis import bifurcations as bif
-from .analysis import classify, floquet, impact_regime
-from .analysis.lyapunov import kaplan_yorke, with_error
+from .analysis import floquet, impact_regime
+from .analysis.lyapunov import kaplan_yorke
 from .grid import Grid, Line
-from .layout import lyap_block_periods, stat
+from .layout import RAW_FIELDS, stat
 
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
@@ -37,20 +37,21 @@ class Measurement:
         self.keep_states = study.integration.mode == "continuation"
         self.trajectories = 0
 
-    def classify(self, poincare, lle, status) -> tuple[np.ndarray, np.ndarray]:
-        """(motion labels, periods) of integrated points."""
-        a = self.settings
-        return classify(poincare, lle, status != 0, max_period=a.max_period, rtol=a.period_rtol,
-                        chaos_threshold=a.chaos_threshold, var_axis=-2)
+    def classify(self, params: np.ndarray, out: dict) -> dict[str, np.ndarray]:
+        """Motion, period, reason, lle_se, converged, extra_periods and k01
+        of integrated rows (:func:`bevel_taichi.classification.classify`:
+        the decision rules, then undecided rows integrated further; their
+        arrays in ``out`` become the deciding window's)."""
+        return classification.classify(self.study, params, out, lyapunov=out.get("lle") is not None)
 
-    def judge(self, params: np.ndarray, out: dict, motion: np.ndarray | None = None) -> dict:
+    def judge(self, params: np.ndarray, out: dict, decided: dict | None = None) -> dict:
         """Per-row judgements of an integration's raw output ``out``: motion
-        (classified here unless given), impact regime, window minimum and
-        peak-to-peak of x_n."""
-        if motion is None:
-            motion, _ = self.classify(out["poincare"], out["lle"], out["status"])
+        (classified here unless ``decided`` is given), impact regime, window
+        minimum and peak-to-peak of x_n."""
+        if decided is None:
+            decided = self.classify(params, out)
         x_min, x_max = stat(out["stats"], "x_n_min"), stat(out["stats"], "x_n_max")
-        return {"motion": motion, "impact": impact_regime(x_min, params[:, _B]),
+        return {"motion": decided["motion"], "impact": impact_regime(x_min, params[:, _B]),
                 "x_n_min": x_min, "amplitude": x_max - x_min}
 
     def points(self, params: np.ndarray, out: dict, judged: dict) -> list[bif.Point]:
@@ -99,22 +100,26 @@ class Measurement:
         refined = [br for points, group in by_points.items() if group for br in
                    (bif.refine(group, evaluate, tol=a.refine_tol, points=points, jump_threshold=a.jump_threshold)
                     if a.refine else group)]
-        return sorted(refined + rest, key=lambda br: (br.line, min(br.a.omega, br.b.omega)))
+        return sorted([br for br in refined + rest if decided(br)],
+                      key=lambda br: (br.line, min(br.a.omega, br.b.omega)))
 
     def detect(self, key: Hashable, points: list[bif.Point]) -> list[bif.Bracket]:
-        """Brackets between neighbours of one line's points (sweep order)."""
-        return bif.detect(key, points, jump_threshold=self.settings.jump_threshold)
+        """Brackets between neighbours of one line's points (sweep order),
+        less those :func:`decided` rejects."""
+        return [br for br in bif.detect(key, points, jump_threshold=self.settings.jump_threshold)
+                if decided(br)]
 
 
-def lle_error(study, params: np.ndarray, blocks: np.ndarray | None) -> np.ndarray:
-    """Standard error of each row's largest exponent (per unit time) from
-    its per-block log growth (``lyapunov.with_error``); NaN without blocks
-    or with fewer than 2 of them."""
-    n = params.shape[0]
-    sizes = lyap_block_periods(study.integration.record_periods)
-    if blocks is None or blocks.shape[-1] < 2:
-        return np.full(n, np.nan)
-    return with_error(blocks, sizes, 2 * np.pi / params[:, _OMEGA])[1]
+def decided(br: bif.Bracket) -> bool:
+    """Whether a bracket can locate a point: a change of motion class needs
+    both ends decided (a "UN" end is a lack of evidence, not a class), and
+    contact loss needs a clearance (b = 0: the mesh force is linear, so
+    the window minimum crossing b means nothing)."""
+    if br.criterion == "motion":
+        return "UN" not in (br.a.motion, br.b.motion)
+    if br.criterion in ("grazing", "double_sided_onset"):
+        return br.a.b > 0
+    return True
 
 
 def refine_points(n_brackets: int) -> int:
@@ -166,18 +171,26 @@ def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[
             records[k][f"{key}_from"] = None if np.isnan(values[pos]) else float(values[pos])
 
 
-def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point]) -> list[dict]:
-    """Detect along every omega line, refine, and attach from-side Floquet data."""
+def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point]) -> tuple[list[dict], list[dict]]:
+    """(bifurcation records, chaotic band records): detect along every omega
+    line, replace the flicker inside chaotic bands by their edges
+    (:mod:`bevel_taichi.chaos_bands`), refine, and attach from-side Floquet data."""
     m = Measurement(study)
-    brackets = []
+    brackets, bands = [], {}
     for line in lines:
-        brackets += m.detect(line.index, [points[i] for i in line.rows])
+        found = m.detect(line.index, [points[i] for i in line.rows])
+        bands[line.index], kept = chaos_bands.with_bands(line.index, [points[i] for i in line.rows], found)
+        brackets += kept
     base_row = lambda j: params[lines[j].rows[0]]   # noqa: E731
     brackets = m.locate([brackets], m.evaluator(base_row))
     records = [bif.as_record(br, lines[br.line].key) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
-    return records
+    band_list = []
+    for line in lines:
+        mine = [r for br, r in zip(brackets, records) if br.line == line.index]
+        band_list += chaos_bands.band_records(bands[line.index], mine, line.key)
+    return records, band_list
 
 
 def spectrum_at(study, row: np.ndarray, periods: int) -> dict:
@@ -185,8 +198,9 @@ def spectrum_at(study, row: np.ndarray, periods: int) -> dict:
     class, final state, and the full Lyapunov spectrum over ``periods``
     periods with its Kaplan–Yorke dimension (None where it failed)."""
     run = engine.integrate_rows(study, row[None, :], lyapunov=True)
-    motion, period = Measurement(study).classify(run["poincare"], run["lle"], run["status"])
-    out = {"run": run, "motion": str(motion[0]), "period": int(period[0]),
+    got = Measurement(study).classify(row[None, :], run)
+    out = {"run": run, "motion": str(got["motion"][0]), "period": int(got["period"][0]),
+           "reason": str(got["reason"][0]), "lle_se": float(got["lle_se"][0]),
            "exponents": None, "kaplan_yorke": None}
     if run["status"][0] == 0:
         exps = engine.lyapunov_spectrum(study, row, run["final_state"][0], periods)
@@ -217,19 +231,24 @@ def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
     t0 = time.perf_counter()
     m = Measurement(study)
     params = grid.parameters()
-    motion, period = m.classify(run.poincare, run.lle, run.status)
-    raw = {"stats": run.stats, "final_state": run.final_state}
-    judged = m.judge(params, raw, motion)
+    raw = {name: getattr(run, name) for name in RAW_FIELDS}   # the run's arrays: extended in place
+    got = m.classify(params, raw)
+    judged = m.judge(params, raw, got)
     points = m.points(params, raw, judged)
-    variables = {"motion": motion, "period": period, "impact": judged["impact"]}
+    motion, period = got["motion"], got["period"]
+    variables = {"motion": motion, "motion_reason": got["reason"], "period": period,
+                 "impact": judged["impact"], "converged": got["converged"],
+                 "extra_periods": got["extra_periods"], "k01": got["k01"]}
     if run.lle is not None:
-        variables["lle_se"] = lle_error(study, params, run.lyap_blocks)
+        variables["lle_se"] = got["lle_se"]
     if study.analysis.floquet:
         variables.update(floquet_of(study, params, run.final_state, period))
     lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []
+    located, band_list = locate_bifurcations(study, lines, params, points)
     summary = {
         "motion_counts": {str(k): int(v) for k, v in zip(*np.unique(motion, return_counts=True))},
-        "bifurcations": locate_bifurcations(study, lines, params, points),
+        "bifurcations": located,
+        "chaotic_bands": band_list,
         "spectra": spectra(study),
         "analysis_seconds": time.perf_counter() - t0,
     }

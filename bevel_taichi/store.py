@@ -124,7 +124,16 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "lle": ("largest Lyapunov exponent", "largest Lyapunov exponent per unit of dimensionless time"),
     "lle_se": ("standard error of lle", "batch-means standard error of lle over the recorded "
                "window's blocks of whole periods (per unit of dimensionless time)"),
-    "motion": ("motion class", "P1, P2, ... periodic; QP quasi-periodic; CH chaotic; DIV diverged"),
+    "motion": ("motion class", "P1, P2, ... periodic; QP quasi-periodic; CH chaotic; UN unresolved "
+               "(motion_reason says why); DIV diverged"),
+    "motion_reason": ("reason a point is unresolved", "why motion is UN: drifting, period_margin, "
+                      "negative_nonperiodic, exponent_uncertain or no_invariant_curve; empty otherwise"),
+    "converged": ("classification converged", "false where the point is still UN for a reason more "
+                  "integration could settle after analysis.max_extra_periods"),
+    "extra_periods": ("extra periods", "forcing periods integrated beyond transient_periods + "
+                      "record_periods to decide the point (its stored window is the last one)"),
+    "k01": ("0-1 test K", "K of the 0-1 test for chaos on the first recorded variable's samples "
+            "(near 1 chaotic, near 0 regular); NaN when the window has fewer than 256 samples"),
     "period": ("period", "number of forcing periods of a periodic motion (0 when not periodic)"),
     "impact": ("impact class", "no_impact, single_sided or double_sided tooth impacts"),
     "floquet_abs_max": ("largest |Floquet multiplier|", "largest modulus of the Floquet multipliers"),

@@ -11,7 +11,7 @@ import bevel_taichi as bt
 from bevel_taichi import engine, model
 from bevel_taichi.grid import Grid
 from bevel_taichi.layout import LYAP_BLOCKS, lyap_block_periods
-from bevel_taichi.measure import lle_error
+from bevel_taichi.classification import exponent
 
 SPEC = study_dict(sweep={"omega": [0.45, 0.9, 1.35]},
                   integration={"steps_per_period": 64, "transient_periods": 40, "record_periods": 24})
@@ -44,8 +44,10 @@ def test_blocks_leave_the_exponent_unchanged_and_sum_to_it():
 
 
 def test_dataset_has_the_standard_error_and_it_is_the_batch_means_error():
-    study = bt.load_study(SPEC)
-    ds = run(SPEC)
+    spec = study_dict(SPEC, analysis={"max_extra_periods": 0})   # each point's own window only
+    study = bt.load_study(spec)
+    ds = run(spec)
+    assert (ds.extra_periods.values == 0).all()
     assert "lle_se" in ds and ds.lle_se.attrs["long_name"]
     out = engine.integrate_rows(study, _rows(study), lyapunov=True)
     blocks = out["lyap_blocks"]
@@ -53,7 +55,7 @@ def test_dataset_has_the_standard_error_and_it_is_the_batch_means_error():
     rates = blocks / (3 * T[:, None])                     # 8 equal blocks of 3 periods
     expected = rates.std(axis=1, ddof=1) / np.sqrt(LYAP_BLOCKS)
     np.testing.assert_allclose(ds.lle_se.values, expected, rtol=1e-9)
-    np.testing.assert_allclose(lle_error(study, _rows(study), blocks), expected, rtol=1e-9)
+    np.testing.assert_allclose(exponent(study, _rows(study), blocks, out["lle"])[1], expected, rtol=1e-9)
     assert (ds.lle_se.values > 0).all()
 
 

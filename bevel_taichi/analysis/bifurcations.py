@@ -82,6 +82,8 @@ class Point:
             return (self.x_n_min >= -self.b) == (ref.x_n_min >= -ref.b)
         if criterion == "jump":
             return abs(self.amplitude - ref.amplitude) <= abs(self.amplitude - other.amplitude)
+        if criterion == "band":   # a chaotic band's edge: chaotic or not
+            return (self.motion == "CH") == (ref.motion == "CH")
         return self.motion == ref.motion  # motion-class kinds
 
 
@@ -90,7 +92,7 @@ class Bracket:
     """A transition between points a and b of one line (a first in sweep order)."""
 
     kind: str
-    criterion: str            # grazing | double_sided_onset | jump | motion
+    criterion: str            # grazing | double_sided_onset | jump | motion | band (a chaotic band's edge)
     line: object              # caller's line key (other axes, direction)
     a: Point
     b: Point

@@ -3,7 +3,7 @@
 * :mod:`.backend` -- :func:`init` (the one place ``ti.init`` is called,
   never at import time), lanes, compile options, :func:`backend_info`;
 * :mod:`.runner` -- :class:`Batch`, :class:`Runner`, :func:`integrate`,
-  :func:`integrate_rows` and continuation runs;
+  :func:`integrate_rows`, :func:`extend_rows` and continuation runs;
 * :mod:`.variational` -- :func:`monodromy`, :func:`lyapunov_spectrum` and
   :func:`trace`.
 
@@ -13,10 +13,10 @@ all from here.
 
 from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,  # noqa: F401
                       compile_options, compile_options_set, ensure, init, lanes)
-from .runner import (_NEVER, Batch, Integration, Runner, _finish, _guard, _pad, initial_states,  # noqa: F401
-                     integrate, integrate_rows)
+from .runner import (_NEVER, Batch, Integration, Runner, _finish, _guard, _pad, extend_rows,  # noqa: F401
+                     initial_states, integrate, integrate_rows)
 from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
 
 __all__ = ["ARCHS", "LANES", "MONODROMY_BLOCK", "Batch", "Integration", "Runner", "backend_info",
-           "compile_options", "compile_options_set", "ensure", "init", "initial_states",
+           "compile_options", "compile_options_set", "ensure", "extend_rows", "init", "initial_states",
            "integrate", "integrate_rows", "lanes", "lyapunov_spectrum", "monodromy", "trace"]

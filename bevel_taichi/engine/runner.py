@@ -173,10 +173,13 @@ class Runner:
         else:
             self.rk_steps += float(b.steps[:b.rows].sum() - steps_before)
 
-    def run_window(self, b: Batch, *, lyapunov: bool, align: int | None = None) -> None:
-        """Transient plus recorded window for batch ``b``; with ``lyapunov``,
-        the tangent variant for the last ``align + record`` periods."""
-        transient, record = self.integ.transient_periods, self.integ.record_periods
+    def run_window(self, b: Batch, *, lyapunov: bool, align: int | None = None,
+                   transient: int | None = None) -> None:
+        """Transient (the study's, or ``transient`` periods) plus recorded
+        window for batch ``b``; with ``lyapunov``, the tangent variant for
+        the last ``align + record`` periods (align at most the transient)."""
+        record = self.integ.record_periods
+        transient = self.integ.transient_periods if transient is None else transient
         if not lyapunov:
             self.advance(b, 0, transient + record, transient)
             return
@@ -245,6 +248,33 @@ def integrate_rows(study, params: np.ndarray, states: np.ndarray | None = None, 
     b = runner.batch(params, states)
     _guard(runner.run_window, b, lyapunov=lyapunov)
     return _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
+
+
+def extend_rows(study, params: np.ndarray, states: np.ndarray, tangents: np.ndarray | None = None, *,
+                lyapunov: bool = False, runner: Runner | None = None) -> dict:
+    """One more recorded window (``record_periods``) of rows that stopped
+    at ``states``, a whole number of forcing periods from t = 0 (the forcing
+    is periodic, so the window is counted from the states' time). With
+    ``lyapunov`` the tangent vectors continue from ``tangents`` (their
+    alignment carries over); without them, one window of ``record_periods``
+    aligns them first, integrated before the recorded window. Returns
+    :func:`integrate_rows`' dict, ``fail_time`` from the states' time, plus
+    ``tangent`` (the final tangent vectors, with lyapunov) and ``periods``
+    (periods integrated per row)."""
+    backend.ensure(study.arch)
+    runner = runner or Runner(study)
+    record = study.integration.record_periods
+    b = runner.batch(params, states)
+    align = 0
+    if lyapunov and tangents is not None:
+        b.tangent = _pad(tangents, b.state.shape[0])
+    elif lyapunov:
+        align = record
+    _guard(runner.run_window, b, lyapunov=lyapunov, align=align, transient=align)
+    out = _finish(b, params.shape[0], record, lyapunov)
+    out["tangent"] = b.tangent[:params.shape[0]].copy() if lyapunov else None
+    out["periods"] = align + record
+    return out
 
 
 def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool = False,

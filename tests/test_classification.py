@@ -1,0 +1,113 @@
+"""Classification of the gear model's points by the decision rules, with
+undecided points integrated further: against answers known for this
+model (a small-splitting P2 of the baseline sweep, the linear limit's P1,
+a transient that a longer integration settles)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import yaml
+from conftest import run
+
+import bevel_taichi as bt
+from bevel_taichi import analysis, classification, engine
+from bevel_taichi.analysis import classify as older_rule
+from bevel_taichi.grid import Grid
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def baseline(omegas, **analysis) -> dict:
+    """studies/seed_baseline.yaml at the given omegas, nothing refined."""
+    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
+    for key in ("output", "calibrate"):
+        spec.pop(key, None)
+    spec["sweep"] = {"omega": list(omegas)}
+    spec["analysis"] = {"floquet": False, "refine": False, **analysis}
+    return spec
+
+
+def test_small_splitting_period_two_is_p2():
+    # just before the baseline's P2 -> P1 at 1.683: the two samples differ by
+    # about 4e-5 around x_n = 0.835 and repeat to 1e-6; the older rule, whose
+    # tolerance had an offset of one length unit, read it as P1
+    ds = run(baseline([1.676], max_extra_periods=0))
+    x = ds.poincare_x_n.values[0]
+    split, repeat = np.abs(np.diff(x)).max(), np.abs(x[2:] - x[:-2]).max()
+    assert split > 20 * repeat and split < 1e-4
+    assert ds.motion.values[0] == "P2" and ds.motion_reason.values[0] == ""
+    old, _ = older_rule(x[None, :], ds.lle.values, ds.diverged.values)
+    assert old[0] == "P1"
+
+
+def test_drifting_transient_is_extended_until_it_converges():
+    # 30 transient periods leave the baseline's P1 at omega 0.3 still
+    # creeping; integrated further it settles to the P1 the study's own 400
+    # transient periods give
+    short = baseline([0.3], max_extra_periods=0)
+    short["integration"]["transient_periods"] = 30
+    first = run(short)
+    assert first.motion.values[0] == "UN" and first.motion_reason.values[0] == "drifting"
+    assert not first.converged.values[0]
+    short["analysis"]["max_extra_periods"] = 256
+    ds = run(short)
+    assert ds.motion.values[0] == "P1" and ds.converged.values[0]
+    extra = int(ds.extra_periods.values[0])
+    assert 0 < extra <= 256 and extra % 64 == 0
+    # the stored window is the deciding one: the samples of a direct run whose
+    # transient ends where the deciding window begins
+    direct = baseline([0.3], max_extra_periods=0)
+    direct["integration"]["transient_periods"] = 30 + extra
+    again = run(direct)
+    np.testing.assert_allclose(ds.poincare_x_n.values, again.poincare_x_n.values, rtol=0, atol=1e-9)
+    assert again.motion.values[0] == "P1"
+
+
+def test_extension_pools_the_exponent_over_every_window():
+    spec = baseline([0.3], max_extra_periods=256)
+    spec["integration"]["transient_periods"] = 30
+    study = bt.load_study(spec)
+    rows = Grid.from_study(study).parameters()
+    out = engine.integrate_rows(study, rows, lyapunov=True)
+    first_se = classification.exponent(study, rows, out["lyap_blocks"], out["lle"])[1].copy()
+    got = classification.classify(study, rows, out, lyapunov=True)
+    windows = 1 + (got["extra_periods"][0] - 64) // 64     # the first extension aligns over a window
+    assert windows >= 2
+    assert got["lle_se"][0] < first_se[0]                  # more blocks, a narrower error bar
+    assert np.isfinite(out["lle"][0]) and out["lle"][0] < 0
+
+
+def test_linear_limit_has_no_points():
+    # b = b_j = 0, eps = 0: no contact nonlinearity, a forced linear
+    # oscillator whose only attractor is the P1 response at every omega
+    spec = {"name": "linear", "model": {"b": 0.0, "b_j": 0.0, "eps": 0.0},
+            "sweep": {"omega": {"start": 0.3, "stop": 2.0, "num": 35}},
+            "integration": {"steps_per_period": 64, "transient_periods": 100, "record_periods": 32}}
+    ds = run(spec)
+    summary = ds.attrs["summary"]
+    assert summary["motion_counts"] == {"P1": 35}
+    assert summary["bifurcations"] == []
+    assert ds.converged.values.all()
+
+
+def test_divisor_that_nearly_fits_leaves_the_point_undecided():
+    k = np.arange(64)
+    p1_plus_ring = 0.8 + 1e-5 * 0.999 ** k * np.cos(2 * np.pi * k / 8)   # P1, a decaying mode at 1/8
+    true_p2 = 0.8 + 1e-3 * (-1.0) ** k
+    x = np.stack([p1_plus_ring, true_p2])[:, None, :]
+    atol = np.array([2e-6])
+    got = analysis.decide(x, -0.01, 1e-4, atol=atol, var_axis=-2)
+    assert got["motion"].tolist() == ["P8", "P2"]           # lag 8 fits, lag 1 misses by 4x
+    doubt = classification.near_divisor(x, got["period"], atol, 1e-3)
+    assert doubt.tolist() == [True, False]
+
+
+def test_k01_only_on_long_windows():
+    ds = run(baseline([0.7], max_extra_periods=0))
+    assert np.isnan(ds.k01.values).all()
+    long = baseline([0.7], max_extra_periods=0)
+    long["integration"]["record_periods"] = 256
+    ds = run(long)
+    assert ds.motion.values[0] == "P1" and abs(float(ds.k01.values[0])) < 0.2

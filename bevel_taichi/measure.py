@@ -16,7 +16,7 @@ from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 
-from . import chaos_bands, classification, engine, model
+from . import chaos_bands, classification, engine, kind_typing, model
 from .analysis import bifurcations as bif
 from .analysis import floquet, impact_regime
 from .analysis.lyapunov import kaplan_yorke
@@ -174,7 +174,8 @@ def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[
 def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point]) -> tuple[list[dict], list[dict]]:
     """(bifurcation records, chaotic band records): detect along every omega
     line, replace the flicker inside chaotic bands by their edges
-    (:mod:`bevel_taichi.chaos_bands`), refine, and attach from-side Floquet data."""
+    (:mod:`bevel_taichi.chaos_bands`), refine, attach from-side Floquet data
+    and type the kinds by the multipliers (:mod:`bevel_taichi.kind_typing`)."""
     m = Measurement(study)
     brackets, bands = [], {}
     for line in lines:
@@ -186,6 +187,7 @@ def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point
     records = [bif.as_record(br, lines[br.line].key) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
+        kind_typing.type_kinds(study, brackets, base_row, records)
     band_list = []
     for line in lines:
         mine = [r for br, r in zip(brackets, records) if br.line == line.index]

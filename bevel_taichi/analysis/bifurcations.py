@@ -20,7 +20,8 @@ Between neighbours a and b (a first) :func:`detect` reports:
 round integrates ``points`` new omegas inside every active bracket (one
 call of ``evaluate`` for all of them, i.e. one kernel launch family) and
 keeps the sub-bracket where the point's state first differs from a's, until
-the bracket is narrower than ``tol``. Points that are points of one
+the bracket is narrower than ``tol``; a bracket whose new points inside
+are all unresolved ("UN") stops there, unrefined. Points that are points of one
 continuation branch start from a's final state, so the refined point follows
 the same branch. A jump that turns out continuous (the amplitude step falls
 below half the threshold) is dropped. Pure numpy: the caller's ``evaluate``
@@ -130,7 +131,11 @@ Evaluate = Callable[[list[tuple[object, float, object]]], list[Point]]
 
 
 def _narrow(br: Bracket, inner: list[Point], jump_threshold: float) -> Bracket | None:
-    """The sub-bracket of ``br`` where the state first leaves a's side."""
+    """The sub-bracket of ``br`` where the state first leaves a's side.
+    For a change of motion class or a jump, unresolved ("UN") points inside
+    are skipped: they are evidence of neither side."""
+    if br.criterion in ("motion", "jump"):
+        inner = [p for p in inner if p.motion != "UN"]
     seq = [br.a, *inner, br.b]
     for prev, cur in zip(seq, seq[1:]):
         if not cur.side(br.criterion, br.a, br.b):
@@ -166,7 +171,9 @@ def refine(brackets: list[Bracket], evaluate: Evaluate, *, tol: float, points: i
         active = []
         for i, br in enumerate(todo):
             new = _narrow(br, results[i * points:(i + 1) * points], jump_threshold)
-            if new is not None:
+            if new is not None and new.a is br.a and new.b is br.b:
+                done.append(br)   # only unresolved points inside: reported unrefined
+            elif new is not None:
                 active.append(new)
     else:
         done += active  # out of rounds: reported unrefined

@@ -179,7 +179,7 @@ class AnalysisSpec(_Strict):
 
 BifurcationKind = Annotated[str, _member(
     ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
-     "chaos_onset", "chaos_exit", "period_change"), "bifurcation kind")]
+     "chaos_onset", "chaos_exit", "period_change", "fold", "neimark_sacker"), "bifurcation kind")]
 
 
 class ExpectedPoint(BaseModel):

@@ -1,0 +1,106 @@
+"""Kinds of located points typed by their Floquet multipliers.
+
+For every refined bracket between two periodic ends (a change of period
+or a jump), the multipliers are computed on both sides from the attractor
+at each end (the end's omega integrated through the study's window, from
+the end's branch state in continuation) and at a point ten bracket widths
+farther on each side, so the critical multiplier's approach is seen. Then
+:func:`bevel_taichi.analysis.type_bifurcation` types it:
+
+* a doubling (either direction): the side of the lower period is the one
+  whose flip multiplier must approach -1, the doubled side is "after"
+  (its multiplier is born near +1). Along the sweep a P2n -> Pn keeps the
+  name ``inverse_period_doubling``; ``smooth`` says whether the flip is a
+  smooth one or a non-smooth (grazing-induced) period change;
+* a jump: typed ``fold`` when a real multiplier approaches +1 on the side
+  before it (the orbit ends in a saddle-node), else it stays ``jump``;
+* any other change of period: the multipliers of the side before it say
+  what crossed (``period_doubling``, ``fold``, ``neimark_sacker``), else
+  the label kind stays (``fallback``).
+
+Each typed record gets ``evidence``: the multipliers before and after (as
+[re, im] pairs), ``smooth``, the distance of the critical multiplier to its
+crossing point, and the reading in words. Band edges and impact kinds are
+not typed (no periodic orbit on one side, or not a stability change).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import engine, model
+from .analysis import bifurcations as bif
+from .analysis import floquet
+from .analysis.kinds import type_bifurcation
+
+_OMEGA = model.PARAM_INDEX["omega"]
+#: Where the second point of each side lies, in bracket widths beyond its end.
+FAR = 10.0
+
+
+def typeable(br: bif.Bracket) -> bool:
+    """A refined bracket with a periodic orbit at both ends."""
+    return (br.refined and br.criterion in ("motion", "jump")
+            and bool(bif.period_of(br.a.motion)) and bool(bif.period_of(br.b.motion)))
+
+
+def _side_requests(br: bif.Bracket) -> list[tuple[float, object, int]]:
+    """(omega, start state, period) of a's far point, a, b, b's far point."""
+    step = br.b.omega - br.a.omega
+    pa, pb = bif.period_of(br.a.motion), bif.period_of(br.b.motion)
+    return [(br.a.omega - FAR * step, br.a.state, pa), (br.a.omega, br.a.state, pa),
+            (br.b.omega, br.b.state, pb), (br.b.omega + FAR * step, br.b.state, pb)]
+
+
+def multipliers_at(study, rows: np.ndarray, starts: list, periods: np.ndarray) -> np.ndarray:
+    """(n, 14) multipliers of the attractor of each row (its period given),
+    the rows integrated through the study's window first; NaN where failed."""
+    states = engine.initial_states(study, rows)
+    for k, s in enumerate(starts):
+        if s is not None:
+            states[k] = s
+    run = engine.integrate_rows(study, rows, states)
+    out = np.full((len(rows), model.N_STATE), np.nan + 0j)
+    for p in np.unique(periods):
+        idx = np.nonzero((periods == p) & (run["status"] == 0))[0]
+        if idx.size:
+            out[idx] = floquet.multipliers(engine.monodromy(study, rows[idx], run["final_state"][idx], int(p)))
+    return out
+
+
+def _typed(br: bif.Bracket, mu: np.ndarray) -> dict:
+    """type_bifurcation of one bracket from its four sides' multipliers."""
+    far_a, at_a, at_b, far_b = mu
+    pa, pb = bif.period_of(br.a.motion), bif.period_of(br.b.motion)
+    if pa == 2 * pb:     # the lower period is the one that flips
+        return type_bifurcation([far_b, at_b], at_a, period_before=pb, period_after=pa,
+                                fallback=br.kind)
+    after = at_b if pb == 2 * pa else None
+    return type_bifurcation([far_a, at_a], after, period_before=pa, period_after=pb,
+                            fallback=br.kind)
+
+
+def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict]) -> None:
+    """Type every :func:`typeable` bracket's record in place (module docs):
+    its ``kind`` and ``evidence``."""
+    idx = [k for k, br in enumerate(brackets) if typeable(br)]
+    if not idx:
+        return
+    requests = [(k, *req) for k in idx for req in _side_requests(brackets[k])]
+    rows = np.array([base_row(brackets[k].line) for k, *_ in requests])
+    rows[:, _OMEGA] = [omega for _, omega, _, _ in requests]
+    mu = multipliers_at(study, rows, [s for _, _, s, _ in requests],
+                        np.array([p for *_, p in requests]))
+    for pos, k in enumerate(idx):
+        br, sides = brackets[k], mu[4 * pos: 4 * pos + 4]
+        if not np.isfinite(sides[1:3]).all():
+            continue
+        typed = _typed(br, sides)
+        kind = typed["kind"] or br.kind
+        if kind == "period_doubling" and br.kind == "inverse_period_doubling":
+            kind = br.kind
+        records[k]["kind"] = kind
+        records[k]["evidence"] = {"multipliers_before": typed["multipliers_before"],
+                                  "multipliers_after": typed["multipliers_after"],
+                                  "smooth": typed["smooth"], "distance": typed["distance"],
+                                  "reading": typed["evidence"]}

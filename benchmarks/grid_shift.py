@@ -67,13 +67,20 @@ def main(argv=None) -> int:
     spec = yaml.safe_load(Path(args.study).read_text())
     spec.pop("output", None)
     bt.init("cpu")
-    summaries = [bt.run_study(bt.load_study(s)).attrs["summary"] for s in (spec, shifted(spec))]
+    studies = [bt.load_study(s) for s in (spec, shifted(spec))]
+    axes = [s.axes for s in studies]
+    summaries = [bt.run_study(s).attrs["summary"] for s in studies]
     first, second = (s["bifurcations"] for s in summaries)
     hits = matched(first, second, args.within)
     frac = hits / len(first) if first else 1.0
     print(f"{spec['name']}: {len(first)} located points, {len(second)} on the shifted grid; "
           f"{hits} matched within {args.within:g} (fraction {frac:.3f}); analysis "
           f"{summaries[0]['analysis_seconds']:.1f} s and {summaries[1]['analysis_seconds']:.1f} s")
+    lo, hi = max(a["omega"][0] for a in axes), min(a["omega"][-1] for a in axes)
+    common = [b for b in first if lo <= b["omega"] <= hi]
+    both = matched(common, second, args.within)
+    print(f"  within the omega range both grids cover, [{lo:.5g}, {hi:.5g}]: {len(common)} located, "
+          f"{both} matched (fraction {both / len(common) if common else 1.0:.3f})")
     kinds = sorted({b["kind"] for b in first})
     for k in kinds:
         sub = [b for b in first if b["kind"] == k]

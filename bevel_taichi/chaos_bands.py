@@ -10,7 +10,9 @@ its last) is dropped: it is flicker. Each band edge that is not a line end
 becomes one bracket, ``chaos_onset`` where the sweep enters the band and
 ``chaos_exit`` where it leaves, with the criterion ``band`` (chaotic or not),
 so bisection refines it to the edge of chaos itself: an unresolved point
-next to the edge is not evidence of chaos.
+next to the edge is not evidence of chaos. A band of fewer than
+:data:`MIN_CHAOTIC` chaotic grid points is not reported and has no edges,
+but the flicker around it is dropped all the same.
 """
 
 from __future__ import annotations
@@ -21,6 +23,11 @@ import numpy as np
 
 from .analysis import bifurcations as bif
 from .analysis import chaotic_bands
+
+#: Fewest chaotic grid points a band is reported with: one chaotic point
+#: among unresolved ones is evidence at one omega, which no neighbour
+#: confirms; it and the flicker around it locate nothing.
+MIN_CHAOTIC = 2
 
 
 def line_bands(key: Hashable, points: list[bif.Point]) -> tuple[list[dict], list[bif.Bracket]]:
@@ -37,6 +44,11 @@ def line_bands(key: Hashable, points: list[bif.Point]) -> tuple[list[dict], list
     for band in chaotic_bands(omegas, motions):
         lo = band["bracket_start"][0] if band["bracket_start"] else band["omega_start"]
         hi = band["bracket_end"][1] if band["bracket_end"] else band["omega_end"]
+        chaotic = sum(m == "CH" and band["omega_start"] <= w <= band["omega_end"]
+                      for w, m in zip(omegas, motions))
+        if chaotic < MIN_CHAOTIC:    # flicker around one point: dropped, no edges
+            bands.append({"extent": [lo, hi], "reported": False})
+            continue
         enter = band["bracket_start"] if ascending else band["bracket_end"]
         leave = band["bracket_end"] if ascending else band["bracket_start"]
         if enter is not None:
@@ -47,7 +59,7 @@ def line_bands(key: Hashable, points: list[bif.Point]) -> tuple[list[dict], list
             edges.append(bif.Bracket("chaos_exit", "band", key, at[a], at[b]))
         bands.append({"kind": "chaotic_band", "omega_start": band["omega_start"],
                       "omega_end": band["omega_end"], "windows": band["windows"],
-                      "points": band["points"], "extent": [lo, hi]})
+                      "points": band["points"], "extent": [lo, hi], "reported": True})
     return bands, edges
 
 
@@ -76,7 +88,7 @@ def band_records(bands: list[dict], located: list[dict], line_key: dict) -> list
         return float(hits[0]) if hits else float(default)
 
     out = []
-    for band in bands:
+    for band in (b for b in bands if b["reported"]):
         lo, hi = band["extent"]
         out.append({"kind": "chaotic_band", **line_key,
                     "omega_start": edge(lo, band["omega_start"], band["omega_start"]),

@@ -16,7 +16,7 @@ from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 
-from . import chaos_bands, classification, engine, kind_typing, model
+from . import chaos_bands, classification, engine, kind_typing, model, switching
 from .analysis import bifurcations as bif
 from .analysis import floquet, impact_regime
 from .analysis.lyapunov import kaplan_yorke
@@ -171,10 +171,15 @@ def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[
             records[k][f"{key}_from"] = None if np.isnan(values[pos]) else float(values[pos])
 
 
-def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point]) -> tuple[list[dict], list[dict]]:
-    """(bifurcation records, chaotic band records): detect along every omega
-    line, replace the flicker inside chaotic bands by their edges
-    (:mod:`bevel_taichi.chaos_bands`), refine, attach from-side Floquet data
+def locate_bifurcations(study, lines: list[Line], params,
+                        points: list[bif.Point]) -> tuple[list[dict], list[dict], dict]:
+    """(bifurcation records, chaotic band records, records set aside):
+    detect along every omega line, replace the flicker inside chaotic bands
+    by their edges (:mod:`bevel_taichi.chaos_bands`), refine, set aside
+    transitions whose refinement found only unresolved points inside
+    (``unresolved_transitions``: no point to locate) and switches between
+    coexisting attractors (``attractor_switches``, :mod:`bevel_taichi.switching`),
+    attach from-side Floquet data
     and type the kinds by the multipliers (:mod:`bevel_taichi.kind_typing`)."""
     m = Measurement(study)
     brackets, bands = [], {}
@@ -183,7 +188,10 @@ def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point
         bands[line.index], kept = chaos_bands.with_bands(line.index, [points[i] for i in line.rows], found)
         brackets += kept
     base_row = lambda j: params[lines[j].rows[0]]   # noqa: E731
-    brackets = m.locate([brackets], m.evaluator(base_row))
+    located = m.locate([brackets], m.evaluator(base_row))
+    stalled = [br for br in located if br.stalled]
+    brackets, switches = switching.split_switches(study, m, [br for br in located if not br.stalled],
+                                                  base_row)
     records = [bif.as_record(br, lines[br.line].key) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
@@ -192,7 +200,9 @@ def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point
     for line in lines:
         mine = [r for br, r in zip(brackets, records) if br.line == line.index]
         band_list += chaos_bands.band_records(bands[line.index], mine, line.key)
-    return records, band_list
+    aside = {name: [bif.as_record(br, lines[br.line].key) for br in group]
+             for name, group in (("attractor_switches", switches), ("unresolved_transitions", stalled))}
+    return records, band_list, aside
 
 
 def spectrum_at(study, row: np.ndarray, periods: int) -> dict:
@@ -246,11 +256,12 @@ def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
     if study.analysis.floquet:
         variables.update(floquet_of(study, params, run.final_state, period))
     lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []
-    located, band_list = locate_bifurcations(study, lines, params, points)
+    located, band_list, aside = locate_bifurcations(study, lines, params, points)
     summary = {
         "motion_counts": {str(k): int(v) for k, v in zip(*np.unique(motion, return_counts=True))},
         "bifurcations": located,
         "chaotic_bands": band_list,
+        **aside,
         "spectra": spectra(study),
         "analysis_seconds": time.perf_counter() - t0,
     }

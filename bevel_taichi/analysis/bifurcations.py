@@ -98,6 +98,7 @@ class Bracket:
     a: Point
     b: Point
     refined: bool = False
+    stalled: bool = False     # refinement stopped: only unresolved ("UN") points inside
 
     @property
     def width(self) -> float:
@@ -172,7 +173,7 @@ def refine(brackets: list[Bracket], evaluate: Evaluate, *, tol: float, points: i
         for i, br in enumerate(todo):
             new = _narrow(br, results[i * points:(i + 1) * points], jump_threshold)
             if new is not None and new.a is br.a and new.b is br.b:
-                done.append(br)   # only unresolved points inside: reported unrefined
+                done.append(replace(br, stalled=True))   # only unresolved points inside: unrefined
             elif new is not None:
                 active.append(new)
     else:

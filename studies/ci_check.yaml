@@ -1,10 +1,20 @@
 # ci_check: the regression check CI runs after the test suite
 # (bevel-taichi check studies/ci_check.yaml). A coarse version of seed_baseline
-# (241 omega points instead of 481, 200 + 32 periods instead of 400 + 64, the
-# same calibrated parameters); the expected points are those it located when
-# the calibration was shipped. Only points away from the chaotic bands are checked (their
-# positions do not depend on round-off): every grazing and inverse period
-# doubling, and the first period doubling (P1 -> P2).
+# (241 omega points instead of 481, the same 400 + 64 periods and calibrated
+# parameters). The expected points are the grid-robust ones: on the omega grid
+# shifted by half a step each is located again, at the same omega to 1e-15
+# with this spec's refine_points (python benchmarks/grid_shift.py
+# studies/ci_check.yaml: the two grids' refinement lattices coincide), and with
+# the brackets refined by thirds, so that the two grids try different omegas,
+# the inverse doubling near 0.396 moves by 1.0e-4 and the grazings by 2e-5
+# (tests/test_grid_independence.py). Tolerance 5e-4: five refine_tol, five
+# times the largest move. Not checked: the P2 -> P1 at the line's first point
+# (where the grid starts), the P2 -> P1 near 1.677 (the article's 1.7195:
+# refined by thirds, one of the two grids leaves it unresolved, the P1 side's
+# flip transient decaying too slowly for 64 recorded periods), the P1 -> P2
+# near 0.362 (an attractor switch: the P1 stays stable past it) and the
+# region 0.76-1.56, where points stay UN: no chaos is resolved there against
+# the exponent's error.
 # `bevel-taichi validate studies/ci_check.yaml` prints its size and an estimate of its run time.
 name: ci_check
 description: Coarse baseline sweep with the bifurcation points CI expects.
@@ -23,8 +33,8 @@ sweep:
 integration:
   method: rk4
   steps_per_period: 128
-  transient_periods: 200
-  record_periods: 32
+  transient_periods: 400
+  record_periods: 64
   mode: independent
   initial_state: static
 analysis:
@@ -32,12 +42,10 @@ analysis:
   refine_points: 3     # fixed, so that the located points do not depend on the core count
 record: [x_n]
 expect:
-  tolerance: 2.0e-3
-  kinds: [grazing, inverse_period_doubling]   # a new point of these kinds fails too
+  tolerance: 5.0e-4
+  kinds: [grazing]   # a new grazing fails too
   points:
     - {kind: grazing, omega: 0.11061}                   # contact loss begins (superharmonic)
-    - {kind: period_doubling, omega: 0.36209}           # P1 -> P2
-    - {kind: inverse_period_doubling, omega: 0.39580}   # P2 -> P1
+    - {kind: inverse_period_doubling, omega: 0.39584}   # P2 -> P1, a smooth flip
     - {kind: grazing, omega: 0.54260}                   # impacts end
     - {kind: grazing, omega: 0.64146}                   # impacts begin again
-    - {kind: inverse_period_doubling, omega: 1.67736}   # P2 -> P1, the article's 1.7195

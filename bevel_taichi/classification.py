@@ -7,9 +7,11 @@ A point left "UN" for a reason more integration can settle (``drifting``,
 integrated further from its final state, all such points of a batch in one
 launch family, one more window of ``record_periods`` at a time, until it is
 decided or ``analysis.max_extra_periods`` (default 4 x record_periods) is
-spent. With the Lyapunov exponent on, the first extension aligns a fresh
-tangent vector over one window before recording (those periods count
-against the budget); later ones continue it. Per extended point:
+spent. With the Lyapunov exponent on, the extensions continue the
+window's aligned tangent vector where the integration kept it (refinement
+points); where it did not (a grid run's stored results hold no tangent), the
+first extension aligns a fresh one over one window before recording (those
+periods count against the budget). Per extended point:
 
 * the stored window (Poincaré samples, window statistics, status, final
   state) is the last one integrated, the one that decided it;
@@ -145,7 +147,8 @@ def _extend(study, params, out, got, se, extra, lyapunov: bool, reasons) -> None
     active = np.nonzero((got["motion"] == "UN") & np.isin(got["reason"], reasons))[0]
     blocks = out.get("lyap_blocks")
     pool = blocks[active] if lyapunov and blocks is not None else np.zeros((active.size, 0))
-    tangents = None
+    kept = out.get("final_tangent")
+    tangents = kept[active] if lyapunov and kept is not None else None
     while active.size and extra[active[0]] + record * (1 if tangents is not None or not lyapunov else 2) <= budget:
         ext = engine.extend_rows(study, params[active], out["final_state"][active], tangents,
                                  lyapunov=lyapunov)

@@ -74,6 +74,7 @@ class RawResult:
     final_state: np.ndarray     # (n, 14)
     lle: np.ndarray | None      # (n,) largest Lyapunov exponent per unit t, or None
     lyap_blocks: np.ndarray | None = None   # (n, n_blocks) log growth per block of the window
+    final_tangent: np.ndarray | None = None  # (n, 14) aligned tangent vector at the end, when kept
 
     def as_dict(self) -> dict:
         """The fields by name (shallow: the arrays themselves)."""

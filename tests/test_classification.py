@@ -73,7 +73,7 @@ def test_extension_pools_the_exponent_over_every_window():
     out = engine.integrate_rows(study, rows, lyapunov=True)
     first_se = classification.exponent(study, rows, out["lyap_blocks"], out["lle"])[1].copy()
     got = classification.classify(study, rows, out, lyapunov=True)
-    windows = 1 + (got["extra_periods"][0] - 64) // 64     # the first extension aligns over a window
+    windows = 1 + got["extra_periods"][0] // 64            # the kept tangent vector continues
     assert windows >= 2
     assert got["lle_se"][0] < first_se[0]                  # more blocks, a narrower error bar
     assert np.isfinite(out["lle"][0]) and out["lle"][0] < 0

@@ -241,13 +241,17 @@ def integrate_rows(study, params: np.ndarray, states: np.ndarray | None = None, 
                    lyapunov: bool = False, runner: Runner | None = None) -> dict:
     """Integrate arbitrary parameter rows (independently, each from its own
     state, default the study's initial state): the building block of
-    refinement. Returns the :class:`Integration` fields as a dict."""
+    refinement. Returns the :class:`Integration` fields as a dict, with the
+    final (aligned) tangent vectors of a Lyapunov run, so that an extension
+    continues them."""
     backend.ensure(study.arch)
     runner = runner or Runner(study)
     states = initial_states(study, params) if states is None else states
     b = runner.batch(params, states)
     _guard(runner.run_window, b, lyapunov=lyapunov)
-    return _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
+    out = _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
+    out["final_tangent"] = b.tangent[:params.shape[0]].copy() if lyapunov else None
+    return out
 
 
 def extend_rows(study, params: np.ndarray, states: np.ndarray, tangents: np.ndarray | None = None, *,

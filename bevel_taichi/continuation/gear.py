@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import engine, model
-from ..kernels.sweep import STATS_FIELDS
+from ..layout import STATS_FIELDS
 from ..spec import load_study
 from .problem import Problem
 

@@ -11,7 +11,7 @@ import bevel_taichi as bt
 from bevel_taichi import engine, model
 from bevel_taichi.continuation import arclength as al, shooting, special
 from bevel_taichi.continuation.gear import GearProblem
-from bevel_taichi.kernels.sweep import STATS_FIELDS
+from bevel_taichi.layout import STATS_FIELDS
 
 SPEC = {"name": "gear_continuation", "sweep": {"omega": [0.5]},
         "integration": {"steps_per_period": 64, "transient_periods": 0, "record_periods": 1}}

@@ -10,7 +10,11 @@ With ``lyapunov`` on, the last ``align + record`` periods run the tangent
 variant of the kernel: the tangent vector aligns with the most expanding
 direction during ``align`` periods, then the log of its per-period growth is
 summed over the recorded window, lle = sum / (record_periods T) (Benettin et
-al. 1980).
+al. 1980). The window runs in blocks of whole periods
+(:func:`~bevel_taichi.layout.lyap_block_periods`, one launch family each) and
+the sum is read after each, so the result also holds the log growth of every
+block (``lyap_blocks``): the exponent's standard error comes from them, the
+exponent itself is still the one running sum.
 """
 
 from __future__ import annotations
@@ -24,7 +28,7 @@ import numpy as np
 from .. import model
 from ..errors import RunError
 from ..grid import Grid
-from ..layout import RECORD_CODES, RawResult, init_outputs
+from ..layout import RECORD_CODES, RawResult, init_outputs, lyap_block_periods
 from . import backend
 
 #: Aim for kernel launches of about this many trajectory-steps, so progress
@@ -50,6 +54,7 @@ class Batch:
     step: np.ndarray
     steps: np.ndarray
     rows: int  # trajectories asked for; the arrays are padded to full lanes
+    blocks: np.ndarray | None = None  # (n, n_blocks) log growth per window block (Lyapunov runs)
 
     @classmethod
     def new(cls, params: np.ndarray, states: np.ndarray, n_record: int, record_periods: int,
@@ -168,17 +173,28 @@ class Runner:
         else:
             self.rk_steps += float(b.steps[:b.rows].sum() - steps_before)
 
-    def run_window(self, b: Batch, *, lyapunov: bool, align: int | None = None) -> None:
-        """Transient plus recorded window for batch ``b``; with ``lyapunov``,
-        the tangent variant for the last ``align + record`` periods."""
-        transient, record = self.integ.transient_periods, self.integ.record_periods
+    def run_window(self, b: Batch, *, lyapunov: bool, align: int | None = None,
+                   transient: int | None = None) -> None:
+        """Transient (the study's, or ``transient`` periods) plus recorded
+        window for batch ``b``; with ``lyapunov``, the tangent variant for
+        the last ``align + record`` periods (align at most the transient)."""
+        record = self.integ.record_periods
+        transient = self.integ.transient_periods if transient is None else transient
         if not lyapunov:
             self.advance(b, 0, transient + record, transient)
             return
         align = min(transient, record if align is None else align)
         start = transient - align
         self.advance(b, 0, start, transient)
-        self.advance(b, start, align + record, transient, tangent=True, lyap_from=transient)
+        self.advance(b, start, align, transient, tangent=True, lyap_from=transient)
+        sizes = lyap_block_periods(record)
+        b.blocks = np.zeros((b.state.shape[0], len(sizes)))
+        q = transient
+        for i, m in enumerate(sizes):
+            before = b.lyap.copy()
+            self.advance(b, q, int(m), transient, tangent=True, lyap_from=transient)
+            b.blocks[:, i] = b.lyap - before
+            q += int(m)
 
 
 @dataclass
@@ -198,13 +214,16 @@ def _finish(b: Batch, n: int, record_periods: int, lyapunov: bool):
     if lyapunov:
         period = 2 * np.pi / b.params[:n, model.PARAM_INDEX["omega"]]
         lle = b.lyap[:n] / (record_periods * period)
+    blocks = b.blocks[:n].copy() if lyapunov and b.blocks is not None else None
     out = dict(poincare=b.poincare[:n], stats=b.stats[:n], status=b.status[:n],
-               fail_time=b.fail_time[:n], final_state=b.state[:n], lle=lle)
+               fail_time=b.fail_time[:n], final_state=b.state[:n], lle=lle, lyap_blocks=blocks)
     bad = out["status"] != 0
     out["poincare"][bad] = np.nan
     out["stats"][bad] = np.nan
     if lle is not None:
         lle[bad] = np.nan
+    if blocks is not None:
+        blocks[bad] = np.nan
     return out
 
 
@@ -222,13 +241,44 @@ def integrate_rows(study, params: np.ndarray, states: np.ndarray | None = None, 
                    lyapunov: bool = False, runner: Runner | None = None) -> dict:
     """Integrate arbitrary parameter rows (independently, each from its own
     state, default the study's initial state): the building block of
-    refinement. Returns the :class:`Integration` fields as a dict."""
+    refinement. Returns the :class:`Integration` fields as a dict, with the
+    final (aligned) tangent vectors of a Lyapunov run, so that an extension
+    continues them."""
     backend.ensure(study.arch)
     runner = runner or Runner(study)
     states = initial_states(study, params) if states is None else states
     b = runner.batch(params, states)
     _guard(runner.run_window, b, lyapunov=lyapunov)
-    return _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
+    out = _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
+    out["final_tangent"] = b.tangent[:params.shape[0]].copy() if lyapunov else None
+    return out
+
+
+def extend_rows(study, params: np.ndarray, states: np.ndarray, tangents: np.ndarray | None = None, *,
+                lyapunov: bool = False, runner: Runner | None = None) -> dict:
+    """One more recorded window (``record_periods``) of rows that stopped
+    at ``states``, a whole number of forcing periods from t = 0 (the forcing
+    is periodic, so the window is counted from the states' time). With
+    ``lyapunov`` the tangent vectors continue from ``tangents`` (their
+    alignment carries over); without them, one window of ``record_periods``
+    aligns them first, integrated before the recorded window. Returns
+    :func:`integrate_rows`' dict, ``fail_time`` from the states' time, plus
+    ``tangent`` (the final tangent vectors, with lyapunov) and ``periods``
+    (periods integrated per row)."""
+    backend.ensure(study.arch)
+    runner = runner or Runner(study)
+    record = study.integration.record_periods
+    b = runner.batch(params, states)
+    align = 0
+    if lyapunov and tangents is not None:
+        b.tangent = _pad(tangents, b.state.shape[0])
+    elif lyapunov:
+        align = record
+    _guard(runner.run_window, b, lyapunov=lyapunov, align=align, transient=align)
+    out = _finish(b, params.shape[0], record, lyapunov)
+    out["tangent"] = b.tangent[:params.shape[0]].copy() if lyapunov else None
+    out["periods"] = align + record
+    return out
 
 
 def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool = False,
@@ -263,6 +313,8 @@ def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bo
     poincare, stats, status, fail_time = init_outputs(n_omega * n_lines, len(study.record), record)
     final = np.zeros((n_omega * n_lines, model.N_STATE))
     lle = np.full(n_omega * n_lines, np.nan) if lyapunov else None
+    blocks = (np.full((n_omega * n_lines, len(lyap_block_periods(record))), np.nan)
+              if lyapunov else None)
     state = initial_states(study, params[order[0]])
     slot = np.arange(n_lines) * n_omega                     # slot of line j's k-th point: j n_omega + k
     for k, row in enumerate(order):
@@ -275,11 +327,12 @@ def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bo
         final[at] = out["final_state"]
         if lyapunov:
             lle[at] = out["lle"]
+            blocks[at] = out["lyap_blocks"]
         state = out["final_state"].copy()
         failed = out["status"] != 0
         if failed.any():
             state[failed] = initial_states(study, params[row][failed])
     return dict(poincare=poincare, stats=stats, status=status, fail_time=fail_time,
-                final_state=final, lle=lle)
+                final_state=final, lle=lle, lyap_blocks=blocks)
 
 

@@ -109,7 +109,8 @@ _RECORDED = {
 #: Dataset can hold; :func:`describe` attaches them with units.
 VARIABLES: dict[str, tuple[str, str]] = {
     **{f"poincare_{v}": (f"Poincaré samples of {v}",
-                         f"{_RECORDED[v]} at t = (transient_periods + sample) T, T = 2 pi / omega")
+                         f"{_RECORDED[v]} at t = (transient_periods + extra_periods + sample) T, "
+                         f"T = 2 pi / omega")
        for v in RECORDABLE},
     "x_n_min": ("minimum of x_n", "smallest mesh-normal displacement over the recorded window"),
     "x_n_max": ("maximum of x_n", "largest mesh-normal displacement over the recorded window"),

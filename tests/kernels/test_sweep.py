@@ -37,6 +37,7 @@ def _sweep(method: str, steps: int, **integration):
         integration=dict(method=method, steps_per_period=steps, transient_periods=TRANSIENT,
                          record_periods=RECORD, rtol=1e-11, atol=1e-13, **integration),
         record=["x_n"] + list(STATE_NAMES),
+        analysis={"max_extra_periods": 0},   # the window at t = (TRANSIENT + k) T, never a later one
     )
     return run(spec)
 
@@ -133,6 +134,7 @@ def test_article_form_with_x_n_coordinate_is_equivalent():
         model={"f_a": 0.05, "phi_a": 0.4, "psi1": 0.2}, sweep={"omega": [w]},
         integration=dict(method="rk45", steps_per_period=256, transient_periods=0, record_periods=8,
                          rtol=1e-11, atol=1e-13, initial_state=s0.tolist()),
+        analysis={"max_extra_periods": 0},   # the window from t = 0, never a later one
     )
     ds = run(spec)
     np.testing.assert_allclose(ds.poincare_x_n.values[0], article[:8, 6], atol=1e-6)
@@ -148,7 +150,8 @@ def test_window_statistics_match_dense_reference():
     s0 = model.static_equilibrium(p)
     T = 2 * np.pi / w
     spec = study_dict(sweep={"omega": [w]},
-                      integration=dict(steps_per_period=steps, transient_periods=2, record_periods=3))
+                      integration=dict(steps_per_period=steps, transient_periods=2, record_periods=3),
+                      analysis={"max_extra_periods": 0})   # the window of periods 2-5, never a later one
     ds = run(spec)
     start = ref.poincare(p, s0, 2)[-1]
     t = 2 * T + np.arange(3 * steps) * (T / steps)

@@ -28,10 +28,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import engine, model
-from .analysis import bifurcations as bif
-from .analysis import floquet
-from .analysis.kinds import type_bifurcation
+from .. import engine, model
+from ..analysis import bifurcations as bif
+from ..analysis import floquet
+from ..analysis.kinds import type_bifurcation
 
 _OMEGA = model.PARAM_INDEX["omega"]
 #: Where the second point of each side lies, in bracket widths beyond its end.

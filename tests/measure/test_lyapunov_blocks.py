@@ -11,7 +11,7 @@ import bevel_taichi as bt
 from bevel_taichi import engine, model
 from bevel_taichi.grid import Grid
 from bevel_taichi.layout import LYAP_BLOCKS, lyap_block_periods
-from bevel_taichi.classification import exponent
+from bevel_taichi.measure.classification import exponent
 
 SPEC = study_dict(sweep={"omega": [0.45, 0.9, 1.35]},
                   integration={"steps_per_period": 64, "transient_periods": 40, "record_periods": 24})

@@ -8,7 +8,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from bevel_taichi import chaos_bands
+from bevel_taichi.measure import bands as chaos_bands
 from bevel_taichi.analysis import bifurcations as bif
 
 ONSET, EXIT = 0.4123, 0.6071     # the known edges of the synthetic band

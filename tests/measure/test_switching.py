@@ -10,7 +10,7 @@ from pathlib import Path
 import yaml
 from conftest import run
 
-from bevel_taichi import switching
+from bevel_taichi.measure import switching
 from bevel_taichi.analysis import bifurcations as bif
 
 ROOT = Path(__file__).resolve().parents[1]

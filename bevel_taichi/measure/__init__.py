@@ -16,12 +16,13 @@ from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 
-from . import chaos_bands, classification, engine, kind_typing, model, switching
-from .analysis import bifurcations as bif
-from .analysis import floquet, impact_regime
-from .analysis.lyapunov import kaplan_yorke
-from .grid import Grid, Line
-from .layout import RAW_FIELDS, stat
+from .. import engine, model
+from . import bands, classification, kinds, switching
+from ..analysis import bifurcations as bif
+from ..analysis import floquet, impact_regime
+from ..analysis.lyapunov import kaplan_yorke
+from ..grid import Grid, Line
+from ..layout import RAW_FIELDS, stat
 
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
@@ -39,7 +40,7 @@ class Measurement:
 
     def classify(self, params: np.ndarray, out: dict) -> dict[str, np.ndarray]:
         """Motion, period, reason, lle_se, converged, extra_periods and k01
-        of integrated rows (:func:`bevel_taichi.classification.classify`:
+        of integrated rows (:func:`.classification.classify`:
         the decision rules, then undecided rows integrated further; their
         arrays in ``out`` become the deciding window's)."""
         return classification.classify(self.study, params, out, lyapunov=out.get("lle") is not None)
@@ -175,17 +176,17 @@ def locate_bifurcations(study, lines: list[Line], params,
                         points: list[bif.Point]) -> tuple[list[dict], list[dict], dict]:
     """(bifurcation records, chaotic band records, records set aside):
     detect along every omega line, replace the flicker inside chaotic bands
-    by their edges (:mod:`bevel_taichi.chaos_bands`), refine, set aside
+    by their edges (:mod:`.bands`), refine, set aside
     transitions whose refinement found only unresolved points inside
     (``unresolved_transitions``: no point to locate) and switches between
-    coexisting attractors (``attractor_switches``, :mod:`bevel_taichi.switching`),
+    coexisting attractors (``attractor_switches``, :mod:`.switching`),
     attach from-side Floquet data
-    and type the kinds by the multipliers (:mod:`bevel_taichi.kind_typing`)."""
+    and type the kinds by the multipliers (:mod:`.kinds`)."""
     m = Measurement(study)
-    brackets, bands = [], {}
+    brackets, line_bands = [], {}
     for line in lines:
         found = m.detect(line.index, [points[i] for i in line.rows])
-        bands[line.index], kept = chaos_bands.with_bands(line.index, [points[i] for i in line.rows], found)
+        line_bands[line.index], kept = bands.with_bands(line.index, [points[i] for i in line.rows], found)
         brackets += kept
     base_row = lambda j: params[lines[j].rows[0]]   # noqa: E731
     located = m.locate([brackets], m.evaluator(base_row))
@@ -195,11 +196,11 @@ def locate_bifurcations(study, lines: list[Line], params,
     records = [bif.as_record(br, lines[br.line].key) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
-        kind_typing.type_kinds(study, brackets, base_row, records)
+        kinds.type_kinds(study, brackets, base_row, records)
     band_list = []
     for line in lines:
         mine = [r for br, r in zip(brackets, records) if br.line == line.index]
-        band_list += chaos_bands.band_records(bands[line.index], mine, line.key)
+        band_list += bands.band_records(line_bands[line.index], mine, line.key)
     aside = {name: [bif.as_record(br, lines[br.line].key) for br in group]
              for name, group in (("attractor_switches", switches), ("unresolved_transitions", stalled))}
     return records, band_list, aside

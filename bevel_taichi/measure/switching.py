@@ -25,8 +25,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import engine, kind_typing, model
-from .analysis import bifurcations as bif
+from .. import engine, model
+from . import kinds
+from ..analysis import bifurcations as bif
 
 _OMEGA = model.PARAM_INDEX["omega"]
 
@@ -68,7 +69,7 @@ def split_switches(study, measurement, brackets: list[bif.Bracket],
     on_orbit = np.nonzero(periods > 0)[0]
     if on_orbit.size:   # a periodic branch must be stable there, not just not yet departed
         sel = [alive[i] for i in on_orbit]
-        mu = kind_typing.multipliers_at(study, rows[sel], [settled[i] for i in sel], periods[on_orbit])
+        mu = kinds.multipliers_at(study, rows[sel], [settled[i] for i in sel], periods[on_orbit])
         with np.errstate(invalid="ignore"):
             stable[on_orbit] = np.abs(mu).max(axis=1) < 1.0
     switched = {idx[pos] for pos, ok in zip(alive, stable) if ok}

@@ -21,8 +21,8 @@ from collections.abc import Hashable
 
 import numpy as np
 
-from .analysis import bifurcations as bif
-from .analysis import chaotic_bands
+from ..analysis import bifurcations as bif
+from ..analysis import chaotic_bands
 
 #: Fewest chaotic grid points a band is reported with: one chaotic point
 #: among unresolved ones is evidence at one omega, which no neighbour

@@ -12,7 +12,8 @@ import yaml
 from conftest import run
 
 import bevel_taichi as bt
-from bevel_taichi import analysis, classification, engine
+from bevel_taichi import analysis, engine
+from bevel_taichi.measure import classification
 from bevel_taichi.analysis import classify as older_rule
 from bevel_taichi.grid import Grid
 

@@ -43,11 +43,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from . import engine, model
-from .analysis import decide, k01
-from .analysis.lyapunov import with_error
-from .analysis.resolution import MARGIN
-from .layout import lyap_block_periods
+from .. import engine, model
+from ..analysis import decide, k01
+from ..analysis.lyapunov import with_error
+from ..analysis.resolution import MARGIN
+from ..layout import lyap_block_periods
 
 EXTENDABLE = ("drifting", "period_margin", "exponent_uncertain")
 #: Fewest samples the 0-1 test is run on (on 64 it is unreliable).

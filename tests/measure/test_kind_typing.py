@@ -10,7 +10,7 @@ import numpy as np
 import yaml
 from conftest import run
 
-from bevel_taichi import kind_typing
+from bevel_taichi.measure import kinds as kind_typing
 from bevel_taichi.analysis import bifurcations as bif
 
 ROOT = Path(__file__).resolve().parents[1]

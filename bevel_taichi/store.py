@@ -127,7 +127,7 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "lle_se": ("standard error of lle", "batch-means standard error of lle over the recorded "
                "window's blocks of whole periods (per unit of dimensionless time)"),
     "motion": ("motion class", "P1, P2, ... periodic; QP quasi-periodic; CH chaotic; UN unresolved "
-               "(motion_reason says why); DIV diverged"),
+               "(motion_reason says why); DIV diverged (status 1); FAIL stopped early (status 2, 3)"),
     "motion_reason": ("reason a point is unresolved", "why motion is UN: drifting, period_margin, "
                       "negative_nonperiodic, exponent_uncertain or no_invariant_curve; empty otherwise"),
     "converged": ("classification converged", "false where the point is still UN for a reason more "

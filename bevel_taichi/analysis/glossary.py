@@ -11,7 +11,9 @@ Labels (per grid point):
 ``CH``    chaotic: positive largest exponent, resolved against its error;
 ``UN``    unresolved: the evidence does not decide (see the reasons);
 ``DIV``   diverged: the state left the divergence bound, or a sample is
-          not finite.
+          not finite (status 1);
+``FAIL``  the integration stopped for another reason (the adaptive method's
+          step budget or step underflow: status 2, 3).
 
 Kinds (per located point or interval): see :data:`KINDS`. Reasons (of a
 "UN" label): see :data:`REASONS`.
@@ -25,6 +27,7 @@ LABELS = {
     "CH": "chaotic: positive largest exponent beyond its uncertainty",
     "UN": "unresolved: period test, drift and exponent do not decide",
     "DIV": "diverged: state beyond the divergence bound or not finite",
+    "FAIL": "the integration stopped early: step budget or step underflow",
 }
 
 KINDS = {

@@ -93,6 +93,7 @@ def verdict(study, poincare, lle, se, status) -> dict[str, np.ndarray]:
                  var_axis=-2)
     doubt = near_divisor(poincare, got["period"], sample_atol(study), a.period_rtol)
     got["motion"][doubt], got["reason"][doubt], got["period"][doubt] = "UN", "period_margin", 0
+    got["motion"][status > 1] = "FAIL"        # DIV is status 1 (diverged) alone
     return got
 
 

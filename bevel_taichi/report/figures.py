@@ -38,7 +38,7 @@ DIVERGED_COLOUR = OKABE_ITO[3]
 #: (eight groups: one palette colour each), then other labels in grey.
 _PERIODIC_COLOURS = (OKABE_ITO[0], OKABE_ITO[5], OKABE_ITO[2], OKABE_ITO[6])
 _LONG_PERIOD_COLOUR = OKABE_ITO[4]
-_CLASS_COLOURS = {"QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "DIV": OKABE_ITO[7]}
+_CLASS_COLOURS = {"QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "DIV": OKABE_ITO[7], "FAIL": OKABE_ITO[7]}
 #: Bifurcation marks: their numbers sit in a strip above the panel (ticks of
 #: a secondary x axis at the top), one style on every panel; a number closer
 #: than LABEL_GAP (fraction of the x range) to the previous one is left out

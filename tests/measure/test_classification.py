@@ -9,15 +9,16 @@ from pathlib import Path
 
 import numpy as np
 import yaml
-from conftest import run
+from conftest import run, study_dict
 
 import bevel_taichi as bt
 from bevel_taichi import analysis, engine
 from bevel_taichi.measure import classification
 from bevel_taichi.analysis import classify as older_rule
+from bevel_taichi.analysis.glossary import describe
 from bevel_taichi.grid import Grid
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def baseline(omegas, **analysis) -> dict:
@@ -112,3 +113,14 @@ def test_k01_only_on_long_windows():
     long["integration"]["record_periods"] = 256
     ds = run(long)
     assert ds.motion.values[0] == "P1" and abs(float(ds.k01.values[0])) < 0.2
+
+
+def test_a_trajectory_that_stops_early_is_fail_and_one_that_diverges_is_div():
+    """DIV means diverged (status 1) alone; the adaptive method's step budget
+    (status 2) is another failure with its own label."""
+    study = bt.load_study(study_dict(integration={"method": "rk45", "max_steps": 50}))
+    rows = Grid.from_study(study).parameters()
+    got = classification.verdict(study, np.full((len(rows), 1, 4), np.nan), np.full(len(rows), np.nan),
+                                 np.full(len(rows), np.nan), np.array([1, 2] * (len(rows) // 2)))
+    assert list(got["motion"][:2]) == ["DIV", "FAIL"]
+    assert describe("FAIL").startswith("the integration stopped early")

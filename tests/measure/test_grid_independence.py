@@ -10,18 +10,22 @@ transient."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import yaml
 from conftest import run
 
-ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT / "benchmarks"))
-
-from grid_shift import shifted  # noqa: E402
+ROOT = Path(__file__).resolve().parents[2]
 
 WITHIN = 3  # refine_tol
+
+
+def shifted(spec: dict) -> dict:
+    """The spec with sweep.omega's start and stop moved up by half a step."""
+    axis = dict(spec["sweep"]["omega"])
+    step = (axis["stop"] - axis["start"]) / (axis["num"] - 1)
+    return {**spec, "sweep": {**spec["sweep"], "omega": {**axis, "start": axis["start"] + 0.5 * step,
+                                                         "stop": axis["stop"] + 0.5 * step}}}
 
 
 def spec() -> dict:

@@ -13,7 +13,7 @@ from conftest import run
 from bevel_taichi.measure import kinds as kind_typing
 from bevel_taichi.analysis import bifurcations as bif
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_smooth_flip_of_the_gear_model_is_typed_with_its_multipliers():

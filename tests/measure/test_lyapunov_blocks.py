@@ -33,7 +33,7 @@ def test_blocks_leave_the_exponent_unchanged_and_sum_to_it():
     out = engine.integrate_rows(study, rows, lyapunov=True)
     # one launch per period: the kernels do not depend on launch boundaries,
     # so the blocks' launches give the exponent of one running sum, bit for bit
-    per_period = bt.load_study(study_dict(SPEC, integration={"chunk_periods": 1}))
+    per_period = bt.load_study(study_dict(SPEC, integration={"periods_per_launch": 1}))
     again = engine.integrate_rows(per_period, rows, lyapunov=True)
     assert np.array_equal(out["lle"], again["lle"])
     assert out["lyap_blocks"].shape == (3, LYAP_BLOCKS)

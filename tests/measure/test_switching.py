@@ -13,7 +13,7 @@ from conftest import run
 from bevel_taichi.measure import switching
 from bevel_taichi.analysis import bifurcations as bif
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def baseline(start, stop, num) -> dict:

@@ -24,7 +24,7 @@ import numpy as np
 
 from .. import engine, model
 from ..errors import InputError
-from ..measure import Measurement
+from ..analysis.resolution import resolve_period
 from ..spec import load_study
 from .arclength import Branch, Settings, start
 from .gear import GearProblem
@@ -102,6 +102,13 @@ def make_lines(study, parameter: str) -> list[Line]:
     return out
 
 
+#: A probe's samples repeating to this (in x_n units, plus period_rtol of the
+#: orbit's size) give the period of the branch to start: only a guess, which
+#: shooting then converges (or reports as not converging), so looser than the
+#: sweep's classification, which must decide.
+PROBE_ATOL = 1e-4
+
+
 def probe(study, lines: list[Line], values: np.ndarray) -> dict:
     """Integrate every line at every probe value in one batch; per line and
     probe the final state, the period (0: not periodic) and the row."""
@@ -109,7 +116,8 @@ def probe(study, lines: list[Line], values: np.ndarray) -> dict:
     rows = np.array([line.problem.row(v) for line in lines for v in values])
     states = engine.initial_states(copy, rows)
     out = engine.integrate_rows(copy, rows, states)
-    _, period = Measurement(copy).classify(out["poincare"], None, out["status"])
+    period = resolve_period(out["poincare"], atol=PROBE_ATOL, rtol=study.analysis.period_rtol,
+                            max_period=study.continuation.max_period, var_axis=-2)["period"]
     shape = (len(lines), len(values))
     return {"state": out["final_state"].reshape(shape + (-1,)), "period": period.reshape(shape),
             "row": rows.reshape(shape + (-1,)), "trajectories": len(rows)}

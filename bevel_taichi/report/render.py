@@ -226,6 +226,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "bifurcations": tables.fold(tables.by_line(marks, others)), "n_bifurcations": len(marks),
         "by_direction": "direction" in ds.dims,
         "show_line": bool(line_keys),
+        "bands": tables.bands(summary, others), "set_aside": tables.set_aside(summary, others),
         "expect": tables.expect(summary, line_keys),
         "check": tables.check(out, ds.attrs.get("spec_hash")),
         "continuation": branches.section(out, figs.add, ds),

@@ -24,7 +24,7 @@ MAX_LOCATED_SHOWN = 20
 CHECK = "check.json"
 _SPECTRUM_KEYS = ("exponents", "kaplan_yorke", "motion", "lle")
 #: Keys the tables read from summary entries (absent ones show as '—').
-_MARK_KEYS = ("kind", "omega", "omega_lo", "omega_hi", "from", "to", "direction")
+_MARK_KEYS = ("kind", "omega", "omega_lo", "omega_hi", "from", "to", "direction", "evidence")
 _EXPECT_KEYS = ("kind", "omega_expected", "omega_measured", "difference", "status")
 
 
@@ -108,6 +108,23 @@ def by_line(marks: list[dict], others: list[str]) -> list[dict]:
         row = {**dict.fromkeys(_MARK_KEYS), **m}
         groups.setdefault(values_label({a: m[a] for a in others if a in m}), []).append(row)
     return [{"line": line, "rows": rows} for line, rows in groups.items()]
+
+
+def bands(summary: dict, others: list[str]) -> list[dict]:
+    """Chaotic bands (summary ``chaotic_bands``): each with its line label,
+    its edges and its periodic windows."""
+    return [{"line": values_label({a: b[a] for a in others if a in b}), "start": b.get("omega_start"),
+             "end": b.get("omega_end"), "windows": b.get("windows") or []}
+            for b in summary.get("chaotic_bands") or []]
+
+
+def set_aside(summary: dict, others: list[str]) -> list[dict]:
+    """Label changes that are not bifurcations of one branch: switches between
+    coexisting attractors and transitions through unresolved points."""
+    why = {"attractor_switches": "the left attractor persists: a switch between coexisting attractors",
+           "unresolved_transitions": "only unresolved points inside the bracket: nothing to locate"}
+    return [{**dict.fromkeys(_MARK_KEYS), **r, "line": values_label({a: r[a] for a in others if a in r}),
+             "why": text} for key, text in why.items() for r in summary.get(key) or []]
 
 
 def fold(groups: list[dict], shown: int = MAX_LOCATED_SHOWN) -> dict:

@@ -276,3 +276,34 @@ def test_mark_numbers_sit_in_a_strip_above_every_panel(two_d):
             sizes.add(t.get_fontsize())
         assert not [c for c in ax.texts if c.get_text().strip()]   # no label inside the panel
     assert len(sizes) == 1                                         # one style on every panel
+
+
+# --- the trustworthy analysis: evidence, bands, what is set aside ------------------------
+
+def test_located_points_show_their_evidence_bands_and_what_is_set_aside(two_d):
+    typed = {**marks(1, xi_p=0.08)[0], "kind": "period_doubling",
+             "evidence": {"multipliers_before": [[-0.98, 0.0]], "multipliers_after": [[0.97, 0.0]],
+                          "smooth": True, "distance": 0.02, "reading": "a real multiplier reaches -1"}}
+    untyped = marks(1, xi_p=1.0)[0]
+    band = {"kind": "chaotic_band", "xi_p": 0.08, "omega_start": 1.27, "omega_end": 1.52,
+            "windows": [{"omega_lo": 1.40, "omega_hi": 1.41, "motion": "P3"}]}
+    switch = {"kind": "period_doubling", "omega": 0.362, "omega_lo": 0.3619, "omega_hi": 0.3621,
+              "from": "P1", "to": "P2", "xi_p": 1.0}
+    p = rerender(two_d, bifurcations=[typed, untyped], chaotic_bands=[band], attractor_switches=[switch],
+                 unresolved_transitions=[])
+    (located,) = p.of("located")
+    assert header(located)[-1] == "evidence"
+    evidence = [" ".join(r["cells"][-1]["text"].split()) for r in body(located)]
+    assert evidence == ["a real multiplier reaches -1 (smooth)", "label change"]
+    (bands,) = p.of("bands")
+    assert [[" ".join(c["text"].split()) for c in r["cells"]] for r in body(bands)] == [
+        ["ξₚ = 0.08", "1.27", "1.52", "P3 [1.4, 1.41]"]]
+    (aside,) = p.of("aside")
+    row = [" ".join(c["text"].split()) for c in body(aside)[0]["cells"]]
+    assert row[:4] == ["ξₚ = 1", "period doubling", "0.362", "P1 → P2"] and "coexisting attractors" in row[4]
+    assert {"bands", "set-aside"} <= p.ids
+
+
+def test_no_band_or_set_aside_sections_without_them(one_d):
+    p = rerender(one_d, bifurcations=marks(2), chaotic_bands=[], attractor_switches=[], unresolved_transitions=[])
+    assert not p.of("bands") and not p.of("aside") and "bands" not in p.ids

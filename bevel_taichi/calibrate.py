@@ -24,10 +24,12 @@ candidates are refined together, one batch per refinement round (per group
 of candidates that choose the same points per round). A population is not
 a Cartesian grid, so it is not evaluated with
 :func:`~bevel_taichi.pipeline.run_study`: :class:`Population` measures it with
-the same service (:class:`bevel_taichi.measure.Measurement`: the same
-classification, detection and refinement, the same points per round, no
-Floquet data, which no target uses) on lines keyed by (candidate, line), so a
-candidate scores what a run of the study with its values would report.
+the same service (:func:`bevel_taichi.measure.locate_transitions`: the same
+classification and extension, detection, chaotic bands, refinement with the
+same points per round, attractor switches set aside and kinds typed by the
+Floquet multipliers) on lines keyed by (candidate, line), each candidate a
+group of its own, so a candidate scores what a run of the study with its
+values would report.
 Measured cost per candidate: docs/calibration.md.
 """
 
@@ -39,10 +41,9 @@ from collections.abc import Callable, Mapping, Sequence
 import numpy as np
 
 from . import model
-from .analysis import bifurcations as bif
 from .errors import SpecError, SpecIssue
 from .grid import Grid
-from .measure import Measurement
+from .measure import Measurement, locate_transitions
 from .regression import nearest, on_line
 from .spec import CalibrateSpec, CalibrationTarget, Study
 
@@ -149,14 +150,13 @@ class Population:
         for c, name in enumerate(self.free):
             rows[:, model.PARAM_INDEX[name]] = np.repeat(values[:, c], n)
         measured = m.integrate(rows)
-        groups = [[br for line in self.lines
-                   for br in m.detect((s, line.index), [measured[s * n + i] for i in line.rows])]
-                  for s in range(len(values))]
+        lines = [((s, line.index), line.key, [measured[s * n + i] for i in line.rows])
+                 for s in range(len(values)) for line in self.lines]
         base_row = lambda key: rows[key[0] * n + self.lines[key[1]].rows[0]]   # noqa: E731
+        located, _, _ = locate_transitions(self.study, m, lines, base_row, group=lambda key: key[0])
         out = [([], []) for _ in values]
-        for br in m.locate(groups, m.evaluator(base_row)):
-            s, j = br.line
-            out[s][0].append(bif.as_record(br, self.lines[j].key))
+        for (s, _), record in located:
+            out[s][0].append(record)
         for s in range(len(values)):
             for line in self.lines:
                 out[s][1].extend({"omega": measured[s * n + i].omega, "motion": measured[s * n + i].motion,

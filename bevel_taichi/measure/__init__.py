@@ -172,38 +172,50 @@ def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[
             records[k][f"{key}_from"] = None if np.isnan(values[pos]) else float(values[pos])
 
 
-def locate_bifurcations(study, lines: list[Line], params,
-                        points: list[bif.Point]) -> tuple[list[dict], list[dict], dict]:
-    """(bifurcation records, chaotic band records, records set aside):
-    detect along every omega line, replace the flicker inside chaotic bands
-    by their edges (:mod:`.bands`), refine, set aside
-    transitions whose refinement found only unresolved points inside
-    (``unresolved_transitions``: no point to locate) and switches between
-    coexisting attractors (``attractor_switches``, :mod:`.switching`),
-    attach from-side Floquet data
-    and type the kinds by the multipliers (:mod:`.kinds`)."""
-    m = Measurement(study)
-    brackets, line_bands = [], {}
-    for line in lines:
-        found = m.detect(line.index, [points[i] for i in line.rows])
-        line_bands[line.index], kept = bands.with_bands(line.index, [points[i] for i in line.rows], found)
-        brackets += kept
-    base_row = lambda j: params[lines[j].rows[0]]   # noqa: E731
-    located = m.locate([brackets], m.evaluator(base_row))
+def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict, list[bif.Point]]],
+                       base_row, group=lambda key: 0) -> tuple[list[tuple], list[dict], dict]:
+    """The located points of ``lines`` (each: its key, its line keys for the
+    records, its points in sweep order): detect, replace the flicker inside
+    chaotic bands by their edges (:mod:`.bands`), refine (the lines of one
+    ``group(key)`` as one run would: a run, or one calibration candidate),
+    set aside transitions whose refinement found only unresolved points
+    inside (``unresolved_transitions``: no point to locate) and switches
+    between coexisting attractors (``attractor_switches``, :mod:`.switching`),
+    attach from-side Floquet data and type the kinds by the multipliers
+    (:mod:`.kinds`). Returns ((key, record) per located point, band records
+    with their line key under ``"_key"``, {name: [(key, record)]} set aside)."""
+    groups: dict = {}
+    line_bands, names = {}, {}
+    for key, line_key, points in lines:
+        found = m.detect(key, points)
+        line_bands[key], kept = bands.with_bands(key, points, found)
+        groups.setdefault(group(key), []).extend(kept)
+        names[key] = line_key
+    located = m.locate(list(groups.values()), m.evaluator(base_row))
     stalled = [br for br in located if br.stalled]
-    brackets, switches = switching.split_switches(study, m, [br for br in located if not br.stalled],
-                                                  base_row)
-    records = [bif.as_record(br, lines[br.line].key) for br in brackets]
+    brackets, switches = switching.split_switches(study, m, [br for br in located if not br.stalled], base_row)
+    records = [bif.as_record(br, names[br.line]) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
         kinds.type_kinds(study, brackets, base_row, records)
     band_list = []
-    for line in lines:
-        mine = [r for br, r in zip(brackets, records) if br.line == line.index]
-        band_list += bands.band_records(line_bands[line.index], mine, line.key)
-    aside = {name: [bif.as_record(br, lines[br.line].key) for br in group]
-             for name, group in (("attractor_switches", switches), ("unresolved_transitions", stalled))}
-    return records, band_list, aside
+    for key, line_key, _ in lines:
+        mine = [r for br, r in zip(brackets, records) if br.line == key]
+        band_list += [{**b, "_key": key} for b in bands.band_records(line_bands[key], mine, line_key)]
+    aside = {name: [(br.line, bif.as_record(br, names[br.line])) for br in group_]
+             for name, group_ in (("attractor_switches", switches), ("unresolved_transitions", stalled))}
+    return [(br.line, r) for br, r in zip(brackets, records)], band_list, aside
+
+
+def locate_bifurcations(study, lines: list[Line], params,
+                        points: list[bif.Point]) -> tuple[list[dict], list[dict], dict]:
+    """(bifurcation records, chaotic band records, records set aside) of a
+    run's omega lines (:func:`locate_transitions`, one group)."""
+    located, band_list, aside = locate_transitions(
+        study, Measurement(study), [(line.index, line.key, [points[i] for i in line.rows]) for line in lines],
+        lambda j: params[lines[j].rows[0]])
+    return ([r for _, r in located], [{k: v for k, v in b.items() if k != "_key"} for b in band_list],
+            {name: [r for _, r in group_] for name, group_ in aside.items()})
 
 
 def spectrum_at(study, row: np.ndarray, periods: int) -> dict:

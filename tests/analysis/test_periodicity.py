@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from known_maps import logistic
 
 from bevel_taichi.analysis import (
     MOTION_ORDER, attractor_size, classify, detect_period, motion_sort_key, sample_lyapunov,
@@ -27,19 +28,6 @@ GOLDEN = (1 + math.sqrt(5)) / 2
 def cycle(values, n=N):
     """The cycle ``values`` repeated to n samples."""
     return np.resize(np.asarray(values, dtype=float), n)
-
-
-def logistic(r, n=N, x0=0.3, transient=4000):
-    """Samples of x_{k+1} = r x_k (1 - x_k) after a transient; r may be an array."""
-    r = np.asarray(r, dtype=float)
-    x = np.full(r.shape, x0)
-    for _ in range(transient):
-        x = r * x * (1 - x)
-    out = np.empty(r.shape + (n,))
-    for k in range(n):
-        x = r * x * (1 - x)
-        out[..., k] = x
-    return out
 
 
 def rotation(rho, n=N, phase=0.0):

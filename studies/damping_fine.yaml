@@ -1,9 +1,10 @@
 # damping_fine: where in mesh damping xi_p the chaos of omega in [1.35, 1.6] disappears.
-# Shows, with the shipped parameters: the chaotic share of [1.35, 1.6] falls
-# from 88 % at xi_p = 0.06 to 20 % at 0.08 and 2 % at 0.095, and is zero from
-# xi_p = 0.100 on; the P2 band that remains shrinks from its upper end (1.71
-# at 0.06, 1.62 at 0.10, 1.42 at 0.15), the window is all P1 from 0.160 and
-# [1.2, 1.8] from 0.170. So xi_p of about 0.1, not the article's 1.0, suffices.
+# Shows, with the shipped parameters, in [1.35, 1.6]: chaos at xi_p = 0.06 (38
+# of its 51 points CH, the rest unresolved); at 0.08 no resolved chaos but 39
+# unresolved points (an exponent of zero within its error); from 0.10 on all
+# periodic: all P2 at 0.10, then P1 spreading (7 of 51 at 0.12, 26 at 0.14,
+# 48 at 0.16) to all P1 from 0.18. So xi_p of about 0.1, not the article's
+# 1.0, suffices to make the window periodic.
 # `bevel-taichi validate studies/damping_fine.yaml` prints its size and an estimate of its run time.
 name: damping_fine
 description: Dense mesh-damping axis (xi_p 0.06-0.2) over omega 1.2-1.8, calibrated parameters.

@@ -3,10 +3,12 @@
 # dimensionless mesh frequency omega from 0.1 to 2.5, mesh damping xi_p = 0.08,
 # backlash b = 1 and bearing clearance b_j = 1, the output x_n. Every other
 # parameter is the default of docs/model.md except the calibrated ones below.
-# Shows (docs/calibration.md): impacts from omega = 0.11 with a P2 window at
-# 0.36-0.40, impact-free P1 between the grazings at 0.543 and 0.641, a first
-# chaotic band at 0.76-0.84, P1 -> P2 at 0.885 (article: 0.8736), chaos in
-# 1.27-1.52 (article: from about 1.3) and P2 -> P1 at 1.671 (article: 1.7195).
+# Shows: impacts from omega = 0.11 with a P2 window at 0.36-0.40 (entered by an
+# attractor switch), impact-free P1 between the grazings at 0.543 and 0.641,
+# P2 from 0.885 (the article's doubling is at 0.8736; the points before it are
+# unresolved), no resolved chaos in 1.27-1.52 (the exponent is zero within its
+# error there; the article reports chaos from about 1.3) and P2 -> P1 at 1.677
+# (article: 1.7195). README, "The article's baseline sweep", has the details.
 # `bevel-taichi validate studies/seed_baseline.yaml` prints its size and an estimate of its run time.
 # The calibration below was searched with 200 + 32 periods; its cost is in
 # docs/calibration.md.

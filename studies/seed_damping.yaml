@@ -3,8 +3,10 @@
 # The article reports that xi_p = 1.0 and 1.2 suppress the chaos of
 # omega in [1.35, 1.6]; the no_chaos targets below score exactly that.
 # Shows: at xi_p = 1.0 and 1.2 every grid point of [1.35, 1.6] is P1 (at 0.08
-# 20 % are chaotic), the whole sweep is P1 but for a P4 window at 0.23, and
-# impacts begin later (grazing at 0.896 and 0.985 instead of 0.641).
+# 39 of its 51 points are unresolved, an exponent of zero within its error,
+# and the rest P2 or long periods), the whole sweep is P1 but for 2 QP points
+# and 1 unresolved one, and impacts begin later (grazing at 0.896 and 0.985
+# instead of 0.641).
 # `bevel-taichi validate studies/seed_damping.yaml` prints its size and an estimate of its run time.
 name: seed_damping
 description: The article's omega sweep for mesh damping xi_p = 0.08, 1.0 and 1.2 (calibrated parameters).

@@ -7,7 +7,7 @@
 # studies/ci_check.yaml: the two grids' refinement lattices coincide), and with
 # the brackets refined by thirds, so that the two grids try different omegas,
 # the inverse doubling near 0.396 moves by 1.0e-4 and the grazings by 2e-5
-# (tests/test_grid_independence.py). Tolerance 5e-4: five refine_tol, five
+# (tests/measure/test_grid_independence.py). Tolerance 5e-4: five refine_tol, five
 # times the largest move. Not checked: the P2 -> P1 at the line's first point
 # (where the grid starts), the P2 -> P1 near 1.677 (the article's 1.7195:
 # refined by thirds, one of the two grids leaves it unresolved, the P1 side's
@@ -39,7 +39,7 @@ integration:
   initial_state: static
 analysis:
   floquet: false
-  refine_points: 3     # fixed, so that the located points do not depend on the core count
+  refine_points: 3     # fixed, so that the points tried do not change with the number of brackets found
 record: [x_n]
 expect:
   tolerance: 5.0e-4

@@ -49,7 +49,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .periodicity import _as_points
+from .periodicity import _as_points, diverged_mask
 from .resolution import MARGIN, resolve_period
 
 REASONS = ("drifting", "period_margin", "negative_nonperiodic", "exponent_uncertain",
@@ -120,9 +120,7 @@ def decide(samples, lle, se, *, atol, rtol: float = 1e-3, max_period: int = 32,
     lead = x.shape[:-2]
     res = resolve_period(x, atol=atol, rtol=rtol, max_period=max_period, var_axis=-2,
                          margin=margin)
-    div = ~np.isfinite(x).all(axis=(-2, -1))
-    if diverged is not None:
-        div = div | np.broadcast_to(np.asarray(diverged, dtype=bool), lead)
+    div = diverged_mask(x, diverged)
     lam = np.broadcast_to(np.asarray(lle, dtype=float), lead)
     err = np.broadcast_to(np.asarray(se, dtype=float), lead)
     period = np.where(div, 0, res["period"])

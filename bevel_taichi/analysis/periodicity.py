@@ -169,6 +169,15 @@ def sample_lyapunov(samples: np.ndarray, *, var_axis: int | None = None,
     return res.reshape(lead)
 
 
+def diverged_mask(points: np.ndarray, diverged=None) -> np.ndarray:
+    """Points (``(..., n_vars, n_samples)``) whose samples are not all finite,
+    or that ``diverged`` (bool, broadcastable, or None) flags."""
+    div = ~np.isfinite(points).all(axis=(-2, -1))
+    if diverged is not None:
+        div = div | np.broadcast_to(np.asarray(diverged, dtype=bool), div.shape)
+    return div
+
+
 def classify(samples, lle, diverged, *, max_period: int = 32, rtol: float = 1e-3,
              atol: float = 1e-9, chaos_threshold: float = 1e-3, var_axis: int | None = None,
              scale_floor: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -187,9 +196,7 @@ def classify(samples, lle, diverged, *, max_period: int = 32, rtol: float = 1e-3
     lead = x.shape[:-2]
     period = detect_period(x, max_period=max_period, rtol=rtol, atol=atol, var_axis=-2,
                            scale_floor=scale_floor)
-    div = ~np.isfinite(x).all(axis=(-2, -1))
-    if diverged is not None:
-        div = div | np.broadcast_to(np.asarray(diverged, dtype=bool), lead)
+    div = diverged_mask(x, diverged)
     period[div] = 0
     rest = ~div & (period == 0)
     chaotic = np.zeros(lead, dtype=bool)

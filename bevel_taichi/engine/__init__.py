@@ -13,7 +13,7 @@ all from here.
 
 from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,  # noqa: F401
                       compile_options, compile_options_set, ensure, init, lanes)
-from .runner import (_NEVER, Batch, Integration, Runner, _finish, _guard, _pad, extend_rows,  # noqa: F401
+from .runner import (Batch, Integration, Runner, _finish, extend_rows,  # noqa: F401
                      initial_states, integrate, integrate_rows)
 from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
 

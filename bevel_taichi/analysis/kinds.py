@@ -117,6 +117,61 @@ def splitting_exponent(params, split, critical: float | None = None) -> dict:
             "supercritical": bool(abs(beta - 0.5) < 0.15)}
 
 
+def splitting(samples, period: int) -> float:
+    """The splitting of a P2n orbit from its Poincaré samples (1-D, one
+    recorded variable): the largest |x_{k+n} - x_k| over its last 2n-cycle,
+    i.e. the distance between the alternate samples of a P2 (n = 1). NaN
+    when ``period`` is not even or the window is shorter than 3n samples."""
+    x = np.asarray(samples, dtype=float)
+    half = period // 2
+    if period < 2 or period % 2 or x.size < 3 * half:
+        return float("nan")
+    tail = x[-(period + half):]
+    return float(np.abs(tail[half:] - tail[:-half]).max())
+
+
+#: Fewest splittings a growth law is fitted to.
+MIN_GROWTH_POINTS = 3
+
+
+def splitting_growth(omegas, split, located: float, bracket: tuple[float, float]) -> dict:
+    """The growth of a doubled orbit's splitting away from its doubling.
+
+    ``omegas``, ``split``: the points on the doubled side; ``located``: the
+    located doubling (the middle of its final ``bracket``). A smooth
+    supercritical flip grows like split = c |omega - omega_c|^(1/2), so
+    split^2 is linear in omega: its root is taken as omega_c when it lies
+    within one bracket width of the bracket (``critical_from`` "fit"), else
+    ``located`` ("bracket"). ``exponent`` is the log-log slope about omega_c
+    (:func:`splitting_exponent`), ``c`` the least-squares prefactor of the
+    square-root law, ``supercritical`` |exponent - 1/2| < 0.15. With fewer
+    than :data:`MIN_GROWTH_POINTS` usable points the fit says "not enough
+    points". ``points``: the [omega, split] pairs used, nearest first.
+    """
+    w, s = np.asarray(omegas, dtype=float), np.asarray(split, dtype=float)
+    keep = np.isfinite(w) & np.isfinite(s) & (s > 0)
+    w, s = w[keep], s[keep]
+    order = np.argsort(np.abs(w - located))
+    w, s = w[order], s[order]
+    out = {"points": [[float(a), float(b)] for a, b in zip(w, s)]}
+    if np.unique(w).size < MIN_GROWTH_POINTS:
+        return {**out, "fit": "not enough points"}
+    lo, hi = sorted(bracket)
+    slope, icept = np.polyfit(w, s * s, 1)
+    root = -icept / slope if slope != 0 else np.nan
+    width = hi - lo
+    fitted = bool(np.isfinite(root) and lo - width <= root <= hi + width
+                  and ((w - root) * (w[0] - root) > 0).all())
+    critical = float(root) if fitted else float(located)
+    dist = np.abs(w - critical)
+    if (dist <= 0).sum() or ((w - critical) * (w[0] - critical) <= 0).any():
+        return {**out, "fit": "not enough points"}
+    beta = splitting_exponent(w, s, critical=critical)
+    c = float(np.sum(s * np.sqrt(dist)) / np.sum(dist))
+    return {**out, "omega_c": critical, "critical_from": "fit" if fitted else "bracket",
+            "exponent": beta["exponent"], "c": c, "supercritical": beta["supercritical"]}
+
+
 def type_bifurcation(before, after=None, *, period_before: int | None = None,
                      period_after: int | None = None, splitting=None, critical=None,
                      tol: float = TOL, fallback: str | None = None) -> dict:

@@ -20,6 +20,7 @@ from .. import engine, model
 from . import bands, classification, kinds, switching
 from ..analysis import bifurcations as bif
 from ..analysis import floquet, impact_regime
+from ..analysis.kinds import splitting
 from ..analysis.lyapunov import kaplan_yorke
 from ..grid import Grid, Line
 from ..layout import RAW_FIELDS, stat
@@ -37,6 +38,9 @@ class Measurement:
         self.settings = study.analysis
         self.keep_states = study.integration.mode == "continuation"
         self.trajectories = 0
+        #: (line key, omega, motion, splitting) of every point the refinement
+        #: integrated: the evidence of doublings (:func:`.kinds.doubling_growth`).
+        self.refined_points: list[tuple[Hashable, float, str, float]] = []
 
     def classify(self, params: np.ndarray, out: dict) -> dict[str, np.ndarray]:
         """Motion, period, reason, lle_se, converged, extra_periods and k01
@@ -68,21 +72,32 @@ class Measurement:
     def integrate(self, rows: np.ndarray, starts: Sequence | None = None) -> list[bif.Point]:
         """Integrate ``rows`` in one batch (each from the study's initial
         state, or from its entry of ``starts`` when that is not None) and judge them."""
+        return self._integrated(rows, starts)[0]
+
+    def _integrated(self, rows: np.ndarray, starts: Sequence | None) -> tuple[list[bif.Point], np.ndarray]:
+        """:meth:`integrate`'s points and each one's splitting (NaN unless P2n)."""
         states = engine.initial_states(self.study, rows)
         for k, start in enumerate(starts or ()):
             if start is not None:
                 states[k] = start
         out = engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
         self.trajectories += len(rows)
-        return self.points(rows, out, self.judge(rows, out))
+        points = self.points(rows, out, self.judge(rows, out))   # out holds the deciding windows now
+        split = np.array([splitting(out["poincare"][k, 0], bif.period_of(p.motion))
+                          for k, p in enumerate(points)])
+        return points, split
 
     def evaluator(self, base_row: Callable[[Hashable], np.ndarray]) -> bif.Evaluate:
         """The ``evaluate`` callback of :func:`bifurcations.refine`: requests
-        (line key, omega, start) become rows ``base_row(line key)`` at that omega."""
+        (line key, omega, start) become rows ``base_row(line key)`` at that omega;
+        every point is kept in :attr:`refined_points` with its splitting."""
         def evaluate(requests):
             rows = np.array([base_row(line) for line, _, _ in requests])
             rows[:, _OMEGA] = [omega for _, omega, _ in requests]
-            return self.integrate(rows, [start for _, _, start in requests])
+            points, split = self._integrated(rows, [start for _, _, start in requests])
+            self.refined_points += [(line, p.omega, p.motion, float(x))
+                                    for (line, _, _), p, x in zip(requests, points, split)]
+            return points
         return evaluate
 
     def locate(self, groups: list[list[bif.Bracket]], evaluate: bif.Evaluate) -> list[bif.Bracket]:
@@ -181,8 +196,8 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     set aside transitions whose refinement found only unresolved points
     inside (``unresolved_transitions``: no point to locate) and switches
     between coexisting attractors (``attractor_switches``, :mod:`.switching`),
-    attach from-side Floquet data and type the kinds by the multipliers
-    (:mod:`.kinds`). Returns ((key, record) per located point, band records
+    attach from-side Floquet data, type the kinds by the multipliers and
+    add the splitting growth of every doubling (:mod:`.kinds`). Returns ((key, record) per located point, band records
     with their line key under ``"_key"``, {name: [(key, record)]} set aside)."""
     groups: dict = {}
     line_bands, names = {}, {}
@@ -191,6 +206,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
         line_bands[key], kept = bands.with_bands(key, points, found)
         groups.setdefault(group(key), []).extend(kept)
         names[key] = line_key
+    detected = [br for group_ in groups.values() for br in group_]
     located = m.locate(list(groups.values()), m.evaluator(base_row))
     stalled = [br for br in located if br.stalled]
     brackets, switches = switching.split_switches(study, m, [br for br in located if not br.stalled], base_row)
@@ -198,6 +214,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
         kinds.type_kinds(study, brackets, base_row, records)
+    kinds.doubling_growth(brackets, records, detected, m.refined_points)
     band_list = []
     for key, line_key, _ in lines:
         mine = [r for br, r in zip(brackets, records) if br.line == key]

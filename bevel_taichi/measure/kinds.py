@@ -22,6 +22,12 @@ Each typed record gets ``evidence``: the multipliers before and after (as
 [re, im] pairs), ``smooth``, the distance of the critical multiplier to its
 crossing point, and the reading in words. Band edges and impact kinds are
 not typed (no periodic orbit on one side, or not a stability change).
+
+Every refined doubling (either direction, with or without ``floquet``)
+also gets ``evidence["splitting"]`` (:func:`doubling_growth`): the P2n
+orbit's splitting at the points the refinement integrated on the doubled
+side, and its fit to split = c |omega - omega_c|^(1/2), the growth of a
+smooth supercritical flip.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ import numpy as np
 from .. import engine, model
 from ..analysis import bifurcations as bif
 from ..analysis import floquet
-from ..analysis.kinds import type_bifurcation
+from ..analysis.kinds import splitting_growth, type_bifurcation
 
 _OMEGA = model.PARAM_INDEX["omega"]
 #: Where the second point of each side lies, in bracket widths beyond its end.
@@ -104,3 +110,52 @@ def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict]
                                   "multipliers_after": typed["multipliers_after"],
                                   "smooth": typed["smooth"], "distance": typed["distance"],
                                   "reading": typed["evidence"]}
+
+
+def _doubled_side(br: bif.Bracket) -> bif.Point | None:
+    """The end of a doubling bracket on the P2n side (None: not a doubling)."""
+    pa, pb = bif.period_of(br.a.motion), bif.period_of(br.b.motion)
+    if pa and pb == 2 * pa:
+        return br.b
+    if pb and pa == 2 * pb:
+        return br.a
+    return None
+
+
+def _extent(br: bif.Bracket, detected: list[bif.Bracket]) -> tuple[float, float]:
+    """The grid bracket a refined bracket came from (itself when none holds it)."""
+    lo, hi = sorted((br.a.omega, br.b.omega))
+    for d in detected:
+        dlo, dhi = sorted((d.a.omega, d.b.omega))
+        if d.line == br.line and d.criterion == br.criterion and dlo <= lo and hi <= dhi:
+            return dlo, dhi
+    return lo, hi
+
+
+def doubling_growth(brackets: list[bif.Bracket], records: list[dict], detected: list[bif.Bracket],
+                    refined_points: list[tuple]) -> None:
+    """Add the splitting growth to every doubling record's ``evidence``
+    (in place): the splittings of the P2n points the refinement integrated
+    inside the grid bracket on the doubled side, and their fit
+    (:func:`bevel_taichi.analysis.kinds.splitting_growth`), under
+    ``evidence["splitting"]``. ``detected``: the brackets before refinement,
+    ``refined_points``: (line, omega, motion, splitting) of the refinement's
+    points."""
+    for br, rec in zip(brackets, records):
+        doubled = _doubled_side(br)
+        if rec["kind"] not in ("period_doubling", "inverse_period_doubling") or doubled is None \
+                or not br.refined:
+            continue
+        lo, hi = sorted((br.a.omega, br.b.omega))
+        elo, ehi = _extent(br, detected)
+        mid, above = 0.5 * (lo + hi), doubled.omega > 0.5 * (lo + hi)
+        found = {w: x for line, w, motion, x in refined_points
+                 if line == br.line and motion == doubled.motion and elo <= w <= ehi
+                 and (w > mid) == above}
+        omegas = np.array(sorted(found))
+        growth = splitting_growth(omegas, np.array([found[w] for w in omegas]), mid, (lo, hi))
+        said = (f"splitting ~ |omega - omega_c|^{growth['exponent']:.3f}" if "exponent" in growth
+                else "splitting: not enough points")
+        evidence = rec.setdefault("evidence", {"reading": "label change", "smooth": None})
+        evidence["splitting"] = growth
+        evidence["reading"] = f"{evidence['reading']}; {said}"

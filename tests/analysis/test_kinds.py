@@ -81,3 +81,33 @@ def test_supercritical_splitting_exponent():
     assert not splitting_exponent(rs, rs - 3, critical=3.0)["supercritical"]
     with pytest.raises(ValueError, match="3"):
         splitting_exponent(rs[:2], split[:2])
+
+
+def test_splitting_of_alternate_samples():
+    from bevel_taichi.analysis.kinds import splitting
+
+    p2 = np.tile([0.4, 0.7], 8)
+    assert splitting(p2, 2) == pytest.approx(0.3)
+    p4 = np.tile([0.1, 0.5, 0.2, 0.6], 4)         # a P4: lag-2 distances 0.1 and 0.1
+    assert splitting(p4, 4) == pytest.approx(0.1)
+    assert np.isnan(splitting(p2, 1)) and np.isnan(splitting(p2, 3)) and np.isnan(splitting(p2[:2], 2))
+
+
+def test_splitting_growth_of_the_logistic_flip():
+    from bevel_taichi.analysis.kinds import splitting_growth
+
+    rs = 3 + np.array([2e-4, 5e-4, 1e-3, 3e-3, 8e-3])
+    split = [np.ptp(logistic_orbit(r, 2)) for r in rs]
+    got = splitting_growth(rs, split, 3.00005, (2.9999, 3.0001))
+    assert got["critical_from"] == "fit" and got["omega_c"] == pytest.approx(3.0, abs=2e-5)
+    assert got["exponent"] == pytest.approx(0.5, abs=0.02) and got["supercritical"]
+    # the 2-cycle splits by sqrt((r - 3)(r + 1)) / r, about (2/3) sqrt(r - 3)
+    assert got["c"] == pytest.approx(2 / 3, rel=0.01)
+    assert [p[0] for p in got["points"]] == pytest.approx(list(rs))   # nearest first
+    # a linear growth does not fit the square-root law
+    linear = splitting_growth(rs, 10 * (rs - 3), 3.00005, (2.9999, 3.0001))
+    assert linear["critical_from"] == "bracket" and not linear["supercritical"]
+    assert linear["exponent"] == pytest.approx(1.0, abs=0.1)
+    few = splitting_growth(rs[:2], split[:2], 3.00005, (2.9999, 3.0001))
+    assert few["fit"] == "not enough points" and len(few["points"]) == 2
+    json.dumps(got, allow_nan=False)

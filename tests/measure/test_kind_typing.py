@@ -1,12 +1,16 @@
 """Kinds typed by Floquet multipliers: the baseline's P2 -> P1 near omega
 1.677 is a smooth flip (the P1 orbit's real multiplier reaches -1 at the
-point, the doubled orbit's is born near +1)."""
+point, the doubled orbit's is born near +1). Doublings carry the growth of
+the doubled orbit's splitting: the square-root law on the logistic map's
+flip refined as a sweep refines, and on the gear model the splittings the
+refinement measured near that flip."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+import pytest
 import yaml
 from conftest import run
 
@@ -16,13 +20,18 @@ from bevel_taichi.analysis import bifurcations as bif
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_smooth_flip_of_the_gear_model_is_typed_with_its_multipliers():
+@pytest.fixture(scope="module")
+def located():
+    """The baseline's bifurcations over omega 1.60-1.75 (16 grid points), floquet on."""
     spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
     for key in ("output", "calibrate"):
         spec.pop(key, None)
     spec["sweep"] = {"omega": {"start": 1.60, "stop": 1.75, "num": 16}}
     spec["analysis"] = {"floquet": True}
-    located = run(spec).attrs["summary"]["bifurcations"]
+    return run(spec).attrs["summary"]["bifurcations"]
+
+
+def test_smooth_flip_of_the_gear_model_is_typed_with_its_multipliers(located):
     flips = [r for r in located if r["kind"] == "inverse_period_doubling"]
     assert len(flips) == 1
     rec = flips[0]
@@ -41,3 +50,52 @@ def test_only_brackets_with_periodic_ends_are_typed():
     assert not kind_typing.typeable(bif.Bracket("chaos_onset", "band", 0, p(1.0, "P1"), p(1.0001, "CH"), True))
     assert not kind_typing.typeable(bif.Bracket("grazing", "grazing", 0, p(1.0, "P1"), p(1.0001, "P1"), True))
     assert not kind_typing.typeable(bif.Bracket("period_doubling", "motion", 0, p(1.0, "P1"), p(1.1, "P2")))
+
+
+def logistic_point(r: float) -> bif.Point:
+    """The logistic map x -> r x (1 - x) at r as a sweep point: P2 beyond its
+    flip at r = 3, its 2-cycle x = ((r + 1) +- sqrt((r - 3)(r + 1))) / 2r
+    split by sqrt((r - 3)(r + 1)) / r (the amplitude), else P1."""
+    if r <= 3:
+        return bif.Point(r, "P1", 2.0, 0.0, 1.0, "no_impact")
+    return bif.Point(r, "P2", 2.0, float(np.sqrt((r - 3) * (r + 1)) / r), 1.0, "no_impact")
+
+
+def test_refined_logistic_flip_grows_like_a_square_root():
+    grid = [logistic_point(r) for r in np.linspace(2.9, 3.1, 11)]
+    found = bif.detect(0, grid, jump_threshold=0.1)
+    assert [br.kind for br in found] == ["period_doubling"]
+    logged = []
+
+    def evaluate(requests):
+        pts = [logistic_point(r) for _, r, _ in requests]
+        logged.extend((line, p.omega, p.motion, p.amplitude if p.motion == "P2" else np.nan)
+                      for (line, _, _), p in zip(requests, pts))
+        return pts
+
+    refined = bif.refine(found, evaluate, tol=1e-4, points=3, jump_threshold=0.1)
+    records = [bif.as_record(br, {}) for br in refined]
+    kind_typing.doubling_growth(refined, records, found, logged)
+    growth = records[0]["evidence"]["splitting"]
+    assert abs(growth["omega_c"] - 3.0) < 1e-4
+    assert growth["exponent"] == pytest.approx(0.5, abs=0.05) and growth["supercritical"]
+    assert len(growth["points"]) >= 3 and all(3.0 < w <= 3.02 for w, _ in growth["points"])
+    # a P2 beside the grid bracket (another line, or outside it) is not evidence
+    kind_typing.doubling_growth(refined, records, found, [(1, 3.001, "P2", 0.1), (0, 3.05, "P2", 0.1)])
+    assert records[0]["evidence"]["splitting"]["fit"] == "not enough points"
+
+
+def test_gear_flip_carries_the_splittings_on_its_p2_side(located):
+    """The P2 -> P1 near 1.677 (seed_baseline, 400 + 64 periods): the
+    splittings the refinement measured on the P2 side, below the point and
+    inside its grid bracket, shrink towards it; the nearest are a few times
+    period_atol (2e-6), so the fitted exponent falls short of 1/2: within
+    about 5e-3 of the located point the P2 samples are still the flip
+    mode's transient (docs/analysis.md)."""
+    (rec,) = [r for r in located if r["kind"] == "inverse_period_doubling"]
+    growth = rec["evidence"]["splitting"]
+    omegas, split = np.array(growth["points"]).T
+    assert len(omegas) >= 3 and (omegas < rec["omega"]).all() and (omegas >= 1.67).all()
+    assert split[0] < 1e-5 and split[-1] > 2 * split[0]
+    assert abs(growth["omega_c"] - rec["omega"]) <= rec["omega_hi"] - rec["omega_lo"]
+    assert 0.0 < growth["exponent"] < 0.4 and not growth["supercritical"] and growth["c"] > 0

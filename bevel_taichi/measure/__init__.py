@@ -17,7 +17,7 @@ from collections.abc import Callable, Hashable, Sequence
 import numpy as np
 
 from .. import engine, model
-from . import bands, classification, kinds, switching
+from . import bands, classification, hysteresis, kinds, switching
 from ..analysis import bifurcations as bif
 from ..analysis import floquet, impact_regime
 from ..analysis.kinds import splitting
@@ -287,10 +287,13 @@ def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
         variables.update(floquet_of(study, params, run.final_state, period))
     lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []
     located, band_list, aside = locate_bifurcations(study, lines, params, points)
+    loops = hysteresis.hysteresis(study, lines, params[:, _OMEGA], motion, stat(raw["stats"], "x_n_min"),
+                                  stat(raw["stats"], "x_n_max"), located)
     summary = {
         "motion_counts": {str(k): int(v) for k, v in zip(*np.unique(motion, return_counts=True))},
         "bifurcations": located,
         "chaotic_bands": band_list,
+        "hysteresis": loops,
         **aside,
         "spectra": spectra(study),
         "analysis_seconds": time.perf_counter() - t0,

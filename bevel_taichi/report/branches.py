@@ -51,7 +51,8 @@ def _runs(stable: np.ndarray) -> list[tuple[int, int, bool]]:
 def _cloud(ax, sweep, line: dict) -> None:
     """The sweep's Poincaré samples of x_n on ``line``, in light grey."""
     sel = sweep["poincare_x_n"].sel({k: v for k, v in line.items() if k in sweep.dims}, method="nearest")
-    omega = np.broadcast_to(sel["omega"].values[:, None], sel.shape)
+    sel = sel.transpose("omega", ...)          # a sweep in both directions keeps its direction axis
+    omega = np.broadcast_to(sel["omega"].values.reshape((-1,) + (1,) * (sel.ndim - 1)), sel.shape)
     ax.plot(omega.ravel(), sel.values.ravel(), ".", ms=1.5, color="#9a9a9a", zorder=0)
 
 

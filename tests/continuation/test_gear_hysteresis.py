@@ -1,0 +1,75 @@
+"""The gear model's hysteresis loop near omega 0.72-0.77 (studies/hysteresis.yaml,
+the seed baseline swept up and down): the brute-force sweep's loop and its
+two jumps lie within one grid step inside the two folds the continuation
+finds, and both folds are non-smooth (the critical multiplier jumps over
++1: they are labelled so); a jump at an end of the loop is typed fold."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import run
+
+import bevel_taichi as bt
+from bevel_taichi.continuation import special
+from bevel_taichi.continuation.run import continue_study
+
+STUDY = Path(__file__).resolve().parents[2] / "studies" / "hysteresis.yaml"
+
+
+def spec(**analysis) -> dict:
+    body = yaml.safe_load(STUDY.read_text())
+    body["analysis"].update(analysis)
+    return body
+
+
+@pytest.fixture(scope="module")
+def sweep():
+    return run(spec()).attrs["summary"]
+
+
+@pytest.fixture(scope="module")
+def folds():
+    result = continue_study(bt.load_study(spec()))
+    (branch,) = [b for line in result["lines"] for b in line.branches]
+    return sorted((p for p in branch.special if p.kind == "fold"), key=lambda p: p.p)
+
+
+def test_the_sweep_shows_one_loop_with_a_jump_at_each_end(sweep):
+    (loop,) = sweep["hysteresis"]
+    assert set(loop) == {"omega_lo", "omega_hi", "jump_up", "jump_down"}
+    assert loop["jump_down"] == loop["omega_lo"] < loop["jump_up"] == loop["omega_hi"]
+
+
+def test_jumps_lie_within_one_grid_step_inside_the_folds(sweep, folds):
+    step = float(np.diff(bt.load_study(spec()).axes["omega"])[0])
+    (loop,) = sweep["hysteresis"]
+    low, high = folds
+    assert low.p < high.p and low.converged and high.converged
+    # each jump is the middle of the grid step it happens in: that step holds the fold
+    assert abs(loop["jump_down"] - low.p) <= step / 2 + 1e-12
+    assert abs(loop["jump_up"] - high.p) <= step / 2 + 1e-12
+    assert 0.72 < low.p < 0.722 and 0.771 < high.p < 0.774
+
+
+def test_both_folds_of_the_loop_are_non_smooth(folds):
+    for fold in folds:
+        assert fold.kind == "fold"                               # det(M - I) changes sign where omega turns
+        if fold.smooth:                                          # a smooth fold: multiplier +1
+            assert abs(fold.critical - 1) < special.SMOOTH_TOL
+        else:                                                    # it jumped over +1
+            assert abs(fold.critical - 1) > 1e-3
+    assert [f.smooth for f in folds] == [False, False]
+
+
+def test_the_down_jump_at_the_loop_end_is_typed_fold():
+    """Unrefined (the refinement's points inside that grid step change class
+    and leave no jump there), the down sweep's jump sits at the loop's lower end."""
+    summary = run(spec(refine=False, floquet=False)).attrs["summary"]
+    (loop,) = summary["hysteresis"]
+    (rec,) = [r for r in summary["bifurcations"] if r["direction"] == "down" and r["omega_hi"] < 0.73]
+    assert rec["kind"] == "fold" and rec["omega"] == loop["jump_down"]
+    assert rec["evidence"]["hysteresis"] == [loop["omega_lo"], loop["omega_hi"]]

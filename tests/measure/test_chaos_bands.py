@@ -1,12 +1,16 @@
 """Chaotic bands of a line: flicker inside a band gives no points, each
 band edge one chaos_onset or chaos_exit, refined by bisection to the edge
-of chaos (against a line whose chaotic interval is known)."""
+of chaos (against a line whose chaotic interval is known, and on the gear
+model where its chaos is resolved: studies/damping_fine.yaml at xi_p = 0.06)."""
 
 from __future__ import annotations
 
 from dataclasses import replace
+from pathlib import Path
 
 import numpy as np
+import yaml
+from conftest import run
 
 from bevel_taichi.measure import bands as chaos_bands
 from bevel_taichi.analysis import bifurcations as bif
@@ -61,3 +65,30 @@ def test_points_outside_bands_are_kept():
     pts = [replace(point(w), motion="P2" if w > 0.7 else label(w)) for w in np.linspace(0.1, 0.9, 81)]
     bands, kept = chaos_bands.with_bands(0, pts, bif.detect(0, pts, jump_threshold=0.1))
     assert any(br.kind == "period_doubling" for br in kept)
+
+
+def test_the_gear_models_chaotic_band_has_located_edges_and_no_flicker():
+    """damping_fine's line at xi_p = 0.06 over omega 1.20-1.70 (26 points,
+    400 + 64 periods): P2, chaos from 1.24 to 1.52, unresolved points to
+    1.64, P2 again. One band, its onset and exit refined inside the grid
+    steps where chaos begins and ends, nothing located inside it."""
+    spec = yaml.safe_load((Path(__file__).resolve().parents[2] / "studies" / "damping_fine.yaml").read_text())
+    spec.pop("output", None)
+    spec["model"]["xi_p"] = 0.06
+    spec["sweep"] = {"omega": {"start": 1.20, "stop": 1.70, "num": 26}}
+    ds = run(spec)
+    summary = ds.attrs["summary"]
+    chaotic = ds.omega.values[ds.motion.values == "CH"]
+    assert chaotic.min() == np.float64(1.24) and abs(chaotic.max() - 1.52) < 1e-12 and len(chaotic) == 15
+    (band,) = summary["chaotic_bands"]
+    assert 1.22 < band["omega_start"] < 1.24 and 1.52 < band["omega_end"] < 1.54
+    assert band["points"] == 15 and band["windows"] == []
+    onset = [r for r in summary["bifurcations"] if r["kind"] == "chaos_onset"]
+    exit_ = [r for r in summary["bifurcations"] if r["kind"] == "chaos_exit"]
+    assert len(onset) == len(exit_) == 1
+    assert onset[0]["omega"] == band["omega_start"] and exit_[0]["omega"] == band["omega_end"]
+    for edge in onset + exit_:
+        assert edge["refined"] and edge["omega_hi"] - edge["omega_lo"] < 1e-4
+    assert onset[0]["to"] == "CH" and exit_[0]["from"] == "CH"
+    inside = [r for r in summary["bifurcations"] if band["omega_start"] < r["omega"] < band["omega_end"]]
+    assert inside == []

@@ -214,7 +214,8 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
         kinds.type_kinds(study, brackets, base_row, records)
-    kinds.doubling_growth(brackets, records, detected, m.refined_points)
+    kinds.doubling_growth(brackets, records, detected, m.refined_points,
+                          atol=study.analysis.period_atol, rtol=study.analysis.period_rtol)
     band_list = []
     for key, line_key, _ in lines:
         mine = [r for br, r in zip(brackets, records) if br.line == key]

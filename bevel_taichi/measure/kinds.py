@@ -26,8 +26,8 @@ not typed (no periodic orbit on one side, or not a stability change).
 Every refined doubling (either direction, with or without ``floquet``)
 also gets ``evidence["splitting"]`` (:func:`doubling_growth`): the P2n
 orbit's splitting at the points the refinement integrated on the doubled
-side, and its fit to split = c |omega - omega_c|^(1/2), the growth of a
-smooth supercritical flip.
+side (those resolved by the samples), and its fit to
+split = c |omega - omega_c|^(1/2), the growth of a smooth supercritical flip.
 """
 
 from __future__ import annotations
@@ -132,15 +132,23 @@ def _extent(br: bif.Bracket, detected: list[bif.Bracket]) -> tuple[float, float]
     return lo, hi
 
 
+#: Sample accuracies a splitting must exceed to be a resolved doubled orbit
+#: (the period test's margin): below it the samples are a P1 with a flip
+#: transient not yet decayed.
+RESOLVED = 10.0
+
+
 def doubling_growth(brackets: list[bif.Bracket], records: list[dict], detected: list[bif.Bracket],
-                    refined_points: list[tuple]) -> None:
+                    refined_points: list[tuple], atol: float = 0.0, rtol: float = 0.0) -> None:
     """Add the splitting growth to every doubling record's ``evidence``
     (in place): the splittings of the P2n points the refinement integrated
     inside the grid bracket on the doubled side, and their fit
     (:func:`bevel_taichi.analysis.kinds.splitting_growth`), under
-    ``evidence["splitting"]``. ``detected``: the brackets before refinement,
-    ``refined_points``: (line, omega, motion, splitting) of the refinement's
-    points."""
+    ``evidence["splitting"]``; ``unresolved`` counts the points left out, whose
+    splitting is within :data:`RESOLVED` accuracies of the samples
+    (``atol + rtol * split``, the period test's). ``detected``: the
+    brackets before refinement, ``refined_points``: (line, omega, motion,
+    splitting) of the refinement's points."""
     for br, rec in zip(brackets, records):
         doubled = _doubled_side(br)
         if rec["kind"] not in ("period_doubling", "inverse_period_doubling") or doubled is None \
@@ -152,8 +160,10 @@ def doubling_growth(brackets: list[bif.Bracket], records: list[dict], detected: 
         found = {w: x for line, w, motion, x in refined_points
                  if line == br.line and motion == doubled.motion and elo <= w <= ehi
                  and (w > mid) == above}
-        omegas = np.array(sorted(found))
-        growth = splitting_growth(omegas, np.array([found[w] for w in omegas]), mid, (lo, hi))
+        resolved = {w: x for w, x in found.items() if x > RESOLVED * (atol + rtol * x)}
+        omegas = np.array(sorted(resolved))
+        growth = splitting_growth(omegas, np.array([resolved[w] for w in omegas]), mid, (lo, hi))
+        growth["unresolved"] = len(found) - len(resolved)
         said = (f"splitting ~ |omega - omega_c|^{growth['exponent']:.3f}" if "exponent" in growth
                 else "splitting: not enough points")
         evidence = rec.setdefault("evidence", {"reading": "label change", "smooth": None})

@@ -85,17 +85,32 @@ def test_refined_logistic_flip_grows_like_a_square_root():
     assert records[0]["evidence"]["splitting"]["fit"] == "not enough points"
 
 
-def test_gear_flip_carries_the_splittings_on_its_p2_side(located):
-    """The P2 -> P1 near 1.677 (seed_baseline, 400 + 64 periods): the
-    splittings the refinement measured on the P2 side, below the point and
-    inside its grid bracket, shrink towards it; the nearest are a few times
-    period_atol (2e-6), so the fitted exponent falls short of 1/2: within
-    about 5e-3 of the located point the P2 samples are still the flip
-    mode's transient (docs/analysis.md)."""
+def test_gear_flip_after_400_periods_has_no_resolved_splitting_near_it(located):
+    """The P2 -> P1 near 1.677 (seed_baseline, 400 + 64 periods): of the P2
+    points the refinement integrated below it, all but the two farthest
+    split by less than 10 sample accuracies (2e-5): a P1 whose flip
+    transient has not decayed, so no growth law is fitted."""
     (rec,) = [r for r in located if r["kind"] == "inverse_period_doubling"]
     growth = rec["evidence"]["splitting"]
-    omegas, split = np.array(growth["points"]).T
-    assert len(omegas) >= 3 and (omegas < rec["omega"]).all() and (omegas >= 1.67).all()
-    assert split[0] < 1e-5 and split[-1] > 2 * split[0]
-    assert abs(growth["omega_c"] - rec["omega"]) <= rec["omega_hi"] - rec["omega_lo"]
-    assert 0.0 < growth["exponent"] < 0.4 and not growth["supercritical"] and growth["c"] > 0
+    assert growth["fit"] == "not enough points" and growth["unresolved"] >= 10
+    assert all(w < rec["omega"] and s > 2e-5 for w, s in growth["points"])
+    assert "splitting: not enough points" in rec["evidence"]["reading"]
+
+
+def test_gear_flip_with_a_long_transient_is_born_with_a_finite_splitting():
+    """With 4000 transient periods the flip moves to about 1.6655 and the P2
+    side is resolved: its splitting is 6.6e-3 within 5e-4 of the point, not
+    a square root growing from zero (a discontinuous doubling), although the
+    P1 orbit's multiplier nears -1 (-0.986)."""
+    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
+    for key in ("output", "calibrate"):
+        spec.pop(key, None)
+    spec["sweep"] = {"omega": {"start": 1.655, "stop": 1.675, "num": 5}}
+    spec["integration"]["transient_periods"] = 4000
+    spec["analysis"] = {"floquet": True}
+    (rec,) = [r for r in run(spec).attrs["summary"]["bifurcations"] if r["kind"] == "inverse_period_doubling"]
+    assert 1.665 < rec["omega"] < 1.666
+    growth = rec["evidence"]["splitting"]
+    assert len(growth["points"]) >= 3 and growth["unresolved"] == 0
+    assert all(w < rec["omega"] and s > 5e-3 for w, s in growth["points"])
+    assert growth["exponent"] < 0.15 and not growth["supercritical"]

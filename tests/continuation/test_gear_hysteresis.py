@@ -49,9 +49,12 @@ def test_jumps_lie_within_one_grid_step_inside_the_folds(sweep, folds):
     (loop,) = sweep["hysteresis"]
     low, high = folds
     assert low.p < high.p and low.converged and high.converged
-    # each jump is the middle of the grid step it happens in: that step holds the fold
-    assert abs(loop["jump_down"] - low.p) <= step / 2 + 1e-12
-    assert abs(loop["jump_up"] - high.p) <= step / 2 + 1e-12
+    # each jump is the middle of the grid step it happens in; the last point
+    # each sweep keeps on its branch lies within one grid step inside the fold
+    last_high_down = loop["jump_down"] + step / 2       # down sweep, still on the large orbit
+    last_low_up = loop["jump_up"] - step / 2            # up sweep, still on the small orbit
+    assert low.p <= last_high_down + 1e-12 < low.p + step
+    assert high.p - step < last_low_up - 1e-12 <= high.p
     assert 0.72 < low.p < 0.722 and 0.771 < high.p < 0.774
 
 

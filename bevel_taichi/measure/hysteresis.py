@@ -27,9 +27,11 @@ ordinary loop), ``jump_down`` where the down sweep jumps. Each jump lies in
 the grid step just outside the interval; it is the located point of that
 sweep there (a refined record of its line) when there is one, else the
 middle of that grid step. ``omega_lo`` and ``omega_hi`` are the jumps at
-the lower and upper ends (None where the interval reaches a line end or
-no sweep changes there). :func:`type_folds` then types every ``jump``
-record at an end as a ``fold``, with the interval as evidence.
+the lower and upper ends; where no jump is seen at an end (the interval
+reaches a line end, or the sweeps do not agree again just beyond it) they
+are the interval's outermost differing point there, and that sweep's jump
+is None. :func:`type_folds` then types every ``jump`` record at an end as a
+``fold``, with the interval as evidence.
 """
 
 from __future__ import annotations
@@ -132,7 +134,8 @@ def entries(omegas, loops_: list[dict], records: list[dict], line_key: dict) -> 
     w = np.asarray(omegas, float)
     out = []
     for loop in loops_:
-        jumps, at = {"up": None, "down": None}, {"lower": None, "upper": None}
+        jumps = {"up": None, "down": None}
+        at = {"lower": float(w[loop["first"]]), "upper": float(w[loop["last"]])}   # no jump seen there
         for end in ("lower", "upper"):
             if loop[end] is None:
                 continue
@@ -159,7 +162,7 @@ def type_folds(records: list[dict], loop_entries: list[dict], line_key: dict) ->
             if not any(lo <= rec["omega"] <= hi for lo, hi in loop["_steps"]):
                 continue
             span = [loop["omega_lo"], loop["omega_hi"]]
-            said = f"an end of the hysteresis loop [{_num(span[0])}, {_num(span[1])}] of the two sweeps"
+            said = f"an end of the hysteresis loop [{span[0]:.6g}, {span[1]:.6g}] of the two sweeps"
             evidence = rec.setdefault("evidence", {"reading": "label change", "smooth": None})
             evidence["hysteresis"] = span
             evidence["reading"] = said if rec["kind"] == "jump" and "multipliers_before" not in evidence \
@@ -167,9 +170,6 @@ def type_folds(records: list[dict], loop_entries: list[dict], line_key: dict) ->
             rec["kind"] = "fold"
             break
 
-
-def _num(x) -> str:
-    return "open" if x is None else f"{x:.6g}"
 
 
 def hysteresis(study, lines, omega, motion, x_n_min, x_n_max, records: list[dict]) -> list[dict]:

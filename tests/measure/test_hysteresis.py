@@ -96,4 +96,5 @@ def test_loop_reaching_a_line_end_has_an_open_end():
                        {k: v[cut] for k, v in down.items()}, **TOL)
     assert loop["upper"] is None and loop["lower"][0] == "down"
     (entry,) = hy.entries(OMEGAS[cut], [loop], [], {})
-    assert entry["omega_hi"] is None and entry["jump_up"] is None and entry["jump_down"] == pytest.approx(1.155)
+    assert entry["omega_hi"] == pytest.approx(1.2) and entry["jump_up"] is None   # the line's end
+    assert entry["omega_lo"] == entry["jump_down"] == pytest.approx(1.155)

@@ -28,6 +28,7 @@ from .errors import InputError
 from .grid import Grid
 from .layout import STATS_FIELDS, lyap_block_periods
 from .measure import measure_run
+from .measure.hysteresis import hysteresis_of_run
 
 def _progress_bar(total: int, initial: int, quiet: bool, label: str):
     if quiet:
@@ -289,6 +290,8 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     raw = cs.load() if cs is not None else memory
     run = _assemble(grid, raw, done, lyapunov, time.perf_counter() - t0)
     variables, extra = measure_run(study, grid, run) if analysis else ({}, {})
+    if analysis:
+        extra["hysteresis"] = hysteresis_of_run(study, grid, run, variables["motion"], extra["bifurcations"])
     if analysis and study.expect is not None:
         extra["expect"] = regression.summary_rows(study, extra["bifurcations"])
     extra["executor"] = kind

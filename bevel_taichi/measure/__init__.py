@@ -17,7 +17,7 @@ from collections.abc import Callable, Hashable, Sequence
 import numpy as np
 
 from .. import engine, model
-from . import bands, classification, hysteresis, kinds, switching
+from . import bands, classification, kinds, switching
 from ..analysis import bifurcations as bif
 from ..analysis import floquet, impact_regime
 from ..analysis.kinds import splitting
@@ -197,8 +197,9 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     inside (``unresolved_transitions``: no point to locate) and switches
     between coexisting attractors (``attractor_switches``, :mod:`.switching`),
     attach from-side Floquet data, type the kinds by the multipliers and
-    add the splitting growth of every doubling (:mod:`.kinds`). Returns ((key, record) per located point, band records
-    with their line key under ``"_key"``, {name: [(key, record)]} set aside)."""
+    add the splitting growth of every doubling (:mod:`.kinds`). Returns
+    ((key, record) per located point, band records with their line key
+    under ``"_key"``, {name: [(key, record)]} set aside)."""
     groups: dict = {}
     line_bands, names = {}, {}
     for key, line_key, points in lines:
@@ -288,13 +289,10 @@ def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
         variables.update(floquet_of(study, params, run.final_state, period))
     lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []
     located, band_list, aside = locate_bifurcations(study, lines, params, points)
-    loops = hysteresis.hysteresis(study, lines, params[:, _OMEGA], motion, stat(raw["stats"], "x_n_min"),
-                                  stat(raw["stats"], "x_n_max"), located)
     summary = {
         "motion_counts": {str(k): int(v) for k, v in zip(*np.unique(motion, return_counts=True))},
         "bifurcations": located,
         "chaotic_bands": band_list,
-        "hysteresis": loops,
         **aside,
         "spectra": spectra(study),
         "analysis_seconds": time.perf_counter() - t0,

@@ -38,7 +38,9 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import model
 from ..analysis import bifurcations as bif
+from ..layout import stat
 
 #: Accuracies of the samples by which two periodic orbits' x_n ranges must
 #: differ to be different orbits (the period test's margin).
@@ -198,3 +200,12 @@ def hysteresis(study, lines, omega, motion, x_n_min, x_n_max, records: list[dict
         type_folds(mine, found, line_key)
         out += found
     return [{k: v for k, v in e.items() if k != "_steps"} for e in out]
+
+
+def hysteresis_of_run(study, grid, run, motion, records: list[dict]) -> list[dict]:
+    """:func:`hysteresis` of a finished, measured run: its grid's omega lines,
+    the deciding windows' x_n range (``run.stats``), ``motion`` per grid
+    point and the located points (``records``, typed in place)."""
+    lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []
+    return hysteresis(study, lines, grid.parameters()[:, model.PARAM_INDEX["omega"]], motion,
+                      stat(run.stats, "x_n_min"), stat(run.stats, "x_n_max"), records)

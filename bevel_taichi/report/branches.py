@@ -147,7 +147,7 @@ def render_alone(out: Path) -> Path:
     """Write OUT/report.html as the continuation section alone (OUT holds
     no sweep results); InputError when OUT holds no continuation either."""
     from .environment import environment
-    from .render import REPORT, _Figures, _not_ours, _write_figures
+    from .render import REPORT, _Figures, _not_ours, _write_figures, figure_paths
 
     figs = _Figures()
     ctx = section(out, figs.add)
@@ -158,12 +158,12 @@ def render_alone(out: Path) -> Path:
     html = environment().get_template(ALONE_TEMPLATE).render(
         {"study": found[0]["study"], "continuation": ctx, "version": __version__,
          "rendered": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")})
-    theirs = _not_ours(out, [REPORT] + [f"figures/{name}.png" for name in figs.png])
+    theirs = _not_ours(out, [REPORT] + figure_paths(figs.files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
                          f"replace: move them away and render again")
     try:
-        _write_figures(out, figs.png)
+        _write_figures(out, figs.files)
         store.claim(out, REPORT, by="report")
         write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:

@@ -31,14 +31,36 @@ from ..model import SYMBOLS
 #: Okabe & Ito (2008): blue, vermillion, bluish green, reddish purple,
 #: orange, sky blue, yellow, black; distinguishable under colour-vision deficiency.
 OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
-#: Continuation branches: up and down in two colours; "" is a run with one direction.
-DIRECTION_COLOURS = {"up": OKABE_ITO[0], "down": OKABE_ITO[1], "": "#1a1a1a"}
-DIVERGED_COLOUR = OKABE_ITO[3]
-#: Motion classes on maps: P1..P4 each, every longer period as one group
-#: (eight groups: one palette colour each), then other labels in grey.
-_PERIODIC_COLOURS = (OKABE_ITO[0], OKABE_ITO[5], OKABE_ITO[2], OKABE_ITO[6])
-_LONG_PERIOD_COLOUR = OKABE_ITO[4]
-_CLASS_COLOURS = {"QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "DIV": OKABE_ITO[7], "FAIL": OKABE_ITO[7]}
+#: The motion-class palette of every figure, in legend order: one colour per
+#: group of classes (:func:`motion_group`). Every periodic group, QP and CH
+#: take an Okabe-Ito colour; unresolved points are neutral grey and failed
+#: ones black, so the eye reads them as "no answer" rather than as a regime.
+MOTION_PALETTE = {"P1": OKABE_ITO[0], "P2": OKABE_ITO[5], "P3": OKABE_ITO[2], "P4+": OKABE_ITO[4],
+                  "QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "UN": "#9a9a9a", "DIV/FAIL": OKABE_ITO[7]}
+#: Impact regimes (results variable ``impact``): three grey levels, told apart
+#: by lightness alone, so the band under a diagram never competes with the
+#: motion colours above it.
+IMPACT_PALETTE = {"no_impact": "#f0f0f0", "single_sided": "#a8a8a8", "double_sided": "#3a3a3a"}
+IMPACT_LABELS = {"no_impact": "no impact", "single_sided": "single-sided impacts",
+                 "double_sided": "double-sided impacts"}
+#: A continuation run both ways: up as filled markers and solid lines, down as
+#: rings and dashed lines (colour stays the motion class); "" is one direction.
+DIRECTION_STYLES = {"up": {"filled": True, "ls": "-"}, "down": {"filled": False, "ls": "--"},
+                    "": {"filled": True, "ls": "-"}}
+#: Marker of each kind of located point (summary ``bifurcations``); any other
+#: kind takes DEFAULT_KIND_MARKER.
+KIND_MARKERS = {"grazing": "^", "double_sided_onset": "v", "jump": "X", "period_doubling": "D",
+                "inverse_period_doubling": "d", "chaos_onset": ">", "chaos_exit": "<",
+                "period_change": "o", "fold": "s", "neimark_sacker": "*"}
+DEFAULT_KIND_MARKER = "P"
+#: The same symbols as text, for the located-points table beside the figures.
+KIND_GLYPHS = {"grazing": "▲", "double_sided_onset": "▼", "jump": "✖", "period_doubling": "◆",
+               "inverse_period_doubling": "♦", "chaos_onset": "▶", "chaos_exit": "◀", "period_change": "●",
+               "fold": "■", "neimark_sacker": "★"}
+#: Shading of chaotic bands (the CH colour, faint) and of hysteresis intervals (hatched).
+BAND_COLOUR, BAND_ALPHA = MOTION_PALETTE["CH"], 0.12
+HYSTERESIS_HATCH, HYSTERESIS_COLOUR = "////", "#8a8a8a"
+DIVERGED_COLOUR = OKABE_ITO[7]
 #: Bifurcation marks: their numbers sit in a strip above the panel (ticks of
 #: a secondary x axis at the top), one style on every panel; a number closer
 #: than LABEL_GAP (fraction of the x range) to the previous one is left out
@@ -62,6 +84,7 @@ STYLE = {
     "axes.spines.top": False, "axes.spines.right": False,
     "lines.linewidth": 1.1, "legend.frameon": False,
     "savefig.dpi": DPI, "figure.dpi": DPI, "image.cmap": "cividis",
+    "svg.hashsalt": "bevel-taichi",   # the same figure gives the same SVG (ids do not change)
 }
 
 
@@ -73,6 +96,8 @@ class Line:
     isel: dict                     # {axis: index} selecting it in the Dataset
     values: dict                   # {axis: value}
     marks: tuple = field(default=())   # summary bifurcations on this line, each with "n"
+    bands: tuple = field(default=())   # summary chaotic bands on this line
+    hysteresis: tuple = field(default=())   # summary hysteresis intervals on this line
 
 
 def label(name: str, unit: str = " (dimensionless)") -> str:
@@ -97,6 +122,38 @@ def png(fig: Figure) -> bytes:
     return buf.getvalue()
 
 
+def svg(fig: Figure) -> bytes:
+    """SVG bytes of ``fig``: text as paths (no font needed to view it), dense
+    point clouds embedded as raster images (see ``rasterized`` in the figure
+    functions), no date and no URL in the metadata, so one figure gives one file."""
+    buf = io.BytesIO()
+    with mpl.rc_context({"svg.hashsalt": STYLE["svg.hashsalt"]}):
+        fig.savefig(buf, format="svg", metadata={"Creator": "bevel-taichi", "Date": None, "Format": None,
+                                                 "Type": None})
+    return buf.getvalue()
+
+
+def mark_links(fig: Figure, pad: float = 3.0) -> list[dict]:
+    """Where the located points' numbers sit on a drawn ``fig`` (call after
+    :func:`png`): per number on a MARK_STRIP axis, {"n", "left", "top",
+    "width", "height"} in percent of the figure's width and height, the box
+    grown by ``pad`` pixels, so the page can lay a link over each number."""
+    renderer = fig.canvas.get_renderer()
+    width, height = fig.bbox.width, fig.bbox.height
+    links = []
+    for ax in fig.axes:
+        for strip in (c for c in ax.child_axes if c.get_gid() == MARK_STRIP):
+            for text in strip.get_xticklabels():
+                if not text.get_text().isdigit():
+                    continue
+                box = text.get_window_extent(renderer)
+                links.append({"n": int(text.get_text()),
+                              "left": 100 * (box.x0 - pad) / width, "top": 100 * (1 - (box.y1 + pad) / height),
+                              "width": 100 * (box.width + 2 * pad) / width,
+                              "height": 100 * (box.height + 2 * pad) / height})
+    return links
+
+
 def directions(ds) -> list[tuple[str, dict]]:
     """(name, isel) of each continuation direction; one unnamed entry without one."""
     if "direction" not in ds.dims:
@@ -111,145 +168,53 @@ def _figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, sharey=F
     return fig, axes
 
 
-def _mark_diverged(ax, xs, diverged, colour) -> bool:
-    hit = np.asarray(diverged, bool)
-    if hit.any():
-        ax.plot(xs[hit], np.full(hit.sum(), 0.03), ls="none", marker="x", ms=4, mew=1,
-                color=colour, transform=ax.get_xaxis_transform(), clip_on=False)
-    return bool(hit.any())
-
-
-def _mark_bifurcations(ax, marks, xs, with_text: bool, by_direction: bool) -> None:
-    """Dashed line and shaded bracket per mark; with ``with_text``, the marks'
-    numbers (as in the report's table) as tick labels of a secondary x axis
-    along the top edge, so no label covers the data."""
-    gap, last = LABEL_GAP * float(np.ptp(xs) or 1.0), -np.inf
-    ticks, texts, colours = [], [], []
-    for m in sorted(marks, key=lambda m: m["omega"]):
-        colour = DIRECTION_COLOURS.get(m.get("direction") or "", DIRECTION_COLOURS[""]) if by_direction \
-            else DIRECTION_COLOURS[""]
-        if m.get("omega_lo") is not None and m.get("omega_hi") is not None:
-            ax.axvspan(m["omega_lo"], m["omega_hi"], color="#999999", alpha=0.25, lw=0)
-        ax.axvline(m["omega"], color=colour, ls="--", lw=0.6, alpha=0.8)
-        if with_text and m["omega"] - last >= gap:
-            last = m["omega"]
-            ticks.append(m["omega"]), texts.append(str(m["n"])), colours.append(colour)
-    if ticks:
-        strip = ax.secondary_xaxis("top")
-        strip.set_gid(MARK_STRIP)
-        strip.set_xticks(ticks, texts)
-        strip.tick_params(axis="x", length=2, pad=1, labelsize=MARK_LABEL_SIZE)
-        for text, colour in zip(strip.get_xticklabels(), colours):
-            text.set_color(colour)
-
-
-def _robust_ylim(ax, xs, y) -> bool:
-    """Keep a few wild samples (a trajectory near divergence) from flattening
-    the panel: clip the y range to the bulk of ``y`` (rows: xs) and flag the
-    x values with samples beyond it by triangles on the panel edge."""
-    finite = y[np.isfinite(y)]
-    if finite.size < 2:
-        return False
-    q1, q99 = np.quantile(finite, [0.01, 0.99])
-    spread = (q99 - q1) or max(abs(q99), 1.0) * 0.05
-    lo, hi = max(finite.min(), q1 - OUTLIER_SPREADS * spread), min(finite.max(), q99 + OUTLIER_SPREADS * spread)
-    if lo <= finite.min() and hi >= finite.max():
-        return False
-    pad = 0.05 * (hi - lo)
-    ax.set_ylim(lo - pad, hi + pad)
-    ok = np.isfinite(y)
-    above, below = np.where(ok, y, -np.inf).max(axis=1) > hi, np.where(ok, y, np.inf).min(axis=1) < lo
-    for beyond, edge, marker in ((above, 1.0, "^"), (below, 0.0, "v")):
-        if beyond.any():
-            ax.plot(xs[beyond], np.full(beyond.sum(), edge), ls="none", marker=marker, ms=4,
-                    color="#666666", transform=ax.get_xaxis_transform(), clip_on=False)
-    return True
-
-
-@_styled
-def bifurcation(ds, var: str, x: str, lines: list[Line]) -> Figure:
-    """Poincaré samples of ``var`` against ``x``, one panel per line on one x
-    axis; up and down branches in two colours; an lle panel under each
-    diagram when the results hold ``lle``; diverged points as crosses on the
-    x axis; summary bifurcations as dashed lines over their bracket."""
-    has_lle = "lle" in ds
-    per = 2 if has_lle else 1
-    fig, axes = _figure(per * len(lines), height=1.9 if has_lle else 2.5,
-                        ratios=[3, 1] * len(lines) if has_lle else None)
-    xs = ds[x].values
-    size = float(np.clip(300.0 / xs.size, 1.0, 3.0))   # thin markers for dense sweeps
-    by_direction = "direction" in ds.dims
-    handles = {}
-    for i, line in enumerate(lines):
-        ax = axes[per * i, 0]
-        sub = ds.isel(line.isel)
-        clouds, lles = [], []
-        for k, (name, sel) in enumerate(directions(ds)):
-            colour = DIRECTION_COLOURS[name]
-            y = sub[f"poincare_{var}"].isel(sel).transpose(x, "sample").values
-            clouds.append(y)
-            xx = np.broadcast_to(xs[:, None], y.shape)
-            # the second branch is drawn smaller, so the first shows around it where they agree
-            ax.plot(xx.ravel(), y.ravel(), ls="none", marker="o", ms=size * (0.5 if k else 1.0), mew=0,
-                    alpha=0.8, color=colour, rasterized=True)
-            if name:
-                handles[name] = Line2D([], [], ls="none", marker="o", ms=4, color=colour, label=f"{name} sweep")
-            if _mark_diverged(ax, xs, sub["failed"].isel(sel).values, DIVERGED_COLOUR):
-                handles["diverged"] = Line2D([], [], ls="none", marker="x", color=DIVERGED_COLOUR, label="failed")
-            if has_lle:
-                lles.append(sub["lle"].isel(sel).values[:, None])
-                axes[per * i + 1, 0].plot(xs, lles[-1][:, 0], color=colour, lw=0.9)
-        if _robust_ylim(ax, xs, np.concatenate(clouds, axis=1)):
-            handles["clipped"] = Line2D([], [], ls="none", marker="^", ms=4, color="#666666",
-                                        label="samples beyond the range shown")
-        _mark_bifurcations(ax, line.marks, xs, with_text=True, by_direction=by_direction)
-        if line.marks:
-            handles["bifurcation"] = Line2D([], [], ls="--", lw=0.6, color="#1a1a1a",
-                                            label="bifurcation, numbered above as in the table (bracket shaded)")
-        ax.set_ylabel(f"{SYMBOLS.get(var, var)}(kT)")
-        if line.label:
-            ax.set_title(line.label, loc="left", fontweight="bold")
-        if has_lle:
-            lax = axes[per * i + 1, 0]
-            lax.axhline(0.0, color="#666666", lw=0.6)
-            _robust_ylim(lax, xs, np.concatenate(lles, axis=1))
-            _mark_bifurcations(lax, line.marks, xs, with_text=False, by_direction=by_direction)
-            lax.set_ylabel("λ₁")
-    axes[-1, 0].set_xlabel(label(x))
-    if handles:
-        fig.legend(handles=list(handles.values()), loc="outside upper right", ncols=len(handles))
-    return fig
-
-
 def _period(cls: str) -> int | None:
     m = re.fullmatch(r"P(\d+)", cls)
     return int(m.group(1)) if m else None
 
 
+def motion_group(cls) -> str:
+    """The palette group of a motion class: P1, P2, P3, P4+ (every longer
+    period), QP, CH, UN; DIV, FAIL and an empty label (a failed point) are
+    DIV/FAIL; any other label counts as unresolved."""
+    cls = str(cls)
+    n = _period(cls)
+    if n is not None and n >= 1:
+        return f"P{n}" if n <= 3 else "P4+"
+    if cls in ("QP", "CH", "UN"):
+        return cls
+    return "DIV/FAIL" if cls in ("DIV", "FAIL", "") else "UN"
+
+
 def motion_groups(classes) -> dict[str, tuple[str, list[str]]]:
-    """Map colour groups of motion classes: {group label: (colour, classes)},
-    in legend order: P1..P4 each, then all longer periods as one group
-    ("P5–P24"), QP, CH, DIV, then any other label in grey."""
-    order = list(_CLASS_COLOURS)
-    names = sorted(set(map(str, classes)),
-                   key=lambda c: (_period(c) is None, _period(c) or 0, order.index(c) if c in order else len(order), c))
-    short = [c for c in names if (_period(c) or 0) in range(1, len(_PERIODIC_COLOURS) + 1)]
-    long = [c for c in names if (_period(c) or 0) > len(_PERIODIC_COLOURS)]
-    out = {c: (_PERIODIC_COLOURS[_period(c) - 1], [c]) for c in short}
-    if long:
-        out[long[0] if len(long) == 1 else f"{long[0]}–{long[-1]}"] = (_LONG_PERIOD_COLOUR, long)
-    out.update({c: (_CLASS_COLOURS.get(c, "#999999"), [c]) for c in names if _period(c) is None})
-    return out
+    """The palette groups present among ``classes``: {group: (colour, the
+    classes in it, sorted)}, in legend order (:data:`MOTION_PALETTE`)."""
+    members: dict[str, set] = {}
+    values = classes if isinstance(classes, (set, frozenset, list, tuple)) else np.asarray(classes).ravel()
+    for c in {str(c) for c in values}:
+        members.setdefault(motion_group(c), set()).add(c)
+    return {g: (colour, sorted(members[g], key=lambda c: (_period(c) or 0, c)))
+            for g, colour in MOTION_PALETTE.items() if g in members}
+
+
+def group_label(group: str, classes: list[str]) -> str:
+    """Legend text of a palette group: ``P4+ (P4, P8)`` names the periods it holds."""
+    return f"{group} ({', '.join(classes)})" if group in ("P4+", "DIV/FAIL") else group
+
+
+def motion_handles(classes) -> list[Patch]:
+    """Legend patches of the palette groups present among ``classes``."""
+    return [Patch(color=colour, label=group_label(g, members)) for g, (colour, members) in motion_groups(classes).items()]
 
 
 def _motion_map(ax, xs, ys, classes) -> list[Patch]:
-    groups = motion_groups(classes.ravel())
-    group_of = {c: i for i, (_, members) in enumerate(groups.values()) for c in members}
-    index = np.vectorize(group_of.__getitem__)(classes)
+    groups = motion_groups(classes)
+    index_of = {g: i for i, g in enumerate(groups)}
+    index = np.vectorize(lambda c: index_of[motion_group(c)])(classes)
     norm = BoundaryNorm(np.arange(len(groups) + 1) - 0.5, len(groups))
     ax.pcolormesh(xs, ys, index.T, cmap=ListedColormap([c for c, _ in groups.values()]), norm=norm,
                   shading="nearest", rasterized=True)
-    return [Patch(color=colour, label=name) for name, (colour, _) in groups.items()]
+    return motion_handles(classes)
 
 
 @_styled

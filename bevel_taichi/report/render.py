@@ -47,6 +47,7 @@ from __future__ import annotations
 import itertools
 import json
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -57,7 +58,7 @@ from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import branches, figures, tables
+from . import branches, diagram, figures, tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
 REPORT = "report.html"
@@ -75,16 +76,34 @@ _POINT_FACTS = (("motion", "motion {}"), ("lle", "λ₁ = {}"), ("kaplan_yorke",
 
 # --- context ------------------------------------------------------------------
 
-def _lines(ds, x: str, axes: list[str], marks: list[dict]) -> list[figures.Line]:
-    """Every combination of the axes other than ``x``, each with its marks."""
+def _on_line(entry: dict, values: dict) -> bool:
+    """Whether a summary entry names the line of ``values`` (other-axis values)."""
+    return all(np.isclose(entry[a], v) for a, v in values.items() if a in entry)
+
+
+def _lines(ds, x: str, axes: list[str], summary: dict) -> list[figures.Line]:
+    """Every combination of the axes other than ``x``, each with its located
+    points (numbered as in the table), chaotic bands and hysteresis intervals
+    when ``x`` is omega (what the summary locates along)."""
     others = [a for a in axes if a != x]
+    along = x == "omega"
+    marks = numbered(summary) if along else []
+    bands = tables.chaotic_band_entries(summary) if along else []
+    loops = [h for h in summary.get("hysteresis") or [] if along and isinstance(h, dict)]
     out = []
     for index in itertools.product(*(range(ds.sizes[a]) for a in others)):
         values = {a: float(ds[a].values[i]) for a, i in zip(others, index)}
-        own = tuple(m for m in marks if m.get("omega") is not None
-                    and all(np.isclose(m[a], v) for a, v in values.items() if a in m))
-        out.append(figures.Line(tables.values_label(values), dict(zip(others, index)), values, own))
+        out.append(figures.Line(tables.values_label(values), dict(zip(others, index)), values,
+                                tuple(m for m in marks if m.get("omega") is not None and _on_line(m, values)),
+                                tuple(b for b in bands if _on_line(b, values)),
+                                tuple(h for h in loops if _on_line(h, values))))
     return out
+
+
+def numbered(summary: dict) -> list[dict]:
+    """Summary ``bifurcations``, each with its number ``n`` (1, 2, ...) as
+    the table and the diagrams show it."""
+    return [{**m, "n": i + 1} for i, m in enumerate(summary.get("bifurcations") or [])]
 
 
 def _thin(items: list, k: int) -> list:
@@ -130,14 +149,23 @@ def _point_entries(out: Path, summary: dict) -> list[dict]:
 
 
 class _Figures:
-    """Figures of one render: PNG bytes by name, and the context entry of each."""
+    """Figures of one render: the bytes of every file (``<name>.png`` and
+    ``<name>.svg``) by file name, and the context entry of each figure."""
 
     def __init__(self):
-        self.png: dict[str, bytes] = {}
+        self.files: dict[str, bytes] = {}
+
+    @property
+    def png(self) -> dict[str, bytes]:
+        """PNG bytes by figure name."""
+        return {name[:-4]: data for name, data in self.files.items() if name.endswith(".png")}
 
     def add(self, name: str, fig, caption: str, alt: str) -> dict:
-        self.png[name] = figures.png(fig)
-        return {"name": name, "file": f"{FIGURES}/{name}.png", "src": self.png[name], "caption": caption, "alt": alt}
+        png = figures.png(fig)
+        links = figures.mark_links(fig)
+        self.files[f"{name}.png"], self.files[f"{name}.svg"] = png, figures.svg(fig)
+        return {"name": name, "file": f"{FIGURES}/{name}.png", "svg": f"{FIGURES}/{name}.svg", "src": png,
+                "caption": caption, "alt": alt, "links": links}
 
 
 def _maps(ds, x: str, others: list[str], figs: _Figures) -> list[dict]:
@@ -185,8 +213,28 @@ def _peak_dlf(ds, axes: list[str], f_g) -> dict | None:
     return {"value": float(dlf.max()), "where": tables.values_label({d: float(at[d].values[0]) for d in axes})}
 
 
+def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: _Figures) -> list[dict]:
+    """One bifurcation diagram per recorded variable, its number links titled."""
+    xsym, out = SYMBOLS.get(x, x), []
+    below = [what for var, what in (("impact", "the impact regime"), ("lle", "λ₁ ± 2 standard errors"),
+                                    ("k01", "the 0-1 test's K")) if var in diagram.strips(ds)]
+    caption = ("; under each: " + ", ".join(below)) if below else ""
+    marks = {m["n"]: m for line in shown for m in line.marks}
+    for v in (v for v in study.record if f"poincare_{v}" in ds):
+        f = figs.add(f"bifurcation_{v}", diagram.bifurcation(ds, v, x, shown),
+                     f"Bifurcation diagram: Poincaré samples of {SYMBOLS.get(v, v)} against {xsym}{thinned}, "
+                     f"coloured by motion class{caption}.", f"bifurcation diagram of {v} against {x}")
+        for link in f["links"]:
+            m = marks.get(link["n"], {})
+            link["title"] = f"{link['n']}: {(m.get('kind') or 'located point').replace('_', ' ')} at " \
+                            f"{SYMBOLS['omega']} = {num(m.get('omega'), 6)}"
+        out.append(f)
+    return out
+
+
 def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
-    """The template's context and the PNG of every figure, by name."""
+    """The template's context and the bytes of every figure file (PNG and
+    SVG), by file name."""
     try:
         study = load_study(json.loads(ds.attrs["spec"]))
     except (KeyError, ValueError) as exc:
@@ -194,8 +242,8 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     axes = list(study.axes)
     x = "omega" if "omega" in axes else axes[0]
     xsym = SYMBOLS.get(x, x)
-    marks = [{**m, "n": i + 1} for i, m in enumerate(summary.get("bifurcations") or [])]
-    lines = _lines(ds, x, axes, marks if x == "omega" else [])
+    marks = numbered(summary)
+    lines = _lines(ds, x, axes, summary)
     others = [a for a in axes if a != x]
     line_keys = others + (["direction"] if "direction" in ds.dims else [])
     dense = bool(others) and max(ds.sizes[a] for a in others) > MAP_THRESHOLD
@@ -205,25 +253,24 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
     figs = _Figures()
-    diagrams = [figs.add(f"bifurcation_{v}", figures.bifurcation(ds, v, x, shown),
-                         f"Bifurcation diagram: Poincaré samples of {SYMBOLS.get(v, v)} against {xsym}{thinned}"
-                         + ("; λ₁ (largest Lyapunov exponent) below each diagram" if "lle" in ds else ""),
-                         f"bifurcation diagram of {v} against {x}")
-                for v in study.record if f"poincare_{v}" in ds]
+    diagrams = _diagram_figures(ds, study, x, shown, thinned, figs)
     maps = _maps(ds, x, others, figs) if dense else []
     amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, [l.values.get("f_g", base_fg) for l in shown]),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
                          f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}", "amplitudes against omega")
+    peak_dlf = _peak_dlf(ds, axes, f_g)
     ctx = {
         "study": {"name": study.name, "description": study.description},
         "header": tables.header(out, ds, summary, study),
+        "overview": tables.overview(ds, summary, line_keys, peak_dlf),
         "spec": json.loads(ds.attrs["spec"]),
         "parameters": tables.parameters(study),
         "x": x,
         "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": _points(out, summary, figs, base_b),
         "effects": tables.axis_effects(ds, x, others, f_g),
-        "peak_dlf": _peak_dlf(ds, axes, f_g), "f_g": None if "f_g" in ds.dims else base_fg,
+        "peak_dlf": peak_dlf, "f_g": None if "f_g" in ds.dims else base_fg,
         "bifurcations": tables.fold(tables.by_line(marks, others)), "n_bifurcations": len(marks),
+        "kind_glyphs": figures.KIND_GLYPHS,
         "by_direction": "direction" in ds.dims,
         "show_line": bool(line_keys),
         "bands": tables.bands(summary, others), "set_aside": tables.set_aside(summary, others),
@@ -232,9 +279,9 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "continuation": branches.section(out, figs.add, ds),
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),
-        "has_lle": "lle" in ds, "has_motion": "motion" in ds,
+        "has_lle": "lle" in ds, "has_motion": "motion" in ds, "strips": diagram.strips(ds),
     }
-    return ctx, figs.png
+    return ctx, figs.files
 
 
 def _not_ours(out: Path, rels) -> list[str]:
@@ -243,13 +290,19 @@ def _not_ours(out: Path, rels) -> list[str]:
     return [rel for rel in rels if (out / rel).exists() and rel not in mine]
 
 
+def figure_paths(files) -> list[str]:
+    """The paths, relative to OUT, of the figure files named in ``files``."""
+    return [f"{FIGURES}/{name}" for name in files]
+
+
 def _write_figures(out: Path, files: dict[str, bytes]) -> None:
-    """Write ``out/figures/<name>.png`` for ``files`` and remove the figures
-    an earlier report wrote that this one does not: only files the marker
-    lists are replaced or removed, so figures a user put there stay."""
+    """Write ``out/figures/<file>`` for ``files`` ({"name.png": bytes,
+    "name.svg": bytes, ...}) and remove the figures an earlier report wrote
+    that this one does not: only files the marker lists are replaced or
+    removed, so figures a user put there stay."""
     folder = out / FIGURES
     folder.mkdir(exist_ok=True)
-    new = {f"{FIGURES}/{name}.png": data for name, data in files.items()}
+    new = dict(zip(figure_paths(files), files.values()))
     stale = sorted(rel for rel in store.owned(out, by="report") if rel.startswith(f"{FIGURES}/") and rel not in new)
     store.claim(out, *new, by="report")
     for rel, data in new.items():
@@ -257,6 +310,32 @@ def _write_figures(out: Path, files: dict[str, bytes]) -> None:
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
     store.disown(out, *stale)
+
+
+#: Where the table of contents goes in the rendered page, and what it lists:
+#: every ``<section id=...>`` with its first ``<h2>``, and under it every
+#: ``<h3 id=...>`` (a partial's section joins the contents by this shape alone).
+CONTENTS_SLOT = "<!-- contents -->"
+_HEADING = re.compile(r'<section id="([\w-]+)"[^>]*>\s*<h2[^>]*>(.*?)</h2>|<h3 id="([\w-]+)"[^>]*>(.*?)</h3>', re.S)
+
+
+def with_contents(html: str) -> str:
+    """``html`` with its table of contents at CONTENTS_SLOT: one link per
+    section, sub-sections nested; the headings' text is already escaped."""
+    items: list[list] = []
+    for m in _HEADING.finditer(html):
+        ident, title = (m.group(1), m.group(2)) if m.group(1) else (m.group(3), m.group(4))
+        text = " ".join(re.sub(r"<[^>]+>", "", title).split())
+        if m.group(1):
+            items.append([ident, text, []])
+        elif items:
+            items[-1][2].append((ident, text))
+    def link(ident: str, text: str) -> str:
+        return f'<a href="#{ident}">{text}</a>'
+    entries = "".join(f"<li>{link(i, t)}" + (f"<ol>{''.join(f'<li>{link(j, u)}</li>' for j, u in subs)}</ol>"
+                                              if subs else "") + "</li>" for i, t, subs in items)
+    return html.replace(CONTENTS_SLOT, f'<nav id="contents" aria-label="contents"><h2>Contents</h2>'
+                                       f'<ol>{entries}</ol></nav>', 1)
 
 
 def render_report(out_dir: str | os.PathLike) -> Path:
@@ -272,14 +351,14 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     if missing:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
     ds, summary = store.read(out)
-    ctx, pngs = context(out, ds, summary)
-    html = environment().get_template(TEMPLATE).render(ctx)
-    theirs = _not_ours(out, [REPORT] + [f"{FIGURES}/{name}.png" for name in pngs])
+    ctx, files = context(out, ds, summary)
+    html = with_contents(environment().get_template(TEMPLATE).render(ctx))
+    theirs = _not_ours(out, [REPORT] + figure_paths(files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
                          f"replace: move them away and render again")
     try:
-        _write_figures(out, pngs)
+        _write_figures(out, files)
         store.claim(out, REPORT, by="report")
         write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:

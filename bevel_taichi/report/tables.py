@@ -14,6 +14,7 @@ import numpy as np
 from .. import store
 from .._version import __version__
 from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
+from . import figures
 from .environment import axis_text, num, pct, rate, seconds
 
 #: At most this many failed points are listed one by one.
@@ -110,12 +111,65 @@ def by_line(marks: list[dict], others: list[str]) -> list[dict]:
     return [{"line": line, "rows": rows} for line, rows in groups.items()]
 
 
+def chaotic_band_entries(summary: dict) -> list[dict]:
+    """The summary's chaotic bands: ``chaotic_bands``, else the entries of
+    kind chaotic_band in ``bands``."""
+    found = summary.get("chaotic_bands") or [b for b in summary.get("bands") or []
+                                             if isinstance(b, dict) and b.get("kind") == "chaotic_band"]
+    return [b for b in found if isinstance(b, dict)]
+
+
 def bands(summary: dict, others: list[str]) -> list[dict]:
-    """Chaotic bands (summary ``chaotic_bands``): each with its line label,
-    its edges and its periodic windows."""
+    """Chaotic bands (:func:`chaotic_band_entries`): each with its line
+    label, its edges and its periodic windows."""
     return [{"line": values_label({a: b[a] for a in others if a in b}), "start": b.get("omega_start"),
              "end": b.get("omega_end"), "windows": b.get("windows") or []}
-            for b in summary.get("chaotic_bands") or []]
+            for b in chaotic_band_entries(summary)]
+
+
+def _counts(values) -> dict[str, int]:
+    labels, counts = np.unique(np.asarray(values).astype(str).ravel(), return_counts=True)
+    return dict(zip(labels.tolist(), counts.tolist()))
+
+
+def _regimes(ds) -> dict:
+    """Motion classes by palette group and impact regimes, with their point counts."""
+    motion = []
+    if "motion" in ds:
+        counts = _counts(ds["motion"].values)
+        motion = [{"group": g, "colour": colour, "count": sum(counts[c] for c in members),
+                   "classes": [(c, counts[c]) for c in members]}
+                  for g, (colour, members) in figures.motion_groups(list(counts)).items()]
+    impact = []
+    if "impact" in ds:
+        counts = _counts(ds["impact"].values)
+        impact = [{"regime": figures.IMPACT_LABELS[r], "colour": colour, "count": counts[r]}
+                  for r, colour in figures.IMPACT_PALETTE.items() if r in counts]
+    return {"motion": motion, "n_classes": sum(len(g["classes"]) for g in motion), "impact": impact}
+
+
+def overview(ds, summary: dict, line_keys: list[str], peak_dlf: dict | None) -> dict:
+    """The summary box: regimes (motion classes and impact regimes, with
+    counts), chaotic bands, located points by kind, hysteresis and
+    multistability intervals per line (summary ``hysteresis`` and
+    ``multistable`` when present), and the largest dynamic load factor."""
+    def line(entry: dict) -> str:
+        return _line_label({k: entry[k] for k in line_keys if k in entry}) if line_keys else ""
+    kinds: dict[str, int] = {}
+    for m in summary.get("bifurcations") or []:
+        kinds[m.get("kind") or "—"] = kinds.get(m.get("kind") or "—", 0) + 1
+    return {
+        **_regimes(ds),
+        "bands": [{"line": line(b), "start": b.get("omega_start"), "end": b.get("omega_end"),
+                   "windows": len(b.get("windows") or [])} for b in chaotic_band_entries(summary)],
+        "kinds": [{"kind": k, "glyph": figures.KIND_GLYPHS.get(k, "✚"), "count": n} for k, n in kinds.items()],
+        "n_located": sum(kinds.values()),
+        "hysteresis": [{"line": line(h), "lo": h.get("omega_lo"), "hi": h.get("omega_hi")}
+                       for h in summary.get("hysteresis") or [] if isinstance(h, dict)],
+        "multistable": [{"line": line(m), "intervals": [iv for iv in m.get("intervals") or [] if len(iv) == 2]}
+                        for m in summary.get("multistable") or [] if isinstance(m, dict)],
+        "dlf": peak_dlf,
+    }
 
 
 def set_aside(summary: dict, others: list[str]) -> list[dict]:

@@ -255,8 +255,8 @@ def test_optional_inputs_are_shown(both):
     assert "period-doubling" in text and "[0.8, 0.9]" in text and "P1 → P2" in text and "CH → P1" in text
     assert "0.84" in text and "pass" in text                     # expected beside measured
     assert "2.31" in text                                        # Kaplan-Yorke dimension
-    assert "λ₁ (largest Lyapunov exponent) below each diagram" in text
-    assert "up and down branches in two colours" in text
+    assert "coloured by motion class; under each: the impact regime, λ₁ ± 2 standard errors" in text
+    assert "the up sweep is drawn as filled dots, the down sweep as rings" in text
     assert "points/gone.npz is missing" in text
     assert "Trajectory at ω = 1.5, ξₚ = 0.08 (motion P1; λ₁ = −0.0123; D_KY = 0)" in text
     assert "up" in text and "down" in text

@@ -18,7 +18,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 
 import bevel_taichi as bt
 from bevel_taichi import store
-from bevel_taichi.report import figures, render_report
+from bevel_taichi.report import diagram, figures, render_report
 from bevel_taichi.report.tables import MAX_LOCATED_SHOWN
 
 INTEGRATION = {"method": "rk4", "steps_per_period": 32, "transient_periods": 6, "record_periods": 8}
@@ -261,7 +261,7 @@ def test_mark_numbers_sit_in_a_strip_above_every_panel(two_d):
     lines = [figures.Line(f"ξₚ = {v}", {"xi_p": i}, {"xi_p": float(v)},
                           tuple({**m, "n": i * 10 + k + 1} for k, m in enumerate(marks(n))))
              for i, (v, n) in enumerate(zip(ds["xi_p"].values, (3, 9)))]
-    fig = figures.bifurcation(ds, "x_n", "omega", lines)
+    fig = diagram.bifurcation(ds, "x_n", "omega", lines)
     renderer = FigureCanvasAgg(fig).get_renderer()
     fig.draw(renderer)
     panels = [(ax, strip) for ax in fig.axes for strip in ax.child_axes if strip.get_gid() == figures.MARK_STRIP]

@@ -1,12 +1,15 @@
-"""Time to render the HTML report of a full-size sweep.
+"""Time to render the HTML report, and its size.
 
-    python benchmarks/bench_report.py [--repeats 3] [--out DIR]
+    python benchmarks/bench_report.py [--study SPEC.yaml] [--repeats 5] [--out DIR]
 
-Runs an omega x xi_p sweep of 800 x 3 points (rk4, 64 steps per period,
-20 transient + 64 recorded periods: few periods, so the results are made in
-seconds, but the data have the full size: 800 x 3 x 64 Poincaré samples per
-recorded variable), then renders OUT/report.html ``--repeats`` times and
-prints the median. Target: under 30 s on the project's 2-core machine.
+Without ``--study`` it runs an omega x xi_p sweep of 800 x 3 points (rk4,
+64 steps per period, 20 transient + 64 recorded periods: few periods, so the
+results are made in seconds, but the data have the full size: 800 x 3 x 64
+Poincaré samples per recorded variable); with ``--study`` it runs that spec
+as written (e.g. studies/seed_baseline.yaml, the 481-point baseline, with
+its whole analysis). Then it renders OUT/report.html ``--repeats`` times
+(PNG and SVG of every figure) and prints the median time and the size of
+report.html. Targets: under 5 s and under 5 MB for a 481-point study.
 """
 
 from __future__ import annotations
@@ -30,29 +33,39 @@ STUDY = {
     "integration": {"method": "rk4", "steps_per_period": 64, "transient_periods": 20, "record_periods": 64},
     "record": ["x_n"],
 }
-TARGET_S = 30.0
+TARGET_S = 5.0
+TARGET_MB = 5.0
+
+
+def measure(out: Path, repeats: int) -> tuple[list[float], float]:
+    """Render times (s) of ``repeats`` renders of OUT and the report's size (MB, 10^6 bytes)."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        report = render_report(out)
+        times.append(time.perf_counter() - t0)
+    return times, report.stat().st_size / 1e6
 
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--study", help="spec to run (default: the built-in 800 x 3 sweep)")
+    parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--out", help="results directory to use (default: a temporary one)")
     args = parser.parse_args()
+    study = bt.load_study(args.study or STUDY)
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(args.out or tmp)
         t0 = time.perf_counter()
-        bt.run_study(bt.load_study(STUDY), out, arch="cpu")
-        print(f"results: {time.perf_counter() - t0:.1f} s for 800 x 3 trajectories")
-        times = []
-        for _ in range(args.repeats):
-            t0 = time.perf_counter()
-            report = render_report(out)
-            times.append(time.perf_counter() - t0)
+        ds = bt.run_study(study, out, arch="cpu", report=False)
+        print(f"results: {time.perf_counter() - t0:.1f} s for {int(ds['failed'].size)} trajectories ({study.name})")
+        times, size = measure(out, args.repeats)
         med = statistics.median(times)
-        size = report.stat().st_size / 2**20
+        ok = med < TARGET_S and size < TARGET_MB
         print(f"render: median {med:.2f} s of {args.repeats} ({', '.join(f'{t:.2f}' for t in times)}); "
-              f"report.html {size:.1f} MiB; target < {TARGET_S:.0f} s: {'ok' if med < TARGET_S else 'MISSED'}")
-    return 0 if med < TARGET_S else 1
+              f"report.html {size:.2f} MB; targets < {TARGET_S:.0f} s, < {TARGET_MB:.0f} MB: "
+              f"{'ok' if ok else 'MISSED'}")
+    return 0 if ok else 1
 
 
 if __name__ == "__main__":

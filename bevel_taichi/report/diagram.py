@@ -30,7 +30,7 @@ from matplotlib.patches import Patch
 from ..model import SYMBOLS
 from . import figures
 from .figures import (BAND_ALPHA, BAND_COLOUR, DEFAULT_KIND_MARKER, DIRECTION_STYLES, DIVERGED_COLOUR,
-                      HYSTERESIS_COLOUR, HYSTERESIS_HATCH, IMPACT_LABELS, IMPACT_PALETTE, KIND_MARKERS,
+                      HYSTERESIS_COLOUR, HYSTERESIS_HATCH, IMPACT_PALETTE, KIND_MARKERS,
                       LABEL_GAP, MARK_LABEL_SIZE, MARK_STRIP, MOTION_PALETTE, OUTLIER_SPREADS, Line)
 
 #: Height of each panel of a line's block, in inches.
@@ -38,6 +38,8 @@ HEIGHTS = {"samples": 2.5, "impact": 0.22, "lle": 0.95, "k01": 0.62}
 #: Colour of the clouds when the results hold no motion classes, and of the strips' curves.
 INK = "#1a1a1a"
 MARK_SIZE = 5.5
+#: Legend text of the impact band's regimes ("impacts: ..." tells them from the motion greys).
+IMPACT_LEGEND = {"no_impact": "none", "single_sided": "single-sided", "double_sided": "double-sided"}
 
 
 def strips(ds) -> list[str]:
@@ -233,7 +235,7 @@ def _block(axes: dict, ds, var: str, x: str, line: Line, legend: dict, classes: 
     if "impact" in axes:
         for regime in sorted(_impact_strip(axes["impact"], xs, sub, dirs), key=list(IMPACT_PALETTE).index):
             legend.setdefault(f"impact:{regime}", Patch(facecolor=IMPACT_PALETTE[regime], edgecolor="#777777",
-                                                        lw=0.5, label=IMPACT_LABELS[regime]))
+                                                        lw=0.5, label=f"impacts: {IMPACT_LEGEND[regime]}"))
     if "lle" in axes:
         _lle_strip(axes["lle"], xs, sub, dirs)
     if "k01" in axes:

@@ -2,13 +2,17 @@
 
 Each public function takes the results Dataset (layout in
 :mod:`bevel_taichi.store`) and what :mod:`bevel_taichi.report.render` chose to
-show (which lines, which marks), and returns a Figure; :func:`png` turns one
-into PNG bytes. Nothing here reads files, classifies motion or locates
-bifurcations: the figures only draw what the results and the summary hold.
+show (which lines, which marks), and returns a Figure; :func:`png` and
+:func:`svg` turn one into file bytes, :func:`mark_links` says where the
+located points' numbers landed on it. Nothing here reads files, classifies
+motion or locates bifurcations: the figures only draw what the results and
+the summary hold. The bifurcation diagram lives in :mod:`.diagram`.
 
-One style for every figure (:data:`STYLE`, applied by :func:`_styled`), the
-Okabe–Ito colour-blind-safe palette, and axis labels built from
-:data:`bevel_taichi.model.SYMBOLS`; every quantity is dimensionless.
+One style for every figure (:data:`STYLE`, applied by :func:`_styled`), one
+colour-blind-safe palette (Okabe–Ito) with one colour per motion-class group
+(:data:`MOTION_PALETTE`, :func:`motion_group`) in every figure, and axis
+labels built from :data:`bevel_taichi.model.SYMBOLS`; every quantity is
+dimensionless.
 """
 
 from __future__ import annotations
@@ -40,7 +44,7 @@ MOTION_PALETTE = {"P1": OKABE_ITO[0], "P2": OKABE_ITO[5], "P3": OKABE_ITO[2], "P
 #: Impact regimes (results variable ``impact``): three grey levels, told apart
 #: by lightness alone, so the band under a diagram never competes with the
 #: motion colours above it.
-IMPACT_PALETTE = {"no_impact": "#f0f0f0", "single_sided": "#a8a8a8", "double_sided": "#3a3a3a"}
+IMPACT_PALETTE = {"no_impact": "#f7f7f7", "single_sided": "#c4c4c4", "double_sided": "#4a4a4a"}
 IMPACT_LABELS = {"no_impact": "no impact", "single_sided": "single-sided impacts",
                  "double_sided": "double-sided impacts"}
 #: A continuation run both ways: up as filled markers and solid lines, down as

@@ -1,6 +1,9 @@
-"""The report in a real browser: headless Chromium opens the file from disk,
-offline, and takes a screenshot; the page must paint (not one colour), log
-no console error and keep its DOM.
+"""The report in a real browser, for every kind of study: a 1-D sweep, a
+2-D map, a continuation run both ways and continuation branches over a
+sweep (``bevel-taichi continue``). Headless Chromium opens each page from
+disk, offline, takes a screenshot and dumps the DOM in one launch: the page
+must paint (not one colour), log no console error, keep its DOM, and hold
+every section that kind of study has, each listed in the table of contents.
 
 Chromium is a test requirement (Debian package ``chromium``; CI installs
 it): without /usr/bin/chromium the test fails, unless BEVEL_TAICHI_SKIP_BROWSER=1.
@@ -9,14 +12,17 @@ it): without /usr/bin/chromium the test fails, unless BEVEL_TAICHI_SKIP_BROWSER=
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from PIL import Image
 
 import bevel_taichi as bt
+from bevel_taichi.cli import main
 from bevel_taichi.report import render_report
 
 CHROMIUM = Path("/usr/bin/chromium")
@@ -28,6 +34,25 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
          "--host-resolver-rules=MAP * ~NOTFOUND", "--hide-scrollbars",
          "--enable-logging=stderr", "--v=0"]
 CONSOLE_ERRORS = ("Uncaught", "ERROR:CONSOLE", "Not allowed to load local resource", "net::ERR_")
+TINY = {"steps_per_period": 32, "transient_periods": 6, "record_periods": 8}
+#: Sections of every sweep's report, and those each kind adds.
+SECTIONS = {"overview", "bifurcation", "located", "amplitude", "run", "model", "spec"}
+KINDS = {
+    "sweep": ({"name": "browser_sweep", "description": "headless <b>Chromium</b> check",
+               "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 16}}, "integration": TINY}, set()),
+    "map": ({"name": "browser_map", "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 10},
+                                              "b": [0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6]},
+             "integration": TINY}, {"maps"}),
+    "both_ways": ({"name": "browser_both", "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 12}},
+                   "integration": {**TINY, "mode": "continuation", "direction": "both"}}, set()),
+    "branches": ({"name": "browser_branches", "model": {"f_g": 0.0271528, "mu1": 0.898346, "mu2": 0.339825,
+                                                        "k1x": 0.128333, "k2x": 0.0695384},
+                  "sweep": {"omega": {"start": 0.70, "stop": 0.78, "num": 5}},
+                  "integration": {"steps_per_period": 64, "transient_periods": 100, "record_periods": 16},
+                  "analysis": {"floquet": False, "lyapunov": False, "refine": False},
+                  "continuation": {"transient_periods": 150, "probes": 3, "ds": 0.02, "ds_max": 0.04,
+                                   "max_period": 2}}, {"continuation"}),
+}
 
 
 def chromium() -> str:
@@ -39,30 +64,44 @@ def chromium() -> str:
                 "or set BEVEL_TAICHI_SKIP_BROWSER=1 to skip the browser test")
 
 
-@pytest.fixture(scope="module")
-def report(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("browser")
-    bt.run_study(bt.load_study({
-        "name": "browser", "description": "headless <b>Chromium</b> check",
-        "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 20}, "xi_p": [0.08, 1.0]},
-        "integration": {"steps_per_period": 32, "transient_periods": 6, "record_periods": 8},
-    }), out)
+def make(kind: str, folder: Path) -> Path:
+    """The report of one tiny study of ``kind``."""
+    spec, _ = KINDS[kind]
+    out = folder / "out"
+    bt.run_study(bt.load_study(spec), out)
+    if kind == "branches":
+        path = folder / "spec.yaml"
+        path.write_text(yaml.safe_dump(spec, sort_keys=False))
+        assert main(["continue", str(path), "-o", str(out)]) == 0
+        return out / "report.html"
     return render_report(out)
 
 
-def browse(report: Path, tmp_path: Path, *args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([chromium(), *FLAGS, f"--user-data-dir={tmp_path / 'profile'}",
-                           f"--window-size={WINDOW[0]},{WINDOW[1]}", *args, report.resolve().as_uri()],
-                          capture_output=True, text=True, timeout=60, cwd=tmp_path)
+def browse(report: Path, tmp_path: Path) -> tuple[subprocess.CompletedProcess, Path]:
+    """Open ``report`` once: (the process, with the DOM on stdout; the screenshot)."""
+    shot = tmp_path / "shot.png"
+    proc = subprocess.run([chromium(), *FLAGS, f"--user-data-dir={tmp_path / 'profile'}",
+                           f"--window-size={WINDOW[0]},{WINDOW[1]}", f"--screenshot={shot}", "--dump-dom",
+                           report.resolve().as_uri()], capture_output=True, text=True, timeout=90, cwd=tmp_path)
+    return proc, shot
 
 
 def console_errors(stderr: str) -> list[str]:
     return [line for line in stderr.splitlines() if any(e in line for e in CONSOLE_ERRORS)]
 
 
-def test_screenshot_is_painted_and_console_clean(report, tmp_path):
-    shot = tmp_path / "report.png"
-    proc = browse(report, tmp_path, f"--screenshot={shot}")
+@pytest.fixture(scope="module", params=list(KINDS))
+def opened(request, tmp_path_factory):
+    """(kind, the report's file, the browser's process, the screenshot) per kind of study."""
+    chromium()
+    folder = tmp_path_factory.mktemp(request.param)
+    report = make(request.param, folder)
+    proc, shot = browse(report, folder)
+    return request.param, report, proc, shot
+
+
+def test_screenshot_is_painted_and_console_clean(opened):
+    _, _, proc, shot = opened
     assert shot.is_file(), proc.stderr[-2000:]
     assert not console_errors(proc.stderr), console_errors(proc.stderr)
     pixels = np.asarray(Image.open(shot).convert("RGB"))
@@ -73,16 +112,21 @@ def test_screenshot_is_painted_and_console_clean(report, tmp_path):
     assert 0.001 < dark < 0.5, f"{dark:.1%} of the page is dark text or lines"
 
 
-def test_dom_loads_whole(report, tmp_path):
-    proc = browse(report, tmp_path, "--dump-dom")
+def test_dom_loads_whole_with_every_section_in_the_contents(opened):
+    kind, report, proc, _ = opened
     assert proc.returncode == 0, proc.stderr[-2000:]
     dom = proc.stdout
-    assert not console_errors(proc.stderr), console_errors(proc.stderr)
     assert dom.rstrip().endswith("</html>")
-    assert 'id="bifurcation"' in dom and 'id="amplitude"' in dom
+    sections = re.findall(r'<section id="([\w-]+)"', dom)
+    assert SECTIONS | KINDS[kind][1] <= set(sections), sections
+    contents = re.search(r'<nav id="contents".*?</nav>', dom, re.S).group(0)
+    assert set(sections) <= set(re.findall(r'href="#([\w-]+)"', contents))
+    ids = set(re.findall(r'id="([\w-]+)"', dom))
+    assert all(h in ids for h in re.findall(r'href="#([\w-]+)"', dom)), "a link to nothing"
     assert dom.count("<img") == report.read_text(encoding="utf-8").count("<img") >= 2
-    assert "&lt;b&gt;Chromium&lt;/b&gt;" in dom and "<b>Chromium</b>" not in dom
     assert "<math" in dom
+    if kind == "sweep":
+        assert "&lt;b&gt;Chromium&lt;/b&gt;" in dom and "<b>Chromium</b>" not in dom
 
 
 def test_missing_chromium_fails_with_instructions(monkeypatch):
@@ -90,4 +134,3 @@ def test_missing_chromium_fails_with_instructions(monkeypatch):
     monkeypatch.delenv("BEVEL_TAICHI_SKIP_BROWSER", raising=False)
     with pytest.raises(pytest.fail.Exception, match="apt-get install -y chromium"):
         chromium()
-

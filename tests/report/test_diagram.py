@@ -154,7 +154,7 @@ def test_impact_regimes_are_a_band_under_the_samples(out):
     codes = list(figures.IMPACT_PALETTE)
     np.testing.assert_array_equal(mesh.get_array()[0], [codes.index(v) for v in IMPACTS])
     texts = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert {"no impact", "single-sided impacts", "double-sided impacts"} <= set(texts)
+    assert {"impacts: none", "impacts: single-sided", "impacts: double-sided"} <= set(texts)
 
 
 def spans(ax, match) -> list[tuple[float, float]]:
@@ -341,4 +341,4 @@ def test_a_stale_svg_of_the_report_is_removed(page):
 
 def test_a_small_runs_report_stays_small(page):
     out, _ = page
-    assert (out / "report.html").stat().st_size < 600_000
+    assert (out / "report.html").stat().st_size < 400_000     # two figures as PNG; the SVGs stay out of the page

@@ -4,15 +4,23 @@
 one context dict, renders ``report.html.j2`` with the one Jinja environment
 (:func:`~.environment.environment`: autoescape on, every filter registered there)
 and writes a self-contained page: figures embedded as base64 PNG, CSS inline,
-equations as MathML, no external fetches. Each figure is also written as
-``OUT/figures/<name>.png`` for slides.
+equations as MathML, no external fetches; a summary box at the top and a
+table of contents built from the sections present (:func:`with_contents`).
+Each figure is also written as ``OUT/figures/<name>.png`` and
+``OUT/figures/<name>.svg`` for slides and papers.
 
 The report shows what the results contain. Optional inputs, used when present:
 
 - results variables ``lle`` (largest Lyapunov exponent, dims as ``failed``)
-  and ``motion`` (class labels "P1", "P2", ..., "QP", "CH", "DIV");
+  with ``lle_se`` (its standard error), ``motion`` (class labels "P1", "P2",
+  ..., "QP", "CH", "UN", "DIV"), ``impact`` (no_impact, single_sided,
+  double_sided) and ``k01`` (the 0-1 test's K, NaN where not computed);
 - summary keys ``bifurcations`` (list of {kind, omega, omega_lo, omega_hi,
-  from, to, direction, <other axis>: value}), ``expect`` (list of {kind,
+  from, to, direction, <other axis>: value}), ``chaotic_bands`` (list of
+  {kind: chaotic_band, omega_start, omega_end, windows, <line keys>}),
+  ``hysteresis`` (list of {<line keys>, omega_lo, omega_hi, jump_up,
+  jump_down}), ``multistable`` (list of {<line keys>, intervals: [[lo, hi],
+  ...]}), ``expect`` (list of {kind,
   omega_expected, omega_measured, difference, status, <line keys>}),
   ``spectra`` (list of {<parameter>: value, ..., exponents: [14 floats],
   kaplan_yorke, motion, lle}: the spectrum over spectrum_periods, the motion

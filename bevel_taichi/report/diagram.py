@@ -38,6 +38,8 @@ HEIGHTS = {"samples": 2.5, "impact": 0.22, "lle": 0.95, "k01": 0.62}
 #: Colour of the clouds when the results hold no motion classes, and of the strips' curves.
 INK = "#1a1a1a"
 MARK_SIZE = 5.5
+#: Rows of located-point numbers above a panel.
+MARK_ROWS = 2
 #: Legend text of the impact band's regimes ("impacts: ..." tells them from the motion greys).
 IMPACT_LEGEND = {"no_impact": "none", "single_sided": "single-sided", "double_sided": "double-sided"}
 
@@ -142,25 +144,33 @@ def _kind_style(m: dict) -> dict:
             "mfc": INK if filled else "white", "mec": INK, "mew": 0.8, "ls": "none"}
 
 
-def _marks(ax, marks, xs, legend: dict) -> None:
+def _marks(ax, marks, xs, legend: dict) -> int:
     """Each located point as a symbol of its kind on the top axis and its
     number (as in the table) above it, as tick labels of a secondary x axis
-    (MARK_STRIP); a number too close to the previous one is left out."""
-    gap, last = LABEL_GAP * float(np.ptp(xs) or 1.0), -np.inf
-    ticks, texts = [], []
+    (MARK_STRIP). A number too close to the previous one of its row goes to
+    the next row up (MARK_ROWS rows), and is left out when every row is
+    taken there (the table lists it). Returns the number of rows used."""
+    gap = LABEL_GAP * float(np.ptp(xs) or 1.0)
+    last, rows = [-np.inf] * MARK_ROWS, [([], []) for _ in range(MARK_ROWS)]
     for m in sorted(marks, key=lambda m: m["omega"]):
         style = _kind_style(m)
         ax.plot([m["omega"]], [1.0], transform=ax.get_xaxis_transform(), clip_on=False, zorder=6, **style)
         kind = m.get("kind") or "located point"
         legend.setdefault(f"kind:{kind}", Line2D([], [], **{**style, "mfc": INK}, label=kind.replace("_", " ")))
-        if m["omega"] - last >= gap:
-            last = m["omega"]
-            ticks.append(m["omega"]), texts.append(str(m["n"]))
-    if ticks:
-        strip = ax.secondary_xaxis("top")
-        strip.set_gid(MARK_STRIP)
-        strip.set_xticks(ticks, texts)
-        strip.tick_params(axis="x", length=0, pad=MARK_SIZE, labelsize=MARK_LABEL_SIZE)
+        row = next((r for r in range(MARK_ROWS) if m["omega"] - last[r] >= gap), None)
+        if row is not None:
+            last[row] = m["omega"]
+            rows[row][0].append(m["omega"]), rows[row][1].append(str(m["n"]))
+    used = 0
+    for r, (ticks, texts) in enumerate(rows):
+        if ticks:
+            strip = ax.secondary_xaxis("top")
+            strip.set_gid(MARK_STRIP)
+            strip.set_xticks(ticks, texts)
+            strip.tick_params(axis="x", length=0, pad=MARK_SIZE + r * (MARK_LABEL_SIZE + 2),
+                              labelsize=MARK_LABEL_SIZE)
+            used = r + 1
+    return used
 
 
 def _impact_strip(ax, xs, sub, dirs) -> set[str]:
@@ -228,10 +238,10 @@ def _block(axes: dict, ds, var: str, x: str, line: Line, legend: dict, classes: 
     for name in ("samples", "lle", "k01"):
         if name in axes:
             _shade(axes[name], line, legend)
-    _marks(ax, line.marks, xs, legend)
+    rows = _marks(ax, line.marks, xs, legend)
     ax.set_ylabel(f"{SYMBOLS.get(var, var)}(kT)")
     if line.label:
-        ax.set_title(line.label, loc="left", fontweight="bold", pad=14 if line.marks else 6)
+        ax.set_title(line.label, loc="left", fontweight="bold", pad=6 + rows * (MARK_LABEL_SIZE + 2) + MARK_SIZE * (rows > 0))
     if "impact" in axes:
         for regime in sorted(_impact_strip(axes["impact"], xs, sub, dirs), key=list(IMPACT_PALETTE).index):
             legend.setdefault(f"impact:{regime}", Patch(facecolor=IMPACT_PALETTE[regime], edgecolor="#777777",

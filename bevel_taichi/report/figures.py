@@ -141,7 +141,8 @@ def mark_links(fig: Figure, pad: float = 3.0) -> list[dict]:
     """Where the located points' numbers sit on a drawn ``fig`` (call after
     :func:`png`): per number on a MARK_STRIP axis, {"n", "left", "top",
     "width", "height"} in percent of the figure's width and height, the box
-    grown by ``pad`` pixels, so the page can lay a link over each number."""
+    grown by ``pad`` pixels, so the page can lay a link over each number;
+    in the order of the numbers."""
     renderer = fig.canvas.get_renderer()
     width, height = fig.bbox.width, fig.bbox.height
     links = []
@@ -155,7 +156,7 @@ def mark_links(fig: Figure, pad: float = 3.0) -> list[dict]:
                               "left": 100 * (box.x0 - pad) / width, "top": 100 * (1 - (box.y1 + pad) / height),
                               "width": 100 * (box.width + 2 * pad) / width,
                               "height": 100 * (box.height + 2 * pad) / height})
-    return links
+    return sorted(links, key=lambda link: link["n"])
 
 
 def directions(ds) -> list[tuple[str, dict]]:

@@ -342,3 +342,18 @@ def test_a_stale_svg_of_the_report_is_removed(page):
 def test_a_small_runs_report_stays_small(page):
     out, _ = page
     assert (out / "report.html").stat().st_size < 400_000     # two figures as PNG; the SVGs stay out of the page
+
+
+def test_close_numbers_take_a_second_row_and_none_overlap(out):
+    ds = handmade(store.read(out)[0])
+    gap = figures.LABEL_GAP * float(np.ptp(ds["omega"].values))
+    close = tuple({"kind": "jump", "omega": 1.0 + k * 0.6 * gap, "n": k + 1} for k in range(3))
+    fig = draw(ds, Line("", {}, {}, marks=close))
+    figures.png(fig)
+    strips = [c for ax in fig.axes for c in ax.child_axes if c.get_gid() == figures.MARK_STRIP]
+    rows = [[t.get_text() for t in s.get_xticklabels() if t.get_text()] for s in strips]
+    assert rows == [["1", "3"], ["2"]]               # 2 is too close to 1: one row up; 3 is clear of 1
+    links = figures.mark_links(fig)
+    assert sorted(link["n"] for link in links) == [1, 2, 3]
+    boxes = {link["n"]: link for link in links}
+    assert boxes[2]["top"] + boxes[2]["height"] <= boxes[1]["top"] + 0.5   # above, not over, its neighbour

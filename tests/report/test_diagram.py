@@ -357,3 +357,14 @@ def test_close_numbers_take_a_second_row_and_none_overlap(out):
     assert sorted(link["n"] for link in links) == [1, 2, 3]
     boxes = {link["n"]: link for link in links}
     assert boxes[2]["top"] + boxes[2]["height"] <= boxes[1]["top"] + 0.5   # above, not over, its neighbour
+
+
+def test_print_stylesheet_keeps_figures_whole_and_opens_folded_tables(page):
+    out, _ = page
+    html = (out / "report.html").read_text(encoding="utf-8")
+    block = html[html.index("@media print"):]
+    block = block[:block.index("</style>")]
+    assert re.search(r"details::details-content\s*\{[^}]*content-visibility:\s*visible", block)
+    assert re.search(r"figure[^{]*\{[^}]*break-inside:\s*avoid", block)
+    assert re.search(r"figure img\s*\{[^}]*max-height:\s*\d+mm", block)        # a figure fits one page
+    assert re.search(r"nav[^{]*\{[^}]*display:\s*none", block)                 # no contents on paper

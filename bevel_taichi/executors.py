@@ -41,7 +41,7 @@ def run_chunk(payload: dict, progress=None) -> dict:
     return {
         "poincare": run.poincare, "stats": run.stats, "status": run.status,
         "fail_time": run.fail_time, "final_state": run.final_state, "lle": run.lle,
-        "lyap_blocks": run.lyap_blocks,
+        "lyap_blocks": run.lyap_blocks, **run.starts,
         "rk_steps": run.rk_steps, "seconds": run.seconds, "compile_seconds": run.compile_seconds,
     }
 

@@ -27,6 +27,7 @@ from . import engine, executors, regression, store
 from .errors import InputError
 from .grid import Grid
 from .layout import STATS_FIELDS, lyap_block_periods
+from .attractors.multistart import measure_starts
 from .measure import measure_run
 
 def _progress_bar(total: int, initial: int, quiet: bool, label: str):
@@ -253,6 +254,10 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     shapes = {"poincare": ((n, r, K), "f8"), "stats": ((n, len(STATS_FIELDS)), "f8"),
               "status": ((n,), "i4"), "fail_time": ((n,), "f8"), "final_state": ((n, 14), "f8"),
               "lle": ((n,), "f8"), "lyap_blocks": ((n, len(lyap_block_periods(K))), "f8")}
+    n_starts = study.analysis.starts
+    if n_starts > 1:   # starts 1..S-1 of every point, beside start 0's arrays
+        shapes.update({f"start_{name}": ((n, n_starts - 1) + shape[1:], dtype)
+                       for name, (shape, dtype) in list(shapes.items())})
     if out is not None:
         state["replaced"] = _take_over(out, study, keep_previous)
         cs, done = _open_store(out, study, chunks, shapes)
@@ -260,7 +265,7 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     else:
         cs, done = None, {}
         memory = {name: np.zeros(shape, dtype) for name, (shape, dtype) in shapes.items()}
-    periods = integ.transient_periods + integ.record_periods
+    periods = (integ.transient_periods + integ.record_periods) * n_starts
     finished = sum(chunks[c][1] - chunks[c][0] for c in done) * periods
     bar = _progress_bar(n * periods, finished, quiet, study.name)
     if isinstance(ex, executors.LocalExecutor):
@@ -289,11 +294,15 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     raw = cs.load() if cs is not None else memory
     run = _assemble(grid, raw, done, lyapunov, time.perf_counter() - t0)
     variables, extra = measure_run(study, grid, run) if analysis else ({}, {})
+    per_start = {}
+    if analysis and n_starts > 1:
+        per_start, more = measure_starts(study, grid, run, variables, extra)
+        extra.update(more)
     if analysis and study.expect is not None:
         extra["expect"] = regression.summary_rows(study, extra["bifurcations"])
     extra["executor"] = kind
     extra["chunks"] = len(chunks)
-    ds = store.to_dataset(study, grid, run, used, variables)
+    ds = store.to_dataset(study, grid, run, used, variables, per_start)
     summary = store.summary(study, grid, run, used, extra)
     if out is not None:
         store.write(out, ds, summary)
@@ -311,6 +320,8 @@ def _assemble(grid: Grid, raw: dict, done: dict, lyapunov: bool, wall: float) ->
         arr = np.empty_like(values)
         arr[perm] = values
         grid_order[name] = arr
+    starts = {name: (grid_order[name] if lyapunov or "lle" not in name and "lyap" not in name else None)
+              for name in grid_order if name.startswith("start_")}
     return engine.Integration(
         poincare=grid_order["poincare"], stats=grid_order["stats"], status=grid_order["status"],
         fail_time=grid_order["fail_time"], final_state=grid_order["final_state"],
@@ -319,4 +330,4 @@ def _assemble(grid: Grid, raw: dict, done: dict, lyapunov: bool, wall: float) ->
         rk_steps=float(sum(m["rk_steps"] for m in done.values())),
         seconds=float(sum(m["seconds"] for m in done.values())),
         compile_seconds=float(sum(m["compile_seconds"] for m in done.values())),
-        timings={"wall_seconds": wall})
+        timings={"wall_seconds": wall}, starts=starts)

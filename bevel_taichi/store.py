@@ -11,7 +11,10 @@ for Poincaré samples and ``state`` for final states. Variables:
 <= 0 means contact loss inside the clearance), ``lle`` (when computed),
 ``motion``/``period``/``impact``/``floquet_*`` (the analysis, when run),
 ``failed`` (bool: status != 0), ``diverged`` (bool: status 1), ``status`` (code, see
-``attrs['status_codes']``), ``fail_time`` and ``final_state``. Attributes: the
+``attrs['status_codes']``), ``fail_time`` and ``final_state``. A multi-start run
+(``analysis.starts`` > 1) adds a ``start`` dimension and ``start_*`` variables
+per start, ``attractor`` (per start) and ``n_attractors`` (per point); with one
+start neither exists and the layout is the single-start one. Attributes: the
 resolved spec (JSON), its hash, package and Taichi versions, arch, timings.
 """
 
@@ -46,10 +49,13 @@ TEMP_PATTERNS = (".results-*", ".old-*", ".figures-*", ".*.tmp")
 ZARR_FORMAT = 2
 
 
-def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dataset:
+def to_dataset(study, grid, run, arch: str, extra: dict | None = None,
+               per_start: dict | None = None) -> xr.Dataset:
     """Gridded xarray Dataset of one run (``run`` is an engine.Integration);
     ``extra`` adds flat per-point variables (the analysis: motion, period,
-    impact, floquet_*)."""
+    impact, floquet_*); ``per_start`` (multi-start runs) maps a name to
+    (dims after the grid's, array of shape (n, ...)), or to (None, array)
+    for a variable of its own dims (``start_offset``: start, state)."""
     import taichi as ti
 
 
@@ -81,6 +87,12 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
     data["final_state"] = (dims + ("state",), run.final_state.reshape(shape + (-1,)))
     for name, values in (extra or {}).items():
         data[name] = (dims, np.asarray(values).reshape(shape))
+    if per_start:
+        coords["start"] = np.arange(study.analysis.starts)
+        for name, (tail, values) in per_start.items():
+            values = np.asarray(values)
+            data[name] = (("start", "state"), values) if tail is None else \
+                (dims + tail, values.reshape(shape + values.shape[1:]))
     ds = xr.Dataset(data, coords=coords)
     describe(ds)
     ds.attrs.update({
@@ -150,6 +162,24 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "state": ("state variable", "name of one of the 14 state variables"),
     "bearing": ("bearing coordinate", "bearing coordinate whose clearance is watched"),
     "direction": ("continuation direction", "up or down: the order omega is swept in"),
+    "start": ("start", "index of a start of a multi-start run (0: the study's initial state)"),
+    "n_attractors": ("number of attractors", "distinct attractors the starts of a grid point settled "
+                     "on (failed or diverged starts not counted)"),
+    "attractor": ("attractor index", "per start, the attractor it settled on, numbered by basin "
+                  "fraction then x_n minimum (0 the largest basin); -1 diverged or failed"),
+    "start_offset": ("start offset", "per start, the initial state minus the static equilibrium "
+                     "(start 0: zero; it begins at the study's initial state)"),
+    "start_motion": ("motion class per start", "motion of each start, as motion"),
+    "start_lle": ("largest Lyapunov exponent per start", "lle of each start, per unit of "
+                  "dimensionless time"),
+    "start_x_n_min": ("minimum of x_n per start", "x_n_min of each start's recorded window"),
+    "start_x_n_max": ("maximum of x_n per start", "x_n_max of each start's recorded window"),
+    "start_impact": ("impact class per start", "impact of each start's recorded window"),
+    "start_final_state": ("final state per start", "the 14 state variables at the end of each "
+                          "start's recorded window"),
+    **{f"start_poincare_{v}": (f"Poincaré samples of {v} per start",
+                               f"{_RECORDED[v]} of each start, sampled as poincare_{v}")
+       for v in RECORDABLE},
     **{name: (name, text) for name, text in DESCRIPTIONS.items()},
 }
 

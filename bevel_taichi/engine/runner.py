@@ -206,6 +206,42 @@ class Integration(RawResult):
     seconds: float = 0.0        # kernel time
     compile_seconds: float = 0.0
     timings: dict = field(default_factory=dict)
+    #: Multi-start runs: the raw fields of starts 1..S-1 as ``start_<field>``,
+    #: each ``(n, S - 1, ...)``; empty for one start.
+    starts: dict = field(default_factory=dict)
+
+
+#: Raw fields a multi-start run keeps per extra start.
+START_FIELDS = ("poincare", "stats", "status", "fail_time", "final_state", "lle", "lyap_blocks")
+
+
+def start_rows(study, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(rows, states) of a multi-start run over ``params``: each row
+    repeated ``analysis.starts`` times (point-major: row i's start s is
+    i S + s), start 0 from the study's initial state, the others from the
+    static state plus the seeded offsets (:mod:`bevel_taichi.attractors.starts`)."""
+    from ..attractors.starts import start_offsets, start_states
+
+    n_starts = study.analysis.starts
+    states = start_states(params, initial_states(study, params), start_offsets(study))
+    return np.repeat(params, n_starts, axis=0), states.reshape(-1, model.N_STATE)
+
+
+def split_starts(out: dict, n_starts: int) -> tuple[dict, dict]:
+    """Rows of a multi-start integration (point-major) -> (start 0's fields,
+    ``start_<field>`` of starts 1..S-1 shaped (n, S - 1, ...))."""
+    first, rest = {}, {}
+    for name, values in out.items():
+        if values is None:
+            first[name] = None
+            if name in START_FIELDS:
+                rest[f"start_{name}"] = None
+            continue
+        per = values.reshape((-1, n_starts) + values.shape[1:])
+        first[name] = np.ascontiguousarray(per[:, 0])
+        if name in START_FIELDS:
+            rest[f"start_{name}"] = np.ascontiguousarray(per[:, 1:])
+    return first, rest
 
 
 def _finish(b: Batch, n: int, record_periods: int, lyapunov: bool):
@@ -292,15 +328,20 @@ def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool 
     a, b = slots or (0, grid.size)
     runner = Runner(study, progress)
     t0 = time.perf_counter()
+    extra = {}
     if study.integration.mode == "continuation":
         n_omega = grid.line_order().shape[0]
         order = grid.line_order()[:, a // n_omega: b // n_omega]
         out = _guard(_continuation, study, params, order, runner, lyapunov)
+    elif study.analysis.starts > 1:   # every start of the chunk's points in the same batch
+        rows, states = start_rows(study, params[a:b])
+        out, extra = split_starts(integrate_rows(study, rows, states, lyapunov=lyapunov, runner=runner),
+                                  study.analysis.starts)
     else:
         out = integrate_rows(study, params[a:b], lyapunov=lyapunov, runner=runner)
     return Integration(**out, rk_steps=runner.rk_steps, seconds=runner.kernel_seconds,
                        compile_seconds=runner.compile_seconds,
-                       timings={"wall_seconds": time.perf_counter() - t0})
+                       timings={"wall_seconds": time.perf_counter() - t0}, starts=extra)
 
 
 def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bool) -> dict:

@@ -21,7 +21,7 @@ from pydantic import (AfterValidator, AllowInfNan, BaseModel, BeforeValidator, C
                       Discriminator, Field, Tag, TypeAdapter, create_model)
 
 from ..kernels.tableaus import METHODS
-from ..model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, PhysicalData
+from ..model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, STATE_NAMES, PhysicalData
 
 #: Largest number of points one linspace axis may ask for (a memory guard:
 #: the axis is materialised when the spec loads).
@@ -97,6 +97,9 @@ Int = Annotated[int, BeforeValidator(_not_bool)]
 Positive = Annotated[Float, Field(gt=0)]
 ParamName = Annotated[str, _member(PARAM_NAMES, "parameter")]
 RecordName = Annotated[str, _member(RECORDABLE, "quantity")]
+StateName = Annotated[str, _member(STATE_NAMES, "state variable")]
+#: Most starts per grid point (each is one more trajectory per point).
+MAX_STARTS = 1024
 
 
 class _Strict(BaseModel):
@@ -174,6 +177,36 @@ class AnalysisSpec(_Strict):
     jump_threshold: Positive = 0.1               # step of peak-to-peak x_n between neighbours that is a jump
     spectrum_at: list[dict[ParamName, Float]] = Field(default_factory=list)
     spectrum_periods: Annotated[Int, Field(ge=1)] = 200
+    # multi-start (bevel_taichi.attractors): starts per grid point, start 0 the initial state,
+    # the others seeded draws in the static state +- start_box (defaults: attractors.starts.DEFAULT_BOX)
+    starts: Annotated[Int, Field(ge=1, le=MAX_STARTS)] = 1
+    start_seed: Annotated[Int, Field(ge=0)] = 0
+    start_box: dict[StateName, Annotated[Float, Field(ge=0)]] = Field(default_factory=dict)
+
+#: The multi-start keys of AnalysisSpec: left out of :meth:`Study.to_dict`
+#: (and so of the hash) while ``starts`` is 1, so that single-start specs
+#: keep the hash they always had.
+START_KEYS = ("starts", "start_seed", "start_box")
+
+
+Pair = Annotated[list[Float], Field(min_length=2, max_length=2)]
+
+
+class BasinsSpec(_Strict):
+    """bevel-taichi basins: a plane of initial states at one parameter point
+    (bevel_taichi.attractors.basins). ``at`` sets omega and any other model
+    parameter (the rest: the study's base values, the first value of other
+    sweep axes); ``plane`` names two state variables, ``range`` their
+    [lo, hi] (default: the start box around the static state), ``fixed``
+    the other coordinates (default: the static state)."""
+
+    at: dict[ParamName, Float]
+    plane: Annotated[list[StateName], Field(min_length=2, max_length=2)] = ["th", "vth"]
+    resolution: Annotated[list[Annotated[Int, Field(ge=1, le=4096)]], Field(min_length=2, max_length=2)] = [200, 200]
+    range: dict[StateName, Pair] = Field(default_factory=dict)
+    fixed: dict[StateName, Float] = Field(default_factory=dict)
+    transient_periods: Annotated[Int, Field(ge=0)] | None = None   # null: the integration's
+    record_periods: Annotated[Int, Field(ge=1)] | None = None      # null: the integration's
 
 
 BIFURCATION_KINDS = ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
@@ -292,6 +325,7 @@ class StudySpec(_Strict):
     executor: ExecutorSpec = Field(default_factory=ExecutorSpec)
     calibrate: CalibrateSpec | None = None
     continuation: ContinuationSpec | None = None
+    basins: BasinsSpec | None = None
     record: Annotated[list[RecordName], Field(min_length=1)] = ["x_n"]
     arch: Literal["cpu", "cuda", "vulkan", "auto"] = "cpu"
     output: Annotated[str, Field(min_length=1)] | None = None
@@ -320,6 +354,7 @@ class Study:
     executor = property(lambda self: self.spec.executor)
     calibrate = property(lambda self: self.spec.calibrate)
     continuation = property(lambda self: self.spec.continuation or ContinuationSpec())
+    basins = property(lambda self: self.spec.basins)
     record = property(lambda self: tuple(self.spec.record))
     arch = property(lambda self: self.spec.arch)
 
@@ -332,21 +367,28 @@ class Study:
     def to_dict(self) -> dict[str, Any]:
         """The full spec with defaults filled in, axes as explicit lists and
         model overrides in PARAM_NAMES order; JSON-serialisable and accepted
-        back by :func:`load_study`."""
+        back by :func:`load_study`. The multi-start keys appear only when
+        ``analysis.starts`` > 1 and ``basins`` only when given, so a spec
+        that uses neither keeps its hash."""
         out = self.spec.model_dump(mode="json")
         out["model"] = {k: out["model"][k] for k in PARAM_NAMES if k in out["model"]}
         out["sweep"] = {k: v.tolist() for k, v in self.axes.items()}
         out["output"] = None if self.output_dir is None else str(self.output_dir)
+        if out["analysis"]["starts"] == 1:      # single start: the spec as it always was
+            for key in START_KEYS:
+                del out["analysis"][key]
+        if out["basins"] is None:
+            del out["basins"]
         return out
 
     @cached_property
     def hash(self) -> str:
         """sha256 of the canonical JSON of :meth:`to_dict`, less what does not
         change results (output, arch, description, executor, and the expect,
-        calibrate and continuation blocks, which only read results or make
-        their own). Key order is fixed by
+        calibrate, continuation and basins blocks, which only read results
+        or make their own). Key order is fixed by
         :meth:`to_dict`; the sweep keeps spec order since it sets the grid layout."""
-        ignored = ("output", "arch", "description", "expect", "calibrate", "executor", "continuation")
+        ignored = ("output", "arch", "description", "expect", "calibrate", "executor", "continuation", "basins")
         body = {k: v for k, v in self.to_dict().items() if k not in ignored}
         text = json.dumps(body, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()

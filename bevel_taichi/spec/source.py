@@ -23,7 +23,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import SpecError, SpecIssue
 from ..model import PhysicalData, parameters
-from .schema import (_FLOAT, _MINIMUM, _TAGS, AnalysisSpec, CalibrateSpec, ContinuationSpec, ExecutorSpec, ExpectSpec,
+from .schema import (_FLOAT, _MINIMUM, _TAGS, AnalysisSpec, BasinsSpec, CalibrateSpec, ContinuationSpec, ExecutorSpec, ExpectSpec,
                      IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, _show, _unknown)
 
 # --- YAML ---------------------------------------------------------------------
@@ -128,7 +128,7 @@ _MESSAGES = {
 #: The model validating the mapping at a loc, for did-you-mean hints (sweep.<axis>: Linspace).
 _MODEL_AT = {(): StudySpec, ("physical",): PhysicalSpec, ("integration",): IntegrationSpec,
              ("analysis",): AnalysisSpec, ("expect",): ExpectSpec, ("calibrate",): CalibrateSpec,
-             ("executor",): ExecutorSpec, ("continuation",): ContinuationSpec}
+             ("executor",): ExecutorSpec, ("continuation",): ContinuationSpec, ("basins",): BasinsSpec}
 
 
 def _pydantic_problems(exc: ValidationError) -> list[tuple[tuple, str, bool]]:
@@ -198,6 +198,14 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
 
     if isinstance(data.get("continuation"), Mapping):
         problems += _continuation_checks(data["continuation"], sweep)
+    analysis = data.get("analysis")
+    if (isinstance(integration, Mapping) and integration.get("mode") == "continuation"
+            and isinstance(analysis, Mapping) and isinstance(analysis.get("starts"), int)
+            and not isinstance(analysis.get("starts"), bool) and analysis["starts"] > 1):
+        problems.append((("analysis", "starts"), "several starts need integration.mode: independent "
+                                                 "(a continuation run follows one branch)", False))
+    if isinstance(data.get("basins"), Mapping):
+        problems += _basins_checks(data["basins"])
     if "physical" in data:
         try:
             derived = PhysicalData(**PhysicalSpec.model_validate(data["physical"]).model_dump()).dimensionless()
@@ -237,6 +245,37 @@ def _continuation_checks(block: Mapping, sweep: Mapping | None) -> list[tuple[tu
                                 f"range: [low, high]", False))
     if c.range is not None and c.parameter in _MINIMUM and c.range[0] <= 0 and _MINIMUM[c.parameter] == ">":
         problems.append((("continuation", "range"), f"{c.parameter} must be > 0 (got {c.range[0]:g})", False))
+    return problems
+
+
+def _basins_checks(block: Mapping) -> list[tuple[tuple, str, bool]]:
+    """The basins block's cross-key rules: two different plane coordinates,
+    ranges only for plane coordinates with low < high, fixed values only for
+    the others, and omega in ``at``."""
+    problems = []
+    plane = block.get("plane", ["th", "vth"])
+    plane = plane if isinstance(plane, list) else []
+    if len(plane) == 2 and plane[0] == plane[1] and isinstance(plane[0], str):
+        problems.append((("basins", "plane", 1), f"names '{plane[0]}' twice; a plane needs two "
+                                                 f"different state variables", False))
+    at = block.get("at")
+    if isinstance(at, Mapping) and "omega" not in at:
+        problems.append((("basins", "at"), "must give omega (the basins are computed at one point)", False))
+    ranges = block.get("range")
+    for name, pair in (ranges.items() if isinstance(ranges, Mapping) else ()):
+        if name not in plane:
+            problems.append((("basins", "range", name), f"'{name}' is not a plane coordinate "
+                                                        f"(plane: {', '.join(map(str, plane))})", True))
+        elif (isinstance(pair, list) and len(pair) == 2 and all(isinstance(v, (int, float))
+                                                                and not isinstance(v, bool) for v in pair)
+              and not pair[0] < pair[1]):
+            problems.append((("basins", "range", name), f"must be [low, high] with low < high "
+                                                        f"(got [{pair[0]:g}, {pair[1]:g}])", False))
+    fixed = block.get("fixed")
+    for name in (fixed if isinstance(fixed, Mapping) else ()):
+        if name in plane:
+            problems.append((("basins", "fixed", name), f"'{name}' is a plane coordinate; fixed "
+                                                        f"sets the other coordinates", True))
     return problems
 
 

@@ -1,0 +1,13 @@
+"""Coexisting attractors: several starts per grid point, grouped into
+attractors, and basins of attraction on a plane of initial states.
+
+* :mod:`.starts` -- where the starts of a multi-start run begin (seeded
+  offsets from the static state, ``analysis.start_box``);
+* :mod:`.grouping` -- pure numpy: which starts of a point share an
+  attractor, canonical numbering;
+* :mod:`.multistart` -- the analysis of a multi-start run (per-start
+  variables, ``attractors`` and ``multistable`` in the summary, attractor
+  switches seen by the starts);
+* :mod:`.basins` -- ``bevel-taichi basins``: a grid of initial states at
+  one parameter point, each cell's attractor.
+"""

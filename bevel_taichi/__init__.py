@@ -9,8 +9,10 @@ one trajectory per grid point; the results land in ``OUT/results.zarr`` and
     ds = bt.run_study(study, out="runs/quickstart")   # xarray.Dataset
     ds.attrs["summary"]["bifurcations"]                # summary.json's content, also without out
 
-``bt.init(arch=...)`` chooses the Taichi backend (default: the study's arch,
-cpu unless it says otherwise); nothing initialises Taichi at import time.
+``bt.basins(study, out=None)`` computes the basins of attraction of the
+spec's ``basins:`` block (an xarray Dataset). ``bt.init(arch=...)``
+chooses the Taichi backend (default: the study's arch, cpu unless it says
+otherwise); nothing initialises Taichi at import time.
 """
 
 import os as _os
@@ -20,6 +22,7 @@ _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 _os.environ.setdefault("TI_LOG_LEVEL", "warn")
 
 from ._version import __version__  # noqa: E402
+from .attractors.basins import basins  # noqa: E402
 from .engine import init  # noqa: E402
 from .errors import BevelError, InputError, RunError, SpecError  # noqa: E402
 from .model import DEFAULTS, PARAM_NAMES, PhysicalData  # noqa: E402
@@ -28,5 +31,5 @@ from .spec import Study, load_study  # noqa: E402
 
 __all__ = [
     "BevelError", "DEFAULTS", "InputError", "PARAM_NAMES", "PhysicalData", "RunError",
-    "RunInterrupted", "SpecError", "Study", "init", "load_study", "run_study", "__version__",
+    "RunInterrupted", "SpecError", "Study", "basins", "init", "load_study", "run_study", "__version__",
 ]

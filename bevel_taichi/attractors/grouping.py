@@ -180,3 +180,31 @@ def group_grid(samples: np.ndarray, ok: np.ndarray, x_min: np.ndarray, x_max: np
 def n_attractors(attractor: np.ndarray) -> np.ndarray:
     """Distinct attractors (failed starts not counted) per row of ``(n, S)`` indices."""
     return np.array([len(set(row[row >= 0].tolist())) for row in np.atleast_2d(attractor)], dtype=np.int64)
+
+
+def group_cells(samples: np.ndarray, ok: np.ndarray, x_min: np.ndarray, x_max: np.ndarray,
+                period: np.ndarray, *, atol: float, rtol: float) -> np.ndarray:
+    """Attractor index per cell of a basin plane (many starts of one point):
+    each cell, in order, joins the first attractor whose representative (its
+    first cell) it shares an attractor with (:func:`same_attractor`), else
+    founds a new one; attractors are then numbered canonically. Linear in
+    the cells (times the attractors found), where :func:`group_starts`
+    compares every pair."""
+    samples = np.asarray(samples, dtype=float)
+    ok = np.asarray(ok, dtype=bool) & np.isfinite(samples).all(axis=(1, 2))
+    label = np.full(samples.shape[0], FAILED, dtype=np.int64)
+    reps: list[int] = []
+    for c in np.nonzero(ok)[0]:
+        for k, r in enumerate(reps):
+            if same_attractor(samples[c], samples[r], atol=atol, rtol=rtol, period=(period[c], period[r])):
+                label[c] = k
+                break
+        else:
+            label[c] = len(reps)
+            reps.append(int(c))
+    good = label >= 0
+    if not good.any():
+        return label
+    order = canonical_order(label[good], np.asarray(x_min)[good], np.asarray(x_max)[good])
+    label[good] = [order[k] for k in label[good]]
+    return label

@@ -4,10 +4,11 @@ Each module has ``HELP`` (the user-facing ``--help`` text: plain prose, no
 markup), ``add_arguments(parser)`` and ``main(args) -> int``. ``main`` parses
 nothing itself: it calls one plain function (``validate``, ``run``,
 ``point``, ``report``, ``calibrate`` beside it, ``continue_study``
-of :mod:`bevel_taichi.continuation.run`, or
+of :mod:`bevel_taichi.continuation.run`, ``basins`` of
+:mod:`bevel_taichi.attractors.basins`, or
 :func:`bevel_taichi.regression.check`), which is also what Python users and
 tests call in-process, and prints. Nothing below the CLI imports this
 package.
 """
 
-COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "continue", "diff")
+COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "continue", "diff", "basins")

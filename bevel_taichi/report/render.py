@@ -57,7 +57,7 @@ from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import branches, figures, tables
+from . import attractors, branches, figures, tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
 REPORT = "report.html"
@@ -230,6 +230,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "expect": tables.expect(summary, line_keys),
         "check": tables.check(out, ds.attrs.get("spec_hash")),
         "continuation": branches.section(out, figs.add, ds),
+        "attractors": attractors.section(out, figs.add, ds, summary),
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds,

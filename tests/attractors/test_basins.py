@@ -130,4 +130,13 @@ def test_a_run_with_several_starts_writes_the_start_dimension(capsys, tmp_path):
     assert ds.start_poincare_x_n.dims == ("omega", "start", "sample")
     assert ds.start_offset.dims == ("start", "state")
     assert (ds.start_offset.isel(start=0).values == 0).all()
-    assert (tmp_path / "out" / "report.html").is_file()
+    html = (tmp_path / "out" / "report.html").read_text()
+    assert 'id="attractors"' in html and "figures/attractors_strip.png" in html
+    assert "figures/basins.png" not in html
+    # basins of the same spec in the same directory join the section when the report is rendered again
+    with_block = write(tmp_path, text.replace("transient_periods: 400, record_periods: 64",
+                                              "transient_periods: 300, record_periods: 32")
+                       + BASINS.replace("[10, 8]", "[4, 3]"), "with_basins.yaml")
+    assert cli(capsys, "basins", with_block, "-o", tmp_path / "out", "--quiet")[0] == 0
+    assert cli(capsys, "report", tmp_path / "out")[0] == 0
+    assert "figures/basins.png" in (tmp_path / "out" / "report.html").read_text()

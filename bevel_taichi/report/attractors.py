@@ -1,0 +1,151 @@
+"""The report's section on coexisting attractors: figures and context for
+``templates/_attractors.html.j2``.
+
+Shown when the results come from a multi-start run (``n_attractors`` in the
+Dataset) or ``OUT/basins.zarr`` holds basins of the same spec:
+
+* the multistability strip: the number of attractors against omega, per line;
+* every attractor's Poincaré samples against omega, coloured by attractor
+  index (the data: :func:`overlay_points`), over start 0's diagram;
+* the basin plane, each cell coloured by its attractor, labelled with the
+  attractor's motion class and basin fraction.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+from matplotlib.colors import BoundaryNorm, ListedColormap
+from matplotlib.patches import Patch
+
+from ..model import SYMBOLS
+from . import figures
+
+BASINS = "basins.zarr"
+#: Attractor colours (index 0, 1, ...), then grey for failed cells.
+COLOURS = figures.OKABE_ITO
+FAILED_COLOUR = "#bbbbbb"
+
+
+def _colour(k: int) -> str:
+    return FAILED_COLOUR if k < 0 else COLOURS[k % len(COLOURS)]
+
+
+def _line_selections(ds) -> list[tuple[str, dict]]:
+    """(label, isel) of every omega line of a multi-start Dataset."""
+    others = [d for d in ds["n_attractors"].dims if d != "omega"]
+    if not others:
+        return [("", {})]
+    out = []
+    for index in np.ndindex(*(ds.sizes[d] for d in others)):
+        sel = dict(zip(others, index))
+        out.append((", ".join(f"{SYMBOLS.get(d, d)} = {float(ds[d].values[i]):g}" for d, i in sel.items()), sel))
+    return out
+
+
+def overlay_points(ds, var: str = "x_n", isel: dict | None = None) -> dict[str, np.ndarray]:
+    """Flat arrays (omega, value, attractor) of every start's Poincaré
+    samples of ``var`` on one line (``isel`` picks it): the "every
+    attractor" overlay of the bifurcation diagram."""
+    line = ds.isel(isel or {})
+    samples = line[f"start_poincare_{var}"].transpose("omega", "start", "sample").values
+    omega = np.broadcast_to(line["omega"].values[:, None, None], samples.shape)
+    attractor = np.broadcast_to(line["attractor"].transpose("omega", "start").values[:, :, None], samples.shape)
+    keep = np.isfinite(samples)
+    return {"omega": omega[keep], "value": samples[keep], "attractor": attractor[keep]}
+
+
+@figures._styled
+def strip(ds):
+    """n_attractors against omega, one step line per omega line."""
+    fig, axes = figures._figure(1, height=1.6)
+    ax = axes[0, 0]
+    for label, sel in _line_selections(ds):
+        n = ds["n_attractors"].isel(sel)
+        ax.step(n["omega"].values, n.values, where="mid", label=label or None)
+    ax.set_xlabel(figures.label("omega"))
+    ax.set_ylabel("attractors")
+    ax.yaxis.get_major_locator().set_params(integer=True)
+    if len(_line_selections(ds)) > 1:
+        ax.legend(ncols=2)
+    return fig
+
+
+@figures._styled
+def overlay(ds, var: str = "x_n", isel: dict | None = None, title: str = ""):
+    """Every start's Poincaré samples of ``var`` against omega, coloured by attractor."""
+    fig, axes = figures._figure(1, height=2.6)
+    ax = axes[0, 0]
+    pts = overlay_points(ds, var, isel)
+    kinds = sorted(set(pts["attractor"].tolist()))
+    for k in kinds:
+        at = pts["attractor"] == k
+        ax.scatter(pts["omega"][at], pts["value"][at], s=1.5, color=_colour(int(k)), linewidths=0,
+                   label="failed" if k < 0 else f"attractor {int(k)}")
+    ax.set_xlabel(figures.label("omega"))
+    ax.set_ylabel(figures.label(var))
+    if title:
+        ax.set_title(title)
+    ax.legend(markerscale=5, ncols=min(4, len(kinds)))
+    return fig
+
+
+@figures._styled
+def basin(bds):
+    """The basin plane, each cell coloured by its attractor."""
+    first, second = json.loads(bds.attrs["plane"])
+    table = json.loads(bds.attrs["attractors"])
+    fig, axes = figures._figure(1, height=3.6)
+    ax = axes[0, 0]
+    n = len(table)
+    cmap = ListedColormap([FAILED_COLOUR] + [_colour(k) for k in range(n)])
+    norm = BoundaryNorm(np.arange(-1.5, n + 0.5), cmap.N)
+    ax.pcolormesh(bds[first].values, bds[second].values, bds["attractor"].values, cmap=cmap, norm=norm,
+                  shading="nearest")
+    ax.set_xlabel(figures.label(first))
+    ax.set_ylabel(figures.label(second))
+    handles = [Patch(color=_colour(k), label=f"{a['motion']} ({100 * a['fraction']:.0f} %)")
+               for k, a in enumerate(table)]
+    if bds.attrs.get("failed_fraction", 0) > 0:
+        handles.append(Patch(color=FAILED_COLOUR, label=f"failed ({100 * bds.attrs['failed_fraction']:.0f} %)"))
+    ax.legend(handles=handles, loc="upper right", ncols=min(3, len(handles)))
+    return fig
+
+
+def _basins_of(out: Path, spec_hash: str | None):
+    path = Path(out) / BASINS
+    if not path.is_dir():
+        return None
+    bds = xr.open_zarr(path, consolidated=True).load()
+    return bds if bds.attrs.get("spec_hash") == spec_hash else None
+
+
+def section(out: Path, add, ds, summary: dict) -> dict | None:
+    """The template context of the section (None when there is nothing to
+    show); ``add(name, fig, caption, alt)`` registers a figure."""
+    bds = _basins_of(out, ds.attrs.get("spec_hash"))
+    multi = "n_attractors" in ds and "omega" in ds["n_attractors"].dims
+    if not multi and bds is None:
+        return None
+    ctx = {"starts": summary.get("starts"), "figures": [], "points": [], "basins": None}
+    if multi:
+        ctx["figures"].append(add("attractors_strip", strip(ds), "Number of coexisting attractors the "
+                                  f"{summary.get('starts')} starts found at each grid point", "attractors against omega"))
+        var = next((v.removeprefix("start_poincare_") for v in ds.data_vars if v.startswith("start_poincare_")), None)
+        for i, (label, sel) in enumerate(_line_selections(ds)[:4]):
+            ctx["figures"].append(add(f"attractors_overlay_{i}", overlay(ds, var, sel, label),
+                                      f"Poincaré samples of {SYMBOLS.get(var, var)} of every start, coloured by "
+                                      f"attractor{' at ' + label if label else ''}", "every attractor against omega"))
+        ctx["points"] = summary.get("attractors", [])[:60]
+        ctx["n_points"] = len(summary.get("attractors", []))
+        ctx["multistable"] = summary.get("multistable", [])
+    if bds is not None:
+        at = json.loads(bds.attrs["at"])
+        ctx["basins"] = {"figure": add("basins", basin(bds), f"Basins of attraction at {SYMBOLS['omega']} = "
+                                       f"{at['omega']:g} over ({', '.join(json.loads(bds.attrs['plane']))})",
+                                       "basins of attraction"),
+                         "attractors": json.loads(bds.attrs["attractors"])}
+    return ctx

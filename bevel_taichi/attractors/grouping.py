@@ -182,26 +182,87 @@ def n_attractors(attractor: np.ndarray) -> np.ndarray:
     return np.array([len(set(row[row >= 0].tolist())) for row in np.atleast_2d(attractor)], dtype=np.int64)
 
 
+def _settling_many(x: np.ndarray, period: np.ndarray) -> np.ndarray:
+    """:func:`settling` of many starts: ``x`` (C, n_vars, K), ``period`` (C,)."""
+    out = np.zeros(x.shape[:2])
+    for p in np.unique(period[period > 0]):
+        idx = np.nonzero(period == p)[0]
+        out[idx] = np.stack([settling(x[i], int(p)) for i in idx]) if idx.size < 4 else _settling_block(x[idx], int(p))
+    return out
+
+
+def _settling_block(x: np.ndarray, period: int) -> np.ndarray:
+    """:func:`settling` vectorised over a leading axis (one period)."""
+    if x.shape[-1] < period + 4:
+        return np.zeros(x.shape[:2])
+    r = np.abs(x[..., period:] - x[..., :-period])
+    half = r.shape[-1] // 2
+    first, second = r[..., :half].mean(axis=-1), r[..., -half:].mean(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(first > 0, second / first, 1.0)
+    lags = (r.shape[-1] - half) / period
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = np.minimum(np.where(ratio < 1.0, ratio ** (1.0 / max(lags, 1.0)), 1.0), MAX_CONTRACTION)
+    return np.where(ratio < 1.0, r.max(axis=-1) / (1.0 - q), r.max(axis=-1))
+
+
+def _radius_many(x: np.ndarray, tol: np.ndarray, periodic: np.ndarray) -> np.ndarray:
+    """:func:`cover_radius` of sets ``x`` (C, n_vars, K) in units of ``tol`` (C, n_vars)."""
+    radius = np.ones(x.shape[0])
+    idx = np.nonzero(~periodic)[0]
+    if idx.size and x.shape[-1] >= 2:
+        d = (np.abs(x[idx, :, :, None] - x[idx, :, None, :]) / tol[idx, :, None, None]).max(axis=1)
+        d[:, np.arange(x.shape[-1]), np.arange(x.shape[-1])] = np.inf
+        radius[idx] = np.maximum(1.0, COVER * np.quantile(d.min(axis=2), COVER_QUANTILE, axis=1))
+    return radius
+
+
+def same_as_many(rep: np.ndarray, cells: np.ndarray, *, atol: float, rtol: float, rep_period: int,
+                 periods: np.ndarray) -> np.ndarray:
+    """:func:`same_attractor` of one set ``rep`` (n_vars, K) against each of
+    ``cells`` (C, n_vars, K) with their ``periods`` (C,), vectorised: the
+    same decision for every cell, at a fraction of the loop's cost."""
+    periods = np.asarray(periods, dtype=int)
+    ptp = np.maximum(np.ptp(cells, axis=-1), np.ptp(rep, axis=-1)[None])
+    tol = SCALE * (atol + rtol * ptp) + _settling_many(cells, periods) + settling(rep, rep_period)[None]
+    d = (np.abs(cells[:, :, :, None] - rep[None, :, None, :]) / tol[:, :, None, None]).max(axis=1)
+    reps = np.broadcast_to(rep, cells.shape)
+    r_rep = _radius_many(reps, tol, np.full(len(cells), rep_period > 0))
+    r_cell = _radius_many(cells, tol, periods > 0)
+    need_rep = np.where(r_rep <= 1.0, 1.0, COVER_FRACTION)
+    need_cell = np.where(r_cell <= 1.0, 1.0, COVER_FRACTION)
+    cell_on_rep = (d.min(axis=2) <= r_rep[:, None]).mean(axis=1) >= need_rep
+    rep_on_cell = (d.min(axis=1) <= r_cell[:, None]).mean(axis=1) >= need_cell
+    return cell_on_rep & rep_on_cell
+
+
+#: Cells compared with a representative per vectorised block (memory: block x K^2 x n_vars floats).
+BLOCK = 2048
+
+
 def group_cells(samples: np.ndarray, ok: np.ndarray, x_min: np.ndarray, x_max: np.ndarray,
                 period: np.ndarray, *, atol: float, rtol: float) -> np.ndarray:
     """Attractor index per cell of a basin plane (many starts of one point):
     each cell, in order, joins the first attractor whose representative (its
     first cell) it shares an attractor with (:func:`same_attractor`), else
-    founds a new one; attractors are then numbered canonically. Linear in
-    the cells (times the attractors found), where :func:`group_starts`
+    founds a new one; attractors are then numbered canonically. Done a
+    representative at a time over all cells left (:func:`same_as_many`):
+    linear in the cells times the attractors, where :func:`group_starts`
     compares every pair."""
     samples = np.asarray(samples, dtype=float)
+    period = np.asarray(period, dtype=int)
     ok = np.asarray(ok, dtype=bool) & np.isfinite(samples).all(axis=(1, 2))
     label = np.full(samples.shape[0], FAILED, dtype=np.int64)
-    reps: list[int] = []
-    for c in np.nonzero(ok)[0]:
-        for k, r in enumerate(reps):
-            if same_attractor(samples[c], samples[r], atol=atol, rtol=rtol, period=(period[c], period[r])):
-                label[c] = k
-                break
-        else:
-            label[c] = len(reps)
-            reps.append(int(c))
+    left = np.nonzero(ok)[0]
+    k = 0
+    while left.size:
+        rep = left[0]
+        same = np.concatenate([same_as_many(samples[rep], samples[left[i:i + BLOCK]], atol=atol, rtol=rtol,
+                                            rep_period=int(period[rep]), periods=period[left[i:i + BLOCK]])
+                               for i in range(0, left.size, BLOCK)])
+        same[0] = True
+        label[left[same]] = k
+        left, k = left[~same], k + 1
     good = label >= 0
     if not good.any():
         return label

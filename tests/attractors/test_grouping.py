@@ -140,3 +140,26 @@ def test_canonical_order_by_fraction_then_x_n_min():
     labels = np.array([5, 5, 2, 2, 9])
     order = grouping.canonical_order(labels, np.array([1.0, 1.0, 0.5, 0.5, 0.0]), np.ones(5))
     assert order == {2: 0, 5: 1, 9: 2}
+
+
+def test_the_vectorised_comparison_decides_as_the_pairwise_one(duffing):
+    cells = np.concatenate([duffing["starts"], duffing["mono"]])
+    per = periods(cells)
+    per[::7] = 0                                   # some cells judged non-periodic: the covering test
+    chaos = logistic(3.9, np.linspace(0.1, 0.9, 6), 16)
+    cells = np.concatenate([cells, np.stack([chaos, chaos + 0.01], axis=1)])
+    per = np.concatenate([per, np.zeros(6, int)])
+    for rep in (0, int(np.argmax(np.abs(cells[:64, 0]).max(-1))), len(cells) - 1):
+        many = grouping.same_as_many(cells[rep], cells, atol=ATOL, rtol=RTOL, rep_period=int(per[rep]),
+                                     periods=per)
+        one = [grouping.same_attractor(cells[c], cells[rep], atol=ATOL, rtol=RTOL, period=(per[c], per[rep]))
+               for c in range(len(cells))]
+        assert many.tolist() == one
+
+
+def test_cells_group_as_starts_do(duffing):
+    samples = duffing["starts"]
+    x = samples[:, 0, :]
+    cells = grouping.group_cells(samples, np.ones(64, bool), x.min(-1), x.max(-1), periods(samples),
+                                 atol=ATOL, rtol=RTOL)
+    assert (cells == group(samples)).all()

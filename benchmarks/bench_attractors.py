@@ -83,7 +83,7 @@ def main(argv=None) -> int:
         rates = throughput(args.starts, args.repeats)
         result["steps_per_s"] = rates
         one, many = rates["1"], rates[str(args.starts)]
-        print(f"481-point sweep, 400 + 64 periods, 128 steps/period, Lyapunov on, integration only:")
+        print("481-point sweep, 400 + 64 periods, 128 steps/period, Lyapunov on, integration only:")
         print(f"  1 start   {one / 1e6:8.1f} M steps/s")
         print(f"  {args.starts} starts {many / 1e6:8.1f} M steps/s  ({100 * (many / one - 1):+.1f} %)")
     plane = basin_plane(args.resolution)

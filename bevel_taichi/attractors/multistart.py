@@ -8,7 +8,8 @@ single-start run. This module adds per-start variables with a ``start``
 dimension, ``attractor`` (index per start, :mod:`.grouping`) and
 ``n_attractors`` per grid point, and to the summary ``attractors`` (grid
 points with more than one attractor), ``multistable`` (per omega line, the
-omega intervals where several attractors coexist) and ``starts``.
+omega intervals where several attractors coexist), ``starts`` and
+``attractor_seconds`` (the time this analysis took).
 
 A located point whose left end's attractor (start 0 there) is still one of
 the attractors the starts found at the grid point right of the bracket
@@ -20,6 +21,7 @@ records leave ``bifurcations`` for ``attractor_switches``
 
 from __future__ import annotations
 
+import time
 from collections import Counter
 
 import numpy as np
@@ -117,6 +119,7 @@ def measure_starts(study, grid: Grid, run, variables: dict, summary: dict) -> tu
     Store entries are ``name: (dims after the grid's, array)``."""
     from .starts import start_offsets
 
+    t0 = time.perf_counter()
     a = study.analysis
     params = grid.parameters()
     starts = per_start_arrays(study, params, run, variables)
@@ -143,7 +146,8 @@ def measure_starts(study, grid: Grid, run, variables: dict, summary: dict) -> tu
                     "intervals": multistable_intervals(params[line.rows, _OMEGA], n_att[line.rows] > 1)}
                    for line in lines]
     move_switches(summary, lines, params, starts, attractor, tables, a.jump_threshold)
-    return store_vars, {"starts": int(a.starts), "attractors": listed, "multistable": multistable}
+    return store_vars, {"starts": int(a.starts), "attractors": listed, "multistable": multistable,
+                        "attractor_seconds": time.perf_counter() - t0}
 
 
 def _line_of(record: dict, lines) -> object | None:

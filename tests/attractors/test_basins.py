@@ -124,6 +124,7 @@ def test_a_run_with_several_starts_writes_the_start_dimension(capsys, tmp_path):
     assert rc == 0, err
     summary = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert summary["starts"] == 4 and "attractors" in summary and "multistable" in summary
+    assert summary["attractor_seconds"] > 0
     ds = xr.open_zarr(tmp_path / "out" / "results.zarr")
     assert ds.sizes["start"] == 4
     assert ds.attractor.dims == ("omega", "start") and ds.n_attractors.dims == ("omega",)

@@ -6,12 +6,10 @@ change between coexisting attractors is never listed as a bifurcation."""
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 import pytest
-import xarray as xr
 import yaml
 
 import bevel_taichi as bt

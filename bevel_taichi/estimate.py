@@ -75,8 +75,9 @@ def _add(*pairs):
 
 
 def trajectories(study) -> int:
-    """Trajectories of a run: the grid points, twice for a continuation both ways."""
-    return Grid.from_study(study).size
+    """Trajectories of a run: the grid points (twice for a continuation both
+    ways), times ``analysis.starts`` (each start is a trajectory)."""
+    return Grid.from_study(study).size * study.analysis.starts
 
 
 def stages(study, cores: int = 1) -> dict:

@@ -55,7 +55,8 @@ def main(args) -> int:
     grid = Grid.from_study(study)
     shape = " x ".join(str(s) for s in grid.shape)
     print(f"{args.study}: valid study '{study.name}'")
-    print(f"  grid     {shape} ({', '.join(grid.dims)}) = {est['trajectories']} trajectories")
+    starts = f" x {study.analysis.starts} starts" if study.analysis.starts > 1 else ""
+    print(f"  grid     {shape} ({', '.join(grid.dims)}){starts} = {est['trajectories']} trajectories")
     print(f"  method   {_method(study)}")
     steps = (f"{est['trajectories'] * est['periods']:.3g} trajectory periods"
              if METHODS[study.integration.method].adaptive else f"{est['rk_steps']:.3g} RK steps")

@@ -10,7 +10,10 @@ missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every c
 and results.zarr + summary.json are written atomically. Results are
 bitwise identical whatever the chunking, resume history or executor (every
 trajectory is integrated independently of the others, or, in continuation,
-with its own line).
+with its own line). With ``analysis.starts`` > 1 every chunk also integrates
+the extra starts of its points (``start_*`` arrays beside start 0's), and
+:func:`bevel_taichi.attractors.multistart.measure_starts` analyses them
+after the grid-level measurement.
 """
 
 from __future__ import annotations
@@ -320,8 +323,9 @@ def _assemble(grid: Grid, raw: dict, done: dict, lyapunov: bool, wall: float) ->
         arr = np.empty_like(values)
         arr[perm] = values
         grid_order[name] = arr
-    starts = {name: (grid_order[name] if lyapunov or "lle" not in name and "lyap" not in name else None)
-              for name in grid_order if name.startswith("start_")}
+    exponent = ("start_lle", "start_lyap_blocks")
+    starts = {name: None if name in exponent and not lyapunov else values
+              for name, values in grid_order.items() if name.startswith("start_")}
     return engine.Integration(
         poincare=grid_order["poincare"], stats=grid_order["stats"], status=grid_order["status"],
         fail_time=grid_order["fail_time"], final_state=grid_order["final_state"],

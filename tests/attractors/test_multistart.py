@@ -71,6 +71,18 @@ def test_p1_and_p2_coexist_above_the_flip(flip_region):
     assert (many.attractor.sel(omega=[1.7, 1.75, 1.8]).isel(start=0).values == 0).all()
 
 
+def test_the_overlay_data_holds_every_start_with_its_attractor(flip_region):
+    from bevel_taichi.report.attractors import overlay_points
+
+    _, many = flip_region
+    pts = overlay_points(many, "x_n")
+    assert pts["value"].size == many.start_poincare_x_n.size
+    assert set(pts["attractor"].tolist()) == set(many.attractor.values.ravel().tolist())
+    above = pts["omega"] >= 1.7                       # P1 (attractor 0) beside the large P2 (1)
+    p1, p2 = pts["value"][above & (pts["attractor"] == 0)], pts["value"][above & (pts["attractor"] == 1)]
+    assert p1.size and p2.size and np.abs(p2[:, None] - p1[None, :]).min() > 0.1
+
+
 def test_the_smooth_flip_stays_a_bifurcation_beside_the_coexisting_p2(flip_region):
     _, many = flip_region
     kinds = [r["kind"] for r in many.attrs["summary"]["bifurcations"]]

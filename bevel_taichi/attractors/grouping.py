@@ -53,22 +53,38 @@ def settling(x: np.ndarray, period: int) -> np.ndarray:
     """Per variable, how far a periodic start's samples ``x`` ``(n_vars, K)``
     may still be from their limit orbit: the window's largest
     lag-``period`` return r extrapolated geometrically, r / (1 - q) (the
-    distance of the window's first samples to the limit), q the returns' contraction
-    per lag measured between the window's two halves (capped at
+    distance of the window's first samples to the limit), q the returns'
+    contraction per lag measured between the window's two halves (capped at
     :data:`MAX_CONTRACTION`; a return that does not shrink is noise, and
     its largest value is the allowance). Near a flip or a fold the orbit
     converges slowly, and two starts still approaching one orbit differ by
     about this much."""
-    if period <= 0 or x.shape[-1] < period + 4:
+    if period <= 0:
         return np.zeros(x.shape[0])
-    r = np.abs(x[:, period:] - x[:, :-period])
+    return _settling_block(x[None], period)[0]
+
+
+def _settling_block(x: np.ndarray, period: int) -> np.ndarray:
+    """:func:`settling` of starts ``x`` (C, n_vars, K) of one period: (C, n_vars)."""
+    if x.shape[-1] < period + 4:
+        return np.zeros(x.shape[:2])
+    r = np.abs(x[..., period:] - x[..., :-period])
     half = r.shape[-1] // 2
-    first, second = r[:, :half].mean(axis=-1), r[:, -half:].mean(axis=-1)
+    first, second = r[..., :half].mean(axis=-1), r[..., -half:].mean(axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(first > 0, second / first, 1.0)
-    lags = (r.shape[-1] - half) / period
-    q = np.minimum(np.where(ratio < 1.0, ratio ** (1.0 / max(lags, 1.0)), 1.0), MAX_CONTRACTION)
+        lags = (r.shape[-1] - half) / period
+        q = np.minimum(np.where(ratio < 1.0, ratio ** (1.0 / max(lags, 1.0)), 1.0), MAX_CONTRACTION)
     return np.where(ratio < 1.0, r.max(axis=-1) / (1.0 - q), r.max(axis=-1))
+
+
+def _settling_many(x: np.ndarray, period: np.ndarray) -> np.ndarray:
+    """:func:`settling` of many starts: ``x`` (C, n_vars, K), ``period`` (C,)."""
+    out = np.zeros(x.shape[:2])
+    for p in np.unique(period[period > 0]):
+        idx = np.nonzero(period == p)[0]
+        out[idx] = _settling_block(x[idx], int(p))
+    return out
 
 
 def tolerance(a: np.ndarray, b: np.ndarray, atol: float, rtol: float,
@@ -180,30 +196,6 @@ def group_grid(samples: np.ndarray, ok: np.ndarray, x_min: np.ndarray, x_max: np
 def n_attractors(attractor: np.ndarray) -> np.ndarray:
     """Distinct attractors (failed starts not counted) per row of ``(n, S)`` indices."""
     return np.array([len(set(row[row >= 0].tolist())) for row in np.atleast_2d(attractor)], dtype=np.int64)
-
-
-def _settling_many(x: np.ndarray, period: np.ndarray) -> np.ndarray:
-    """:func:`settling` of many starts: ``x`` (C, n_vars, K), ``period`` (C,)."""
-    out = np.zeros(x.shape[:2])
-    for p in np.unique(period[period > 0]):
-        idx = np.nonzero(period == p)[0]
-        out[idx] = np.stack([settling(x[i], int(p)) for i in idx]) if idx.size < 4 else _settling_block(x[idx], int(p))
-    return out
-
-
-def _settling_block(x: np.ndarray, period: int) -> np.ndarray:
-    """:func:`settling` vectorised over a leading axis (one period)."""
-    if x.shape[-1] < period + 4:
-        return np.zeros(x.shape[:2])
-    r = np.abs(x[..., period:] - x[..., :-period])
-    half = r.shape[-1] // 2
-    first, second = r[..., :half].mean(axis=-1), r[..., -half:].mean(axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(first > 0, second / first, 1.0)
-    lags = (r.shape[-1] - half) / period
-    with np.errstate(divide="ignore", invalid="ignore"):
-        q = np.minimum(np.where(ratio < 1.0, ratio ** (1.0 / max(lags, 1.0)), 1.0), MAX_CONTRACTION)
-    return np.where(ratio < 1.0, r.max(axis=-1) / (1.0 - q), r.max(axis=-1))
 
 
 def _radius_many(x: np.ndarray, tol: np.ndarray, periodic: np.ndarray) -> np.ndarray:

@@ -123,6 +123,26 @@ def _basins_of(out: Path, spec_hash: str | None):
     return bds if bds.attrs.get("spec_hash") == spec_hash else None
 
 
+#: Multistable points listed in the report's table (summary.json lists them all).
+MAX_TABLE_POINTS = 60
+
+
+def _multi_start(add, ds, summary: dict) -> dict:
+    """The multi-start part of the section: strip, overlays (at most 4 lines), table."""
+    starts = summary.get("starts")
+    figs = [add("attractors_strip", strip(ds), f"Number of coexisting attractors the {starts} starts "
+                "found at each grid point", "attractors against omega")]
+    var = next(v.removeprefix("start_poincare_") for v in ds.data_vars if v.startswith("start_poincare_"))
+    for i, (label, sel) in enumerate(_line_selections(ds)[:4]):
+        caption = (f"Poincaré samples of {SYMBOLS.get(var, var)} of every start, coloured by attractor"
+                   + (f" at {label}" if label else ""))
+        figs.append(add(f"attractors_overlay_{i}", overlay(ds, var, sel, label), caption,
+                        "every attractor against omega"))
+    listed = summary.get("attractors", [])
+    return {"figures": figs, "points": listed[:MAX_TABLE_POINTS], "n_points": len(listed),
+            "multistable": summary.get("multistable", [])}
+
+
 def section(out: Path, add, ds, summary: dict) -> dict | None:
     """The template context of the section (None when there is nothing to
     show); ``add(name, fig, caption, alt)`` registers a figure."""
@@ -132,20 +152,10 @@ def section(out: Path, add, ds, summary: dict) -> dict | None:
         return None
     ctx = {"starts": summary.get("starts"), "figures": [], "points": [], "basins": None}
     if multi:
-        ctx["figures"].append(add("attractors_strip", strip(ds), "Number of coexisting attractors the "
-                                  f"{summary.get('starts')} starts found at each grid point", "attractors against omega"))
-        var = next((v.removeprefix("start_poincare_") for v in ds.data_vars if v.startswith("start_poincare_")), None)
-        for i, (label, sel) in enumerate(_line_selections(ds)[:4]):
-            ctx["figures"].append(add(f"attractors_overlay_{i}", overlay(ds, var, sel, label),
-                                      f"Poincaré samples of {SYMBOLS.get(var, var)} of every start, coloured by "
-                                      f"attractor{' at ' + label if label else ''}", "every attractor against omega"))
-        ctx["points"] = summary.get("attractors", [])[:60]
-        ctx["n_points"] = len(summary.get("attractors", []))
-        ctx["multistable"] = summary.get("multistable", [])
+        ctx.update(_multi_start(add, ds, summary))
     if bds is not None:
-        at = json.loads(bds.attrs["at"])
-        ctx["basins"] = {"figure": add("basins", basin(bds), f"Basins of attraction at {SYMBOLS['omega']} = "
-                                       f"{at['omega']:g} over ({', '.join(json.loads(bds.attrs['plane']))})",
-                                       "basins of attraction"),
+        at, plane = json.loads(bds.attrs["at"]), ", ".join(json.loads(bds.attrs["plane"]))
+        caption = f"Basins of attraction at {SYMBOLS['omega']} = {at['omega']:g} over ({plane})"
+        ctx["basins"] = {"figure": add("basins", basin(bds), caption, "basins of attraction"),
                          "attractors": json.loads(bds.attrs["attractors"])}
     return ctx

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from oscillators import duffing_samples
+from attractor_oscillators import duffing_samples
 
 from bevel_taichi.analysis import detect_period
 from bevel_taichi.attractors import grouping

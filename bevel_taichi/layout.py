@@ -21,14 +21,24 @@ from .model import RECORDABLE
 STATUS = {0: "ok", 1: "diverged", 2: "step_budget", 3: "step_underflow"}
 #: Bearing coordinates whose clearance is watched (state indices 0..5).
 BEARING_COORDS = ("x1", "y1", "z1", "x2", "y2", "z2")
+#: Impact statistics (columns after the bearing gaps): entries into contact
+#: between consecutive observations, front side (x_n rises through b) and back
+#: side (x_n falls through -b), the weight of time in back-side contact
+#: (x_n < -b), the largest and the summed |v_n| at an entry (v_n interpolated
+#: linearly to the crossing), and the last observation of x_n and v_n (the
+#: start of the next crossing test; NaN before the window's first one).
+IMPACT_FIELDS = ("impacts_front", "impacts_back", "back_contact", "impact_v_max", "impact_v_sum",
+                 "x_n_last", "v_n_last")
 #: Columns of the ``stats`` array: x_n and F extremes and weighted sums of
 #: squares, the total weight (1 per recorded period), the weight of time the
-#: teeth are separated (|x_n| <= b), and per bearing coordinate the minimum of
-#: |q| - b_j (<= 0: that bearing lost contact inside its clearance).
+#: teeth are separated (|x_n| <= b), per bearing coordinate the minimum of
+#: |q| - b_j (<= 0: that bearing lost contact inside its clearance), then
+#: :data:`IMPACT_FIELDS`.
 STATS_FIELDS = ("x_n_min", "x_n_max", "x_n_sumsq", "F_min", "F_max", "F_sumsq", "weight",
-                "separated") + tuple(f"{q}_gap_min" for q in BEARING_COORDS)
+                "separated") + tuple(f"{q}_gap_min" for q in BEARING_COORDS) + IMPACT_FIELDS
 #: Initial value of each window statistic (identity of its min/max/sum).
-STATS_START = (np.inf, -np.inf, 0.0, np.inf, -np.inf, 0.0, 0.0, 0.0) + (np.inf,) * len(BEARING_COORDS)
+STATS_START = ((np.inf, -np.inf, 0.0, np.inf, -np.inf, 0.0, 0.0, 0.0) + (np.inf,) * len(BEARING_COORDS)
+               + (0.0, 0.0, 0.0, 0.0, 0.0, np.nan, np.nan))
 #: Column of each statistic in ``stats``.
 STATS_INDEX = {name: i for i, name in enumerate(STATS_FIELDS)}
 #: Index of each recordable quantity in a kernel's ``rec_codes``.

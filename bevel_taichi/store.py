@@ -71,6 +71,7 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
         data["F_max"] = (dims, stat(st, "F_max").reshape(shape))
         data["F_rms"] = (dims, np.sqrt(stat(st, "F_sumsq") / weight).reshape(shape))
         data["separation_fraction"] = (dims, (stat(st, "separated") / weight).reshape(shape))
+        data.update({name: (dims, values.reshape(shape)) for name, values in impact_variables(st).items()})
     data["bearing_gap_min"] = (dims + ("bearing",), stat(st, "bearing_gap_min").reshape(shape + (-1,)))
     if run.lle is not None:
         data["lle"] = (dims, run.lle.reshape(shape))
@@ -99,6 +100,21 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None) -> xr.Dat
     return ds
 
 
+def impact_variables(st: np.ndarray) -> dict[str, np.ndarray]:
+    """The impact statistics of a ``stats`` array (flat over trajectories):
+    entries into contact per recorded mesh period on each side, the share of
+    the window in back-side contact, and the largest and mean |v_n| at an
+    entry (NaN where the window holds no entry)."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        weight = stat(st, "weight")
+        count = stat(st, "impacts_front") + stat(st, "impacts_back")
+        return {"impacts_front": stat(st, "impacts_front") / weight,
+                "impacts_back": stat(st, "impacts_back") / weight,
+                "back_contact_fraction": stat(st, "back_contact") / weight,
+                "impact_velocity_max": np.where(count > 0, stat(st, "impact_v_max"), np.nan),
+                "impact_velocity_mean": np.where(count > 0, stat(st, "impact_v_sum") / count, np.nan)}
+
+
 #: Dimensionless model: every quantity has units "1" (CF's dimensionless).
 UNITS = "1"
 _RECORDED = {
@@ -121,6 +137,20 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "F_rms": ("RMS of F", "root mean square mesh force over the recorded window"),
     "separation_fraction": ("tooth separation fraction",
                             "share of the recorded window with |x_n| <= b (teeth apart)"),
+    "impacts_front": ("front-side impacts per period",
+                      "entries into front-side contact (x_n rising through b) per mesh period "
+                      "of the recorded window, counted between consecutive integration steps"),
+    "impacts_back": ("back-side impacts per period",
+                     "entries into back-side contact (x_n falling through -b) per mesh period "
+                     "of the recorded window, counted between consecutive integration steps"),
+    "back_contact_fraction": ("back-side contact fraction",
+                              "share of the recorded window with x_n < -b (back flanks in contact)"),
+    "impact_velocity_max": ("largest impact velocity",
+                            "largest |v_n| at an entry into contact (either side) over the recorded "
+                            "window, interpolated to the crossing; NaN without an impact"),
+    "impact_velocity_mean": ("mean impact velocity",
+                             "mean |v_n| over the entries into contact (either side) of the recorded "
+                             "window, interpolated to the crossing; NaN without an impact"),
     "bearing_gap_min": ("minimum bearing gap",
                         "per bearing coordinate, min |q| - b_j over the window (<= 0: contact lost)"),
     "lle": ("largest Lyapunov exponent", "largest Lyapunov exponent per unit of dimensionless time"),

@@ -236,8 +236,8 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     n_taken += active
                     accept = active * lanewise(at_most, e, 1.0)
                     if recording:
-                        x_n, _, force = rhs.mesh(s, c, C, S)
-                        observe_into(acc, accept * hh / period, x_n, force, c, s, accept)
+                        x_n, v_n, force = rhs.mesh(s, c, C, S)
+                        observe_into(acc, accept * hh / period, x_n, force, c, s, accept, v_n)
                     _accept(tableau, accept, s, d, k1, weights, ys, ks, kds, hh, rtol, atol, tangent)
                     C = lanewise(pick, accept, CS[last][0], C)
                     S = lanewise(pick, accept, CS[last][1], S)

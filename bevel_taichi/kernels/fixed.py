@@ -81,8 +81,8 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                 for n in range(n_steps):
                     if recording:
                         C0, S0 = _table_pair(table, n, 0)
-                        x_n, _, force = rhs.mesh(s, c, C0, S0)
-                        observe_into(acc, weight, x_n, force, c, s)
+                        x_n, v_n, force = rhs.mesh(s, c, C0, S0)
+                        observe_into(acc, weight, x_n, force, c, s, v_n=v_n)
                         if n == 0:
                             record(poincare, rec_codes, base, q - transient, recordables(s, c, C0, S0))
                     _advance(tableau, s, d, c, h, table, n, tangent)

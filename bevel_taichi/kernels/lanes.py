@@ -183,11 +183,57 @@ def pick(mask, a, b):
     return ti.select(mask != 0.0, a, b)
 
 
-def observe(acc, w, x_n, force, b, bj, bearings, mask=1.0):
+def _front_entry(last, x, b):
+    """1.0 where x_n rose through b between the observations ``last`` and
+    ``x`` (front flanks come into contact), else 0.0, also while ``last`` is
+    NaN (no observation yet)."""
+    return ti.select(last <= b, ti.select(x > b, 1.0, 0.0), 0.0)
+
+
+def _back_entry(last, x, b):
+    """1.0 where x_n fell through -b between the observations (back flanks
+    come into contact), else 0.0 (also for a NaN ``last``)."""
+    return ti.select(last >= -b, ti.select(x < -b, 1.0, 0.0), 0.0)
+
+
+def _hit_speed(last, x, v_last, v, b, front, hit):
+    """|v_n| at the crossing of the contact edge (b after a front entry, -b
+    after a back one), interpolated linearly between the two observations;
+    0.0 where there was no crossing (``hit`` == 0). One division per lane."""
+    edge = ti.select(front != 0.0, b, -b)
+    dx = ti.select(hit != 0.0, x - last, 1.0)
+    return ti.select(hit != 0.0, ti.abs(v_last + (edge - last) / dx * (v - v_last)), 0.0)
+
+
+def impacts(acc, w, x_n, v_n, b, mask):
+    """The impact columns (IMPACT_FIELDS order) of ``acc`` updated with one
+    observation (x_n, v_n) of weight ``w``: a front impact where x_n rose
+    through b since the last observation, a back impact where it fell through
+    -b; lanes where ``mask`` is 0 keep their values."""
+    lw = rhs.lanewise
+    last, v_last = acc[5], acc[6]
+    front = rhs.bind(lw(_front_entry, last, x_n, b) * mask)
+    back = rhs.bind(lw(_back_entry, last, x_n, b) * mask)
+    speed = lw(_hit_speed, last, x_n, v_last, v_n, b, front, front + back)
+    if isinstance(mask, (int, float)):   # every lane observes (fixed step)
+        x_next, v_next = x_n, v_n
+    else:
+        x_next, v_next = lw(pick, mask, x_n, last), lw(pick, mask, v_n, v_last)
+    return [acc[0] + front, acc[1] + back, acc[2] + lw(_in_back_contact, x_n, b, w),
+            lw(ti.max, acc[3], speed), acc[4] + speed, x_next, v_next]
+
+
+def _in_back_contact(x, b, w):
+    """``w`` where the back flanks are in contact (x_n < -b), else 0.0."""
+    return ti.select(x < -b, w, 0.0)
+
+
+def observe(acc, w, x_n, force, b, bj, bearings, mask=1.0, v_n=None):
     """Window statistics ``acc`` (list in STATS_FIELDS order, scalars or
     lane vectors) updated with one observation of weight ``w``; returns the
     new list. Lanes where ``mask`` is 0 are left as they are (``w`` must be 0
-    there too). min/max/compare go lane by lane (see rhs.lanewise)."""
+    there too). min/max/compare go lane by lane (see rhs.lanewise). Without
+    ``v_n`` the impact columns are left as they are."""
     lw = rhs.lanewise
 
     def lower(a, x, m):
@@ -205,14 +251,16 @@ def observe(acc, w, x_n, force, b, bj, bearings, mask=1.0):
     new = [lw(lower, acc[0], x_n, mask), lw(upper, acc[1], x_n, mask), acc[2] + w * x_n * x_n,
            lw(lower, acc[3], force, mask), lw(upper, acc[4], force, mask), acc[5] + w * force * force,
            acc[6] + w, acc[7] + lw(separated, x_n, b, w)]
+    first = 8 + len(BEARING_COORDS)
     new += [lw(clearance, acc[8 + j], bearings[j], bj, mask) for j in range(len(BEARING_COORDS))]
+    new += list(acc[first:]) if v_n is None else impacts(acc[first:], w, x_n, v_n, b, mask)
     return new
 
 
-def observe_into(acc, w, x_n, force, c, s, mask=1.0):
+def observe_into(acc, w, x_n, force, c, s, mask=1.0, v_n=None):
     """:func:`observe` applied to the kernel variables ``acc`` in place (the
     bearing coordinates are the state's first six components)."""
-    new = [rhs.bind(v) for v in observe(acc, w, x_n, force, c["b"], c["b_j"], s[:6], mask)]
+    new = [rhs.bind(v) for v in observe(acc, w, x_n, force, c["b"], c["b_j"], s[:6], mask, v_n)]
     for old, value in zip(acc, new):
         old._assign(value)
 

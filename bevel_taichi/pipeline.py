@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import engine, executors, regression, store
+from . import engine, executors, regression, representative, store, windows
 from .errors import InputError
 from .grid import Grid
 from .layout import STATS_FIELDS, lyap_block_periods
@@ -202,6 +202,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
             return store.read(out)[0]
     kind = _executor_kind(executor, study, scheduler)
     guard_size(study, force)
+    representative.check_requested(study)
     used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
     ex, owned = _make_executor(executor, kind, scheduler or study.executor.scheduler)
     state = {"cs": None, "written": False}
@@ -294,6 +295,8 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     extra["executor"] = kind
     extra["chunks"] = len(chunks)
     ds = store.to_dataset(study, grid, run, used, variables)
+    if analysis:
+        _dense_windows(study, grid, run, ds, variables, extra, out, quiet)
     summary = store.summary(study, grid, run, used, extra)
     if out is not None:
         store.write(out, ds, summary)
@@ -301,6 +304,23 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
         cs.remove()
     ds.attrs["summary"] = store.summary_mapping(summary)
     return ds
+
+
+def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quiet: bool) -> None:
+    """After the analysis: the spectrum map's window of every point (into
+    ``ds`` and summary ``spectrum_map``) and, with an output directory, the
+    representative points (summary ``points``), each integrated in one batch."""
+    bar = _progress_bar(grid.size * windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
+    try:
+        data = windows.spectrum_map(study, grid.parameters(), run.final_state, run.status, bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    windows.attach_spectrum(ds, grid, data)
+    extra["spectrum_map"] = windows.summary_entry(data)
+    if out is not None:
+        facts = {**variables, "lle": run.lle, **store.impact_variables(run.stats)}
+        extra.update(representative.write_points(out, study, grid, run, facts, quiet))
 
 
 def _assemble(grid: Grid, raw: dict, done: dict, lyapunov: bool, wall: float) -> engine.Integration:

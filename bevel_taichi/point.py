@@ -50,11 +50,14 @@ def amplitude_spectrum(x: np.ndarray, dt: float, omega: float) -> tuple[np.ndarr
     frequency ω/2π. Over a window of whole periods a harmonic of ω falls on a
     bin and spreads to its two neighbours only; the window keeps the leakage
     of subharmonic, quasi-periodic and chaotic content from hiding the floor.
-    The report uses this same function for a trajectory without a spectrum."""
+    The report uses this same function for a trajectory without a spectrum.
+    A 2-d ``x`` holds one series per row (the spectrum map): the spectrum
+    of each row."""
     x = np.asarray(x, float)
-    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(x.size) / x.size)
-    amplitude = 2.0 * np.abs(np.fft.rfft((x - x.mean()) * window)) / window.sum()
-    order = np.fft.rfftfreq(x.size, dt) / (omega / (2 * np.pi))
+    n = x.shape[-1]
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)
+    amplitude = 2.0 * np.abs(np.fft.rfft((x - x.mean(axis=-1, keepdims=True)) * window, axis=-1)) / window.sum()
+    order = np.fft.rfftfreq(n, dt) / (omega / (2 * np.pi))
     return order, amplitude
 
 

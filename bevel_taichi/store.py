@@ -151,6 +151,10 @@ VARIABLES: dict[str, tuple[str, str]] = {
     "impact_velocity_mean": ("mean impact velocity",
                              "mean |v_n| over the entries into contact (either side) of the recorded "
                              "window, interpolated to the crossing; NaN without an impact"),
+    "spectrum_x_n": ("amplitude spectrum of x_n",
+                     "single-sided amplitude of x_n (Hann window, mean removed) over 16 periods "
+                     "integrated on from final_state, 32 samples per period; NaN for a failed point"),
+    "order": ("frequency order", "frequency in multiples of the mesh frequency omega / 2 pi"),
     "bearing_gap_min": ("minimum bearing gap",
                         "per bearing coordinate, min |q| - b_j over the window (<= 0: contact lost)"),
     "lle": ("largest Lyapunov exponent", "largest Lyapunov exponent per unit of dimensionless time"),

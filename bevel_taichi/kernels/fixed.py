@@ -18,8 +18,8 @@ from taichi.lang.impl import subscript
 
 from ..model import N_STATE, PARAM_NAMES, RECORDABLE
 from . import rhs
-from .lanes import (TWO_PI, arr1, arr2, arr3, f64, iarr1, live_lanes, load_group, observe_into,
-                    quiet_compile, store_group)
+from .lanes import (TWO_PI, arr1, arr2, arr3, f64, gather, iarr1, live_lanes, load_group, load_params,
+                    observe_into, quiet_compile, scatter, store_group)
 from .stages import end_of_period, recordables, record, rk_stages, stage_state
 from .tableaus import ButcherTableau
 
@@ -122,3 +122,56 @@ def trace_kernel(tableau: ButcherTableau):
 
     return quiet_compile(trace_run)
 
+
+
+#: Columns of a :func:`window_kernel`'s dense record: x_n, v_n, F.
+WINDOW_COLUMNS = 3
+
+
+@ti.func
+def _store_lanes(out: ti.template(), base, slot, values: ti.template()):
+    """out[base + l, slot, m] = lane l of values[m], every lane and column."""
+    for m in ti.static(range(len(values))):
+        for l in ti.static(range(max(1, rhs.n_lanes(values[m])))):
+            out[base + l, slot, m] = rhs.lane(values[m], l)
+
+
+@functools.cache
+def window_kernel(tableau: ButcherTableau, lanes: int):
+    """Build the fixed-step *window* kernel: ``lanes`` trajectories per
+    thread integrated on for ``n_periods`` periods from period ``period0``
+    (all parameters per trajectory, no observers, no divergence handling: a
+    diverging lane turns non-finite and the caller masks it). It stores
+    (x_n, v_n, F) every ``stride`` steps of the periods before
+    ``dense_periods`` into ``dense`` (n, dense_periods * N / stride, 3) and
+    (x_n, v_n) at every period start before ``poincare.shape[1]`` into
+    ``poincare`` (n, m, 2): the stored windows behind the spectrum map and
+    the representative points, sampled more densely than the sweep's
+    Poincaré samples."""
+    L = lanes
+
+    @ti.kernel
+    def window(state: arr2, params: arr2, table: arr3, period0: ti.i32, n_periods: ti.i32,
+               dense_periods: ti.i32, stride: ti.i32, dense: arr3, poincare: arr3):
+        n_steps = table.shape[0]
+        per_period = n_steps // stride
+        for g in range(state.shape[0] // L):
+            base = g * L
+            s = gather(state, base, L, N_STATE)
+            c = rhs.coefficients(load_params(params, base, L, ()))
+            h = TWO_PI / c["omega"] / n_steps
+            for q in range(period0, period0 + n_periods):
+                for n in range(n_steps):
+                    sampled = q < dense_periods and n % stride == 0
+                    section = n == 0 and q < poincare.shape[1]
+                    if sampled or section:
+                        C0, S0 = _table_pair(table, n, 0)
+                        x_n, v_n, force = rhs.mesh(s, c, C0, S0)
+                        if sampled:
+                            _store_lanes(dense, base, q * per_period + n // stride, [x_n, v_n, force])
+                        if section:
+                            _store_lanes(poincare, base, q, [x_n, v_n])
+                    _advance(tableau, s, s, c, h, table, n, False)
+            scatter(state, base, s)
+
+    return quiet_compile(window)

@@ -57,7 +57,8 @@ from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import branches, figures, tables
+from . import branches, figures, impacts, spectrum, tables
+from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
 REPORT = "report.html"
@@ -233,6 +234,9 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds,
+        "point_table": point_tables.section(summary, study),
+        "spectrum_map": spectrum.section(ds, summary, figs.add),
+        "impact_stats": impacts.section(ds, figs.add),
     }
     return ctx, figs.png
 

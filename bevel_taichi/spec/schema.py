@@ -278,6 +278,13 @@ class ExecutorSpec(_Strict):
     chunk_trajectories: Annotated[Int, Field(ge=1)] | None = None  # null: automatic
 
 
+class ReportSpec(_Strict):
+    """Trajectories the report shows in depth (bevel_taichi.representative)."""
+
+    points: list[dict[ParamName, Float]] = Field(default_factory=list)   # nearest grid points, shown too
+    auto_points: bool = True                     # one representative point per regime of the sweep
+
+
 class StudySpec(_Strict):
     """The root of a study spec, as written (before resolution)."""
 
@@ -293,6 +300,7 @@ class StudySpec(_Strict):
     calibrate: CalibrateSpec | None = None
     continuation: ContinuationSpec | None = None
     record: Annotated[list[RecordName], Field(min_length=1)] = ["x_n"]
+    report: ReportSpec = Field(default_factory=ReportSpec)
     arch: Literal["cpu", "cuda", "vulkan", "auto"] = "cpu"
     output: Annotated[str, Field(min_length=1)] | None = None
 
@@ -321,6 +329,7 @@ class Study:
     calibrate = property(lambda self: self.spec.calibrate)
     continuation = property(lambda self: self.spec.continuation or ContinuationSpec())
     record = property(lambda self: tuple(self.spec.record))
+    report = property(lambda self: self.spec.report)
     arch = property(lambda self: self.spec.arch)
 
     @property
@@ -348,5 +357,7 @@ class Study:
         :meth:`to_dict`; the sweep keeps spec order since it sets the grid layout."""
         ignored = ("output", "arch", "description", "expect", "calibrate", "executor", "continuation")
         body = {k: v for k, v in self.to_dict().items() if k not in ignored}
+        if body["report"] == ReportSpec().model_dump(mode="json"):
+            del body["report"]   # the default report block: the hash of a spec without one
         text = json.dumps(body, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()

@@ -12,6 +12,7 @@ import reference as ref
 from conftest import run, study_dict
 from scipy.integrate import solve_ivp
 
+import bevel_taichi as bt
 from bevel_taichi import model
 
 # b = 0.2, e_m = 0.3: double-sided impacts at both omegas (back flanks hit
@@ -126,3 +127,27 @@ def test_impact_free_point_has_no_impact_statistics():
     assert float(d.impacts_front) == 0.0 and float(d.impacts_back) == 0.0
     assert float(d.back_contact_fraction) == 0.0
     assert np.isnan(float(d.impact_velocity_max)) and np.isnan(float(d.impact_velocity_mean))
+
+
+def test_spectrum_map_reads_the_closed_form_amplitude_of_the_linear_case():
+    """The linear time-invariant case (b = b_j = 0, eps = 0) started on its
+    exact periodic response: x_n is one sinusoid, so the spectrum map's
+    window reads its amplitude at order 1 and nothing at the other
+    harmonics (a bin on a harmonic spreads to its two neighbours only)."""
+    from bevel_taichi import windows
+
+    w = 0.7
+    p = dict(model.DEFAULTS, b=0.0, b_j=0.0, eps=0.0, omega=w)
+    response = ref.linear_periodic_response(p)
+    t = np.linspace(0, 2 * np.pi / w, 4000, endpoint=False)
+    x_n = np.array([ref.x_n_of(ti, response(ti), p) for ti in t])
+    amplitude = 2 * np.abs(np.fft.rfft(x_n)[1]) / x_n.size
+    study = bt.load_study(study_dict(model={"b": 0.0, "b_j": 0.0, "eps": 0.0}, sweep={"omega": [w]},
+                                     integration={"steps_per_period": 256}))
+    rows = np.array([[p[k] for k in model.PARAM_NAMES]])
+    data = windows.spectrum_map(study, rows, response(0.0)[None, :], np.zeros(1, np.int32))
+    spec = data["amplitude"][0]
+    order = data["order"]
+    assert spec[order == 1.0][0] == pytest.approx(amplitude, rel=1e-6)
+    harmonics = (order % 1 == 0) & (order > 1)
+    assert spec[harmonics].max() < 1e-8 * amplitude

@@ -187,7 +187,7 @@ def test_self_contained(request, fixture):
         assert href[1:] in p.ids, f"dangling link {href}"
 
 
-@pytest.mark.parametrize("fixture, n_images", [("plain", 3), ("both", 5), ("dense", 4)])
+@pytest.mark.parametrize("fixture, n_images", [("plain", 5), ("both", 7), ("dense", 6)])
 def test_images_are_valid_png_and_saved_for_slides(request, fixture, n_images):
     out = request.getfixturevalue(fixture)
     _, p = page(out)

@@ -8,7 +8,9 @@ equilibrium, RK4 at 256 steps per period, through engine.Runner (the code
 path of a real run), and reports the median kernel time of ``--repeats``
 runs after one untimed compile launch: without observers (transient), with
 observers (recorded window) and with the tangent vector (Lyapunov); rk45 on
-the smallest grid. Compile time is reported separately.
+the smallest grid. Compile time is reported separately, and the median CPU
+time of the process over the same launches (``cpu s``: less disturbed than
+the wall-clock time on a machine shared with other work).
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ import json
 import os
 import statistics
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -50,17 +53,21 @@ def time_case(method: str, n: int, periods: int, repeats: int, *, recording: boo
     transient = 0 if recording else 10**6
     runner.advance(runner.batch(params, states), 0, 1, transient, tangent=tangent, lyap_from=0)
     compile_s = runner.compile_seconds
-    times, steps = [], []
+    times, steps, cpu = [], [], []
     for _ in range(repeats):
         runner.kernel_seconds, runner.rk_steps = 0.0, 0.0
-        runner.advance(runner.batch(params, states), 0, periods, transient, tangent=tangent, lyap_from=0)
+        b = runner.batch(params, states)
+        c0 = time.process_time()
+        runner.advance(b, 0, periods, transient, tangent=tangent, lyap_from=0)
+        cpu.append(time.process_time() - c0)
         times.append(runner.kernel_seconds)
         steps.append(runner.rk_steps)
     med = statistics.median(times)
     return {"method": method, "lanes": runner.lanes, "trajectories": n, "periods": periods,
             "recording": recording, "tangent": tangent, "median_s": med,
             "steps_per_s": statistics.median(steps) / med,
-            "steps_per_period": statistics.median(steps) / (n * periods), "compile_s": compile_s}
+            "steps_per_period": statistics.median(steps) / (n * periods), "compile_s": compile_s,
+            "cpu_s": statistics.median(cpu)}
 
 
 def main(argv=None) -> int:
@@ -87,11 +94,11 @@ def main(argv=None) -> int:
                               recording=True, tangent=tangent))
     print(f"threads={args.threads}")
     print(f"{'method':6} {'lanes':>5} {'traj':>7} {'rec':>4} {'tan':>4} {'median s':>9} "
-          f"{'M steps/s':>10} {'steps/T':>8} {'compile s':>9}")
+          f"{'M steps/s':>10} {'steps/T':>8} {'compile s':>9} {'cpu s':>7}")
     for r in rows:
         print(f"{r['method']:6} {r['lanes']:>5} {r['trajectories']:>7} {str(r['recording'])[0]:>4} "
               f"{str(r['tangent'])[0]:>4} {r['median_s']:>9.3f} {r['steps_per_s'] / 1e6:>10.2f} "
-              f"{r['steps_per_period']:>8.0f} {r['compile_s']:>9.2f}")
+              f"{r['steps_per_period']:>8.0f} {r['compile_s']:>9.2f} {r['cpu_s']:>7.3f}")
     if args.json:
         Path(args.json).write_text(json.dumps({"threads": args.threads, "rows": rows}, indent=2))
     return 0

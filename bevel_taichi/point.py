@@ -61,6 +61,24 @@ def amplitude_spectrum(x: np.ndarray, dt: float, omega: float) -> tuple[np.ndarr
     return order, amplitude
 
 
+def impact_statistics(x_n: np.ndarray, v_n: np.ndarray, b: float, periods: float) -> dict:
+    """The sweep kernels' impact statistics of a dense record (uniform
+    samples over ``periods`` whole periods): entries into contact between
+    consecutive samples per period, front (x_n rising through b) and back
+    (falling through -b), the share of samples with x_n < -b, and the
+    largest and mean |v_n| at an entry, interpolated linearly to the
+    crossing (None without an entry)."""
+    x0, x1, v0, v1 = x_n[:-1], x_n[1:], v_n[:-1], v_n[1:]
+    front, back = (x0 <= b) & (x1 > b), (x0 >= -b) & (x1 < -b)
+    hit = front | back
+    edge = np.where(front, b, -b)
+    speed = np.abs(v0 + (edge - x0) / np.where(hit, x1 - x0, 1.0) * (v1 - v0))[hit]
+    return {"impacts_front": float(front.sum() / periods), "impacts_back": float(back.sum() / periods),
+            "back_contact_fraction": float(np.mean(x_n < -b)),
+            "impact_velocity_max": float(speed.max()) if speed.size else None,
+            "impact_velocity_mean": float(speed.mean()) if speed.size else None}
+
+
 def point_parameters(study, omega: float, overrides: dict | None = None) -> dict[str, float]:
     """The point's parameters: the study's base values, the first value of
     every sweep axis, then omega and ``overrides``."""
@@ -109,6 +127,7 @@ def analyze_point(study, omega: float, overrides: dict | None = None) -> PointRe
         "x_n_rms": float(np.sqrt(np.mean(x_n ** 2))),
         "F_max": float(force.max()), "F_rms": float(np.sqrt(np.mean(force ** 2))),
         "dominant_harmonic": float(freq[1:][np.argmax(spectrum[1:])]) if len(freq) > 1 else None,
+        **impact_statistics(x_n, v_n, p["b"], rec),
     })
     arrays = {"t": t, "x_n": x_n, "v_n": v_n, "F": force, "states": dense[:, 3:],
               "poincare_t": t[::n_steps], "poincare_x_n": x_n[::n_steps],

@@ -244,3 +244,24 @@ def test_page_of_a_diverged_point_says_so_without_a_figure(tmp_path):
     p = Page(paths["html"].read_text(encoding="utf-8"))
     assert not p.srcs and "exponents" not in p.tables
     assert "The trajectory diverged" in p.plain and "DIV" in p.plain
+
+
+def test_point_counts_impacts_as_the_sweep_kernels_do():
+    """A point with one impact per period: its dense window (the record_periods after
+    the sweep's window) counts the entries per period the sweep's stats
+    count over the recorded window, and its impact speed agrees."""
+    from conftest import study_dict
+
+    import bevel_taichi as bt
+    from bevel_taichi.point import analyze_point
+
+    spec = study_dict(sweep={"omega": [2.0]}, integration={"steps_per_period": 128, "transient_periods": 150,
+                                                           "record_periods": 8},
+                      analysis={"spectrum_periods": 5, "refine": False})
+    study = bt.load_study(spec)
+    ds = bt.run_study(study)
+    s = analyze_point(study, 2.0).summary
+    assert s["impacts_front"] == float(ds.impacts_front[0]) == 1.0
+    assert s["impacts_back"] == 0.0 and s["back_contact_fraction"] == 0.0
+    # the later window of a still settling orbit: 5e-6 apart (measured)
+    assert s["impact_velocity_max"] == pytest.approx(float(ds.impact_velocity_max[0]), rel=1e-4)

@@ -6,8 +6,10 @@ each finished chunk goes into ``OUT/.work`` at once (:class:`store.ChunkStore`),
 so a rerun into the same OUT (or ``--resume``) skips finished chunks and an
 interruption loses at most the chunks in flight; a partial run of another
 spec is discarded rather than mixed. OUT is touched only when it is empty,
-missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs
-and results.zarr + summary.json are written atomically. Results are
+missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs,
+then the dense windows (the spectrum map of every point and the
+representative points, :mod:`.windows`, :mod:`.representative`), and
+results.zarr + summary.json are written atomically. Results are
 bitwise identical whatever the chunking, resume history or executor (every
 trajectory is integrated independently of the others, or, in continuation,
 with its own line).

@@ -8,7 +8,10 @@ for Poincaré samples and ``state`` for final states. Variables:
 ``poincare_<var>`` per recorded variable, ``x_n_min/max/rms``,
 ``F_min/max/rms``, ``separation_fraction`` (share of the window with
 |x_n| <= b), ``bearing_gap_min`` (per bearing coordinate, min |q| - b_j:
-<= 0 means contact loss inside the clearance), ``lle`` (when computed),
+<= 0 means contact loss inside the clearance), the impact statistics
+(``impacts_front``/``impacts_back`` per period, ``back_contact_fraction``,
+``impact_velocity_max``/``mean``), ``spectrum_x_n`` over ``order`` (the
+spectrum map, added by the run's analysis), ``lle`` (when computed),
 ``motion``/``period``/``impact``/``floquet_*`` (the analysis, when run),
 ``failed`` (bool: status != 0), ``diverged`` (bool: status 1), ``status`` (code, see
 ``attrs['status_codes']``), ``fail_time`` and ``final_state``. Attributes: the

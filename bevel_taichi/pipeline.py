@@ -324,7 +324,8 @@ def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quie
     extra["spectrum_map"] = windows.summary_entry(data)
     extra.update(points=[], points_seconds=0.0)
     if out is not None:
-        facts = {**variables, "lle": run.lle, **store.impact_variables(run.stats)}
+        facts = {**variables, **({"lle": run.lle} if run.lle is not None else {}),
+                 **store.impact_variables(run.stats)}
         extra.update(representative.write_points(out, study, grid, run, facts, quiet))
 
 

@@ -297,10 +297,13 @@ def write_points(out: Path, study, grid, run, facts: dict, quiet: bool = True) -
         files[entry["data"]] = buffer.getvalue()
     stale = [rel for rel in store.owned(out, by="points") if rel not in files]
     store.claim(out, *files, by="points")     # before writing: an interrupt leaves nothing unclaimed
-    (out / POINTS_DIR).mkdir(exist_ok=True)
+    if files:
+        (out / POINTS_DIR).mkdir(exist_ok=True)
     for rel, data in files.items():
         write_atomic(out / rel, data)
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
     store.disown(out, *stale)
+    if (out / POINTS_DIR).is_dir() and not any((out / POINTS_DIR).iterdir()):
+        (out / POINTS_DIR).rmdir()            # emptied of this tool's files: nothing else was there
     return {"points": [entry for entry, _ in measured], "points_seconds": time.perf_counter() - t0}

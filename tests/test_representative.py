@@ -156,3 +156,14 @@ def test_progress_of_the_windows_is_shown_unless_quiet(tmp_path, capfd, quiet):
     err = capfd.readouterr().err
     for label in ("spectrum map", "representative points"):
         assert (label in err) != quiet
+
+
+def test_points_without_the_largest_exponent(tmp_path):
+    """analysis.lyapunov: false: no lle to copy; the spectra are computed anyway."""
+    spec = study_dict(sweep={"omega": [0.66, 2.0]}, integration={"transient_periods": 40, "record_periods": 8},
+                      analysis={"lyapunov": False, "spectrum_periods": 4, "refine": False})
+    bt.run_study(bt.load_study(spec), tmp_path, report=False)
+    _, summary = store.read(tmp_path)
+    for p in summary["points"]:
+        assert "lle" not in p and len(p["exponents"]) == 14
+    assert (tmp_path / "points").is_dir() == bool(summary["points"])

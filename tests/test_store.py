@@ -165,7 +165,8 @@ def test_results_of_another_spec_in_the_tools_directory_are_replaced(tmp_path, c
     assert "eps" not in back.dims                         # nothing of the first layout survives
     xr.testing.assert_equal(back, ds2)
     assert leftovers(tmp_path) == []
-    assert sorted(os.listdir(tmp_path)) == [store.MARKER, store.RESULTS, store.SUMMARY]
+    points = ["points"] if summary["points"] else []       # the representative points' files
+    assert sorted(os.listdir(tmp_path)) == sorted([store.MARKER, store.RESULTS, store.SUMMARY] + points)
     assert json.loads((tmp_path / store.MARKER).read_text())["spec_hash"] == second.hash
 
 
@@ -176,7 +177,8 @@ def test_results_without_a_marker_are_refused(tmp_path):
     with pytest.raises(bevel_taichi.InputError, match="did not write"):
         bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8]}), tmp_path)
     assert (tmp_path / store.SUMMARY).read_bytes() == before
-    assert sorted(os.listdir(tmp_path)) == [store.RESULTS, store.SUMMARY]
+    points = ["points"] if json.loads(before)["points"] else []
+    assert sorted(os.listdir(tmp_path)) == sorted([store.RESULTS, store.SUMMARY] + points)
 
 
 def test_claim_and_owned(tmp_path):

@@ -164,6 +164,7 @@ def test_points_without_the_largest_exponent(tmp_path):
                       analysis={"lyapunov": False, "spectrum_periods": 4, "refine": False})
     bt.run_study(bt.load_study(spec), tmp_path, report=False)
     _, summary = store.read(tmp_path)
+    assert [p["regime"] for p in summary["points"]] == ["P1, impact-free"]    # omega 0.66 (2.0: unresolved)
     for p in summary["points"]:
         assert "lle" not in p and len(p["exponents"]) == 14
-    assert (tmp_path / "points").is_dir() == bool(summary["points"])
+    assert (tmp_path / "points").is_dir()

@@ -6,8 +6,10 @@ each finished chunk goes into ``OUT/.work`` at once (:class:`store.ChunkStore`),
 so a rerun into the same OUT (or ``--resume``) skips finished chunks and an
 interruption loses at most the chunks in flight; a partial run of another
 spec is discarded rather than mixed. OUT is touched only when it is empty,
-missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs
-and results.zarr + summary.json are written atomically. Results are
+missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs,
+then the dense windows (the spectrum map of every point and the
+representative points, :mod:`.windows`, :mod:`.representative`), and
+results.zarr + summary.json are written atomically. Results are
 bitwise identical whatever the chunking, resume history or executor (every
 trajectory is integrated independently of the others, or, in continuation,
 with its own line). With ``analysis.starts`` > 1 every chunk also integrates
@@ -26,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import engine, executors, regression, store
+from . import engine, executors, regression, representative, store, windows
 from .errors import InputError
 from .grid import Grid
 from .layout import STATS_FIELDS, lyap_block_periods
@@ -207,6 +209,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
             return store.read(out)[0]
     kind = _executor_kind(executor, study, scheduler)
     guard_size(study, force)
+    representative.check_requested(study)
     used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
     ex, owned = _make_executor(executor, kind, scheduler or study.executor.scheduler)
     state = {"cs": None, "written": False}
@@ -309,6 +312,8 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     extra["executor"] = kind
     extra["chunks"] = len(chunks)
     ds = store.to_dataset(study, grid, run, used, variables, per_start)
+    if analysis:
+        _dense_windows(study, grid, run, ds, variables, extra, out, quiet)
     summary = store.summary(study, grid, run, used, extra)
     if out is not None:
         store.write(out, ds, summary)
@@ -316,6 +321,27 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
         cs.remove()
     ds.attrs["summary"] = store.summary_mapping(summary)
     return ds
+
+
+def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quiet: bool) -> None:
+    """After the analysis: the spectrum map's window of every point (into
+    ``ds`` and summary ``spectrum_map``) and, with an output directory, the
+    representative points (summary ``points``), each integrated in one batch.
+    Without one, ``points`` is empty (their npz files need a place), so an
+    in-memory summary has the keys summary.json has."""
+    bar = _progress_bar(grid.size * windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
+    try:
+        data = windows.spectrum_map(study, grid.parameters(), run.final_state, run.status, bar)
+    finally:
+        if bar is not None:
+            bar.close()
+    windows.attach_spectrum(ds, grid, data)
+    extra["spectrum_map"] = windows.summary_entry(data)
+    extra.update(points=[], points_seconds=0.0)
+    if out is not None:
+        facts = {**variables, **({"lle": run.lle} if run.lle is not None else {}),
+                 **store.impact_variables(run.stats)}
+        extra.update(representative.write_points(out, study, grid, run, facts, quiet))
 
 
 def _assemble(grid: Grid, raw: dict, done: dict, lyapunov: bool, wall: float) -> engine.Integration:

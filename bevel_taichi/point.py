@@ -50,12 +50,33 @@ def amplitude_spectrum(x: np.ndarray, dt: float, omega: float) -> tuple[np.ndarr
     frequency ω/2π. Over a window of whole periods a harmonic of ω falls on a
     bin and spreads to its two neighbours only; the window keeps the leakage
     of subharmonic, quasi-periodic and chaotic content from hiding the floor.
-    The report uses this same function for a trajectory without a spectrum."""
+    The report uses this same function for a trajectory without a spectrum.
+    A 2-d ``x`` holds one series per row (the spectrum map): the spectrum
+    of each row."""
     x = np.asarray(x, float)
-    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(x.size) / x.size)
-    amplitude = 2.0 * np.abs(np.fft.rfft((x - x.mean()) * window)) / window.sum()
-    order = np.fft.rfftfreq(x.size, dt) / (omega / (2 * np.pi))
+    n = x.shape[-1]
+    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)
+    amplitude = 2.0 * np.abs(np.fft.rfft((x - x.mean(axis=-1, keepdims=True)) * window, axis=-1)) / window.sum()
+    order = np.fft.rfftfreq(n, dt) / (omega / (2 * np.pi))
     return order, amplitude
+
+
+def impact_statistics(x_n: np.ndarray, v_n: np.ndarray, b: float, periods: float) -> dict:
+    """The sweep kernels' impact statistics of a dense record (uniform
+    samples over ``periods`` whole periods): entries into contact between
+    consecutive samples per period, front (x_n rising through b) and back
+    (falling through -b), the share of samples with x_n < -b, and the
+    largest and mean |v_n| at an entry, interpolated linearly to the
+    crossing (None without an entry)."""
+    x0, x1, v0, v1 = x_n[:-1], x_n[1:], v_n[:-1], v_n[1:]
+    front, back = (x0 <= b) & (x1 > b), (x0 >= -b) & (x1 < -b)
+    hit = front | back
+    edge = np.where(front, b, -b)
+    speed = np.abs(v0 + (edge - x0) / np.where(hit, x1 - x0, 1.0) * (v1 - v0))[hit]
+    return {"impacts_front": float(front.sum() / periods), "impacts_back": float(back.sum() / periods),
+            "back_contact_fraction": float(np.mean(x_n < -b)),
+            "impact_velocity_max": float(speed.max()) if speed.size else None,
+            "impact_velocity_mean": float(speed.mean()) if speed.size else None}
 
 
 def point_parameters(study, omega: float, overrides: dict | None = None) -> dict[str, float]:
@@ -106,6 +127,7 @@ def analyze_point(study, omega: float, overrides: dict | None = None) -> PointRe
         "x_n_rms": float(np.sqrt(np.mean(x_n ** 2))),
         "F_max": float(force.max()), "F_rms": float(np.sqrt(np.mean(force ** 2))),
         "dominant_harmonic": float(freq[1:][np.argmax(spectrum[1:])]) if len(freq) > 1 else None,
+        **impact_statistics(x_n, v_n, p["b"], rec),
     })
     arrays = {"t": t, "x_n": x_n, "v_n": v_n, "F": force, "states": dense[:, 3:],
               "poincare_t": t[::n_steps], "poincare_x_n": x_n[::n_steps],

@@ -66,7 +66,8 @@ from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import attractors, branches, diagram, figures, tables
+from . import attractors, branches, diagram, figures, impacts, spectrum, tables
+from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
 REPORT = "report.html"
@@ -289,6 +290,9 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds, "strips": diagram.strips(ds),
+        "point_table": point_tables.section(summary, study),
+        "spectrum_map": spectrum.section(ds, summary, figs.add),
+        "impact_stats": impacts.section(ds, figs.add),
     }
     return ctx, figs.files
 

@@ -18,12 +18,6 @@ model:
   xi_p: 0.08
   b: 1.0
   b_j: 1.0
-  # calibrated (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)
-  f_g: 0.0271528
-  mu1: 0.898346
-  mu2: 0.339825
-  k1x: 0.128333
-  k2x: 0.0695384
 sweep:
   omega: {start: 0.1, stop: 2.5, num: 481}
 integration:
@@ -31,28 +25,42 @@ integration:
   steps_per_period: 128
   transient_periods: 400   # several hundred: slow bearing drifts must decay (docs/analysis.md)
   record_periods: 64
-  mode: independent
+  mode: continuation       # an up-sweep, each omega starting from the last one's state
+  direction: up
   initial_state: static
 analysis:
   floquet: false
 record: [x_n]
 calibrate:
-  # Parameters the article does not publish (docs/calibration.md): the static
-  # mesh load f_g (it depends on the assumed pinion radius), the mass ratios
-  # mu1, mu2 (masses unpublished) and the tangential bearing stiffnesses
-  # k1x, k2x (the mesh normal is mostly tangential: a1 = 0.94).
+  # Parameters the article does not publish (docs/calibration.md), as physical
+  # data: the gear masses m1, m2, the bearing stiffnesses K_b1, K_b2 and the
+  # pinion radius r1 (it sets the static mesh load f_g and the equivalent
+  # mass); the model's k_ij, xi_ij = zeta_b sqrt(k_ij), mu_i and f_g are
+  # derived from them together. eps, the stiffness variation, is free too.
   free:
-    f_g: [0.02, 0.15]
-    mu1: [0.2, 1.0]
-    mu2: [0.05, 0.5]
-    k1x: [0.05, 0.5]
-    k2x: [0.02, 0.3]
-  targets:   # the article's bifurcation points at xi_p = 0.08
-    - {kind: grazing, omega: 0.5089}
-    - {kind: jump, omega: 0.5673}
-    - {kind: period_doubling, omega: 0.8736}
-    - {kind: chaos_onset, omega: 1.3}
-    - {kind: inverse_period_doubling, omega: 1.7195}
+    m1: [1.0, 12.0]
+    m2: [2.0, 30.0]
+    K_b1: [5.0e+7, 1.0e+9]
+    K_b2: [5.0e+7, 2.0e+9]
+    r1: [0.02, 0.05]
+    eps: [0.05, 1.0]
+  targets:
+    # the article's sequence at xi_p = 0.08, in order and in kind
+    - sequence:
+        - {kind: grazing, omega: 0.5089, from: no_impact, to: single_sided}
+        - {kind: [jump, fold], omega: 0.5673}
+        - {kind: period_doubling, omega: 0.8736, from: P1, to: P2}
+        - {kind: chaos_onset, omega: 1.3}
+        - {kind: inverse_period_doubling, omega: 1.7195, to: P1, last: true}
+    # impact-free P1 below the grazing, periodic after the jump, no chaos
+    # below the doubling, only P1 above the last inverse doubling
+    - {kind: motion, motion: P1, omega_lo: 0.1, omega_hi: 0.5, weight: 0.2}
+    - {kind: impact, impact: no_impact, omega_lo: 0.1, omega_hi: 0.5, weight: 0.2}
+    - {kind: motion, motion: P1, omega_lo: 0.58, omega_hi: 0.86, weight: 0.2}
+    - {kind: no_chaos, omega_lo: 0.1, omega_hi: 0.87, weight: 0.2}
+    - {kind: motion, motion: P1, omega_lo: 1.73, omega_hi: 2.5, weight: 0.2}
+  screen: {levels: 4, omega_num: 97, transient_periods: 150, record_periods: 32, steps_per_period: 64}
+  search: {omega_num: 241, transient_periods: 200, record_periods: 32, steps_per_period: 64}
   maxiter: 12
-  popsize: 6
+  popsize: 5
   seed: 1

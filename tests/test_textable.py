@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 from pydantic import ValidationError
 
-from bevel_taichi.calibrate import table as calibration_table
+from bevel_taichi.calibration import table as calibration_table
 from bevel_taichi.spec import CalibrateSpec
 from bevel_taichi.textable import aligned, validation_problems
 

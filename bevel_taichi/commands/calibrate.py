@@ -1,23 +1,25 @@
-"""``bevel-taichi calibrate STUDY.yaml [-o OUT] [--maxiter N] [--popsize N] [--seed N]``: fit free parameters to target bifurcation points.
+"""``bevel-taichi calibrate STUDY.yaml [-o OUT] [--screen] [--maxiter N] [--popsize N] [--seed N]``:
+fit free parameters to target bifurcation sequences.
 
 Reads the spec's ``calibrate:`` block (free parameters with bounds, targets),
-searches by differential evolution (:mod:`bevel_taichi.calibrate`), writes
-``OUT/calibration.json`` (best values, score, per-target distances and
-measured omegas, evaluations, seconds) and prints a table. The command-line
-options override the block's maxiter, popsize and seed.
+screens a coarse grid of candidates (``--screen``: ``OUT/screening.json``)
+or searches by differential evolution (:mod:`bevel_taichi.calibration`),
+resuming an interrupted screening or search of the same calibration in OUT,
+writes ``OUT/calibration.json`` (best values, score, per-target details,
+evaluations, seconds) and prints a table. The command-line options override
+the block's maxiter, popsize and seed.
 """
 
 from __future__ import annotations
 
-import json
 import sys
 from pathlib import Path
 
 from pydantic import ValidationError
 
-from .. import calibrate as cal
+from .. import calibration as cal
 from .. import store
-from ..files import write_atomic
+from ..calibration.search import write_owned
 from ..errors import InputError, RunError
 from ..spec import CalibrateSpec, load_study
 from ..textable import validation_problems
@@ -27,40 +29,44 @@ RESULT = "calibration.json"
 HELP = """\
 Fit free model parameters so that located bifurcation points land on targets.
 
-Reads the spec's calibrate: block (free parameters with their bounds, and
-targets: a bifurcation point of a kind at an omega, or no chaos in an omega
-interval), searches the free parameters by differential evolution, each
-generation's candidates integrated as one batch, and prints the best values
-and each target's outcome. Writes OUT/calibration.json with the best values,
-the score, per-target distances and measured points, the number of
-candidates and the time taken. The options override the block's settings.
+Reads the spec's calibrate: block (free parameters with their bounds: model
+parameters or physical data fields; targets: ordered sequences of
+bifurcation points, interval claims, single points), searches the free
+parameters by differential evolution, each generation's candidates
+integrated as one batch, and prints the best values and each target's
+outcome. --screen scores a coarse grid of candidates on a cheap integration
+instead (OUT/screening.json); its best candidates seed a later search. An
+interrupted screening or search resumes when the same command runs again
+(OUT/screening.json, OUT/calibration.state.json). Writes
+OUT/calibration.json. The options override the block's settings.
 """
 
 
-def calibrate(path, out=None, *, progress=None, **overrides) -> dict:
-    """Calibrate the study at ``path``; ``overrides`` replace fields of its
-    calibrate: block (maxiter, popsize, seed). Writes ``out/calibration.json``
-    (``out`` default: as for run) and returns its mapping."""
+def calibrate(path, out=None, *, screen: bool = False, progress=None, **overrides) -> dict:
+    """Calibrate (or, with ``screen``, screen) the study at ``path``;
+    ``overrides`` replace fields of its calibrate: block (maxiter, popsize,
+    seed). Writes ``out/calibration.json`` (``out`` default: as for run)
+    and returns its mapping (screening: screening.json's)."""
     study = load_study(path)
     if study.calibrate is None:
         raise InputError(f"{path}: the study has no calibrate: block")
     try:
-        spec = CalibrateSpec.model_validate({**study.calibrate.model_dump(), **overrides})
+        spec = CalibrateSpec.model_validate({**study.calibrate.model_dump(by_alias=True), **overrides})
     except ValidationError as exc:
         raise InputError(validation_problems(exc)) from None
-    result = cal.run(study, spec, progress=progress)
     out = Path(out) if out is not None else study.results_dir
-    target = out / RESULT
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        if target.exists() and RESULT not in store.owned(out):
-            raise InputError(f"{target} exists and bevel-taichi did not write it; move it away or choose "
+    for name in (RESULT, cal.STATE, cal.SCREENING):     # refuse before hours of work, not after
+        if (out / name).exists() and name not in store.owned(out):
+            raise InputError(f"{out / name} exists and bevel-taichi did not write it; move it away or choose "
                              f"another -o OUT")
-        store.claim(out, RESULT, by="calibrate")
-        write_atomic(target, json.dumps(result, indent=2, allow_nan=False) + "\n")
+    try:
+        result = cal.run(study, spec, out, screening=screen, progress=progress)
+        name = cal.SCREENING if screen else RESULT
+        if not screen:
+            write_owned(out, RESULT, result)
     except OSError as exc:
-        raise RunError(f"cannot write {target}: {exc.strerror or exc}") from None
-    result["path"] = str(target)
+        raise RunError(f"cannot write into {out}: {exc.strerror or exc}") from None
+    result["path"] = str(out / name)
     return result
 
 
@@ -68,6 +74,8 @@ def add_arguments(parser) -> None:
     parser.add_argument("study", help="study spec (YAML) with a calibrate: block")
     parser.add_argument("-o", "--out", metavar="OUT",
                         help="directory for calibration.json (default: the spec's output, else runs/<name>/)")
+    parser.add_argument("--screen", action="store_true",
+                        help="score the coarse screening grid instead of searching (OUT/screening.json)")
     parser.add_argument("--maxiter", type=int, metavar="N",
                         help="number of generations of the search (default: the block's maxiter)")
     parser.add_argument("--popsize", type=int, metavar="N",
@@ -78,7 +86,8 @@ def add_arguments(parser) -> None:
 
 def main(args) -> int:
     overrides = {k: v for k in ("maxiter", "popsize", "seed") if (v := getattr(args, k)) is not None}
-    result = calibrate(args.study, args.out, progress=lambda line: print(line, file=sys.stderr), **overrides)
-    print(cal.table(result))
+    result = calibrate(args.study, args.out, screen=args.screen,
+                       progress=lambda line: print(line, file=sys.stderr), **overrides)
+    print(cal.screening_table(result) if args.screen else cal.table(result))
     print(f"result: {result['path']}")
     return 0

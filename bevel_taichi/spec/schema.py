@@ -219,30 +219,106 @@ class ExpectSpec(_Strict):
     points: list[ExpectedPoint] = Field(default_factory=list)
 
 
+#: Kinds a located point may be matched as in a calibration target: the
+#: sweep's bifurcation kinds (``fold`` is a jump typed by its multipliers).
+POINT_TARGET_KINDS = BIFURCATION_KINDS
+#: Interval claims of a calibration target (docs/calibration.md).
+CLAIM_KINDS = ("no_chaos", "motion", "impact", "present")
+IMPACT_CLASSES = ("no_impact", "single_sided", "double_sided")
+
+PointKinds = Annotated[BifurcationKind | Annotated[list[BifurcationKind], Field(min_length=1)],
+                       Field(union_mode="left_to_right")]
+
+
+class SequenceEvent(_Strict):
+    """One event of an ordered ``sequence`` target: the first located point
+    of ``kind`` (one kind or a list of kinds) after the previous event's
+    point, or with ``last: true`` the last such point; ``from``/``to``
+    narrow it to one sense (e.g. grazing from no_impact to single_sided)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True, populate_by_name=True)
+
+    kind: PointKinds
+    omega: Positive
+    from_: Annotated[str, Field(min_length=1)] | None = Field(None, alias="from")
+    to: Annotated[str, Field(min_length=1)] | None = None
+    last: bool = False
+    weight: Annotated[Float, Field(ge=0)] = 1.0
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        return (self.kind,) if isinstance(self.kind, str) else tuple(self.kind)
+
+
 class CalibrationTarget(BaseModel):
-    """A calibration target: a bifurcation of ``kind`` at ``omega``; or, with
-    kind ``no_chaos``, no chaotic point in [omega_lo, omega_hi]. Extra keys
-    name the line (other axes' values), as in ExpectedPoint."""
+    """A calibration target, one of:
+
+    * a point: a bifurcation of ``kind`` at ``omega`` (the nearest located
+      point of that kind on the line);
+    * ``sequence``: ordered events (:class:`SequenceEvent`), each matched
+      after the previous one;
+    * an interval claim on [omega_lo, omega_hi]: ``no_chaos``; ``motion``
+      (every point classified ``motion``, e.g. P1); ``impact`` (every point
+      in impact class ``impact``); ``present`` (some located point of kind
+      ``event`` lies inside).
+
+    Extra keys name the line (other axes' values), as in ExpectedPoint."""
 
     model_config = ConfigDict(extra="allow", frozen=True)
 
-    kind: Annotated[str, _member(
-        ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
-         "chaos_onset", "chaos_exit", "period_change", "no_chaos"), "target kind")]
+    kind: Annotated[str, _member(POINT_TARGET_KINDS + CLAIM_KINDS, "target kind")] | None = None
     omega: Positive | None = None
     omega_lo: Positive | None = None
     omega_hi: Positive | None = None
     weight: Annotated[Float, Field(ge=0)] = 1.0
+    sequence: Annotated[list[SequenceEvent], Field(min_length=1)] | None = None
+    motion: Annotated[str, Field(pattern=r"^(P[1-9][0-9]*|QP|CH)$")] | None = None
+    impact: Annotated[str, _member(IMPACT_CLASSES, "impact class")] | None = None
+    event: PointKinds | None = None
+
+    @property
+    def form(self) -> str:
+        """'sequence', 'point' or the claim's kind."""
+        if self.sequence is not None:
+            return "sequence"
+        return self.kind if self.kind in CLAIM_KINDS else "point"
+
+
+class CheapSettings(_Strict):
+    """Integration and refinement settings that replace the study's while
+    candidates are scored, and a coarser omega grid (``omega_num`` points
+    over the same span; null: the study's own axis)."""
+
+    omega_num: Annotated[Int, Field(ge=2)] | None = 97
+    steps_per_period: Annotated[Int, Field(ge=8)] = 64
+    transient_periods: Annotated[Int, Field(ge=0)] = 150
+    record_periods: Annotated[Int, Field(ge=1)] = 32
+    refine_tol: Positive = 1e-3
+
+
+class ScreenSpec(CheapSettings):
+    """The screening of ``bevel-taichi calibrate --screen``: every candidate
+    of a grid of ``levels`` values per free parameter, scored with these
+    cheap settings (no Floquet typing), ``batch`` candidates per batch; the
+    best ``keep`` seed the search."""
+
+    levels: Annotated[Int, Field(ge=2, le=64)] = 3
+    batch: Annotated[Int, Field(ge=1)] = 32
+    keep: Annotated[Int, Field(ge=1)] = 8
 
 
 class CalibrateSpec(_Strict):
-    """bevel-taichi calibrate: free parameters with bounds, targets, optimiser."""
+    """bevel-taichi calibrate: free parameters with bounds (model parameters
+    or physical data fields), targets, screening and optimiser settings."""
 
-    free: dict[ParamName, Annotated[list[Float], Field(min_length=2, max_length=2)]]
+    free: dict[Annotated[str, _member(PARAM_NAMES + PHYSICAL_FIELDS, "model parameter or physical field")],
+               Annotated[list[Float], Field(min_length=2, max_length=2)]]
     targets: Annotated[list[CalibrationTarget], Field(min_length=1)]
     maxiter: Annotated[Int, Field(ge=1)] = 20
     popsize: Annotated[Int, Field(ge=2)] = 8
     seed: Int = 0
+    screen: ScreenSpec = Field(default_factory=ScreenSpec)
+    search: CheapSettings | None = None      # the search's settings; null: the study's own
 
 
 class ContinuationSpec(_Strict):

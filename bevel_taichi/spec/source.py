@@ -110,6 +110,26 @@ def _locate(root: Node | None, loc: tuple, at_key: bool) -> Node | None:
     return key_node if at_key and key_node is not None else node
 
 
+def located(file: str | os.PathLike | None, problems: list[tuple[str, str]]) -> list[SpecIssue]:
+    """Issues for (dotted key path, message) pairs found after loading (checks
+    that need the resolved study), each at its node of the YAML ``file``
+    (None: a spec given as a mapping, no positions)."""
+    root = None
+    if file is not None:
+        try:
+            root = _parse(Path(file).read_text(encoding="utf-8"), os.fsdecode(file))[1]
+        except (OSError, ValueError, SpecError):
+            root = None
+    issues = []
+    for path, message in problems:
+        loc = tuple(int(p) if p.isdigit() else p for p in path.split("."))
+        node = _locate(root, loc, False)
+        mark = node.start_mark if node is not None else None
+        issues.append(SpecIssue(path, message, os.fsdecode(file) if file is not None else "<dict>",
+                                mark and mark.line + 1, mark and mark.column + 1))
+    return sorted(issues, key=lambda i: (i.line is None, i.line or 0, i.column or 0))
+
+
 # --- validation ---------------------------------------------------------------
 
 #: Message templates per pydantic error type; fields are the error's ctx, plus

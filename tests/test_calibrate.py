@@ -297,13 +297,10 @@ def test_an_interrupted_search_resumes_to_the_same_result(tmp_path):
     path, _ = _grazing_study(tmp_path, maxiter=3, popsize=4, seed=3)
     main(["calibrate", str(path), "-o", str(tmp_path / "whole")])
     whole = json.loads((tmp_path / "whole" / "calibration.json").read_text())
-    main(["calibrate", str(path), "-o", str(tmp_path / "cut"), "--maxiter", "1"])   # another setting: own state
+    main(["calibrate", str(path), "-o", str(tmp_path / "cut"), "--maxiter", "1"])   # stopped after one
     state = json.loads((tmp_path / "cut" / search.STATE).read_text())
-    assert state["generation"] == 1 and state["identity"]["calibrate"]["maxiter"] == 1
-    cut = tmp_path / "cut" / search.STATE
-    state["identity"]["calibrate"]["maxiter"] = 3          # as if the 3-generation search had stopped here
-    cut.write_text(json.dumps(state))
-    main(["calibrate", str(path), "-o", str(tmp_path / "cut")])
+    assert state["generation"] == 1 and "maxiter" not in state["identity"]["calibrate"]
+    main(["calibrate", str(path), "-o", str(tmp_path / "cut")])                      # goes on to 3
     resumed = json.loads((tmp_path / "cut" / "calibration.json").read_text())
     assert resumed["best"] == whole["best"] and resumed["score"] == whole["score"]
     assert resumed["evaluations"] == whole["evaluations"] == 16

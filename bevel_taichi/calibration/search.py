@@ -9,8 +9,9 @@ vectors are measured as ONE batch (:class:`.Population`); a trial replaces
 its parent when it scores no worse. After every generation the whole state
 (population, scores, random generator, history) is written to
 ``OUT/calibration.state.json``, so an interrupted search resumes where it
-stopped when the same command runs again; a state of another calibration
-(another spec or settings) is replaced.
+stopped when the same command runs again, and ``--maxiter`` can extend a
+finished one; a state of another calibration (another spec or settings but
+maxiter) is replaced.
 """
 
 from __future__ import annotations
@@ -65,8 +66,11 @@ def trials(rng: np.random.Generator, pop: np.ndarray, scores: np.ndarray, lo, hi
 
 def identity(study, spec) -> dict:
     """What a state or screening file must match to be resumed: the study's
-    hash and the whole calibrate block."""
-    return {"spec_hash": study.hash, "calibrate": spec.model_dump(mode="json", by_alias=True)}
+    hash and the calibrate block but its ``maxiter`` (a search resumed with
+    a larger one goes on, with a smaller one it stops)."""
+    block = spec.model_dump(mode="json", by_alias=True)
+    block.pop("maxiter")
+    return {"spec_hash": study.hash, "calibrate": block}
 
 
 def read_owned(out: Path, name: str, ident: dict) -> dict | None:

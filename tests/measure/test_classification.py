@@ -5,11 +5,9 @@ a transient that a longer integration settles)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
-import yaml
 from conftest import run, study_dict
+from earlier_model import earlier_study
 
 import bevel_taichi as bt
 from bevel_taichi import analysis, engine
@@ -18,14 +16,11 @@ from bevel_taichi.analysis import classify as older_rule
 from bevel_taichi.analysis.glossary import describe
 from bevel_taichi.grid import Grid
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def baseline(omegas, **analysis) -> dict:
     """studies/seed_baseline.yaml at the given omegas, nothing refined."""
-    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
-    for key in ("output", "calibrate"):
-        spec.pop(key, None)
+    spec = earlier_study()
     spec["sweep"] = {"omega": list(omegas)}
     spec["analysis"] = {"floquet": False, "refine": False, **analysis}
     return spec

@@ -1,5 +1,5 @@
 """Grid independence of the located points, as a tested property: a part
-of ci_check's sweep (same model, impacts from omega 0.11 to 0.54, a smooth
+of ci_check's sweep at the earlier calibration (tests/earlier_model.py, impacts from omega 0.11 to 0.54, a smooth
 P2 -> P1 flip near 0.396, an attractor switch near 0.362, grazings at 0.543
 and 0.641), run with 400 + 64 periods on a 0.01 grid and on the same grid
 shifted by half a step, locates the same kinds at the same omegas within
@@ -10,12 +10,9 @@ transient."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import yaml
 from conftest import run
+from earlier_model import earlier_study
 
-ROOT = Path(__file__).resolve().parents[2]
 
 WITHIN = 3  # refine_tol
 
@@ -29,9 +26,7 @@ def shifted(spec: dict) -> dict:
 
 
 def spec() -> dict:
-    s = yaml.safe_load((ROOT / "studies" / "ci_check.yaml").read_text())
-    for key in ("expect", "output"):
-        s.pop(key, None)
+    s = earlier_study("ci_check")
     s["sweep"] = {"omega": {"start": 0.30, "stop": 0.70, "num": 41}}
     s["integration"].update(transient_periods=400, record_periods=64)
     # thirds: the points bisection-like refinement tries on the shifted grid

@@ -4,22 +4,17 @@ point, the doubled orbit's is born near +1)."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
-import yaml
 from conftest import run
+from earlier_model import earlier_study
 
 from bevel_taichi.measure import kinds as kind_typing
 from bevel_taichi.analysis import bifurcations as bif
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_smooth_flip_of_the_gear_model_is_typed_with_its_multipliers():
-    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
-    for key in ("output", "calibrate"):
-        spec.pop(key, None)
+    spec = earlier_study()
     spec["sweep"] = {"omega": {"start": 1.60, "stop": 1.75, "num": 16}}
     spec["analysis"] = {"floquet": True}
     located = run(spec).attrs["summary"]["bifurcations"]

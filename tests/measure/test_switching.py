@@ -5,21 +5,16 @@ stable), while its smooth flip near 1.673 stays a bifurcation."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
-import yaml
 from conftest import run
+from earlier_model import earlier_study
 
 from bevel_taichi.measure import switching
 from bevel_taichi.analysis import bifurcations as bif
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def baseline(start, stop, num) -> dict:
-    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
-    for key in ("output", "calibrate"):
-        spec.pop(key, None)
+    spec = earlier_study()
     spec["sweep"] = {"omega": {"start": start, "stop": stop, "num": num}}
     return spec
 

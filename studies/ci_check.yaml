@@ -1,33 +1,26 @@
 # ci_check: the regression check CI runs after the test suite
 # (bevel-taichi check studies/ci_check.yaml). A coarse version of seed_baseline
-# (241 omega points instead of 481, the same 400 + 64 periods and calibrated
-# parameters). The expected points are the grid-robust ones: on the omega grid
-# shifted by half a step each is located again, at the same omega to 1e-15
-# with this spec's refine_points (python benchmarks/grid_shift.py
-# studies/ci_check.yaml: the two grids' refinement lattices coincide), and with
-# the brackets refined by thirds, so that the two grids try different omegas,
-# the inverse doubling near 0.396 moves by 1.0e-4 and the grazings by 2e-5
-# (tests/measure/test_grid_independence.py). Tolerance 5e-4: five refine_tol, five
-# times the largest move. Not checked: the P2 -> P1 at the line's first point
-# (where the grid starts), the P2 -> P1 near 1.677 (the article's 1.7195:
-# refined by thirds, one of the two grids leaves it unresolved, the P1 side's
-# flip transient decaying too slowly for 64 recorded periods), the P1 -> P2
-# near 0.362 (an attractor switch: the P1 stays stable past it) and the
-# region 0.76-1.56, where points stay UN: no chaos is resolved there against
-# the exponent's error.
+# (241 omega points instead of 481, the same up-sweep, 400 + 64 periods and
+# calibrated parameters). The expected points are the article's sequence as
+# this grid reproduces it: the grazing, the jump, the P1 -> P2, the chaos onset
+# (a band edge: 5e-3) and the last P2 -> P1. Not checked: the P2 -> P2 jump
+# near 1.039 and the inverse doublings inside and after the chaotic band.
+# About 8 s (bevel-taichi check, kernels cached).
 # `bevel-taichi validate studies/ci_check.yaml` prints its size and an estimate of its run time.
 name: ci_check
 description: Coarse baseline sweep with the bifurcation points CI expects.
+physical:   # calibrated (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)
+  m1: 16.2549
+  m2: 27.2417
+  K_b1: 1.78187e+09
+  K_b2: 2.06948e+09
+  r1: 0.0242818
+  zeta_b: 0.077294
 model:
+  eps: 0.283774   # calibrated with the physical block
   xi_p: 0.08
   b: 1.0
   b_j: 1.0
-  # calibrated on seed_baseline (docs/calibration.md)
-  f_g: 0.0271528
-  mu1: 0.898346
-  mu2: 0.339825
-  k1x: 0.128333
-  k2x: 0.0695384
 sweep:
   omega: {start: 0.1, stop: 2.5, num: 241}
 integration:
@@ -35,17 +28,20 @@ integration:
   steps_per_period: 128
   transient_periods: 400
   record_periods: 64
-  mode: independent
+  mode: continuation       # an up-sweep, each omega starting from the last one's state
+  direction: up
   initial_state: static
 analysis:
   floquet: false
+  max_extra_periods: 640   # the flips' slow transients: decided rather than left unresolved
   refine_points: 3     # fixed, so that the points tried do not change with the number of brackets found
 record: [x_n]
 expect:
-  tolerance: 5.0e-4
-  kinds: [grazing]   # a new grazing fails too
-  points:
-    - {kind: grazing, omega: 0.11061}                   # contact loss begins (superharmonic)
-    - {kind: inverse_period_doubling, omega: 0.39584}   # P2 -> P1, a smooth flip
-    - {kind: grazing, omega: 0.54260}                   # impacts end
-    - {kind: grazing, omega: 0.64146}                   # impacts begin again
+  tolerance: 1.0e-3
+  kinds: [grazing]   # a new grazing fails too (impacts below the article's grazing)
+  points:   # the article's sequence as this grid reproduces it (article's values in the comments)
+    - {kind: grazing, omega: 0.52104}                   # no_impact -> single_sided (0.5089)
+    - {kind: jump, omega: 0.64729}                      # P1 -> P1 (0.5673)
+    - {kind: period_doubling, omega: 0.87498}           # P1 -> P2 (0.8736)
+    - {kind: chaos_onset, omega: 1.30002, tolerance: 5.0e-3}   # after P2 -> P4 -> P8 (1.3); a band edge
+    - {kind: inverse_period_doubling, omega: 1.72252}   # the last P2 -> P1 (1.7195)

@@ -8,15 +8,17 @@
 # `bevel-taichi validate studies/damping_fine.yaml` prints its size and an estimate of its run time.
 name: damping_fine
 description: Dense mesh-damping axis (xi_p 0.06-0.2) over omega 1.2-1.8, calibrated parameters.
+physical:   # calibrated (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)
+  m1: 16.2549
+  m2: 27.2417
+  K_b1: 1.78187e+09
+  K_b2: 2.06948e+09
+  r1: 0.0242818
+  zeta_b: 0.077294
 model:
+  eps: 0.283774   # calibrated with the physical block
   b: 1.0
   b_j: 1.0
-  # calibrated on seed_baseline (docs/calibration.md)
-  f_g: 0.0271528
-  mu1: 0.898346
-  mu2: 0.339825
-  k1x: 0.128333
-  k2x: 0.0695384
 sweep:
   omega: {start: 1.2, stop: 1.8, num: 121}
   xi_p: {start: 0.06, stop: 0.2, num: 29}
@@ -25,7 +27,8 @@ integration:
   steps_per_period: 128
   transient_periods: 400   # several hundred: slow bearing drifts must decay (docs/analysis.md)
   record_periods: 64
-  mode: independent
+  mode: continuation       # an up-sweep, each omega starting from the last one's state
+  direction: up
   initial_state: static
 analysis:
   floquet: false

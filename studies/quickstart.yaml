@@ -8,7 +8,15 @@
 # `bevel-taichi validate studies/quickstart.yaml` prints its size and an estimate of its run time.
 name: quickstart
 description: Coarse omega sweep of the baseline bevel pair (quick start).
+physical:   # calibrated (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)
+  m1: 16.2549
+  m2: 27.2417
+  K_b1: 1.78187e+09
+  K_b2: 2.06948e+09
+  r1: 0.0242818
+  zeta_b: 0.077294
 model:
+  eps: 0.283774   # calibrated with the physical block
   xi_p: 0.08
   b: 1.0
   b_j: 1.0
@@ -19,6 +27,7 @@ integration:
   steps_per_period: 256
   transient_periods: 300
   record_periods: 48
-  mode: independent
+  mode: continuation       # an up-sweep, each omega starting from the last one's state
+  direction: up
   initial_state: static
 record: [x_n]

@@ -12,13 +12,14 @@ continuation studies are calibrated as their runs measure them.
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 import bevel_taichi as bt
 from bevel_taichi import model
-from bevel_taichi.calibration import CLAIM_PENALTY, ONSET_PENALTY, Population, score
+from bevel_taichi.calibration import CLAIM_PENALTY, ONSET_PENALTY, Population, check_spec, score
 from bevel_taichi.calibration import screening, search
 from bevel_taichi.calibration.population import governed
 from bevel_taichi.cli import main
@@ -319,3 +320,16 @@ def test_screening_seeds_the_search(tmp_path, capsys):
     main(["calibrate", str(path), "-o", str(tmp_path / "cal")])
     state = json.loads((tmp_path / "cal" / search.STATE).read_text())
     assert state["population"][1] == data["candidates"][0]["values"]   # member 0 is the start, then seeds
+
+
+# --- the shipped studies ---------------------------------------------------------------
+
+STUDIES = sorted((Path(__file__).resolve().parents[1] / "studies").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)
+def test_shipped_studies_load_and_their_calibrations_fit_them(path):
+    study = bt.load_study(path)
+    if study.calibrate is not None:
+        check_spec(study, study.calibrate)
+        assert any(t.form == "sequence" for t in study.calibrate.targets)

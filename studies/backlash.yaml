@@ -1,12 +1,10 @@
-# backlash: the baseline sweep (xi_p = 0.08, b_j = 1, calibrated parameters) for
-# half backlash b from 0.1 to 2.0.
-# Shows: for b >= 0.5 the teeth never touch on the back side, and then b only
-# shifts the static deflection (x_n = b + f_g/k_m): the motion classes are the
-# same but for a point or two among the unresolved ones. Smaller backlash
-# brings back-side (double-sided) impacts: at b = 0.3 in 1.22-1.33 (nothing
-# else changes), at b = 0.2 in 0.76-0.86 and 0.91-1.53, with P4 and P8 points
-# and the only resolved chaos of the study (20 CH points); at b = 0.1 in
-# 0.20-0.24, 0.30-0.32 and 0.76-1.66, and only P1 and P2.
+# backlash: the baseline up-sweep (xi_p = 0.08, b_j = 1, calibrated
+# parameters) for half backlash b from 0.1 to 2.0.
+# Shows: for b >= 0.5 the teeth never touch on the back side and the motion
+# classes barely change with b (17 of the 26 points of [1.35, 1.6] CH at
+# b = 0.5, 1.0 and 2.0). Smaller backlash brings back-side (double-sided)
+# impacts: 49 points at b = 0.3, 92 at 0.2 (with chaos moved below 1.35),
+# 140 at 0.1, where the whole sweep is P1.
 # `bevel-taichi validate studies/backlash.yaml` prints its size and an estimate of its run time.
 name: backlash
 description: omega x backlash grid at the article's baseline damping (calibrated parameters).

@@ -1,10 +1,9 @@
-# damping_fine: where in mesh damping xi_p the chaos of omega in [1.35, 1.6] disappears.
-# Shows, with the shipped parameters, in [1.35, 1.6]: chaos at xi_p = 0.06 (38
-# of its 51 points CH, the rest unresolved); at 0.08 no resolved chaos but 39
-# unresolved points (an exponent of zero within its error); from 0.10 on all
-# periodic: all P2 at 0.10, then P1 spreading (7 of 51 at 0.12, 26 at 0.14,
-# 48 at 0.16) to all P1 from 0.18. So xi_p of about 0.1, not the article's
-# 1.0, suffices to make the window periodic.
+# damping_fine: where in mesh damping xi_p the chaos of omega in [1.35, 1.6]
+# disappears (an up-sweep from omega = 1.2, calibrated parameters).
+# Shows, in [1.35, 1.6]: chaos at xi_p = 0.060 (47 of 51 points CH), fewer CH
+# points as xi_p grows (34 at 0.080, 22 at 0.090), none from 0.095 on (P2 and
+# long periods), P1 spreading from 0.140 (3 of 51) to all P1 from 0.180. So
+# xi_p of about 0.1, not the article's 1.0, suffices to end the chaos there.
 # `bevel-taichi validate studies/damping_fine.yaml` prints its size and an estimate of its run time.
 name: damping_fine
 description: Dense mesh-damping axis (xi_p 0.06-0.2) over omega 1.2-1.8, calibrated parameters.

@@ -1,10 +1,10 @@
-# quickstart: the README's first command. A coarse omega sweep of the
-# article's baseline (xi_p = 0.08, b = b_j = 1) at the shipped default
-# parameters (not the calibrated ones): 240 points from 0.1 to 2.5, 300
-# transient + 48 recorded periods, rk4 at 256 steps per period. Shows
-# single-sided impacts over most of the sweep, impact-free P1 between the
-# grazings at 0.595 and 0.711, a chaotic band at 0.75-1.0 with P3 and QP
-# windows, P2 from 1.02 to 1.51 and P1 above.
+# quickstart: the README's first command. A coarse up-sweep of the article's
+# baseline (xi_p = 0.08, b = b_j = 1) at the calibrated parameters of
+# seed_baseline: 240 points from 0.1 to 2.5, 300 transient + 48 recorded
+# periods, rk4 at 256 steps per period, Floquet typing on. Shows the
+# article's sequence: impact-free P1 up to the grazing at 0.521, a jump typed
+# as a fold at 0.647, P1 -> P2 at 0.884, P2 -> P4 at 1.262 into chaos at
+# 1.301, inverse doublings back to P1 at 1.724.
 # `bevel-taichi validate studies/quickstart.yaml` prints its size and an estimate of its run time.
 name: quickstart
 description: Coarse omega sweep of the baseline bevel pair (quick start).

@@ -1,12 +1,13 @@
-# seed_damping: the article's damping study: the seed_baseline sweep (omega 0.1-2.5,
-# b = b_j = 1, calibrated parameters) for mesh damping xi_p = 0.08, 1.0 and 1.2.
-# The article reports that xi_p = 1.0 and 1.2 suppress the chaos of
-# omega in [1.35, 1.6]; the no_chaos targets below score exactly that.
-# Shows: at xi_p = 1.0 and 1.2 every grid point of [1.35, 1.6] is P1 (at 0.08
-# 39 of its 51 points are unresolved, an exponent of zero within its error,
-# and the rest P2 or long periods), the whole sweep is P1 but for 2 QP points
-# and 1 unresolved one, and impacts begin later (grazing at 0.896 and 0.985
-# instead of 0.641).
+# seed_damping: the article's damping study: the seed_baseline up-sweep (omega
+# 0.1-2.5, b = b_j = 1, calibrated parameters) for mesh damping xi_p = 0.08, 1.0
+# and 1.2. The article reports that xi_p = 1.0 and 1.2 suppress the chaos of
+# omega in [1.35, 1.6] while the low-frequency jumps persist; the targets of
+# the calibrate block below score both.
+# Shows: at xi_p = 1.0 and 1.2 every point of the sweep is P1 (no chaos in
+# [1.35, 1.6], met) with one grazing each (0.858 and 0.993) and no jump (the
+# article's persisting jump is not reproduced); at 0.08 the seed_baseline
+# sequence (34 of the 51 points of [1.35, 1.6] CH), its last P2 -> P1 near
+# 1.722 set aside as an unresolved transition. docs/calibration.md.
 # `bevel-taichi validate studies/seed_damping.yaml` prints its size and an estimate of its run time.
 name: seed_damping
 description: The article's omega sweep for mesh damping xi_p = 0.08, 1.0 and 1.2 (calibrated parameters).

@@ -6,8 +6,8 @@
 # Shows: at xi_p = 1.0 and 1.2 every point of the sweep is P1 (no chaos in
 # [1.35, 1.6], met) with one grazing each (0.858 and 0.993) and no jump (the
 # article's persisting jump is not reproduced); at 0.08 the seed_baseline
-# sequence (34 of the 51 points of [1.35, 1.6] CH), its last P2 -> P1 near
-# 1.722 set aside as an unresolved transition. docs/calibration.md.
+# sequence, the same points located (34 of the 51 points of [1.35, 1.6] CH).
+# docs/calibration.md.
 # `bevel-taichi validate studies/seed_damping.yaml` prints its size and an estimate of its run time.
 name: seed_damping
 description: The article's omega sweep for mesh damping xi_p = 0.08, 1.0 and 1.2 (calibrated parameters).
@@ -36,6 +36,7 @@ integration:
 analysis:
   floquet: false
   max_extra_periods: 640   # the flips' slow transients: decided rather than left unresolved
+  refine_points: 3         # as seed_baseline's own run chooses: its three lines would otherwise bisect
 record: [x_n]
 calibrate:
   # The seed_baseline calibration (its free fields and xi_p = 0.08 targets)

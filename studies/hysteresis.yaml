@@ -1,7 +1,7 @@
 # hysteresis: the seed baseline's hysteresis loop near omega 0.72-0.77, swept
 # both ways (mode: continuation, direction: both) and continued
-# (bevel-taichi continue studies/hysteresis.yaml). The model block is
-# seed_baseline's. The up sweep stays on the small-amplitude P1 orbit up to
+# (bevel-taichi continue studies/hysteresis.yaml). The model block is an
+# earlier independent-point calibration of the seed baseline (eps = 1). The up sweep stays on the small-amplitude P1 orbit up to
 # its fold near 0.772 and jumps; the down sweep stays on the large-amplitude
 # orbit (P1 to 0.742, above it unresolved but for a few P4 points) down to its
 # fold near 0.721 and jumps: summary.json "hysteresis" holds the loop, the
@@ -15,7 +15,7 @@ model:
   xi_p: 0.08
   b: 1.0
   b_j: 1.0
-  # calibrated (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)
+  # an earlier calibration of seed_baseline (independent points, eps = 1)
   f_g: 0.0271528
   mu1: 0.898346
   mu2: 0.339825

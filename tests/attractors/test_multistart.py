@@ -6,22 +6,18 @@ change between coexisting attractors is never listed as a bifurcation."""
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
+from earlier_model import earlier_study
 
 import bevel_taichi as bt
 from bevel_taichi.attractors import multistart
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 def baseline(omegas, starts=1, **analysis) -> dict:
-    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
-    for key in ("output", "calibrate"):
-        spec.pop(key, None)
+    spec = earlier_study()
     spec["sweep"] = {"omega": list(omegas)}
     spec["analysis"].update(analysis)
     if starts > 1:

@@ -6,11 +6,10 @@ model where its chaos is resolved: studies/damping_fine.yaml at xi_p = 0.06)."""
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
-import yaml
 from conftest import run
+from earlier_model import earlier_study
 
 from bevel_taichi.measure import bands as chaos_bands
 from bevel_taichi.analysis import bifurcations as bif
@@ -72,8 +71,7 @@ def test_the_gear_models_chaotic_band_has_located_edges_and_no_flicker():
     400 + 64 periods): P2, chaos from 1.24 to 1.52, unresolved points to
     1.64, P2 again. One band, its onset and exit refined inside the grid
     steps where chaos begins and ends, nothing located inside it."""
-    spec = yaml.safe_load((Path(__file__).resolve().parents[2] / "studies" / "damping_fine.yaml").read_text())
-    spec.pop("output", None)
+    spec = earlier_study("damping_fine")
     spec["model"]["xi_p"] = 0.06
     spec["sweep"] = {"omega": {"start": 1.20, "stop": 1.70, "num": 26}}
     ds = run(spec)

@@ -7,25 +7,20 @@ refinement measured near that flip."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-import yaml
 from conftest import run
+from earlier_model import earlier_study
 
 from bevel_taichi.measure import kinds as kind_typing
 from bevel_taichi.analysis import bifurcations as bif
 
-ROOT = Path(__file__).resolve().parents[2]
 
 
 @pytest.fixture(scope="module")
 def located():
     """The baseline's bifurcations over omega 1.60-1.75 (16 grid points), floquet on."""
-    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
-    for key in ("output", "calibrate"):
-        spec.pop(key, None)
+    spec = earlier_study()
     spec["sweep"] = {"omega": {"start": 1.60, "stop": 1.75, "num": 16}}
     spec["analysis"] = {"floquet": True}
     return run(spec).attrs["summary"]["bifurcations"]
@@ -102,9 +97,7 @@ def test_gear_flip_with_a_long_transient_is_born_with_a_finite_splitting():
     side is resolved: its splitting is 6.6e-3 within 5e-4 of the point, not
     a square root growing from zero (a discontinuous doubling), although the
     P1 orbit's multiplier nears -1 (-0.986)."""
-    spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
-    for key in ("output", "calibrate"):
-        spec.pop(key, None)
+    spec = earlier_study()
     spec["sweep"] = {"omega": {"start": 1.655, "stop": 1.675, "num": 5}}
     spec["integration"]["transient_periods"] = 4000
     spec["analysis"] = {"floquet": True}

@@ -104,7 +104,7 @@ def time_case(arch: str, method: str, n: int, periods: int, lyapunov: bool) -> d
            "rk_steps": steps, "kernel_seconds": kernel, "wall_seconds": wall,
            "compile_seconds": float(ds.attrs["compile_seconds"]),
            "steps_per_s": steps / kernel if kernel > 0 else None,
-           "failed": int(ds.failed.sum())}
+           "failed": int(ds.failed.sum()), "diverged": int(ds.diverged.sum())}
     print(f"  {method:4} n={n:>8} lyapunov={lyapunov!s:5} "
           f"{(row['steps_per_s'] or 0) / 1e6:10.1f} M steps/s, compile {row['compile_seconds']:.1f} s",
           flush=True)

@@ -27,6 +27,7 @@ import numpy as np
 from .. import engine, model
 from ..grid import Grid
 from ..measure import Measurement, locate_transitions
+from ..measure.hysteresis import hysteresis
 from ..model import PHYSICAL_FIELDS, PhysicalData
 from ..spec import load_study
 
@@ -129,6 +130,15 @@ class Population:
                for k, v in out.items()}
         return m.points(rows, raw, m.judge(rows, raw))
 
+    def _type_folds(self, measured: list, records: list[dict]) -> None:
+        """Type a candidate's jumps at the ends of its hysteresis loops as
+        folds, as a run does after its measurement
+        (:func:`bevel_taichi.measure.hysteresis.hysteresis`)."""
+        lo = np.array([p.x_n_min for p in measured])
+        hysteresis(self.study, self.lines, np.array([p.omega for p in measured]),
+                   np.array([p.motion for p in measured]), lo,
+                   lo + np.array([p.amplitude for p in measured]), records)
+
     def evaluate(self, values: np.ndarray) -> list[tuple[list[dict], list[dict]]]:
         """(bifurcation records, grid points) per candidate; ``values``: (S, n_free)."""
         values = np.atleast_2d(np.asarray(values, dtype=float))
@@ -143,6 +153,8 @@ class Population:
         out = [([], []) for _ in values]
         for (s, _), record in located:
             out[s][0].append(record)
+        for s, (records, _) in enumerate(out):
+            self._type_folds(measured[s * n:(s + 1) * n], records)
         for s in range(len(values)):
             for line in self.lines:
                 out[s][1].extend({"omega": measured[s * n + i].omega, "motion": measured[s * n + i].motion,

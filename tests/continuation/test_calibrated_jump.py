@@ -1,0 +1,105 @@
+"""The calibrated baseline's jump near omega 0.6473 read as a fold.
+
+The calibrated seed baseline (studies/seed_baseline.yaml's physical block
+and eps) swept up and down over 0.55-0.70 on its own grid step (0.005) and
+continued over the same range: the up sweep stays on the small impacting P1
+orbit and jumps at the end of its branch, the down sweep stays on the large
+P1 orbit down to that branch's end, and the continuation turns at both ends.
+Both folds are non-smooth (the critical multiplier jumps over +1 as the
+contact switches inside an RK step; they are labelled so). Short transients:
+a few seconds, not the baseline's minutes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import run
+
+import bevel_taichi as bt
+from bevel_taichi.continuation import special
+from bevel_taichi.continuation.run import continue_study
+
+BASELINE = Path(__file__).resolve().parents[2] / "studies" / "seed_baseline.yaml"
+UP_JUMP = 0.64729          # the calibrated up sweep's jump (studies/ci_check.yaml's expect)
+
+
+def spec() -> dict:
+    """The baseline's parameters over 0.55-0.70, swept both ways and continued."""
+    base = yaml.safe_load(BASELINE.read_text())
+    return {
+        "name": "calibrated_jump",
+        "physical": base["physical"],
+        "model": base["model"],
+        "sweep": {"omega": {"start": 0.55, "stop": 0.70, "num": 31}},
+        "integration": {"method": "rk4", "steps_per_period": 128, "transient_periods": 150,
+                        "record_periods": 32, "mode": "continuation", "direction": "both",
+                        "initial_state": "static"},
+        "analysis": {"floquet": False},
+        "record": ["x_n"],
+        "continuation": {"transient_periods": 200, "probes": 2, "ds": 0.01, "ds_max": 0.02,
+                         "max_period": 1},
+    }
+
+
+@pytest.fixture(scope="module")
+def study():
+    return bt.load_study(spec())
+
+
+@pytest.fixture(scope="module")
+def loop_and_jumps(study):
+    summary = run(spec()).attrs["summary"]
+    (loop,) = summary["hysteresis"]
+    folds = [r for r in summary["bifurcations"] if r["kind"] == "fold"]
+    up = [r for r in folds if r["direction"] == "up"]
+    down = [r for r in folds if r["direction"] == "down"]
+    return loop, up, down
+
+
+@pytest.fixture(scope="module")
+def folds(study):
+    result = continue_study(study, report=False)
+    (branch,) = [b for line in result["lines"] for b in line.branches]
+    return sorted((p for p in branch.special if p.kind == "fold"), key=lambda p: p.p)
+
+
+def test_the_sweeps_show_a_hysteresis_loop_with_the_up_jump_at_the_baselines(loop_and_jumps):
+    loop, (up,), (down,) = loop_and_jumps
+    assert loop["jump_up"] == loop["omega_hi"] == up["omega"]
+    assert loop["jump_down"] == loop["omega_lo"] == down["omega"]
+    assert abs(up["omega"] - UP_JUMP) < 1e-4
+    assert 0.565 < down["omega"] < 0.575        # the large orbit's end, 0.077 below
+
+
+def test_the_up_jump_lies_within_one_grid_step_inside_the_upper_fold(study, loop_and_jumps, folds):
+    step = float(np.diff(study.axes["omega"])[0])
+    _, (up,), _ = loop_and_jumps
+    upper = folds[-1]
+    assert upper.converged and abs(upper.p - UP_JUMP) < 1e-4
+    # the last point the up sweep keeps on the small orbit lies within one
+    # grid step below the fold; its refined bracket holds the fold
+    assert upper.p - step < up["omega_lo"] <= upper.p <= up["omega_hi"]
+
+
+def test_the_down_jump_lies_at_the_lower_fold(study, loop_and_jumps, folds):
+    step = float(np.diff(study.axes["omega"])[0])
+    _, _, (down,) = loop_and_jumps
+    lower = [f for f in folds if f.p < 0.6]
+    assert lower and all(f.converged for f in lower)
+    # the lower end turns in a few non-smooth folds within 1e-3 of each other
+    assert max(f.p for f in lower) - min(f.p for f in lower) < 1e-3
+    # the last point the down sweep keeps on the large orbit lies within one grid step above them
+    assert min(f.p for f in lower) <= down["omega_hi"] < max(f.p for f in lower) + step
+
+
+def test_the_folds_are_non_smooth(folds):
+    for fold in folds:
+        if fold.smooth:                                   # a smooth fold: multiplier +1
+            assert abs(fold.critical - 1) < special.SMOOTH_TOL
+        else:                                             # it jumped over +1
+            assert abs(fold.critical - 1) > 1e-3
+    assert not any(f.smooth for f in folds)
+    assert abs(folds[-1].critical - 1) > 1e-2             # 0.984 at the up jump's fold

@@ -3,9 +3,13 @@
 # (241 omega points instead of 481, the same up-sweep, 400 + 64 periods and
 # calibrated parameters). The expected points are the article's sequence as
 # this grid reproduces it: the grazing, the jump, the P1 -> P2, the chaos onset
-# (a band edge: 5e-3) and the last P2 -> P1. Not checked: the P2 -> P2 jump
-# near 1.039 and the inverse doublings inside and after the chaotic band.
-# About 8 s (bevel-taichi check, kernels cached).
+# (a band edge: 5e-3) and the last P2 -> P1, and the fold the continuation
+# finds at the jump (over 0.58-0.66, where it is the only fold: from the small
+# orbit at 0.58 to the fold, and the large orbit from 0.66; docs/analysis.md,
+# "Which folds are smooth"). Not checked: the P2 -> P2 jump near 1.039 and the
+# inverse doublings inside and after the chaotic band.
+# The continuation itself takes 0.7-1.0 s of the check (continuation.json
+# `seconds`), besides its probes' integration and the tangent kernel.
 # `bevel-taichi validate studies/ci_check.yaml` prints its size and an estimate of its run time.
 name: ci_check
 description: Coarse baseline sweep with the bifurcation points CI expects.
@@ -45,3 +49,12 @@ expect:
     - {kind: period_doubling, omega: 0.87498}           # P1 -> P2 (0.8736)
     - {kind: chaos_onset, omega: 1.30002, tolerance: 5.0e-3}   # after P2 -> P4 -> P8 (1.3); a band edge
     - {kind: inverse_period_doubling, omega: 1.72252}   # the last P2 -> P1 (1.7195)
+    - {kind: fold, omega: 0.647279, source: continuation}   # the jump's fold, non-smooth
+continuation:   # the range of the fold checked above; bevel-taichi check runs it after the sweep
+  parameter: omega
+  range: [0.58, 0.66]
+  transient_periods: 200
+  probes: 2
+  ds: 0.01
+  ds_max: 0.02
+  max_period: 1

@@ -300,13 +300,7 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
             bar.close()
     raw = cs.load() if cs is not None else memory
     run = _assemble(grid, raw, done, lyapunov, time.perf_counter() - t0)
-    variables, extra = measure_run(study, grid, run) if analysis else ({}, {})
-    per_start = {}
-    if analysis and n_starts > 1:
-        per_start, more = measure_starts(study, grid, run, variables, extra)
-        extra.update(more)
-    if analysis:
-        extra["hysteresis"] = hysteresis_of_run(study, grid, run, variables["motion"], extra["bifurcations"])
+    variables, extra, per_start = _analyse(study, grid, run, n_starts, quiet) if analysis else ({}, {}, {})
     if analysis and study.expect is not None:
         extra["expect"] = regression.summary_rows(study, extra["bifurcations"])
     extra["executor"] = kind
@@ -342,6 +336,26 @@ def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quie
         facts = {**variables, **({"lle": run.lle} if run.lle is not None else {}),
                  **store.impact_variables(run.stats)}
         extra.update(representative.write_points(out, study, grid, run, facts, quiet))
+
+
+def _analyse(study, grid: Grid, run, n_starts: int, quiet: bool) -> tuple[dict, dict, dict]:
+    """The measurement of a finished run (classification and extension,
+    Floquet, located points, the extra starts' attractors, hysteresis), its
+    batches shown on one progress bar: (variables, summary additions,
+    per-start variables)."""
+    bar = _progress_bar(None, 0, quiet, "analysis")
+    try:
+        with engine.reporting(bar):
+            variables, extra = measure_run(study, grid, run)
+            per_start = {}
+            if n_starts > 1:
+                per_start, more = measure_starts(study, grid, run, variables, extra)
+                extra.update(more)
+            extra["hysteresis"] = hysteresis_of_run(study, grid, run, variables["motion"], extra["bifurcations"])
+    finally:
+        if bar is not None:
+            bar.close()
+    return variables, extra, per_start
 
 
 def _assemble(grid: Grid, raw: dict, done: dict, lyapunov: bool, wall: float) -> engine.Integration:

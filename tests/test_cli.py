@@ -408,3 +408,14 @@ def test_help_reads_as_user_documentation(capsys, command):
         assert action.help and action.help != argparse.SUPPRESS, action.dest
         for option in action.option_strings or [action.dest]:
             assert option in out, (command, option)
+
+
+def test_run_shows_the_analysis_progress_unless_quiet(capsys, tiny, tmp_path):
+    """The analysis's batches (extension, refinement, Floquet) report on a bar
+    of their own after the sweep's; --quiet silences both."""
+    rc, _, err = run_cli(capsys, "run", tiny, "-o", tmp_path / "loud", "--no-report")
+    assert rc == 0, err
+    assert "tiny_cli" in err and "analysis" in err
+    rc, _, err = run_cli(capsys, "run", tiny, "-o", tmp_path / "quiet", "--quiet", "--no-report")
+    assert rc == 0, err
+    assert "analysis" not in err and "tiny_cli" not in err

@@ -169,3 +169,32 @@ def test_local_executor_does_not_touch_dask():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=300)
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip().splitlines()[-1] == "False"
+
+
+class _Counter:
+    """A stand-in progress bar: the work its updates add up to."""
+
+    def __init__(self):
+        self.n = 0
+
+    def update(self, k):
+        self.n += k
+
+
+def test_runners_made_inside_reporting_update_its_bar():
+    """The analysis's runners are made deep inside the measurement; inside
+    engine.reporting they report to its bar (one trajectory-period per
+    period of each row), and outside it to none."""
+    import numpy as np
+
+    from bevel_taichi import engine
+
+    study = bt.load_study(study_dict())
+    rows = Grid.from_study(study).parameters()
+    bar = _Counter()
+    with engine.reporting(bar):
+        engine.integrate_rows(study, rows)
+    periods = study.integration.transient_periods + study.integration.record_periods
+    assert bar.n == len(rows) * periods
+    assert engine.Runner(study).progress is None
+    assert np.isfinite(engine.integrate_rows(study, rows)["final_state"]).all() and bar.n == len(rows) * periods

@@ -14,9 +14,10 @@ all from here.
 from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,  # noqa: F401
                       compile_options, compile_options_set, ensure, init, lanes)
 from .runner import (Batch, Integration, Runner, _finish, extend_rows,  # noqa: F401
-                     initial_states, integrate, integrate_rows)
+                     initial_states, integrate, integrate_rows, reporting)
 from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
 
 __all__ = ["ARCHS", "LANES", "MONODROMY_BLOCK", "Batch", "Integration", "Runner", "backend_info",
            "compile_options", "compile_options_set", "ensure", "extend_rows", "init", "initial_states",
-           "integrate", "integrate_rows", "lanes", "lyapunov_spectrum", "monodromy", "trace"]
+           "integrate", "integrate_rows", "lanes", "lyapunov_spectrum", "monodromy", "reporting",
+           "trace"]

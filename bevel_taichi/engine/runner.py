@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import os
 import time
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -83,6 +84,24 @@ def initial_states(study, params: np.ndarray) -> np.ndarray:
         cols = {name: params[:, i] for i, name in enumerate(model.PARAM_NAMES)}
         return model.static_equilibrium(cols)
     return np.tile(np.asarray(choice, dtype=float), (n, 1))
+#: The progress bar a Runner made without one updates (:func:`reporting`).
+_reporting_to = None
+
+
+@contextmanager
+def reporting(progress):
+    """Inside this block every :class:`Runner` made without a progress bar of
+    its own updates ``progress`` (a tqdm-like bar, or None): the analysis's
+    batches (extension, refinement, Floquet, the extra starts) show their
+    work like the sweep, however deep they create their runners."""
+    global _reporting_to
+    before, _reporting_to = _reporting_to, progress
+    try:
+        yield progress
+    finally:
+        _reporting_to = before
+
+
 class Runner:
     """Launches one study's kernels (plain and tangent variants), chunked,
     timing kernel time and compile time separately."""
@@ -94,7 +113,7 @@ class Runner:
         self.tableau = tableaus.METHODS[self.integ.method]
         self.codes = np.array([RECORD_CODES[r] for r in study.record], np.int32)
         self.n_record = len(study.record)
-        self.progress = progress
+        self.progress = progress if progress is not None else _reporting_to
         self.kernel_seconds = 0.0
         self.compile_seconds = 0.0
         self.rk_steps = 0.0

@@ -12,9 +12,11 @@ Between neighbours a and b (a first) :func:`detect` reports:
 * ``chaos_onset`` (-> CH, the exponent crosses the threshold with no period)
   and ``chaos_exit`` (CH ->);
 * ``period_change``: any other change of motion class;
-* ``jump``: the same periodic class on both sides but an amplitude
-  (peak-to-peak x_n) difference above ``jump_threshold``: a discontinuity of
-  the attractor, as at the ends of a hysteresis loop.
+* ``jump``: the same periodic class on both sides, or a periodic side and
+  an unresolved ("UN") one, with an amplitude (peak-to-peak x_n) difference
+  above ``jump_threshold``: a discontinuity of the attractor, as at the ends
+  of a hysteresis loop (where the attractor jumped onto may be one the
+  classifier leaves unresolved; the step itself is evidence).
 
 :func:`refine` then shrinks every bracket [omega_a, omega_b] at once: each
 round integrates ``points`` new omegas inside every active bracket (one
@@ -23,9 +25,15 @@ keeps the sub-bracket where the point's state first differs from a's, until
 the bracket is narrower than ``tol``; a bracket whose new points inside
 are all unresolved ("UN") stops there, unrefined. Points that are points of one
 continuation branch start from a's final state, so the refined point follows
-the same branch. A jump that turns out continuous (the amplitude step falls
-below half the threshold) is dropped. Pure numpy: the caller's ``evaluate``
-does the integrating.
+the same branch. A jump bracket keeps the amplitude step: its new ends are
+the last point on the left end's attractor and the first on the right
+end's (an end's class, amplitude nearer that end's), the points between
+(another class, or unresolved) kept in ``inside`` as its evidence
+(:func:`evidence`); it stops, unrefined, once a round finds no point on
+either attractor, and only a grid bracket with nothing but unresolved points
+inside is ``stalled``. A jump that turns out continuous (the amplitude step
+falls below half the threshold) is dropped. Pure numpy: the caller's
+``evaluate`` does the integrating.
 """
 
 from __future__ import annotations
@@ -99,6 +107,7 @@ class Bracket:
     b: Point
     refined: bool = False
     stalled: bool = False     # refinement stopped: only unresolved ("UN") points inside
+    inside: tuple = ()        # jump: points between a and b on neither attractor (ascending omega)
 
     @property
     def width(self) -> float:
@@ -121,11 +130,41 @@ def detect(line, points: list[Point], *, jump_threshold: float) -> list[Bracket]
             if (a.x_n_min >= -a.b) != (b.x_n_min >= -b.b):
                 out.append(Bracket("double_sided_onset", "double_sided_onset", line, a, b))
         kind = label_kind(a.motion, b.motion)
-        if kind is not None:
+        step = abs(b.amplitude - a.amplitude) > jump_threshold
+        if kind is not None and not (step and _to_unresolved(a, b)):
             out.append(Bracket(kind, "motion", line, a, b))
-        elif period_of(a.motion) and abs(b.amplitude - a.amplitude) > jump_threshold:
+        elif step and (period_of(a.motion) or _to_unresolved(a, b)):
             out.append(Bracket("jump", "jump", line, a, b))
     return out
+
+
+def _to_unresolved(a: Point, b: Point) -> bool:
+    """One end periodic, the other unresolved: no class change to locate
+    (``UN`` is no class), but an amplitude step is still a jump."""
+    return "UN" in (a.motion, b.motion) and bool(period_of(a.motion) or period_of(b.motion))
+
+
+def _on_left(p: Point, br: Bracket) -> bool:
+    """Whether ``p`` is on a's attractor: a's class, amplitude not nearer b's."""
+    return p.motion == br.a.motion and abs(p.amplitude - br.a.amplitude) <= abs(p.amplitude - br.b.amplitude)
+
+
+def _on_right(p: Point, br: Bracket) -> bool:
+    """Whether ``p`` is on b's attractor: b's class, amplitude nearer b's."""
+    return p.motion == br.b.motion and abs(p.amplitude - br.b.amplitude) < abs(p.amplitude - br.a.amplitude)
+
+
+def _narrow_jump(br: Bracket, inner: list[Point]) -> Bracket:
+    """The sub-bracket of a jump between the last point on a's attractor and
+    the first on b's after it; the points between, on neither (another
+    class, or unresolved), join ``inside``."""
+    seq = [br.a, *inner, br.b]
+    right = next(k for k in range(1, len(seq)) if k == len(seq) - 1 or _on_right(seq[k], br))
+    left = max(k for k in range(right) if k == 0 or _on_left(seq[k], br))
+    a, b = seq[left], seq[right]
+    lo, hi = sorted((a.omega, b.omega))
+    between = {p.omega: p for p in (*br.inside, *seq[left + 1:right]) if lo < p.omega < hi}  # rounds may retry an omega
+    return replace(br, a=a, b=b, inside=tuple(sorted(between.values(), key=lambda p: p.omega)))
 
 
 Evaluate = Callable[[list[tuple[object, float, object]]], list[Point]]
@@ -133,9 +172,11 @@ Evaluate = Callable[[list[tuple[object, float, object]]], list[Point]]
 
 def _narrow(br: Bracket, inner: list[Point], jump_threshold: float) -> Bracket | None:
     """The sub-bracket of ``br`` where the state first leaves a's side.
-    For a change of motion class or a jump, unresolved ("UN") points inside
-    are skipped: they are evidence of neither side."""
-    if br.criterion in ("motion", "jump"):
+    For a change of motion class, unresolved ("UN") points inside are
+    skipped: they are evidence of neither side. A jump: :func:`_narrow_jump`."""
+    if br.criterion == "jump":
+        return _narrow_jump(br, inner)
+    if br.criterion == "motion":
         inner = [p for p in inner if p.motion != "UN"]
     seq = [br.a, *inner, br.b]
     for prev, cur in zip(seq, seq[1:]):
@@ -146,8 +187,6 @@ def _narrow(br: Bracket, inner: list[Point], jump_threshold: float) -> Bracket |
         if kind is None:
             return None
         return replace(br, kind=kind, a=prev, b=cur)
-    if br.criterion == "jump" and (prev.motion != br.a.motion or cur.motion != br.a.motion):
-        return None  # the class changes inside: a motion bracket covers it
     return replace(br, a=prev, b=cur)
 
 
@@ -157,6 +196,7 @@ def refine(brackets: list[Bracket], evaluate: Evaluate, *, tol: float, points: i
     marked ``refined``. ``evaluate`` takes (line, omega, start_state) triples
     and returns one :class:`Point` each, in order."""
     active = [b for b in brackets]
+    grid = {id(b) for b in brackets}
     done: list[Bracket] = []
     for _ in range(max_rounds):
         todo = [b for b in active if b.width >= tol]
@@ -173,13 +213,44 @@ def refine(brackets: list[Bracket], evaluate: Evaluate, *, tol: float, points: i
         for i, br in enumerate(todo):
             new = _narrow(br, results[i * points:(i + 1) * points], jump_threshold)
             if new is not None and new.a is br.a and new.b is br.b:
-                done.append(replace(br, stalled=True))   # only unresolved points inside: unrefined
+                done.append(_stopped(new, id(br) in grid))
             elif new is not None:
                 active.append(new)
     else:
         done += active  # out of rounds: reported unrefined
     return [b for b in done
             if not (b.criterion == "jump" and abs(b.b.amplitude - b.a.amplitude) < jump_threshold / 2)]
+
+
+def _stopped(br: Bracket, at_grid: bool) -> Bracket:
+    """A bracket a round could not narrow, unrefined. A class change (its
+    new points all unresolved) is ``stalled``: no point to locate. A jump
+    stays a located jump, as narrow as its points on either attractor make
+    it, unless it is still its grid bracket with only unresolved points
+    inside: then nothing is known beyond the grid step (``stalled``)."""
+    if br.criterion != "jump":
+        return replace(br, stalled=True)
+    return replace(br, stalled=at_grid and all(p.motion == "UN" for p in br.inside))
+
+
+def evidence(br: Bracket) -> dict | None:
+    """The refinement's evidence of a jump with points inside its final
+    bracket (None for any other bracket): the bracket's ends
+    (``bracket_lo``, ``bracket_hi``: the last point on the left attractor
+    and the first on the right one, in omega order), the omegas of the
+    unresolved points between them (``unresolved_inside``) and the others,
+    of another class (``inside``: [omega, class] pairs)."""
+    if br.criterion != "jump" or not br.inside:
+        return None
+    lo, hi = sorted((br.a.omega, br.b.omega))
+    unresolved = [float(p.omega) for p in br.inside if p.motion == "UN"]
+    other = [[float(p.omega), p.motion] for p in br.inside if p.motion != "UN"]
+    words = [f"{len(other)} point(s) of another class ({', '.join(sorted({m for _, m in other}))})"] if other else []
+    words += [f"{len(unresolved)} unresolved point(s)"] if unresolved else []
+    return {"reading": f"amplitude step between the last point on the left attractor and the first on "
+                       f"the right one, {' and '.join(words)} between them",
+            "smooth": None, "bracket_lo": float(lo), "bracket_hi": float(hi),
+            "unresolved_inside": unresolved, "inside": other}
 
 
 def as_record(br: Bracket, line_values: dict) -> dict:
@@ -192,4 +263,10 @@ def as_record(br: Bracket, line_values: dict) -> dict:
     rec.update(line_values)
     for key, value in br.a.extra.items():
         rec[f"{key}_from"] = value
+    found = evidence(br)
+    if found is not None:
+        rec["evidence"] = found
+    if br.stalled:
+        rec["reason"] = ("only unresolved points inside the grid step: the amplitude step cannot be narrowed"
+                         if br.criterion == "jump" else "only unresolved points inside the bracket")
     return rec

@@ -187,6 +187,18 @@ def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[
             records[k][f"{key}_from"] = None if np.isnan(values[pos]) else float(values[pos])
 
 
+def _keep_jump_evidence(brackets: list[bif.Bracket], records: list[dict]) -> None:
+    """Put back the refinement's evidence of jumps (:func:`bif.evidence`:
+    their bracket and the points inside it) into records whose evidence the
+    multipliers replaced, their reading first (in place)."""
+    for br, rec in zip(brackets, records):
+        found = bif.evidence(br)
+        if found is not None and rec.get("evidence") is not found:
+            typed = rec.get("evidence") or {}
+            rec["evidence"] = {**found, **typed, "reading": f"{typed.get('reading', 'label change')}; "
+                                                            f"{found['reading']}"}
+
+
 def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict, list[bif.Point]]],
                        base_row, group=lambda key: 0) -> tuple[list[tuple], list[dict], dict]:
     """The located points of ``lines`` (each: its key, its line keys for the
@@ -215,6 +227,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
         kinds.type_kinds(study, brackets, base_row, records)
+        _keep_jump_evidence(brackets, records)
     kinds.doubling_growth(brackets, records, detected, m.refined_points,
                           atol=study.analysis.period_atol, rtol=study.analysis.period_rtol)
     band_list = []

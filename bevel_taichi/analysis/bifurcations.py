@@ -89,8 +89,6 @@ class Point:
             return (self.x_n_min > self.b) == (ref.x_n_min > ref.b)
         if criterion == "double_sided_onset":
             return (self.x_n_min >= -self.b) == (ref.x_n_min >= -ref.b)
-        if criterion == "jump":
-            return abs(self.amplitude - ref.amplitude) <= abs(self.amplitude - other.amplitude)
         if criterion == "band":   # a chaotic band's edge: chaotic or not
             return (self.motion == "CH") == (ref.motion == "CH")
         return self.motion == ref.motion  # motion-class kinds

@@ -27,6 +27,7 @@ import numpy as np
 from .. import engine, model
 from ..grid import Grid
 from ..measure import Measurement, locate_transitions
+from ..measure.hysteresis import hysteresis
 from ..model import PHYSICAL_FIELDS, PhysicalData
 from ..spec import load_study
 
@@ -143,6 +144,10 @@ class Population:
         out = [([], []) for _ in values]
         for (s, _), record in located:
             out[s][0].append(record)
+        for s, (records, _) in enumerate(out):   # a jump at a loop's end is a fold, as a run types it
+            pts = measured[s * n:(s + 1) * n]
+            hysteresis(self.study, self.lines, [p.omega for p in pts], [p.motion for p in pts],
+                       [p.x_n_min for p in pts], [p.x_n_min + p.amplitude for p in pts], records)
         for s in range(len(values)):
             for line in self.lines:
                 out[s][1].extend({"omega": measured[s * n + i].omega, "motion": measured[s * n + i].motion,

@@ -1,24 +1,30 @@
 # basins: basins of attraction of the article's baseline (seed_baseline's
-# parameters) at omega = 1.75, where the impact-free-side P1 coexists with a
-# large double-sided P2 (studies/multistable.yaml), on the plane of the
-# relative torsion th and its velocity vth (the other coordinates at the
-# static state), 200 x 200 cells, 300 + 32 periods.
+# calibrated parameters) at omega = 0.575, in the jump region, where
+# studies/multistable.yaml finds two single-sided P1 orbits side by side: a
+# small one (x_n 0.998-1.136), the orbit the up-sweep follows until its jump
+# at 0.6473, and a large one (x_n 0.472-1.325). The plane is the relative
+# torsion th and its velocity vth over the default start box around the
+# static state (th0 +- 3, vth +- 1; the other coordinates at the static
+# state), 200 x 200 cells, 300 + 32 periods.
+# MEASURED
 # `bevel-taichi basins studies/basins.yaml` writes runs/basins/basins.zarr;
 # README ("Coexisting attractors") has the measured time and fractions.
 name: basins
-description: Basins of attraction of the baseline at omega = 1.75 over (th, vth).
+description: Basins of attraction of the calibrated baseline at omega = 0.575 over (th, vth).
+physical:   # calibrated on seed_baseline (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)
+  m1: 16.2549
+  m2: 27.2417
+  K_b1: 1.78187e+09
+  K_b2: 2.06948e+09
+  r1: 0.0242818
+  zeta_b: 0.077294
 model:
+  eps: 0.283774   # calibrated with the physical block
   xi_p: 0.08
   b: 1.0
   b_j: 1.0
-  # calibrated on seed_baseline (docs/calibration.md)
-  f_g: 0.0271528
-  mu1: 0.898346
-  mu2: 0.339825
-  k1x: 0.128333
-  k2x: 0.0695384
 sweep:
-  omega: [1.75]
+  omega: [0.575]
 integration:
   method: rk4
   steps_per_period: 128
@@ -27,8 +33,7 @@ integration:
 analysis:
   floquet: false
 basins:
-  at: {omega: 1.75}
+  at: {omega: 0.575}
   plane: [th, vth]
   resolution: [200, 200]
-  range: {th: [-4.0, 8.0], vth: [-3.0, 3.0]}
 record: [x_n]

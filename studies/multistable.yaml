@@ -9,16 +9,18 @@
 # `bevel-taichi validate studies/multistable.yaml` prints its size and an estimate of its run time.
 name: multistable
 description: The article's omega sweep at xi_p = 0.08 from 16 starts per point (calibrated parameters).
+physical:   # calibrated on seed_baseline (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)
+  m1: 16.2549
+  m2: 27.2417
+  K_b1: 1.78187e+09
+  K_b2: 2.06948e+09
+  r1: 0.0242818
+  zeta_b: 0.077294
 model:
+  eps: 0.283774   # calibrated with the physical block
   xi_p: 0.08
   b: 1.0
   b_j: 1.0
-  # calibrated on seed_baseline (docs/calibration.md)
-  f_g: 0.0271528
-  mu1: 0.898346
-  mu2: 0.339825
-  k1x: 0.128333
-  k2x: 0.0695384
 sweep:
   omega: {start: 0.1, stop: 2.5, num: 97}
 integration:

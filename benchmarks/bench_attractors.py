@@ -3,9 +3,9 @@
     python benchmarks/bench_attractors.py [--starts 16] [--repeats 3] [--resolution 200] [--json FILE]
 
 1. The article's baseline sweep (studies/seed_baseline.yaml: 481 omegas,
-   400 + 64 periods, 128 steps per period, Lyapunov on), integration only
-   (``analysis=False``), from 1 start and from ``--starts`` starts per
-   point, interleaved, median of ``--repeats``: the runner's trajectory
+   400 + 64 periods, 128 steps per period, Lyapunov on) as independent
+   runs, integration only (``analysis=False``), from 1 start and from
+   ``--starts`` starts per point, interleaved, median of ``--repeats``: the runner's trajectory
    RK steps per second of kernel time (summary ``steps_per_s``) of each.
 2. studies/basins.yaml's plane at ``--resolution`` squared cells (300 + 32
    periods): wall time of ``bt.basins`` (integration, classification with
@@ -35,6 +35,10 @@ def sweep_spec(starts: int, num: int | None = None) -> dict:
     spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
     for key in ("output", "calibrate"):
         spec.pop(key, None)
+    # the study is an up-sweep; several starts need independent rows, and
+    # 1 start runs the same way so that the two rates compare like for like
+    spec["integration"]["mode"] = "independent"
+    spec["integration"].pop("direction", None)
     if num is not None:
         spec["sweep"] = {"omega": {"start": 0.1, "stop": 2.5, "num": num}}
     if starts > 1:

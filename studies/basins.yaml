@@ -6,9 +6,12 @@
 # torsion th and its velocity vth over the default start box around the
 # static state (th0 +- 3, vth +- 1; the other coordinates at the static
 # state), 200 x 200 cells, 300 + 32 periods.
-# MEASURED
-# `bevel-taichi basins studies/basins.yaml` writes runs/basins/basins.zarr;
-# README ("Coexisting attractors") has the measured time and fractions.
+# Shows (bevel-taichi basins studies/basins.yaml) both orbits on the plane:
+# the large P1 on 71.3 % of the cells and the small P1 on 28.7 %, none
+# failed, with the multi-start run's x_n ranges (0.472-1.325 and
+# 0.998-1.136). The 16 starts of the full start box split 7 : 9 there; the
+# plane varies th and vth only. It writes runs/basins/basins.zarr; README
+# ("Coexisting attractors") has the measured time.
 name: basins
 description: Basins of attraction of the calibrated baseline at omega = 0.575 over (th, vth).
 physical:   # calibrated on seed_baseline (bevel-taichi calibrate studies/seed_baseline.yaml; docs/calibration.md)

@@ -5,8 +5,9 @@
 1. The article's baseline sweep (studies/seed_baseline.yaml: 481 omegas,
    400 + 64 periods, 128 steps per period, Lyapunov on) as independent
    runs, integration only (``analysis=False``), from 1 start and from
-   ``--starts`` starts per point, interleaved, median of ``--repeats``: the runner's trajectory
-   RK steps per second of kernel time (summary ``steps_per_s``) of each.
+   ``--starts`` starts per point, interleaved, median of ``--repeats``: the
+   runner's trajectory RK steps per second of kernel time (summary
+   ``steps_per_s``) of each.
 2. studies/basins.yaml's plane at ``--resolution`` squared cells (300 + 32
    periods): wall time of ``bt.basins`` (integration, classification with
    extension, grouping), its kernel time and the attractors' fractions.

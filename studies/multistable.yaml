@@ -18,8 +18,8 @@
 #   12 + 4 starts), with nearly the same x_n range and lle (0.035/0.040,
 #   0.045/0.045), which the grouping keeps apart on 64 periods of samples.
 #   With 256 recorded periods the same starts split into 16 and 14 groups,
-#   all of the same x_n range: the split is the grouping's (docs/analysis.md,
-#   Limits), not evidence of two chaotic attractors;
+#   all of the same x_n range: most likely one chaotic set that the grouping
+#   splits (docs/analysis.md, Limits), not two chaotic attractors;
 # - 1.55-1.575, the inverse doublings: a P4 (13 and 12 of 16 starts) beside
 #   three small non-periodic groups (1 start each: two CH, one P18) at 1.55
 #   and a P6 (4 of 16, start 0 among them) at 1.575.

@@ -15,7 +15,7 @@ API = Path(__file__).resolve().parents[1] / "docs" / "api.md"
 BLOCKS = re.findall(r"^```python\n(.*?)^```", API.read_text(), flags=re.S | re.M)
 ENTRY_POINTS = ("bt.init(", "bt.load_study(", "bt.run_study(", 'ds.attrs["summary"]', "store.read(",
                 "analysis.detect_period(", "analysis.classify(", "analysis.impact_regime(",
-                "floquet.multipliers(", "lyapunov.kaplan_yorke(")
+                "floquet.multipliers(", "lyapunov.kaplan_yorke(", "bt.basins(")
 
 
 def test_the_examples_cover_every_documented_entry_point():

@@ -45,3 +45,12 @@ def study_dict(base: dict | None = None, **sections) -> dict:
 def run(spec: dict):
     """Run a spec mapping in memory; the results Dataset."""
     return bt.run_study(bt.load_study(spec))
+
+
+def cli(capsys, *argv) -> tuple[int, str, str]:
+    """Run the command line in this process: (exit code, stdout, stderr)."""
+    from bevel_taichi.cli import main
+
+    rc = main([str(a) for a in argv])
+    captured = capsys.readouterr()
+    return rc, captured.out, captured.err

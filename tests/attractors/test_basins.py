@@ -14,9 +14,10 @@ import numpy as np
 import pytest
 import xarray as xr
 
+from conftest import cli
+
 import bevel_taichi as bt
 from bevel_taichi import model, store
-from bevel_taichi.cli import main
 
 BASE = """\
 name: bistable
@@ -32,12 +33,6 @@ def write(tmp_path, text, name="study.yaml") -> Path:
     path = tmp_path / name
     path.write_text(textwrap.dedent(text))
     return path
-
-
-def cli(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    captured = capsys.readouterr()
-    return rc, captured.out, captured.err
 
 
 @pytest.fixture(scope="module")

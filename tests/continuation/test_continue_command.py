@@ -11,6 +11,8 @@ import pytest
 import xarray as xr
 import yaml
 
+from conftest import cli
+
 import bevel_taichi as bt
 from bevel_taichi.cli import main
 
@@ -30,12 +32,6 @@ def write(folder, spec: dict, text: str | None = None):
     path = folder / f"{spec['name']}.yaml"
     path.write_text(text if text is not None else yaml.safe_dump(spec, sort_keys=False))
     return path
-
-
-def cli(capsys, *argv):
-    rc = main([str(a) for a in argv])
-    captured = capsys.readouterr()
-    return rc, captured.out, captured.err
 
 
 @pytest.fixture(scope="module")

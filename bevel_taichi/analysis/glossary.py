@@ -37,7 +37,7 @@ KINDS = {
     "neimark_sacker": "a complex pair of multipliers through the unit circle: a torus",
     "grazing": "the window minimum of x_n crosses the backlash: contact loss begins or ends",
     "double_sided_onset": "the window minimum of x_n crosses -b: back-side impacts",
-    "jump": "same periodic class, discontinuous amplitude (hysteresis end)",
+    "jump": "a step of the amplitude between two attractors, one side periodic (hysteresis end)",
     "chaos_onset": "a periodic or quasi-periodic attractor turns chaotic",
     "chaos_exit": "a chaotic attractor turns periodic or quasi-periodic",
     "chaotic_band": "an interval of chaos with its periodic windows",

@@ -23,7 +23,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import sys
 import tempfile
 import time
 from pathlib import Path
@@ -94,15 +93,6 @@ def _window_study(study):
     return load_study(spec)
 
 
-def _progress(total: int, quiet: bool, label: str):
-    if quiet:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="traj·period", unit_scale=True, desc=label, file=sys.stderr,
-                mininterval=0.5, dynamic_ncols=True)
-
-
 def compute(study, *, quiet: bool = True) -> xr.Dataset:
     """The basins Dataset of ``study`` (module docs); integrates one batch."""
     if study.basins is None:
@@ -112,7 +102,10 @@ def compute(study, *, quiet: bool = True) -> xr.Dataset:
     axes, states = plane_states(study, row)
     rows = np.tile(row, (states.shape[0], 1))
     integ = work.integration
-    bar = _progress(len(rows) * (integ.transient_periods + integ.record_periods), quiet, f"{study.name} basins")
+    from ..pipeline import _progress_bar   # the sweep's bar (pipeline imports this package)
+
+    bar = _progress_bar(len(rows) * (integ.transient_periods + integ.record_periods), 0, quiet,
+                        f"{study.name} basins")
     runner = engine.Runner(work, bar)
     lyapunov = work.analysis.lyapunov
     t0 = time.perf_counter()

@@ -29,6 +29,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.ticker import LogFormatter
 
 from ..model import SYMBOLS
 
@@ -78,6 +79,11 @@ MARK_STRIP = "bifurcation-marks"
 OUTLIER_SPREADS = 2.0
 
 WIDTH = 9.0   # inches; figures are shown at the page width
+#: The trajectory figure's fixed grid (fractions of the figure): its four
+#: panels never change shape, so their margins are set once instead of
+#: solved by the constrained layout at every draw (the largest share of the
+#: report's render time, six such figures a report).
+POINT_MARGINS = {"left": 0.085, "right": 0.985, "bottom": 0.085, "top": 0.90, "wspace": 0.45, "hspace": 0.42}
 DPI = 130
 STYLE = {
     "font.family": ["DejaVu Sans", "STIXGeneral"],   # STIX: the glyphs DejaVu lacks (𝓏)
@@ -119,10 +125,16 @@ def _styled(fn):
 
 
 def png(fig: Figure) -> bytes:
-    """PNG bytes of ``fig`` (no software tag, so no URL hides in the image)."""
+    """PNG bytes of ``fig`` (no software tag, so no URL hides in the image).
+
+    The draw solves the figure's constrained layout, which is most of its
+    drawing time; the solved layout is then kept (the layout engine is
+    switched off), so the SVG saved after it has exactly the PNG's layout
+    and does not solve it again."""
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", metadata={"Software": None})
+    fig.set_layout_engine("none")
     return buf.getvalue()
 
 
@@ -299,8 +311,9 @@ def point(data: dict, title: str, b: float | None = None) -> Figure:
     x_n = ±b when ``b`` is given, Poincaré map and the amplitude spectrum of
     x_n against frequency in multiples of the mesh frequency (orders).
     ``data`` as prepared by render.point_data."""
-    fig = Figure(figsize=(WIDTH, 5.6), layout="constrained")
-    (th, ph), (pm, sp) = fig.subplots(2, 2)
+    fig = Figure(figsize=(WIDTH, 5.6))
+    with mpl.rc_context({"axes.titley": 1.0}):   # titles at a fixed height: no top ticks to clear
+        (th, ph), (pm, sp) = fig.subplots(2, 2, gridspec_kw=POINT_MARGINS)
     pm.sharex(ph)   # the section's points lie on the orbit: same scales, orbit shown faintly
     pm.sharey(ph)
     xn, vn = SYMBOLS["x_n"], SYMBOLS["v_n"]
@@ -325,6 +338,7 @@ def point(data: dict, title: str, b: float | None = None) -> Figure:
             color=OKABE_ITO[1], rasterized=True)
     pm.set(xlabel=xn, ylabel=vn, title="Poincaré map (t = kT)")
     sp.semilogy(data["order"], data["amplitude"], color=OKABE_ITO[2], lw=0.8)
+    sp.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=True))   # "1e-05": plain text, no mathtext to lay out
     sp.set(xlabel="order: frequency / mesh frequency ω/2π", ylabel=f"|{xn}| amplitude",
            title="amplitude spectrum", xlim=(0, min(8.0, data["order"][-1])))
     top = float(np.nanmax(data["amplitude"][1:])) if data["amplitude"].size > 1 else 1.0

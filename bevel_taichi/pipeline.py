@@ -209,7 +209,6 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
             return store.read(out)[0]
     kind = _executor_kind(executor, study, scheduler)
     guard_size(study, force)
-    representative.check_requested(study)
     used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
     ex, owned = _make_executor(executor, kind, scheduler or study.executor.scheduler)
     state = {"cs": None, "written": False}

@@ -33,7 +33,6 @@ import numpy as np
 from . import engine, model, store
 from .analysis import floquet
 from .analysis.lyapunov import kaplan_yorke
-from .errors import InputError
 from .files import write_atomic
 from .point import amplitude_spectrum, tag
 from .windows import integrate_window
@@ -109,17 +108,6 @@ def _shown(regime: str) -> tuple:
     if regime in ("QP", "CH"):
         return (2, regime == "CH")
     return (1, int(regime[1:]))
-
-
-def check_requested(study) -> None:
-    """InputError (before anything runs) for a ``report.points`` entry that
-    names a parameter which is not a sweep axis: a point shown is a grid
-    point."""
-    for i, where in enumerate(study.report.points):
-        for key in where:
-            if key not in study.axes:
-                raise InputError(f"report.points[{i}].{key}: not a sweep axis (axes: "
-                                 f"{', '.join(study.axes)}); a point shown is the nearest grid point")
 
 
 def requested(study, grid) -> list[dict]:

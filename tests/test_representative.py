@@ -9,7 +9,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import study_dict
+from conftest import cli, study_dict
 
 import bevel_taichi as bt
 from bevel_taichi import engine, model, representative as rp, store
@@ -72,10 +72,15 @@ def test_report_points_add_nearest_grid_points_or_replace_the_choice():
     assert [(c["index"], c["regime"], c["chosen"]) for c in only] == [(2, "CH", "report.points")]
 
 
-def test_report_points_must_name_sweep_axes():
-    study = bt.load_study(study_dict(report={"points": [{"omega": 1.0, "xi_p": 0.1}]}))
-    with pytest.raises(InputError, match=r"report\.points\[0\]\.xi_p: not a sweep axis"):
-        rp.check_requested(study)
+@pytest.mark.parametrize("command", ["validate", "run"])
+def test_report_points_must_name_sweep_axes(capsys, tmp_path, command):
+    spec = tmp_path / "study.yaml"
+    spec.write_text("name: pts\nsweep:\n  omega: [0.5, 1.0]\nreport:\n  points:\n"
+                    "    - {omega: 1.0}\n    - {omega: 1.0, xi_p: 0.1}\n")
+    rc, out, err = cli(capsys, command, spec, "-o", tmp_path / "out") if command == "run" else cli(capsys, command, spec)
+    assert rc == 2 and "Traceback" not in err
+    assert err.startswith(f"{spec}:7:") and "report.points.1.xi_p: 'xi_p' is not a sweep axis (axes: omega)" in err, err
+    assert not (tmp_path / "out").exists()
 
 
 def test_default_report_block_keeps_the_spec_hash():
@@ -142,11 +147,10 @@ def test_spectrum_map_is_stored_with_the_results(stored):
     assert (spec.isel(order=16) > 0).all()                      # the mesh frequency is in every spectrum
 
 
-def test_bad_report_point_is_refused_before_anything_is_written(tmp_path):
+def test_bad_report_point_is_refused_when_the_study_is_read():
     spec = study_dict(report={"points": [{"b": 0.5}]})
-    with pytest.raises(InputError, match=r"report\.points\[0\]\.b"):
-        bt.run_study(bt.load_study(spec), tmp_path / "out")
-    assert not (tmp_path / "out").exists()
+    with pytest.raises(InputError, match=r"report\.points\.0\.b: 'b' is not a sweep axis"):
+        bt.load_study(spec)
 
 
 @pytest.mark.parametrize("quiet", [False, True])

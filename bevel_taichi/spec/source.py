@@ -226,6 +226,12 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
                                                  "(a continuation run follows one branch)", False))
     if isinstance(data.get("basins"), Mapping):
         problems += _basins_checks(data["basins"])
+    report = data.get("report")
+    if isinstance(report, Mapping) and isinstance(report.get("points"), list) and sweep is not None:
+        problems += [(("report", "points", i, key), f"'{key}' is not a sweep axis (axes: {', '.join(sweep)}); "
+                                                    f"a point shown is the nearest grid point", True)
+                     for i, where in enumerate(report["points"]) if isinstance(where, Mapping)
+                     for key in where if key not in sweep]
     if "physical" in data:
         try:
             derived = PhysicalData(**PhysicalSpec.model_validate(data["physical"]).model_dump()).dimensionless()

@@ -319,9 +319,8 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
 def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quiet: bool) -> None:
     """After the analysis: the spectrum map's window of every point (into
     ``ds`` and summary ``spectrum_map``) and, with an output directory, the
-    representative points (summary ``points``), each integrated in one batch.
-    Without one, ``points`` is empty (their npz files need a place), so an
-    in-memory summary has the keys summary.json has."""
+    representative points (summary ``points``), each integrated in one batch;
+    an in-memory run measures them too, without their npz files."""
     bar = _progress_bar(grid.size * windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
     try:
         data = windows.spectrum_map(study, grid.parameters(), run.final_state, run.status, bar)
@@ -330,11 +329,9 @@ def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quie
             bar.close()
     windows.attach_spectrum(ds, grid, data)
     extra["spectrum_map"] = windows.summary_entry(data)
-    extra.update(points=[], points_seconds=0.0)
-    if out is not None:
-        facts = {**variables, **({"lle": run.lle} if run.lle is not None else {}),
-                 **store.impact_variables(run.stats)}
-        extra.update(representative.write_points(out, study, grid, run, facts, quiet))
+    facts = {**variables, **({"lle": run.lle} if run.lle is not None else {}),
+             **store.impact_variables(run.stats)}
+    extra.update(representative.write_points(out, study, grid, run, facts, quiet))
 
 
 def _analyse(study, grid: Grid, run, n_starts: int, quiet: bool) -> tuple[dict, dict, dict]:

@@ -262,11 +262,12 @@ def _work(study, chosen: list[dict], run, facts: dict) -> int:
     return len(ok) * (window + model.N_STATE * (SPECTRUM_ALIGN + study.analysis.spectrum_periods))
 
 
-def write_points(out: Path, study, grid, run, facts: dict, quiet: bool = True) -> dict:
+def write_points(out: Path | None, study, grid, run, facts: dict, quiet: bool = True) -> dict:
     """Choose, measure and store the representative points of a finished
     run into ``out/points/`` (files the tool wrote there before and no
     longer needs are removed); return the summary additions ``points`` and
-    ``points_seconds``."""
+    ``points_seconds``. Without ``out`` (an in-memory run) the points are
+    measured all the same and their entries carry no ``data`` file."""
     from .pipeline import _progress_bar
 
     t0 = time.perf_counter()
@@ -277,6 +278,15 @@ def write_points(out: Path, study, grid, run, facts: dict, quiet: bool = True) -
     finally:
         if bar is not None:
             bar.close()
+    if out is not None:
+        _store(out, measured, grid)
+    return {"points": [entry for entry, _ in measured], "points_seconds": time.perf_counter() - t0}
+
+
+def _store(out: Path, measured: list[tuple[dict, dict]], grid) -> None:
+    """Write each measured point's arrays to ``out/points/`` (its entry's
+    ``data``), claimed before writing; remove this tool's earlier files
+    there that no point needs now."""
     files = {}
     for entry, arrays in measured:
         entry["data"] = _point_file(entry, grid)
@@ -294,4 +304,3 @@ def write_points(out: Path, study, grid, run, facts: dict, quiet: bool = True) -
     store.disown(out, *stale)
     if (out / POINTS_DIR).is_dir() and not any((out / POINTS_DIR).iterdir()):
         (out / POINTS_DIR).rmdir()            # emptied of this tool's files: nothing else was there
-    return {"points": [entry for entry, _ in measured], "points_seconds": time.perf_counter() - t0}

@@ -31,6 +31,10 @@ def test_in_memory_run_carries_what_summary_json_holds(tmp_path):
         assert on_disk.attrs["summary"][key] == written[key], key
     assert on_disk.attrs["summary"] == written
     assert set(memory.attrs["summary"]) == set(written)
+    # the representative points are measured in memory too, the same ones, without their files
+    assert written["points"] and all((tmp_path / "out" / p["data"]).is_file() for p in written["points"])
+    assert memory.attrs["summary"]["points"] == [{k: v for k, v in p.items() if k != "data"} for p in written["points"]]
+    assert not any("data" in p for p in memory.attrs["summary"]["points"])
     back, summary = store.read(tmp_path / "out")
     assert back.attrs["summary"] == summary == written
     assert (tmp_path / "out" / "report.html").is_file()               # as `bevel-taichi run` does

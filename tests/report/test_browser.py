@@ -1,6 +1,7 @@
 """The report in a real browser, for every kind of study: a 1-D sweep, a
-2-D map, a continuation run both ways and continuation branches over a
-sweep (``bevel-taichi continue``). Headless Chromium opens each page from
+2-D map, a multi-start sweep, a continuation run both ways, continuation
+branches over a sweep (``bevel-taichi continue``) and the quick start's own
+study, with its representative points chosen automatically. Headless Chromium opens each page from
 disk, offline, takes a screenshot and dumps the DOM in one launch: the page
 must paint (not one colour), log no console error, keep its DOM, and hold
 every section that kind of study has, each listed in the table of contents.
@@ -11,6 +12,7 @@ it): without /usr/bin/chromium the test fails, unless BEVEL_TAICHI_SKIP_BROWSER=
 
 from __future__ import annotations
 
+import json
 import os
 import re
 import subprocess
@@ -35,16 +37,21 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
          "--enable-logging=stderr", "--v=0"]
 CONSOLE_ERRORS = ("Uncaught", "ERROR:CONSOLE", "Not allowed to load local resource", "net::ERR_")
 TINY = {"steps_per_period": 32, "transient_periods": 6, "record_periods": 8}
-#: Sections of every sweep's report, and those each kind adds.
-SECTIONS = {"overview", "bifurcation", "located", "amplitude", "run", "model", "spec"}
+#: Sections of every sweep's report, and those each kind adds (the quick
+#: start's own study: the representative points chosen automatically).
+SECTIONS = {"overview", "bifurcation", "located", "spectrum-map", "impacts", "amplitude", "run", "model", "spec"}
+QUICKSTART = Path(__file__).resolve().parents[2] / "studies" / "quickstart.yaml"
 KINDS = {
     "sweep": ({"name": "browser_sweep", "description": "headless <b>Chromium</b> check",
                "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 16}}, "integration": TINY}, set()),
     "map": ({"name": "browser_map", "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 10},
                                               "b": [0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6]},
              "integration": TINY}, {"maps"}),
+    "multistart": ({"name": "browser_multistart", "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 8}},
+                    "integration": TINY, "analysis": {"starts": 4}}, {"attractors"}),
     "both_ways": ({"name": "browser_both", "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 12}},
                    "integration": {**TINY, "mode": "continuation", "direction": "both"}}, set()),
+    "quickstart": (yaml.safe_load(QUICKSTART.read_text()), {"representative", "points"}),
     "branches": ({"name": "browser_branches", "model": {"f_g": 0.0271528, "mu1": 0.898346, "mu2": 0.339825,
                                                         "k1x": 0.128333, "k2x": 0.0695384},
                   "sweep": {"omega": {"start": 0.70, "stop": 0.78, "num": 5}},
@@ -127,6 +134,10 @@ def test_dom_loads_whole_with_every_section_in_the_contents(opened):
     assert "<math" in dom
     if kind == "sweep":
         assert "&lt;b&gt;Chromium&lt;/b&gt;" in dom and "<b>Chromium</b>" not in dom
+    if kind == "quickstart":          # its regimes' points, each with its figure, and its chaotic band
+        chosen = json.loads((report.parent / "summary.json").read_text())["points"]
+        assert len(chosen) >= 4 and dom.count('alt="trajectory at') == len(chosen)
+        assert 'id="bands"' in dom
 
 
 def test_missing_chromium_fails_with_instructions(monkeypatch):

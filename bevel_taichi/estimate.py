@@ -51,9 +51,11 @@ CACHED_COMPILE_SECONDS = (0.5, 2.0)
 ANALYSIS_SHARE = (0.8, 0.95)
 CLASSIFY_SHARE = (0.0, 0.1)
 ANALYSIS_SECONDS = (0.2, 0.6)
-#: Start-up (imports, Taichi initialisation, writing the store) and report seconds.
+#: Start-up (imports, Taichi initialisation, writing the store) and report
+#: seconds (the seed baseline's report, six representative points among its
+#: figures, rendered in 3.2-3.3 s on 2 cores at load 2.5-3: benchmarks/NOTES.md).
 STARTUP_SECONDS = (2.0, 4.0)
-REPORT_SECONDS = (1.0, 3.0)
+REPORT_SECONDS = (1.5, 4.0)
 
 #: Grids whose estimated memory exceeds this share of physical memory, or
 #: whose estimated run time exceeds MAX_SECONDS, are refused unless forced.

@@ -36,6 +36,32 @@ Besides the period, per point:
               a longer window may still make it periodic.
 ``miss``      the best lag's miss over its tolerance (>= 0; <= 1 periodic).
 
+A decaying flip transient is not a period doubling. Next to a flip, on
+its stable side, the orbit of period h has a multiplier near -1 (-0.983 on
+the calibrated seed baseline 0.0019 below its doubling), and a trajectory
+approaching it alternates with a splitting x_{k+h} - x_k that shrinks by
+that multiplier each h samples. Its lag-2h returns are the splitting times
+(1 - mu^2), a few hundredths of it, and can pass the tolerance while the
+splitting halves within the window. So a window accepted at an even period
+p is tested for a flip transient towards p/2 (:func:`_flip_decays`): the
+mean lag-(p/2) return, in tolerances and the largest over the variables,
+taken over each quarter of the window, falls from quarter to quarter, the
+last quarter's is below the first's over ``flip_decay`` (default 1.5), and
+by more than one tolerance. Such a window is no period (``drifting``: the
+extension integrates it further, and a later window, its splitting within
+tolerance, reads p/2). Why these bounds: a genuine period p keeps its
+splitting, and sample errors within a tolerance move a quarter's mean of
+15 returns (64 samples) by about 0.15 tolerance (uniform errors), so a fall of
+more than one tolerance through four falling quarters is a trend, not
+noise; a geometric decay mu^k falls by |mu|^(-3n/4) between the first and
+last quarters of n samples, 2.25 in the seed-baseline example (64 samples)
+and 1.62 for the logistic map at r = 2.99 (mu = -0.99), and 1.5 flags
+|mu| <= 0.9916 at 64 samples: closer to the flip the decay is not resolved
+within one window and the window stays period p. A splitting that grows
+(a period-p orbit being born, the far side of the flip) is period p.
+Tested on the logistic map at r = 2.99 and 3.01 and on a steady splitting
+of 1e-5 (``test_flip_transient_*`` in tests/analysis/test_resolution.py).
+
 Limits: as for every finite-window test, a torus whose rotation number is
 within about rtol / (pi q) of a rational m/q (q <= max_period) is period q;
 a drift below the tolerance is not seen (it does not spoil the period); a
@@ -53,6 +79,12 @@ from .periodicity import _as_points
 MARGIN = 10.0
 #: Quarter-to-quarter ratio of the largest returns that reads as a transient.
 SHRINK = 1.5
+#: First-to-last-quarter fall of the half-period splitting that reads as a
+#: decaying flip transient (module docs).
+FLIP_DECAY = 1.5
+#: The fall must also exceed this many tolerances (more than sample errors
+#: within a tolerance move a quarter's mean).
+_FLIP_NOISE = 1.0
 _MIN_RETURNS = 8
 
 
@@ -85,9 +117,29 @@ def _shrinks(ret: np.ndarray, shrink: float) -> np.ndarray:
     return (peaks[..., 1:] * shrink < peaks[..., :-1]).all(axis=-1)
 
 
+def _flip_decays(x: np.ndarray, tol: np.ndarray, p: int, decay: float) -> np.ndarray:
+    """Points (..., n_vars, n) accepted at even period ``p`` whose lag-(p/2)
+    splitting, in tolerances and the largest over the variables, falls
+    steadily (module docs): each quarter's mean below the previous one's,
+    the first over the last above ``decay`` and ahead by more than
+    :data:`_FLIP_NOISE` tolerances. Quarters hold whole multiples of p/2
+    returns, so that a steady period-p orbit gives equal quarter means."""
+    h = p // 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        mag = (np.abs(x[..., h:] - x[..., :-h]) / tol[..., None]).max(axis=-2)
+    q = mag.shape[-1] // 4
+    q -= q % h
+    if q < 2:
+        return np.zeros(mag.shape[:-1], dtype=bool)
+    means = np.stack([mag[..., i * q:(i + 1) * q].mean(axis=-1) for i in range(4)], axis=-1)
+    steady = (means[..., 1:] < means[..., :-1]).all(axis=-1)
+    first, last = means[..., 0], means[..., -1]
+    return steady & (first > decay * last) & (first - last > _FLIP_NOISE)
+
+
 def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
                    var_axis: int | None = None, margin: float = MARGIN,
-                   shrink: float = SHRINK) -> dict[str, np.ndarray]:
+                   shrink: float = SHRINK, flip_decay: float = FLIP_DECAY) -> dict[str, np.ndarray]:
     """Period per point at the samples' resolution (see module docs).
 
     ``samples``: (..., n_samples), or with ``var_axis`` one axis of
@@ -96,7 +148,9 @@ def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
     found or diverged), ``drifting`` and ``undecided`` (bool, False where a
     period was found or the point diverged), ``miss`` (float, NaN where
     diverged) and ``lag`` (the best lag, 0 where diverged). Only lags
-    p <= n_samples // 2 are tested.
+    p <= n_samples // 2 are tested. An even period whose half-period
+    splitting decays by ``flip_decay`` or more is a flip transient:
+    ``period`` 0 and ``drifting`` (module docs).
     """
     if max_period < 1:
         raise ValueError("max_period must be >= 1")
@@ -110,6 +164,7 @@ def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
     best = np.full(lead, np.inf)
     lag = np.zeros(lead, dtype=np.int64)
     drifting = np.zeros(lead, dtype=bool)
+    transient = np.zeros(lead, dtype=bool)   # flip transients (_flip_decays)
     open_ = finite.copy()
     with np.errstate(divide="ignore", invalid="ignore"):
         for p in range(1, top + 1):
@@ -118,6 +173,10 @@ def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
             miss = np.where(err <= tol, err / np.where(tol > 0, tol, 1.0),
                             err / tol).max(axis=-1)
             fits = open_ & (miss <= 1.0)
+            if p % 2 == 0 and fits.any():
+                flip = np.zeros(lead, dtype=bool)
+                flip[fits] = _flip_decays(xs[fits], tol[fits], p, flip_decay)
+                transient, open_, fits = transient | flip, open_ & ~flip, fits & ~flip
             period[fits] = p
             better = open_ & (miss < best)
             best[better], lag[better] = miss[better], p
@@ -128,7 +187,7 @@ def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
             drifting[better] = drift[better]
             open_ &= ~fits
     periodic = period > 0
-    drifting &= ~periodic & finite
+    drifting = (drifting | transient) & ~periodic & finite
     undecided = finite & ~periodic & (best <= margin)
     best = np.where(finite, best, np.nan)
     return {"period": period, "drifting": drifting, "undecided": undecided,

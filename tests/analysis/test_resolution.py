@@ -82,3 +82,65 @@ def test_several_variables_shape_nan_and_bad_input():
         resolve_period(x[0], atol=-1.0)
     with pytest.raises(ValueError, match="max_period"):
         resolve_period(x[0], atol=ATOL, max_period=0)
+
+
+# A flip transient of the logistic map: at r = 2.99 the fixed point's
+# multiplier is 2 - r = -0.99, at r = 3.01 it is -1.01 and a P2 is born.
+# atol 1e-6 is above the lag-2 returns, s (1 - mu^2) = 0.02 s, and below
+# the lag-1 splitting s of 1e-5: the regime where lag 2 alone passes.
+FLIP_ATOL = 1e-6
+FIXED_301 = 1 - 1 / 3.01
+
+
+def _quarter_ratio(x):
+    """Mean |x_{k+1} - x_k| over the first quarter over the last quarter's."""
+    r = np.abs(np.diff(x))
+    q = r.size // 4
+    return r[:q].mean() / r[-q:].mean()
+
+
+def test_flip_transient_below_the_flip_is_not_p2():
+    x = logistic(2.99, transient=800)   # from 0.3: splitting 1.4e-5 -> 9e-6
+    assert _quarter_ratio(x) == pytest.approx(0.99 ** -48, rel=0.02)   # 1.62
+    assert np.abs(x[2:] - x[:-2]).max() < FLIP_ATOL < np.abs(np.diff(x)).min()
+    got = resolve_period(x, atol=FLIP_ATOL)
+    assert got["period"] == 0 and got["drifting"]
+    # later windows: the alternation has decayed below the tolerance, P1
+    for transient in (1200, 1600, 2000):
+        later = resolve_period(logistic(2.99, transient=transient), atol=FLIP_ATOL)
+        assert later["period"] == 1 and not later["drifting"]
+
+
+def test_flip_transient_above_the_flip_stays_p2():
+    # from next to the fixed point the splitting grows (1.2e-5 -> 1.9e-5): P2
+    growing = logistic(3.01, x0=FIXED_301 + 1e-7, transient=400)
+    assert _quarter_ratio(growing) < 1 / 1.5
+    assert np.abs(np.diff(growing)).min() > FLIP_ATOL
+    got = resolve_period(growing, atol=FLIP_ATOL)
+    assert got["period"] == 2 and not got["drifting"]
+    # and the settled P2 (splitting 0.0665)
+    settled = resolve_period(logistic(3.01), atol=1e-12)
+    assert settled["period"] == 2 and not settled["drifting"]
+
+
+def test_flip_transient_rule_keeps_a_steady_small_p2():
+    # a steady splitting of 1e-5 with sample errors up to 0.4 atol, 200 windows
+    rng = np.random.default_rng(7)
+    x = 0.5 + np.resize([0.0, 1e-5], N) + 0.4 * FLIP_ATOL * rng.uniform(-1, 1, (200, N))
+    got = resolve_period(x, atol=FLIP_ATOL)
+    assert (got["period"] == 2).all() and not got["drifting"].any()
+    # the same splitting decaying by 0.98 a sample is caught
+    decaying = 0.5 + 1e-5 * (-0.98) ** np.arange(N) + 0.4 * FLIP_ATOL * rng.uniform(-1, 1, (200, N))
+    assert (resolve_period(decaying, atol=FLIP_ATOL)["period"] == 0).all()
+
+
+def test_flip_transient_towards_p2_is_not_p4():
+    # a P2 (splitting 1e-4) with a P4 alternation of 1e-5 decaying by 0.99
+    # a sample: lag 4 fits (4e-7), lag 2 (2e-5 falling to 1.2e-5) decays
+    k = np.arange(N)
+    p4 = 1e-5 * np.resize([1.0, 1.0, -1.0, -1.0], N)
+    x = 0.5 + np.resize([0.0, 1e-4], N) + p4 * 0.99 ** k
+    got = resolve_period(x, atol=FLIP_ATOL)
+    assert got["period"] == 0 and got["drifting"]
+    steady = resolve_period(0.5 + np.resize([0.0, 1e-4], N) + p4, atol=FLIP_ATOL)
+    assert steady["period"] == 4 and not steady["drifting"]

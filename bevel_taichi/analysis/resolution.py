@@ -46,21 +46,29 @@ splitting halves within the window. So a window accepted at an even period
 p is tested for a flip transient towards p/2 (:func:`_flip_decays`): the
 mean lag-(p/2) return, in tolerances and the largest over the variables,
 taken over each quarter of the window, falls from quarter to quarter, the
-last quarter's is below the first's over ``flip_decay`` (default 1.5), and
+last quarter's is below the first's over ``flip_decay`` (default 1.1), and
 by more than one tolerance. Such a window is no period (``drifting``: the
 extension integrates it further, and a later window, its splitting within
 tolerance, reads p/2). Why these bounds: a genuine period p keeps its
 splitting, and sample errors within a tolerance move a quarter's mean of
-15 returns (64 samples) by about 0.15 tolerance (uniform errors), so a fall of
-more than one tolerance through four falling quarters is a trend, not
-noise; a geometric decay mu^k falls by |mu|^(-3n/4) between the first and
-last quarters of n samples, 2.25 in the seed-baseline example (64 samples)
-and 1.62 for the logistic map at r = 2.99 (mu = -0.99), and 1.5 flags
-|mu| <= 0.9916 at 64 samples: closer to the flip the decay is not resolved
-within one window and the window stays period p. A splitting that grows
-(a period-p orbit being born, the far side of the flip) is period p.
-Tested on the logistic map at r = 2.99 and 3.01 and on a steady splitting
-of 1e-5 (``test_flip_transient_*`` in tests/analysis/test_resolution.py).
+15 returns (64 samples) by about 0.15 tolerance (uniform errors), so a fall
+of more than one tolerance through four falling quarters is a trend, not
+noise. A geometric decay mu^k falls by |mu|^(-3n/4) between the first and
+last quarters of n samples: 2.25 in the seed-baseline example (64
+samples), 1.62 for the logistic map at r = 2.99 (mu = -0.99); 1.1 flags
+|mu| <= 0.998 at 64 samples. The two bounds meet at a splitting of 10
+tolerances, the margin below which the classification leaves an even
+period undecided anyway (``measure.classification.near_divisor``). The
+factor was measured on seed_baseline's up-sweep against the smooth
+doubling its continuation finds at 0.876276: the located P1 -> P2 is
+0.87496 without the rule, 0.87559 at 1.5, 0.87582 at 1.2, 0.87601 at 1.1
+(``bevel-taichi run studies/seed_baseline.yaml``), with the same motion
+counts: nearer the flip the decay is slower than one window resolves and
+the window stays period p. A splitting that grows (a period-p orbit being
+born, the far side of the flip) is period p. Tested on the logistic map
+at r = 2.99 and 3.01, a steady splitting of 1e-5 and a decaying P4
+alternation on a P2 (``test_flip_transient_*`` in
+tests/analysis/test_resolution.py).
 
 Limits: as for every finite-window test, a torus whose rotation number is
 within about rtol / (pi q) of a rational m/q (q <= max_period) is period q;
@@ -81,7 +89,7 @@ MARGIN = 10.0
 SHRINK = 1.5
 #: First-to-last-quarter fall of the half-period splitting that reads as a
 #: decaying flip transient (module docs).
-FLIP_DECAY = 1.5
+FLIP_DECAY = 1.1
 #: The fall must also exceed this many tolerances (more than sample errors
 #: within a tolerance move a quarter's mean).
 _FLIP_NOISE = 1.0

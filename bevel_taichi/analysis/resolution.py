@@ -46,7 +46,7 @@ splitting halves within the window. So a window accepted at an even period
 p is tested for a flip transient towards p/2 (:func:`_flip_decays`): the
 mean lag-(p/2) return, in tolerances and the largest over the variables,
 taken over each quarter of the window, falls from quarter to quarter, the
-last quarter's is below the first's over ``flip_decay`` (default 1.1), and
+last quarter's is below the first's over ``flip_decay`` (default 1.2), and
 by more than one tolerance. Such a window is no period (``drifting``: the
 extension integrates it further, and a later window, its splitting within
 tolerance, reads p/2). Why these bounds: a genuine period p keeps its
@@ -55,19 +55,26 @@ splitting, and sample errors within a tolerance move a quarter's mean of
 of more than one tolerance through four falling quarters is a trend, not
 noise. A geometric decay mu^k falls by |mu|^(-3n/4) between the first and
 last quarters of n samples: 2.25 in the seed-baseline example (64
-samples), 1.62 for the logistic map at r = 2.99 (mu = -0.99); 1.1 flags
-|mu| <= 0.998 at 64 samples. The two bounds meet at a splitting of 10
-tolerances, the margin below which the classification leaves an even
-period undecided anyway (``measure.classification.near_divisor``). The
-factor was measured on seed_baseline's up-sweep against the smooth
-doubling its continuation finds at 0.876276: the located P1 -> P2 is
-0.87496 without the rule, 0.87559 at 1.5, 0.87582 at 1.2, 0.87601 at 1.1
-(``bevel-taichi run studies/seed_baseline.yaml``), with the same motion
-counts: nearer the flip the decay is slower than one window resolves and
-the window stays period p. A splitting that grows (a period-p orbit being
-born, the far side of the flip) is period p. Tested on the logistic map
-at r = 2.99 and 3.01, a steady splitting of 1e-5 and a decaying P4
-alternation on a P2 (``test_flip_transient_*`` in
+samples), 1.62 for the logistic map at r = 2.99 (mu = -0.99). A factor F
+flags |mu| <= F^(-4/(3n)): 0.9916 at 1.5, 0.9962 at 1.2, 0.9980 at 1.1
+(n = 64). The smaller F, the nearer the flip the decay is seen, but the
+slower the decays it sends to the extension: over seed_baseline's budget
+of 640 extra periods the slowest one flagged falls 11x at 1.2, enough to
+bring a splitting of 10 tolerances within one (below 10 the classification
+leaves an even period undecided anyway,
+``measure.classification.near_divisor``), and only 3.6x at 1.1.
+Measured (``bevel-taichi run studies/seed_baseline.yaml``, ``bevel-taichi
+check studies/ci_check.yaml``) against the smooth doubling at 0.876276 of
+studies/continuation.yaml: the located P1 -> P2 is 0.87496 (seed) and
+0.87498 (ci_check) without the rule, 0.87559 and 0.87561 at 1.5, 0.87582
+and 0.87592 at 1.2, 0.87601 on both at 1.1; the last P2 -> P1 is 1.72145
+and 1.72252 without the rule and at 1.5, 1.72145 and 1.72158 at 1.2, and at
+1.1 1.72129 on the seed grid but unresolved on ci_check's (its points
+1.7213-1.7221 still undecided after the 640 periods). Nearer the flip than
+F resolves, the window stays period p. A splitting that grows (a period-p
+orbit being born, the far side of the flip) is period p. Tested on the
+logistic map at r = 2.99 and 3.01, a steady splitting of 1e-5 and a
+decaying P4 alternation on a P2 (``test_flip_transient_*`` in
 tests/analysis/test_resolution.py).
 
 Limits: as for every finite-window test, a torus whose rotation number is
@@ -89,7 +96,7 @@ MARGIN = 10.0
 SHRINK = 1.5
 #: First-to-last-quarter fall of the half-period splitting that reads as a
 #: decaying flip transient (module docs).
-FLIP_DECAY = 1.1
+FLIP_DECAY = 1.2
 #: The fall must also exceed this many tolerances (more than sample errors
 #: within a tolerance move a quarter's mean).
 _FLIP_NOISE = 1.0

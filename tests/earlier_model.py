@@ -3,7 +3,7 @@ mu1, mu2, k1x, k2x fitted to the nearest points of a kind), frozen here as a
 gear-model case with known answers for the analysis tests: impacts from
 omega 0.11, a P2 window at 0.36-0.40 entered by an attractor switch, an
 amplitude jump between coexisting P1 orbits near 0.197, grazings at 0.543
-and 0.641, a smooth P2 -> P1 flip near 1.677. The shipped studies carry the
+and 0.641, a smooth P2 -> P1 flip near 1.667. The shipped studies carry the
 current calibration (docs/calibration.md); these tests pin the analysis,
 not the calibration."""
 

@@ -27,11 +27,13 @@ def baseline(omegas, starts=1, **analysis) -> dict:
 
 @pytest.fixture(scope="module")
 def flip_region():
-    """Over the baseline's P2 -> P1 flip (1.677) and the band where a large
-    double-sided P2 coexists with the P1 above it: one start and 8 starts."""
+    """Over the baseline's P2 -> P1 flip (1.667) and the band where a large
+    double-sided P2 coexists with the P1 above it: one start and 8 starts
+    (1280 extra periods: the budget that decides the flip's P1 side, whose
+    flip transient decays slowly)."""
     omegas = [1.66, 1.7, 1.75, 1.8]
-    one = bt.run_study(bt.load_study(baseline(omegas)))
-    many = bt.run_study(bt.load_study(baseline(omegas, 8)))
+    one = bt.run_study(bt.load_study(baseline(omegas, max_extra_periods=1280)))
+    many = bt.run_study(bt.load_study(baseline(omegas, 8, max_extra_periods=1280)))
     return one, many
 
 

@@ -1,7 +1,7 @@
 """Classification of the gear model's points by the decision rules, with
 undecided points integrated further: against answers known for this
-model (a small-splitting P2 of the baseline sweep, the linear limit's P1,
-a transient that a longer integration settles)."""
+model (a small-splitting flip transient of the baseline sweep that is no
+P2, the linear limit's P1, a transient that a longer integration settles)."""
 
 from __future__ import annotations
 
@@ -12,7 +12,6 @@ from earlier_model import earlier_study
 import bevel_taichi as bt
 from bevel_taichi import analysis, engine
 from bevel_taichi.measure import classification
-from bevel_taichi.analysis import classify as older_rule
 from bevel_taichi.analysis.glossary import describe
 from bevel_taichi.grid import Grid
 
@@ -26,17 +25,23 @@ def baseline(omegas, **analysis) -> dict:
     return spec
 
 
-def test_small_splitting_period_two_is_p2():
-    # just before the baseline's P2 -> P1 at 1.683: the two samples differ by
-    # about 4e-5 around x_n = 0.835 and repeat to 1e-6; the older rule, whose
-    # tolerance had an offset of one length unit, read it as P1
+def test_small_splitting_flip_transient_is_extended_to_p1():
+    # on the P1 side of the baseline's P2 -> P1 (1.667; 1.6655 with 4000
+    # transient periods): the two samples differ by 3.6e-5 around x_n =
+    # 0.835 and repeat to 7e-7 (lag 2 within the tolerance), but the
+    # splitting falls 2.5x through the window: a decaying flip transient,
+    # not a P2. Integrated further, it is P1 (splitting 9.4e-7 < period_atol).
     ds = run(baseline([1.676], max_extra_periods=0))
     x = ds.poincare_x_n.values[0]
-    split, repeat = np.abs(np.diff(x)).max(), np.abs(x[2:] - x[:-2]).max()
-    assert split > 20 * repeat and split < 1e-4
-    assert ds.motion.values[0] == "P2" and ds.motion_reason.values[0] == ""
-    old, _ = older_rule(x[None, :], ds.lle.values, ds.diverged.values)
-    assert old[0] == "P1"
+    split, repeat = np.abs(np.diff(x)), np.abs(x[2:] - x[:-2]).max()
+    assert split.max() > 20 * repeat and split.max() < 1e-4
+    q = split.size // 4
+    assert split[:q].mean() > 2 * split[-q:].mean()
+    assert ds.motion.values[0] == "UN" and ds.motion_reason.values[0] == "drifting"
+    longer = run(baseline([1.676], max_extra_periods=640))
+    assert longer.motion.values[0] == "P1" and longer.converged.values[0]
+    assert 0 < int(longer.extra_periods.values[0]) <= 256
+    assert np.abs(np.diff(longer.poincare_x_n.values[0])).max() < 2e-6
 
 
 def test_drifting_transient_is_extended_until_it_converges():

@@ -1,5 +1,5 @@
 """Kinds typed by Floquet multipliers: the baseline's P2 -> P1 near omega
-1.677 is a smooth flip (the P1 orbit's real multiplier reaches -1 at the
+1.667 is a smooth flip (the P1 orbit's real multiplier reaches -1 at the
 point, the doubled orbit's is born near +1). Doublings carry the growth of
 the doubled orbit's splitting: the square-root law on the logistic map's
 flip refined as a sweep refines, and on the gear model the splittings the
@@ -17,12 +17,19 @@ from bevel_taichi.analysis import bifurcations as bif
 
 
 
+#: Extension budget near the flip: its P1 side carries a slowly decaying flip
+#: transient (a period test that reads it is no P2, analysis.resolution);
+#: with the default 256 extra periods the grid point 1.67 stays undecided
+#: and hides the flip, with 640 the refinement's points inside do.
+FLIP_EXTRA_PERIODS = 1280
+
+
 @pytest.fixture(scope="module")
 def located():
     """The baseline's bifurcations over omega 1.60-1.75 (16 grid points), floquet on."""
     spec = earlier_study()
     spec["sweep"] = {"omega": {"start": 1.60, "stop": 1.75, "num": 16}}
-    spec["analysis"] = {"floquet": True}
+    spec["analysis"] = {"floquet": True, "max_extra_periods": FLIP_EXTRA_PERIODS}
     return run(spec).attrs["summary"]["bifurcations"]
 
 
@@ -30,7 +37,7 @@ def test_smooth_flip_of_the_gear_model_is_typed_with_its_multipliers(located):
     flips = [r for r in located if r["kind"] == "inverse_period_doubling"]
     assert len(flips) == 1
     rec = flips[0]
-    assert 1.670 < rec["omega"] < 1.685 and (rec["from"], rec["to"]) == ("P2", "P1")
+    assert 1.666 < rec["omega"] < 1.668 and (rec["from"], rec["to"]) == ("P2", "P1")
     ev = rec["evidence"]
     assert ev["smooth"] is True and ev["distance"] < 0.05
     before = np.array([complex(*m) for m in ev["multipliers_before"]])   # the P1 side
@@ -80,16 +87,18 @@ def test_refined_logistic_flip_grows_like_a_square_root():
     assert records[0]["evidence"]["splitting"]["fit"] == "not enough points"
 
 
-def test_gear_flip_after_400_periods_has_no_resolved_splitting_near_it(located):
-    """The P2 -> P1 near 1.677 (seed_baseline, 400 + 64 periods): of the P2
-    points the refinement integrated below it, all but the two farthest
-    split by less than 10 sample accuracies (2e-5): a P1 whose flip
-    transient has not decayed, so no growth law is fitted."""
+def test_gear_flip_after_400_periods_resolves_its_splitting(located):
+    """The P2 -> P1 near 1.667 (400 + 64 periods): the P2 points the
+    refinement integrated below it are all resolved, split by more than
+    5e-3, and the law is no square root, as with 4000 transient periods
+    (next test). Without the flip-transient rule the flip read 1.67728 and
+    13 of the 15 P2 points split by less than 2e-5: a P1 whose flip
+    transient had not decayed, taken for a P2."""
     (rec,) = [r for r in located if r["kind"] == "inverse_period_doubling"]
     growth = rec["evidence"]["splitting"]
-    assert growth["fit"] == "not enough points" and growth["unresolved"] >= 10
-    assert all(w < rec["omega"] and s > 2e-5 for w, s in growth["points"])
-    assert "splitting: not enough points" in rec["evidence"]["reading"]
+    assert growth["unresolved"] == 0 and len(growth["points"]) >= 10
+    assert all(w < rec["omega"] and s > 5e-3 for w, s in growth["points"])
+    assert growth["exponent"] < 0.3 and not growth["supercritical"]
 
 
 def test_gear_flip_with_a_long_transient_is_born_with_a_finite_splitting():

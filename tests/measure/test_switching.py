@@ -1,7 +1,7 @@
 """Switching between coexisting attractors is listed apart from the
 bifurcations: the baseline's amplitude jump near omega 0.197 joins two P1
 orbits that coexist there (the lower one continued past the jump stays
-stable), while its smooth flip near 1.673 stays a bifurcation."""
+stable), while its smooth flip near 1.667 stays a bifurcation."""
 
 from __future__ import annotations
 
@@ -27,7 +27,10 @@ def test_jump_between_coexisting_orbits_is_a_switch():
 
 
 def test_a_flip_is_not_a_switch():
-    summary = run(baseline(1.66, 1.69, 4)).attrs["summary"]
+    spec = baseline(1.66, 1.69, 4)
+    # the P1 side's flip transient decays slowly: the budget that decides it
+    spec["analysis"]["max_extra_periods"] = 1280
+    summary = run(spec).attrs["summary"]
     assert summary["attractor_switches"] == []
     assert [r["kind"] for r in summary["bifurcations"]] == ["inverse_period_doubling"]
 

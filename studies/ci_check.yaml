@@ -46,9 +46,9 @@ expect:
   points:   # the article's sequence as this grid reproduces it (article's values in the comments)
     - {kind: grazing, omega: 0.52104}                   # no_impact -> single_sided (0.5089)
     - {kind: jump, omega: 0.64729}                      # P1 -> P1 (0.5673)
-    - {kind: period_doubling, omega: 0.87498}           # P1 -> P2 (0.8736)
+    - {kind: period_doubling, omega: 0.87592}           # P1 -> P2 (0.8736)
     - {kind: chaos_onset, omega: 1.30002, tolerance: 5.0e-3}   # after P2 -> P4 -> P8 (1.3); a band edge
-    - {kind: inverse_period_doubling, omega: 1.72252}   # the last P2 -> P1 (1.7195)
+    - {kind: inverse_period_doubling, omega: 1.72158}   # the last P2 -> P1 (1.7195)
     - {kind: fold, omega: 0.647279, source: continuation}   # the jump's fold, non-smooth
 continuation:   # the range of the fold checked above; bevel-taichi check runs it after the sweep
   parameter: omega

@@ -4,7 +4,7 @@
 # small impacting orbit at 0.55, turns at the fold 0.647279 (the up sweep's
 # jump at 0.6473), runs back unstable to three folds at 0.5709-0.5710 (the
 # large orbit's end) and goes on along the large orbit to the period doubling
-# at 0.876276 (the sweep's P1 -> P2 at 0.8750); the P2 branch switched onto
+# at 0.876276 (the sweep's P1 -> P2 at 0.8758); the P2 branch switched onto
 # there turns in a hairpin at 0.8874-0.8878 and folds at 1.03883 (the sweep's
 # P2 -> P2 jump) and 0.996761. Every fold is non-smooth (docs/analysis.md,
 # "Which folds are smooth"). The sweep (bevel-taichi run), an up-sweep as

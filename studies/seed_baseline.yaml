@@ -6,7 +6,7 @@
 # calibrated ones below; everything else is the default of docs/model.md.
 # Shows the article's sequence in order and in kind: impact-free P1 up to the
 # grazing at 0.5211 (no_impact -> single_sided; article 0.5089), a jump at
-# 0.6473 with the motion staying P1 (article 0.5673), P1 -> P2 at 0.8750
+# 0.6473 with the motion staying P1 (article 0.5673), P1 -> P2 at 0.8758
 # (0.8736), P2 -> P4 -> P8 into chaos at 1.2994 (1.3), inverse doublings back
 # to P1 at 1.7214 (1.7195) and only P1 above. README, "The article's baseline
 # sweep", and docs/calibration.md have the details.

@@ -1,6 +1,7 @@
 """Period detection at the samples' resolution: small splittings around a
 large mean, the absolute floor, transients that still drift, the margin
-flag, the logistic P4 and the golden-mean rotation."""
+flag, the logistic P4 and the golden-mean rotation, and decaying flip
+transients (the logistic map on either side of its flip at r = 3)."""
 
 from __future__ import annotations
 

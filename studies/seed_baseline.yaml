@@ -38,6 +38,7 @@ integration:
 analysis:
   floquet: false
   max_extra_periods: 640   # the flips' slow transients: decided rather than left unresolved
+  refine_points: 3         # fixed, so that the points tried do not change with the number of brackets found
 record: [x_n]
 calibrate:
   # Parameters the article does not publish (docs/calibration.md), as physical

@@ -36,7 +36,7 @@ integration:
 analysis:
   floquet: false
   max_extra_periods: 640   # the flips' slow transients: decided rather than left unresolved
-  refine_points: 3         # as seed_baseline's own run chooses: its three lines would otherwise bisect
+  refine_points: 3         # as seed_baseline fixes it: its three lines would otherwise bisect
 record: [x_n]
 calibrate:
   # The seed_baseline calibration (its free fields and xi_p = 0.08 targets)

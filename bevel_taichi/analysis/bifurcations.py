@@ -18,6 +18,12 @@ Between neighbours a and b (a first) :func:`detect` reports:
   of a hysteresis loop (where the attractor jumped onto may be one the
   classifier leaves unresolved; the step itself is evidence).
 
+"UN" is no class, so a class change is never detected between a decided
+point and an unresolved one; across a run of unresolved grid points the
+bracket spans the run, from the last decided point before it to the first
+after it (:func:`_across_unresolved`), so the change is located or set
+aside, never lost.
+
 :func:`refine` then shrinks every bracket [omega_a, omega_b] at once: each
 round integrates ``points`` new omegas inside every active bracket (one
 call of ``evaluate`` for all of them, i.e. one kernel launch family) and
@@ -129,10 +135,37 @@ def detect(line, points: list[Point], *, jump_threshold: float) -> list[Bracket]
                 out.append(Bracket("double_sided_onset", "double_sided_onset", line, a, b))
         kind = label_kind(a.motion, b.motion)
         step = abs(b.amplitude - a.amplitude) > jump_threshold
-        if kind is not None and not (step and _to_unresolved(a, b)):
+        if kind is not None and "UN" not in (a.motion, b.motion):   # UN is no class: see _across_unresolved
             out.append(Bracket(kind, "motion", line, a, b))
         elif step and (period_of(a.motion) or _to_unresolved(a, b)):
             out.append(Bracket("jump", "jump", line, a, b))
+    return out + _across_unresolved(line, points, out)
+
+
+def _across_unresolved(line, points: list[Point], found: list[Bracket]) -> list[Bracket]:
+    """Class changes across a run of unresolved ("UN") grid points: a
+    bracket from the last decided point before the run to the first after
+    it, when their classes differ. ``UN`` is no class, so no change is
+    detected between neighbours there, yet the line changes class across
+    the run; refinement then locates the change, or finds only unresolved
+    points and sets it aside (``stalled``), and the transition is reported
+    either way. A run whose edge already carries a jump (an amplitude step
+    onto or off the unresolved points) is that jump's evidence instead."""
+    out, k = [], 0
+    while k < len(points) - 1:
+        if points[k + 1].motion != "UN" or points[k].motion in ("UN", "DIV", ""):
+            k += 1
+            continue
+        end = next((j for j in range(k + 1, len(points)) if points[j].motion != "UN"), None)
+        if end is None:
+            break
+        a, c = points[k], points[end]
+        edges = {id(a), id(points[k + 1]), id(points[end - 1]), id(c)}
+        jumped = any(br.criterion == "jump" and id(br.a) in edges and id(br.b) in edges for br in found)
+        kind = label_kind(a.motion, c.motion)
+        if kind is not None and not jumped and np.isfinite(a.x_n_min) and np.isfinite(c.x_n_min):
+            out.append(Bracket(kind, "motion", line, a, c))
+        k = end
     return out
 
 

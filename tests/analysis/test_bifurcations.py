@@ -102,6 +102,40 @@ def test_grazing_and_jump_refine_to_tolerance_and_a_smooth_slope_is_no_jump():
     assert kept == []
 
 
+def _flip_line(w: float, *, at: float, unresolved=()) -> bif.Point:
+    """P2 below ``at``, P1 above, "UN" inside any (lo, hi) of ``unresolved``;
+    the amplitude is continuous (no jump)."""
+    motion = "UN" if any(lo < w < hi for lo, hi in unresolved) else "P2" if w < at else "P1"
+    return bif.Point(w, motion, 2.0, 0.3, 1.0)
+
+
+def test_a_class_change_across_unresolved_grid_points_is_still_located():
+    """P2, UN, UN, P1 on the grid: no two decided neighbours differ, yet the
+    line changes class; the bracket spans the unresolved run and refines to
+    the change where the new points decide."""
+    grid = [_flip_line(w, at=1.7215, unresolved=[(1.705, 1.73)]) for w in np.linspace(1.70, 1.74, 5)]
+    assert [p.motion for p in grid] == ["P2", "UN", "UN", "P1", "P1"]
+    (br,) = bif.detect("l", grid, jump_threshold=0.1)
+    assert (br.kind, br.a.omega, br.b.omega) == ("inverse_period_doubling", 1.70, 1.73)
+    (out,) = bif.refine([br], lambda reqs: [_flip_line(w, at=1.7215) for _, w, _ in reqs], tol=1e-5,
+                        points=3, jump_threshold=0.1)
+    assert out.refined and not out.stalled and out.a.omega <= 1.7215 < out.b.omega
+    assert out.b.omega - out.a.omega < 1e-5
+
+
+def test_a_class_change_whose_refinement_finds_only_unresolved_points_is_set_aside():
+    grid = [_flip_line(w, at=1.7215, unresolved=[(1.705, 1.73)]) for w in np.linspace(1.70, 1.74, 5)]
+    (br,) = bif.detect("l", grid, jump_threshold=0.1)
+    still = lambda reqs: [_flip_line(w, at=1.7215, unresolved=[(1.705, 1.73)]) for _, w, _ in reqs]  # noqa: E731
+    (out,) = bif.refine([br], still, tol=1e-5, points=3, jump_threshold=0.1)
+    assert out.stalled and (out.a.motion, out.b.motion) == ("P2", "P1")
+
+
+def test_unresolved_points_between_two_points_of_one_class_make_no_bracket():
+    grid = [_flip_line(w, at=9.0, unresolved=[(1.705, 1.73)]) for w in np.linspace(1.70, 1.74, 5)]
+    assert bif.detect("l", grid, jump_threshold=0.1) == []
+
+
 def test_diverged_neighbours_do_not_make_brackets():
     pts = [bif.Point(1.0, "P1", 2.0, 0.1, 1.0), bif.Point(1.1, "DIV", np.nan, np.nan, 1.0),
            bif.Point(1.2, "P2", 0.5, 0.9, 1.0)]

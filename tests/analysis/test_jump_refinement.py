@@ -74,9 +74,9 @@ def test_a_jump_onto_an_unresolved_attractor_is_located_to_tolerance():
     (br,) = refined(point)
     assert br.refined and (br.a.motion, br.b.motion) == ("P1", "UN")
     assert br.a.omega <= JUMP < br.b.omega and br.width < 1e-5 and bif.evidence(br) is None
-    # without an amplitude step a P1 -> UN neighbour pair is still a class change (not decided)
+    # without an amplitude step a P1 -> UN neighbour pair is no bracket: UN is no class
     flat = [bif.Point(1.2, "P1", 2.0, SMALL, 1.0), bif.Point(1.3, "UN", 2.0, SMALL + 0.05, 1.0)]
-    assert [b.criterion for b in bif.detect("l", flat, jump_threshold=0.1)] == ["motion"]
+    assert bif.detect("l", flat, jump_threshold=0.1) == []
 
 
 @pytest.mark.parametrize("points", [1, 3, 7])

@@ -318,9 +318,9 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
 
 def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quiet: bool) -> None:
     """After the analysis: the spectrum map's window of every point (into
-    ``ds`` and summary ``spectrum_map``) and, with an output directory, the
-    representative points (summary ``points``), each integrated in one batch;
-    an in-memory run measures them too, without their npz files."""
+    ``ds`` and summary ``spectrum_map``) and the representative points
+    (summary ``points``), each integrated in one batch; their npz files are
+    written only with an output directory."""
     bar = _progress_bar(grid.size * windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
     try:
         data = windows.spectrum_map(study, grid.parameters(), run.final_state, run.status, bar)

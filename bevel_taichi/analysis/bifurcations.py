@@ -160,8 +160,7 @@ def _across_unresolved(line, points: list[Point], found: list[Bracket]) -> list[
         if end is None:
             break
         a, c = points[k], points[end]
-        edges = {id(a), id(points[k + 1]), id(points[end - 1]), id(c)}
-        jumped = any(br.criterion == "jump" and id(br.a) in edges and id(br.b) in edges for br in found)
+        jumped = any(br.criterion == "jump" and (br.a is a or br.b is c) for br in found)   # onto / off the run
         kind = label_kind(a.motion, c.motion)
         if kind is not None and not jumped and np.isfinite(a.x_n_min) and np.isfinite(c.x_n_min):
             out.append(Bracket(kind, "motion", line, a, c))

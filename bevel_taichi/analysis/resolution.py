@@ -62,16 +62,10 @@ slower the decays it sends to the extension: over seed_baseline's budget
 of 640 extra periods the slowest one flagged falls 11x at 1.2, enough to
 bring a splitting of 10 tolerances within one (below 10 the classification
 leaves an even period undecided anyway,
-``measure.classification.near_divisor``), and only 3.6x at 1.1.
-Measured (``bevel-taichi run studies/seed_baseline.yaml``, ``bevel-taichi
-check studies/ci_check.yaml``) against the smooth doubling at 0.876276 of
-studies/continuation.yaml: the located P1 -> P2 is 0.87496 (seed) and
-0.87498 (ci_check) without the rule, 0.87559 and 0.87561 at 1.5, 0.87582
-and 0.87592 at 1.2, 0.87601 on both at 1.1; the last P2 -> P1 is 1.72145
-and 1.72252 without the rule and at 1.5, 1.72145 and 1.72158 at 1.2, and at
-1.1 1.72129 on the seed grid but unresolved on ci_check's (its points
-1.7213-1.7221 still undecided after the 640 periods). Nearer the flip than
-F resolves, the window stays period p. A splitting that grows (a period-p
+``measure.classification.near_divisor``), and only 3.6x at 1.1, which
+leaves points of ci_check's grid undecided (the factors compared on the
+shipped studies: benchmarks/NOTES.md, "Decaying flip transients"). Nearer
+the flip than F resolves, the window stays period p. A splitting that grows (a period-p
 orbit being born, the far side of the flip) is period p. Tested on the
 logistic map at r = 2.99 and 3.01, a steady splitting of 1e-5 and a
 decaying P4 alternation on a P2 (``test_flip_transient_*`` in

@@ -127,12 +127,10 @@ class Measurement:
 
 
 def decided(br: bif.Bracket) -> bool:
-    """Whether a bracket can locate a point: a change of motion class needs
-    both ends decided (a "UN" end is a lack of evidence, not a class), and
-    contact loss needs a clearance (b = 0: the mesh force is linear, so
-    the window minimum crossing b means nothing)."""
-    if br.criterion == "motion":
-        return "UN" not in (br.a.motion, br.b.motion)
+    """Whether a bracket can locate a point: contact loss needs a clearance
+    (b = 0: the mesh force is linear, so the window minimum crossing b
+    means nothing). A change of motion class always has decided ends
+    (:func:`bif.detect` brackets it between decided points)."""
     if br.criterion in ("grazing", "double_sided_onset"):
         return br.a.b > 0
     return True

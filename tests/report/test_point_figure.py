@@ -35,15 +35,18 @@ def test_every_label_lies_inside_the_figure(scale, offset):
             assert not a.get_tightbbox(renderer).overlaps(b.get_tightbbox(renderer)), (a.get_title(), b.get_title())
 
 
-def test_svg_keeps_the_layout_the_png_drew():
+def test_svg_keeps_the_layout_the_png_drew(monkeypatch):
     from matplotlib.figure import Figure
+    from matplotlib.layout_engine import ConstrainedLayoutEngine
+    solves = []
+    solve = ConstrainedLayoutEngine.execute
+    monkeypatch.setattr(ConstrainedLayoutEngine, "execute", lambda self, fig: (solves.append(1), solve(self, fig))[1])
     fig = Figure(figsize=(6, 3), layout="constrained")
     ax = fig.subplots()
     ax.plot([0, 1], [0, 1e4])
     ax.set_ylabel("a long label to make room for")
-    before = ax.get_position().bounds
     figures.png(fig)
     solved = ax.get_position().bounds
     figures.svg(fig)
-    assert solved != before                      # the PNG's draw solved the layout
-    assert ax.get_position().bounds == solved    # and the SVG kept it
+    assert len(solves) == 1                      # solved once, at the PNG's draw, not again for the SVG
+    assert ax.get_position().bounds == solved

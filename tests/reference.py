@@ -132,3 +132,26 @@ def benettin_two_trajectories(p, s0, periods, *, skip=0, d0=1e-8):
             total += np.log(d / d0)
         u = s + (u - s) * (d0 / d)
     return total / (periods * T)
+
+
+def floquet_multipliers(p, s0, *, settle=50, h=1e-6):
+    """Floquet multipliers of the period-1 orbit that the DOP853 flow from
+    ``s0`` settles on: ``settle`` periods onto the orbit, then the
+    monodromy matrix by central differences of one-period flows (step ``h``
+    per coordinate). Returns (multipliers, residual |P(s) - s| of the orbit
+    point used)."""
+    T = 2 * np.pi / p["omega"]
+
+    def flow(s):
+        sol = solve_ivp(model_rhs, (0.0, T), s, method="DOP853", rtol=1e-12, atol=1e-14, args=(p,))
+        assert sol.success, sol.message
+        return sol.y[:, -1]
+
+    s = poincare(p, s0, settle)[-1]
+    n = len(s)
+    M = np.empty((n, n))
+    for j in range(n):
+        e = np.zeros(n)
+        e[j] = h
+        M[:, j] = (flow(s + e) - flow(s - e)) / (2 * h)
+    return np.linalg.eigvals(M), float(np.abs(flow(s) - s).max())

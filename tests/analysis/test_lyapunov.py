@@ -1,8 +1,8 @@
 """Lyapunov exponents and Floquet multipliers from the tangent kernels,
 against known answers: the linear time-invariant case (exponents = real parts
-of the system matrix's eigenvalues, monodromy = expm(A T)), an independent
-two-trajectory Benettin estimate with DOP853, and convergence with the
-integration length."""
+of the system matrix's eigenvalues, monodromy = expm(A T)), the Floquet
+exponent of a periodic orbit of the exact flow (DOP853), and convergence
+with the integration length."""
 
 from __future__ import annotations
 
@@ -61,17 +61,30 @@ def test_linear_monodromy_is_the_matrix_exponential():
 
 
 @pytest.mark.slow
-def test_lle_agrees_with_two_trajectory_benettin_at_a_periodic_point():
-    """omega = 0.3 settles on a period-1 orbit of the nonlinear (impacting)
-    model; its lle is the log of the largest Floquet multiplier per unit t."""
-    w = 0.3
+def test_lle_at_a_periodic_point_is_its_floquet_exponent():
+    """omega = 0.2 settles on a period-1 orbit of the nonlinear (impacting)
+    model; its largest exponent is log |mu_max| / T of the orbit's Floquet
+    multipliers, here from the monodromy matrix of the exact flow (central
+    differences of DOP853 flows, tests/reference.py). The kernel's lle is a
+    finite-time estimate: the tangent's growth over the recorded time n T,
+    which differs from the exponent by the log of a bounded factor (the
+    tangent's alignment with the leading direction and, for a complex pair,
+    its phase in the pair's plane) over n T. The bound allows a factor of 10,
+    ln 10 / (n T); the rest of the error, the fixed-step map's own
+    multipliers, is far below it. A test of the same estimate against a
+    second finite-time estimate would compare two such factors, and these
+    depend on the last bits of the tangent's start."""
+    w, record = 0.2, 200
     ds = bt.run_study(bt.load_study(study_dict(
-        sweep={"omega": [w]}, integration=dict(steps_per_period=256, transient_periods=150,
-                                              record_periods=60))), analysis=False)
+        sweep={"omega": [w]}, integration=dict(steps_per_period=256, transient_periods=300,
+                                              record_periods=record))), analysis=False)
     p = dict(model.DEFAULTS, omega=w)
-    start = ref.poincare(p, model.static_equilibrium(p), 150 - 60)[-1]  # the kernel's tangent starts here
-    want = ref.benettin_two_trajectories(p, start, 60, skip=60)
-    assert float(ds.lle[0]) == pytest.approx(want, rel=0.05, abs=2e-4)
+    mu, residual = ref.floquet_multipliers(p, model.static_equilibrium(p), settle=300)
+    assert residual < 1e-9      # the reference sits on the orbit
+    T = 2 * np.pi / w
+    want = np.log(np.abs(mu).max()) / T
+    assert want < -1e-3         # a stable orbit, well inside the periodic side of the chaos threshold
+    assert float(ds.lle[0]) == pytest.approx(want, abs=np.log(10) / (record * T))
 
 
 def test_lle_converges_with_integration_length():

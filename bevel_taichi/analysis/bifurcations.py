@@ -21,8 +21,8 @@ Between neighbours a and b (a first) :func:`detect` reports:
 "UN" is no class, so a class change is never detected between a decided
 point and an unresolved one; across a run of unresolved grid points the
 bracket spans the run, from the last decided point before it to the first
-after it (:func:`_across_unresolved`), so the change is located or set
-aside, never lost.
+after it (:func:`_across_unresolved`), so the change is located, to the
+bracket between decided points when nothing nearer is decided, never lost.
 
 :func:`refine` then shrinks every bracket [omega_a, omega_b] at once: each
 round integrates ``points`` new omegas inside every active bracket (one
@@ -147,9 +147,9 @@ def _across_unresolved(line, points: list[Point], found: list[Bracket]) -> list[
     bracket from the last decided point before the run to the first after
     it, when their classes differ. ``UN`` is no class, so no change is
     detected between neighbours there, yet the line changes class across
-    the run; refinement then locates the change, or finds only unresolved
-    points and sets it aside (``stalled``), and the transition is reported
-    either way. A run whose edge already carries a jump (an amplitude step
+    the run; refinement then narrows the change, or finds only unresolved
+    points and stops (``stalled``: located to the bracket between its
+    decided ends), and the transition is reported either way. A run whose edge already carries a jump (an amplitude step
     onto or off the unresolved points) is that jump's evidence instead."""
     out, k = [], 0
     while k < len(points) - 1:
@@ -254,7 +254,8 @@ def refine(brackets: list[Bracket], evaluate: Evaluate, *, tol: float, points: i
 
 def _stopped(br: Bracket, at_grid: bool) -> Bracket:
     """A bracket a round could not narrow, unrefined. A class change (its
-    new points all unresolved) is ``stalled``: no point to locate. A jump
+    new points all unresolved) is ``stalled``: located no nearer than its
+    decided ends. A jump
     stays a located jump, as narrow as its points on either attractor make
     it, unless it is still its grid bracket with only unresolved points
     inside: then nothing is known beyond the grid step (``stalled``)."""
@@ -288,6 +289,7 @@ def as_record(br: Bracket, line_values: dict) -> dict:
     lo, hi = sorted((br.a.omega, br.b.omega))
     by_impact = br.kind in ("grazing", "double_sided_onset")
     rec = {"kind": br.kind, "omega": 0.5 * (lo + hi), "omega_lo": lo, "omega_hi": hi,
+           "uncertainty": 0.5 * (hi - lo),
            "from": br.a.impact if by_impact else br.a.motion,
            "to": br.b.impact if by_impact else br.b.motion, "refined": br.refined}
     rec.update(line_values)
@@ -298,5 +300,10 @@ def as_record(br: Bracket, line_values: dict) -> dict:
         rec["evidence"] = found
     if br.stalled:
         rec["reason"] = ("only unresolved points inside the grid step: the amplitude step cannot be narrowed"
-                         if br.criterion == "jump" else "only unresolved points inside the bracket")
+                         if br.criterion == "jump" else
+                         "only unresolved points between the decided ends: located to the bracket")
+        if found is None:
+            rec["evidence"] = {"reading": f"{br.a.motion} at {lo:.6g} and {br.b.motion} at {hi:.6g} are the nearest "
+                                          f"decided points; every point integrated between them is unresolved",
+                               "smooth": None}
     return rec

@@ -15,10 +15,14 @@ not decide.
    or a transient slower than the drift test sees), not a torus;
 7. "UN" ``exponent_uncertain``: lle NaN, or its error bar z se wider than
    ``se_limit`` (default 1e-2): a zero exponent is not resolved;
-8. "QP": lle is zero within max(z se, floor) and the samples lie on a closed
-   invariant curve (:func:`closed_curve`);
-9. "UN" ``no_invariant_curve``: zero exponent, but no closed curve (a 2-torus
-   or weak chaos: the samples alone cannot tell).
+8. "QP": lle is zero within max(z se, floor) and the samples lie on closed
+   invariant curves (:func:`invariant_curves`);
+9. "UN" ``exponent_uncertain`` again: no closed curve, and the error bar
+   z se still wider than ``floor``: a narrower one may yet show a positive
+   or a negative exponent (integrate longer);
+10. "UN" ``no_invariant_curve``: an exponent zero to within ``floor``, but
+   no closed curve (a torus whose section folds in the projection, or weak
+   chaos: the samples alone cannot tell).
 
 The exponent is per unit time; ``lle`` and ``se`` as from
 ``lyapunov.with_error``. z = 3 by default: a Gaussian error exceeds 3 se in
@@ -43,6 +47,16 @@ points at 200 r in [3.57, 4] and none of 22 Hénon windows accepted.
 Limits: a curve that folds in the projection, rho within a few hundredths
 of 0 or 1/2 (under one turn in the window, or nearly period 2) and fewer
 than 16 samples fail (UN, ``no_invariant_curve``: the safe side).
+
+A torus born from a period-q orbit (a Neimark–Sacker bifurcation of a P2,
+as in the gear model's cascade) cuts the section in q closed curves visited
+in turn: each is invariant under the q-th iterate, and the samples taken
+every q-th period lie on one of them. :func:`invariant_curves` accepts
+samples whose q interleaved subsequences each pass :func:`closed_curve`,
+for q = 1 or any q that leaves each subsequence at least
+:data:`ITERATE_MIN_SAMPLES` samples (32: on 32 samples per subsequence, 1 of
+361 non-periodic logistic-map points at r in [3.57, 4] and none of 290
+Hénon windows pass for q = 2; on 16, 73 and 20 did).
 """
 
 from __future__ import annotations
@@ -56,6 +70,12 @@ REASONS = ("drifting", "period_margin", "negative_nonperiodic", "exponent_uncert
            "no_invariant_curve")
 CURVE_MIN_SAMPLES = 16
 CURVE_EMBED_DIM = 8
+#: Error bars in standard errors (a Gaussian error exceeds 3 se in 0.3 % of points).
+Z = 3.0
+#: Widest error bar z se that still tells a zero exponent from a non-zero one.
+SE_LIMIT = 1e-2
+#: Fewest samples per subsequence when the curves of a q-th iterate are tested.
+ITERATE_MIN_SAMPLES = 32
 
 
 def _plane(x: np.ndarray) -> np.ndarray:
@@ -102,8 +122,23 @@ def closed_curve(samples, *, var_axis: int | None = None, order_tol: float = 0.0
     return res.reshape(lead)
 
 
+def invariant_curves(samples, *, var_axis: int | None = None) -> np.ndarray:
+    """True where, for q = 1 or some q > 1 with at least
+    :data:`ITERATE_MIN_SAMPLES` samples per subsequence, each of the q
+    interleaved subsequences ``x[..., r::q]`` lies on a closed invariant
+    curve (module docs: the section of a torus around a period-q orbit)."""
+    x = _as_points(samples, var_axis)
+    out = closed_curve(x, var_axis=-2)
+    for q in range(2, x.shape[-1] // ITERATE_MIN_SAMPLES + 1):
+        rest = ~out
+        if not rest.any():
+            break
+        out[rest] = np.all([closed_curve(x[rest][..., r::q], var_axis=-2) for r in range(q)], axis=0)
+    return out
+
+
 def decide(samples, lle, se, *, atol, rtol: float = 1e-3, max_period: int = 32,
-           z: float = 3.0, floor: float = 1e-3, se_limit: float = 1e-2, diverged=None,
+           z: float = Z, floor: float = 1e-3, se_limit: float = SE_LIMIT, diverged=None,
            var_axis: int | None = None, margin: float = MARGIN) -> dict[str, np.ndarray]:
     """(motion, period, reason) per point by the rules of the module docs.
 
@@ -138,9 +173,12 @@ def decide(samples, lle, se, *, atol, rtol: float = 1e-3, max_period: int = 32,
         open_ &= ~hit
     if open_.any():  # |lle| <= band with a narrow error bar: zero
         curve = np.zeros(lead, dtype=bool)
-        curve[open_] = closed_curve(x[open_], var_axis=-2)
+        curve[open_] = invariant_curves(x[open_], var_axis=-2)
         motion[open_ & curve] = "QP"
-        reason[open_ & ~curve] = "no_invariant_curve"
+        with np.errstate(invalid="ignore"):
+            wide = z * err > floor
+        reason[open_ & ~curve & wide] = "exponent_uncertain"
+        reason[open_ & ~curve & ~wide] = "no_invariant_curve"
     periodic = ~div & (period > 0)
     motion[periodic] = np.char.add("P", period[periodic].astype(str))
     motion[div] = "DIV"

@@ -193,25 +193,31 @@ class Runner:
             self.rk_steps += float(b.steps[:b.rows].sum() - steps_before)
 
     def run_window(self, b: Batch, *, lyapunov: bool, align: int | None = None,
-                   transient: int | None = None) -> None:
-        """Transient (the study's, or ``transient`` periods) plus recorded
-        window for batch ``b``; with ``lyapunov``, the tangent variant for
-        the last ``align + record`` periods (align at most the transient)."""
+                   transient: int | None = None, windows: int = 1) -> None:
+        """Transient (the study's, or ``transient`` periods) plus ``windows``
+        windows of ``record_periods`` for batch ``b``, the samples and
+        statistics of the last one recorded; with ``lyapunov``, the tangent
+        variant for the last ``align + windows * record`` periods (align at
+        most the transient), the log growth summed over all the windows in
+        :data:`LYAP_BLOCKS` blocks of ``windows`` times the one-window
+        sizes (``b.blocks``)."""
         record = self.integ.record_periods
         transient = self.integ.transient_periods if transient is None else transient
+        span = windows * record
+        recorded = transient + span - record     # the last window is recorded
         if not lyapunov:
-            self.advance(b, 0, transient + record, transient)
+            self.advance(b, 0, transient + span, recorded)
             return
         align = min(transient, record if align is None else align)
         start = transient - align
-        self.advance(b, 0, start, transient)
-        self.advance(b, start, align, transient, tangent=True, lyap_from=transient)
-        sizes = lyap_block_periods(record)
+        self.advance(b, 0, start, recorded)
+        self.advance(b, start, align, recorded, tangent=True, lyap_from=transient)
+        sizes = windows * lyap_block_periods(record)
         b.blocks = np.zeros((b.state.shape[0], len(sizes)))
         q = transient
         for i, m in enumerate(sizes):
             before = b.lyap.copy()
-            self.advance(b, q, int(m), transient, tangent=True, lyap_from=transient)
+            self.advance(b, q, int(m), recorded, tangent=True, lyap_from=transient)
             b.blocks[:, i] = b.lyap - before
             q += int(m)
 
@@ -310,15 +316,17 @@ def integrate_rows(study, params: np.ndarray, states: np.ndarray | None = None, 
 
 
 def extend_rows(study, params: np.ndarray, states: np.ndarray, tangents: np.ndarray | None = None, *,
-                lyapunov: bool = False, runner: Runner | None = None) -> dict:
-    """One more recorded window (``record_periods``) of rows that stopped
+                lyapunov: bool = False, runner: Runner | None = None, windows: int = 1) -> dict:
+    """``windows`` more windows of ``record_periods`` of rows that stopped
     at ``states``, a whole number of forcing periods from t = 0 (the forcing
-    is periodic, so the window is counted from the states' time). With
-    ``lyapunov`` the tangent vectors continue from ``tangents`` (their
-    alignment carries over); without them, one window of ``record_periods``
-    aligns them first, integrated before the recorded window. Returns
-    :func:`integrate_rows`' dict, ``fail_time`` from the states' time, plus
-    ``tangent`` (the final tangent vectors, with lyapunov) and ``periods``
+    is periodic, so the windows are counted from the states' time); the
+    samples and statistics are the last window's. With ``lyapunov`` the
+    tangent vectors continue from ``tangents`` (their alignment carries
+    over); without them, one window of ``record_periods`` aligns them first,
+    integrated before the windows. Returns :func:`integrate_rows`' dict
+    (``lle`` and ``lyap_blocks`` over all the windows), ``fail_time`` from
+    the states' time, plus ``tangent`` (the final tangent vectors, with
+    lyapunov), ``block_periods`` (periods per block) and ``periods``
     (periods integrated per row)."""
     backend.ensure(study.arch)
     runner = runner or Runner(study)
@@ -329,10 +337,11 @@ def extend_rows(study, params: np.ndarray, states: np.ndarray, tangents: np.ndar
         b.tangent = _pad(tangents, b.state.shape[0])
     elif lyapunov:
         align = record
-    _guard(runner.run_window, b, lyapunov=lyapunov, align=align, transient=align)
-    out = _finish(b, params.shape[0], record, lyapunov)
+    _guard(runner.run_window, b, lyapunov=lyapunov, align=align, transient=align, windows=windows)
+    out = _finish(b, params.shape[0], windows * record, lyapunov)
     out["tangent"] = b.tangent[:params.shape[0]].copy() if lyapunov else None
-    out["periods"] = align + record
+    out["block_periods"] = windows * lyap_block_periods(record)
+    out["periods"] = align + windows * record
     return out
 
 

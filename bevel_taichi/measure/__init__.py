@@ -202,10 +202,11 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     """The located points of ``lines`` (each: its key, its line keys for the
     records, its points in sweep order): detect, replace the flicker inside
     chaotic bands by their edges (:mod:`.bands`), refine (the lines of one
-    ``group(key)`` as one run would: a run, or one calibration candidate),
-    set aside transitions whose refinement found only unresolved points
-    inside (``unresolved_transitions``: no point to locate) and switches
-    between coexisting attractors (``attractor_switches``, :mod:`.switching`),
+    ``group(key)`` as one run would: a run, or one calibration candidate;
+    a transition whose refinement found only unresolved points inside is
+    located to the bracket between its decided ends, ``refined`` false),
+    set aside switches between coexisting attractors
+    (``attractor_switches``, :mod:`.switching`),
     attach from-side Floquet data, type the kinds by the multipliers and
     add the splitting growth of every doubling (:mod:`.kinds`). Returns
     ((key, record) per located point, band records with their line key
@@ -219,8 +220,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
         names[key] = line_key
     detected = [br for group_ in groups.values() for br in group_]
     located = m.locate(list(groups.values()), m.evaluator(base_row))
-    stalled = [br for br in located if br.stalled]
-    brackets, switches = switching.split_switches(study, m, [br for br in located if not br.stalled], base_row)
+    brackets, switches = switching.split_switches(study, m, located, base_row)
     records = [bif.as_record(br, names[br.line]) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:
         _floquet_before(study, brackets, base_row, records)
@@ -233,7 +233,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
         mine = [r for br, r in zip(brackets, records) if br.line == key]
         band_list += [{**b, "_key": key} for b in bands.band_records(line_bands[key], mine, line_key)]
     aside = {name: [(br.line, bif.as_record(br, names[br.line])) for br in group_]
-             for name, group_ in (("attractor_switches", switches), ("unresolved_transitions", stalled))}
+             for name, group_ in (("attractor_switches", switches),)}
     return [(br.line, r) for br, r in zip(brackets, records)], band_list, aside
 
 

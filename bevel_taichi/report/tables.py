@@ -174,9 +174,8 @@ def overview(ds, summary: dict, line_keys: list[str], peak_dlf: dict | None) -> 
 
 def set_aside(summary: dict, others: list[str]) -> list[dict]:
     """Label changes that are not bifurcations of one branch: switches between
-    coexisting attractors and transitions through unresolved points."""
-    why = {"attractor_switches": "the left attractor persists: a switch between coexisting attractors",
-           "unresolved_transitions": "only unresolved points inside the bracket: nothing to locate"}
+    coexisting attractors."""
+    why = {"attractor_switches": "the left attractor persists: a switch between coexisting attractors"}
     return [{**dict.fromkeys(_MARK_KEYS), **r, "line": values_label({a: r[a] for a in others if a in r}),
              "why": text} for key, text in why.items() for r in summary.get(key) or []]
 

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 from known_maps import GOLDEN, logistic, logistic_log_growth, rotation
 
-from bevel_taichi.analysis.decision import closed_curve, decide
+from bevel_taichi.analysis.decision import closed_curve, decide, invariant_curves
 from bevel_taichi.analysis.lyapunov import with_error
 
 N = 256
@@ -59,6 +59,29 @@ def test_drift_margin_and_curve_reasons():
     # logistic chaos given a zero exponent: no invariant curve, so not QP
     x, _, _ = logistic_point(3.9)
     assert one(x, 0.0, 1e-4) == ("UN", 0, "no_invariant_curve")
+
+
+def torus_of_a_p2(rho, n=64):
+    """Samples of a torus around a period-2 orbit: two closed curves visited
+    in turn, the pair's rotation number ``rho`` per two periods."""
+    k = np.arange(n)
+    theta = 2 * np.pi * rho * (k // 2) + 0.3
+    return np.where(k % 2 == 0, 1 + 0.1 * np.cos(theta), 0.2 + 0.05 * np.sin(theta + 1))
+
+
+def test_a_torus_around_a_p2_is_qp_and_chaos_with_a_wide_error_bar_is_extended():
+    x = torus_of_a_p2(GOLDEN - 1.5)
+    assert not closed_curve(x)                 # one curve is what the plain test looks for
+    assert invariant_curves(x)
+    assert one(x, 0.0, 1e-4) == ("QP", 0, "")
+    rhos = np.random.default_rng(3).uniform(0.03, 0.47, 100)
+    assert invariant_curves(np.stack([torus_of_a_p2(r) for r in rhos])).all()
+    # chaos read with a zero exponent: "no curve" is a verdict only once the
+    # error bar is narrower than the chaos threshold (z se <= floor)
+    x, _, _ = logistic_point(3.9)
+    assert one(x, 0.0, 1e-3) == ("UN", 0, "exponent_uncertain")
+    assert one(x, 0.0, 2e-4) == ("UN", 0, "no_invariant_curve")
+    assert not invariant_curves(logistic(np.linspace(3.9, 4.0, 11), n=64)).any()
 
 
 def test_vectorised_shape_divergence_and_reason_codes():

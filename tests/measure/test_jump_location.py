@@ -71,8 +71,13 @@ def test_unresolved_points_after_the_down_jump_narrow_it_as_far_as_resolved_poin
     assert ev["bracket_hi"] - ev["bracket_lo"] < 0.002 / 4 and ev["inside"] == []
     assert ev["unresolved_inside"] and all(ev["bracket_lo"] < w < ev["bracket_hi"] for w in ev["unresolved_inside"])
     assert ev["hysteresis"] == [study_periods["hysteresis"][0]["omega_lo"], study_periods["hysteresis"][0]["omega_hi"]]
-    # the jump itself is located, not set aside (the down sweep's P4 -> P1 across the unresolved
-    # points of 0.74-0.75, inside the loop, is: only unresolved points between 0.73375 and 0.76)
-    aside = study_periods["unresolved_transitions"]
-    assert not any(r["omega_lo"] < STEP_DOWN[1] and r["omega_hi"] > STEP_DOWN[0] for r in aside), aside
-    assert all(r["reason"] == "only unresolved points inside the bracket" for r in aside)
+    # the jump itself is narrowed by its resolved points; a class change with nothing but
+    # unresolved points between its decided ends (the down sweep's P4 -> P1 across 0.74-0.75,
+    # inside the loop) is located to that bracket, unrefined, with the reason and evidence saying so
+    stalled = [r for r in study_periods["bifurcations"] if r.get("reason", "").startswith("only unresolved points")]
+    assert "unresolved_transitions" not in study_periods
+    assert not any(r["omega_lo"] < STEP_DOWN[1] and r["omega_hi"] > STEP_DOWN[0] for r in stalled
+                   if r["kind"] != "jump"), stalled
+    for r in stalled:
+        assert not r["refined"] and r["uncertainty"] == pytest.approx((r["omega_hi"] - r["omega_lo"]) / 2)
+        assert r["kind"] == "jump" or "unresolved" in r["evidence"]["reading"]

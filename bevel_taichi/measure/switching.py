@@ -16,6 +16,13 @@ just lost stability, the trajectory would stay near it for thousands of
 periods), the bracket is an attractor switch: it leaves the bifurcations
 and is listed under ``attractor_switches``.
 
+A period doubling (either way) whose lower-period end has a multiplier
+within :data:`FLIP_MARGIN` of -1 is a flip at the bracket, never a switch:
+there the doubled orbit is born from (or dies into) the lower-period one,
+and its splitting, of the order of the square root of the distance to the
+flip, decays too slowly one bracket width past it for the continued point
+to read anything but the left end's class (:func:`flips`).
+
 Limit: only the left end's branch is continued, over one bracket width;
 a switch whose left branch ends inside the bracket reads as a bifurcation
 of that branch, which it then is.
@@ -30,6 +37,11 @@ from . import kinds
 from ..analysis import bifurcations as bif
 
 _OMEGA = model.PARAM_INDEX["omega"]
+#: Distance of a multiplier from -1 that marks a flip at a doubling bracket:
+#: the fixed-step map's kinks at contact crossings move an impacting orbit's
+#: multiplier by several hundredths near its flip (-1.052 to -0.974 over
+#: 1e-4 of omega at the earlier calibration's flip near 0.3957).
+FLIP_MARGIN = 0.1
 
 
 def candidates(study, brackets: list[bif.Bracket]) -> list[int]:
@@ -50,11 +62,30 @@ def persists(left: bif.Point, right: bif.Point, continued: bif.Point, criterion:
     return True
 
 
+def flips(study, brackets: list[bif.Bracket], idx: list[int], base_row) -> set[int]:
+    """The doubling brackets among ``idx`` whose lower-period end has a
+    multiplier within :data:`FLIP_MARGIN` of -1 (module docs)."""
+    dbl = [k for k in idx if brackets[k].kind in ("period_doubling", "inverse_period_doubling")]
+    if not dbl:
+        return set()
+    ends = [br.a if bif.period_of(br.a.motion) < bif.period_of(br.b.motion) else br.b
+            for br in (brackets[k] for k in dbl)]
+    rows = np.array([base_row(brackets[k].line) for k in dbl])
+    rows[:, _OMEGA] = [p.omega for p in ends]
+    mu = kinds.multipliers_at(study, rows, [None] * len(dbl), np.array([bif.period_of(p.motion) for p in ends]))
+    with np.errstate(invalid="ignore"):
+        near = (np.abs(mu + 1.0) < FLIP_MARGIN).any(axis=1)
+    return {k for k, hit in zip(dbl, near) if hit}
+
+
 def split_switches(study, measurement, brackets: list[bif.Bracket],
                    base_row) -> tuple[list[bif.Bracket], list[bif.Bracket]]:
     """(bifurcations, attractor switches) among ``brackets`` (module docs);
     ``measurement`` integrates and judges the continued points."""
     idx = candidates(study, brackets)
+    if idx:
+        flip = flips(study, brackets, idx, base_row)
+        idx = [k for k in idx if k not in flip]
     if not idx:
         return brackets, []
     rows = np.array([base_row(brackets[k].line) for k in idx])

@@ -68,8 +68,9 @@ def test_points_outside_bands_are_kept():
 
 def test_the_gear_models_chaotic_band_has_located_edges_and_no_flicker():
     """damping_fine's line at xi_p = 0.06 over omega 1.20-1.70 (26 points,
-    400 + 64 periods): P2, chaos from about 1.24 to 1.52, unresolved points
-    to 1.64, P2 again. One band, its onset and exit refined inside the grid
+    400 + 64 periods): P2, chaos from about 1.24 to 1.52-1.56 (how far the
+    extension resolves the weakly chaotic end), unresolved points to 1.64,
+    P2 again. One band, its onset and exit refined inside the grid
     steps where chaos begins and ends, nothing located inside it. Whether
     the grid point next to the onset (1.24) reads chaotic depends on the last
     bits of its orbit, which differ between CPUs (docs/analysis.md, "Floating
@@ -82,7 +83,7 @@ def test_the_gear_models_chaotic_band_has_located_edges_and_no_flicker():
     step = 0.02
     chaotic = ds.omega.values[ds.motion.values == "CH"]
     first, last = chaotic.min(), chaotic.max()
-    assert 1.22 <= first <= 1.28 and 1.50 <= last <= 1.54 and len(chaotic) >= 12
+    assert 1.22 <= first <= 1.28 and 1.50 <= last <= 1.58 and len(chaotic) >= 12
     (band,) = summary["chaotic_bands"]
     assert first - step < band["omega_start"] < first and last < band["omega_end"] < last + step
     assert band["points"] == len(chaotic) and band["windows"] == []

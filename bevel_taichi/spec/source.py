@@ -216,6 +216,11 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
             if axis.get("num") != 1:    # a single point is start alone
                 bound(name, axis.get("stop"), ("sweep", name, "stop"))
 
+    for name, axis in (sweep or {}).items():
+        problem = _repeated_values(axis)
+        if problem is not None:
+            problems.append((("sweep", name), problem, False))
+
     if isinstance(data.get("continuation"), Mapping):
         problems += _continuation_checks(data["continuation"], sweep)
     analysis = data.get("analysis")
@@ -244,6 +249,45 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
         if bad:
             problems.append((("physical",), f"gives non-finite model parameters: {', '.join(bad)}", False))
     return problems
+
+
+def _repeated_values(axis: Any) -> str | None:
+    """Why a sweep axis does not give distinct values (None: it does, or
+    pydantic reports the axis). Each value of an axis is one grid point; a
+    repeated one would be integrated twice and leave the grid with two
+    points at the same coordinate, which no analysis along the axis can
+    read."""
+    if isinstance(axis, list):
+        values = []
+        for value in axis:
+            try:
+                values.append(_FLOAT.validate_python(value))
+            except ValidationError:
+                pass                    # pydantic reports it
+        counts: dict[float, int] = {}
+        for value in values:
+            counts[value] = counts.get(value, 0) + 1
+        repeated = [f"{_show(v)} ({n} times)" for v, n in counts.items() if n > 1]
+        if not repeated:
+            return None
+        shown = ", ".join(repeated[:5]) + (f" and {len(repeated) - 5} more" if len(repeated) > 5 else "")
+        return f"repeats {'the value' if len(repeated) == 1 else 'the values'} {shown}; list each value once"
+    if isinstance(axis, Mapping):
+        try:
+            space = Linspace.model_validate(axis)
+        except ValidationError:
+            return None                 # pydantic reports it
+        if space.num == 1:
+            return None
+        if space.start == space.stop:
+            return (f"start and stop are both {_show(space.start)}, so all {space.num} values are equal; "
+                    f"give num: 1 for a single value")
+        values = np.linspace(space.start, space.stop, space.num)
+        same = np.flatnonzero(np.diff(values) == 0)
+        if same.size:
+            return (f"{space.num} values from {_show(space.start)} to {_show(space.stop)} are closer than "
+                    f"float64 resolves: {_show(float(values[same[0]]))} repeats; give fewer points")
+    return None
 
 
 def _continuation_checks(block: Mapping, sweep: Mapping | None) -> list[tuple[tuple, str, bool]]:

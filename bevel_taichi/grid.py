@@ -1,7 +1,8 @@
 """From a study's axes to per-trajectory parameter arrays.
 
-A grid is the Cartesian product of the sweep axes (in spec order), plus a
-``direction`` axis when a continuation runs both ways. Trajectories are the
+A grid is the Cartesian product of the sweep axes (dimensions in spec
+order, each axis's values ascending as :class:`~bevel_taichi.spec.Study`
+resolves them), plus a ``direction`` axis when a continuation runs both ways. Trajectories are the
 grid's points flattened in C order; :meth:`Grid.parameters` gives the
 ``(n, len(PARAM_NAMES))`` array the kernels read.
 
@@ -42,7 +43,7 @@ class Line:
 
 @dataclass(frozen=True)
 class Grid:
-    axes: dict[str, np.ndarray]        # sweep axes in spec order
+    axes: dict[str, np.ndarray]        # sweep axes in spec order, values ascending
     base: dict[str, float]             # every parameter's value off the axes
     directions: tuple[str, ...] = ()   # () for independent runs; ("up",), ("down",), ("up", "down")
 
@@ -94,7 +95,8 @@ class Grid:
     def line_order(self) -> np.ndarray:
         """(n_omega, n_lines) flat indices: column j is one continuation line,
         row k its k-th point in the line's own direction (omega ascending for
-        'up', descending for 'down')."""
+        'up', descending for 'down'). The omega axis must be ascending (a
+        resolved study's always is): the direction alone sets the path."""
         if "omega" not in self.axes:
             raise ValueError("continuation needs omega as a sweep axis")
         index = np.arange(self.size).reshape(self.shape)

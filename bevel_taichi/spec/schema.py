@@ -114,6 +114,20 @@ class Linspace(_Strict):
     num: Annotated[Int, Field(ge=1, le=MAX_AXIS_POINTS)]
 
 
+def axis_values(axis: Linspace | list[float]) -> np.ndarray:
+    """An axis's values, ascending, float64, read-only. An axis is a set of
+    values: the order they are written in must not change the results (the
+    analysis reads neighbours along an axis, a continuation's direction says
+    which way omega is swept), so a list is sorted and a linspace from high
+    to low is the one from low to high."""
+    if isinstance(axis, Linspace):
+        values = np.linspace(min(axis.start, axis.stop), max(axis.start, axis.stop), axis.num)
+    else:
+        values = np.sort(np.array(axis, np.float64))
+    values.setflags(write=False)
+    return values
+
+
 # Unions are tagged so that pydantic reports the errors of the matching branch
 # only. The tag shows up in the error ``loc`` right after the union's own key
 # (position 2: sweep.<axis>.<tag>, integration.initial_state.<tag>).
@@ -422,12 +436,14 @@ _FLOAT = TypeAdapter(Float)
 
 @dataclass(frozen=True, eq=False)
 class Study:
-    """A validated study, resolved: every parameter's base value and every axis's values."""
+    """A validated study, resolved: every parameter's base value and every
+    axis's values (:func:`axis_values`: ascending whatever order the spec
+    writes them in, so that the order cannot change the results or the hash)."""
 
     spec: StudySpec
     source: Path | None                 # the YAML file; None for a mapping
     base_parameters: dict[str, float]   # every PARAM_NAMES entry, physical -> model overrides
-    axes: dict[str, np.ndarray]         # float64, read-only, in spec order
+    axes: dict[str, np.ndarray]         # keys in spec order; values ascending, float64, read-only
     output_dir: Path | None             # absolute; None when the spec gives no output
 
     name = property(lambda self: self.spec.name)

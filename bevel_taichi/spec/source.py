@@ -24,7 +24,7 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ..errors import SpecError, SpecIssue
 from ..model import PhysicalData, parameters
 from .schema import (_FLOAT, _MINIMUM, _TAGS, AnalysisSpec, BasinsSpec, CalibrateSpec, ContinuationSpec, ExecutorSpec, ExpectSpec,
-                     IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, _show, _unknown)
+                     IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, _show, _unknown, axis_values)
 
 # --- YAML ---------------------------------------------------------------------
 
@@ -394,10 +394,7 @@ def load_study(source: str | os.PathLike | Mapping, *, name_hint: str | None = N
 
     folder = path.resolve().parent if path is not None else Path.cwd()
     output = None if spec.output is None else folder / Path(spec.output).expanduser()
-    axes = {name: np.linspace(a.start, a.stop, a.num) if isinstance(a, Linspace) else np.array(a, np.float64)
-            for name, a in spec.sweep.items()}
-    for values in axes.values():
-        values.setflags(write=False)
+    axes = {name: axis_values(a) for name, a in spec.sweep.items()}
     return Study(
         spec=spec,
         source=None if path is None else path.resolve(),

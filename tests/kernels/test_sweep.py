@@ -209,7 +209,7 @@ def test_rk45_flags_divergence_too():
     spec = study_dict(sweep={"omega": [1.0], "xi_p": [0.08, -1.0]},
                       integration=dict(method="rk45", transient_periods=40, divergence_bound=1e4))
     ds = run(spec)
-    assert ds.diverged.values.tolist() == [[False, True]]
+    assert ds.diverged.sel(xi_p=[0.08, -1.0]).values.tolist() == [[False, True]]
 
 
 def test_results_do_not_depend_on_chunking():

@@ -26,6 +26,12 @@ class InputError(BevelError):
     exit_code = 2
 
 
+class FolderBusy(InputError):
+    """A results folder another process is writing (its lock is held)."""
+
+    exit_code = 2
+
+
 @dataclass(frozen=True)
 class SpecIssue:
     """One problem in a study spec, located in its YAML source."""

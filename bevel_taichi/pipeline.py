@@ -195,6 +195,8 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     (:mod:`bevel_taichi.measure`). ``quiet=False`` shows a progress bar on
     stderr. ``force`` lifts the size guard. An interrupt raises
     :class:`RunInterrupted` (a KeyboardInterrupt saying what was kept).
+    ``out`` is locked for the whole run (:func:`bevel_taichi.store.writing`):
+    while another process writes it, FolderBusy, and nothing is touched.
     """
     from .spec import Study, load_study
 
@@ -203,12 +205,22 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     out = Path(out) if out is not None else None
     if out is not None:
         _check_out(out)
-        if resume and complete(out, study):
+    with store.writing(out):
+        if out is not None and resume and complete(out, study):
             if report and not (out / "report.html").exists():
                 _render(out)
             return store.read(out)[0]
-    kind = _executor_kind(executor, study, scheduler)
-    guard_size(study, force)
+        kind = _executor_kind(executor, study, scheduler)
+        guard_size(study, force)
+        return _run_locked(study, out, arch, kind, quiet=quiet, analysis=analysis, executor=executor,
+                           scheduler=scheduler, chunk_trajectories=chunk_trajectories, report=report,
+                           keep_previous=keep_previous)
+
+
+def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler, chunk_trajectories,
+                report, keep_previous) -> xr.Dataset:
+    """:func:`run_study` once its inputs are checked and ``out`` is locked:
+    the executor's life, the report, and what an interrupt kept."""
     used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
     ex, owned = _make_executor(executor, kind, scheduler or study.executor.scheduler)
     state = {"cs": None, "written": False}

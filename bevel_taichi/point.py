@@ -161,11 +161,18 @@ def write_point(out: str | os.PathLike, result: PointResult, study=None) -> dict
     into ``out``; return their paths by kind. Refuses (InputError) before
     writing anything when one of those names holds a file this tool did not
     write. ``study`` gives the page its parameter table (None: the point's
-    own values only)."""
-    from .report.point_page import render_point
-
+    own values only). ``out`` is locked while they are written
+    (:func:`bevel_taichi.store.writing`)."""
     out = Path(out)
     files = point_files(result)
+    with store.writing(out):
+        return _write_point_locked(out, files, result, study)
+
+
+def _write_point_locked(out: Path, files: dict[str, str], result: PointResult, study) -> dict[str, Path]:
+    """:func:`write_point` once ``out`` is locked."""
+    from .report.point_page import render_point
+
     out.mkdir(parents=True, exist_ok=True)
     _refuse_foreign(out, files)
     store.claim(out, *files.values(), by="point")   # before writing: an interrupt leaves nothing unclaimed

@@ -19,6 +19,10 @@ spectrum map, added by the run's analysis), ``lle`` (when computed),
 per start, ``attractor`` (per start) and ``n_attractors`` (per point); with one
 start neither exists and the layout is the single-start one. Attributes: the
 resolved spec (JSON), its hash, package and Taichi versions, arch, timings.
+
+One process writes a results directory at a time: every command that writes
+into OUT holds its lock (:func:`writing`) for the whole command, and a
+second writer is refused at once.
 """
 
 from __future__ import annotations
@@ -27,7 +31,12 @@ import fnmatch
 import json
 import os
 import shutil
+import socket
 import tempfile
+import threading
+import time
+from contextlib import contextmanager
+from datetime import datetime
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +44,7 @@ import xarray as xr
 
 from ._version import __version__
 from .engine.backend import backend_info
-from .errors import RunError
+from .errors import FolderBusy, RunError
 from .files import write_atomic
 from .layout import BEARING_COORDS, STATUS, stat
 from .model import DESCRIPTIONS, RECORDABLE, STATE_NAMES
@@ -45,6 +54,9 @@ SUMMARY = "summary.json"
 #: The marker of a results directory the tool made: its spec hash and every
 #: path (relative to the directory) the tool wrote there.
 MARKER = ".bevel-taichi.json"
+#: The lock file of a results directory being written (:func:`writing`):
+#: its holder's pid, host and start time, removed when the holder is done.
+LOCK = ".bevel-taichi.lock"
 #: Temporary names the tool's writers use; a run sweeps leftovers of them.
 TEMP_PATTERNS = (".results-*", ".old-*", ".figures-*", ".*.tmp")
 #: Zarr v2 on disk: its string and consolidated-metadata encodings are
@@ -389,8 +401,8 @@ def is_temporary(name: str) -> bool:
 
 def foreign(out: str | os.PathLike) -> list[str]:
     """Paths in ``out`` (relative, sorted) the tool cannot prove it wrote:
-    neither listed in the marker, nor the marker, nor a temporary name, nor
-    a directory holding only such paths."""
+    neither listed in the marker, nor the marker or the lock file, nor a
+    temporary name, nor a directory holding only such paths."""
     out = Path(out)
     mine = owned(out)
 
@@ -399,7 +411,7 @@ def foreign(out: str | os.PathLike) -> list[str]:
         found, any_owned = [], False
         for entry in sorted(os.listdir(folder)):
             rel, path = prefix + entry, folder / entry
-            if rel in mine or rel == MARKER or is_temporary(entry):
+            if rel in mine or rel in (MARKER, LOCK) or is_temporary(entry):
                 any_owned = any_owned or rel in mine
                 continue
             if not path.is_dir() or path.is_symlink():
@@ -431,6 +443,141 @@ def sweep(out: str | os.PathLike) -> list[str]:
             shutil.rmtree(path) if path.is_dir() and not path.is_symlink() else path.unlink()
             removed.append(str(path.relative_to(out)))
     return removed
+
+
+# --- one writer per results directory ---------------------------------------------
+
+try:
+    import fcntl
+except ImportError:        # Windows: no flock; the folder is written unlocked
+    fcntl = None
+
+#: Locks this process holds, by the directory's real path: [fd, depth, dirs
+#: created to hold the lock]. A command that calls another (run renders the
+#: report, check runs the study) takes the same lock again, and flock would
+#: refuse a second descriptor of one process.
+_HELD: dict[str, list] = {}
+_HELD_GUARD = threading.Lock()
+
+
+@contextmanager
+def writing(out: str | os.PathLike | None):
+    """Hold the lock of results directory ``out`` while the block writes it.
+
+    The lock is an OS file lock (``flock``) on ``out/LOCK``, so it goes
+    with its holder: a killed process leaves no stale lock, only a file the
+    next writer locks again. Taking it does not wait: while another process
+    holds it, :class:`~bevel_taichi.errors.FolderBusy` (exit 2) names the
+    folder and the holder's pid and start time, and nothing in ``out`` is
+    touched. The same process may take it again inside the block. ``out``
+    is created if needed; on release the lock file is removed, and so are
+    the directories made for it that are still empty. Without ``fcntl``
+    (Windows), where ``out`` cannot be created or the lock file cannot be
+    opened (the command's own checks report that), or on a file system
+    without locks, the block runs unlocked. ``out`` None: no lock."""
+    if out is None or fcntl is None:
+        yield
+        return
+    key = os.path.realpath(out)
+    with _HELD_GUARD:
+        held = _HELD.get(key)
+        if held is not None:
+            held[1] += 1
+    if held is None:
+        held = _acquire(Path(out))
+        if held is not None:
+            with _HELD_GUARD:
+                _HELD[key] = held
+    try:
+        yield
+    finally:
+        if held is not None:
+            with _HELD_GUARD:
+                held[1] -= 1
+                last = held[1] == 0
+                if last:
+                    del _HELD[key]
+            if last:
+                _release(Path(out), held)
+
+
+def _acquire(out: Path) -> list | None:
+    """Lock ``out`` (see :func:`writing`): [fd, 1, created dirs], or None
+    where the folder is written unlocked. FolderBusy while another holds it."""
+    if out.exists() and not out.is_dir():
+        return None
+    created = [p for p in (out, *out.parents) if not p.exists()]
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return None
+    path = out / LOCK
+    while True:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError:
+            _remove_empty(created)
+            return None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = _holder(fd)
+            os.close(fd)
+            raise FolderBusy(f"{out} is being written by another bevel-taichi process ({holder}); "
+                             f"wait until it has finished, or use another results folder") from None
+        except OSError:                     # a file system without locks
+            os.close(fd)
+            _remove_empty(created)
+            return None
+        try:                                # the holder before us may have removed the file meanwhile
+            same = os.path.samestat(os.fstat(fd), os.stat(path))
+        except FileNotFoundError:
+            same = False
+        if same:
+            break
+        os.close(fd)
+    started = datetime.now().astimezone().isoformat(timespec="seconds")
+    record = json.dumps({"pid": os.getpid(), "host": socket.gethostname(), "started": started}) + "\n"
+    os.ftruncate(fd, 0)
+    os.pwrite(fd, record.encode(), 0)
+    return [fd, 1, created]
+
+
+def _holder(fd: int) -> str:
+    """Who holds the lock of ``fd``'s file, from its record: the holder
+    writes it just after locking, so an empty record is read again briefly."""
+    for _ in range(40):
+        try:
+            data = json.loads(os.pread(fd, 4096, 0) or b"null")
+        except (OSError, ValueError):
+            data = None
+        if isinstance(data, dict) and "pid" in data:
+            host = f" on {data['host']}" if data.get("host") not in (None, socket.gethostname()) else ""
+            return f"pid {data['pid']}{host}, started {data.get('started', 'at an unknown time')}"
+        time.sleep(0.025)
+    return "pid unknown"
+
+
+def _release(out: Path, held: list) -> None:
+    """Remove the lock file (still locked, so that a writer waiting on it
+    sees it gone and locks a new one), unlock, and remove the directories
+    created for the lock that nothing else went into."""
+    fd, _, created = held
+    try:
+        (out / LOCK).unlink(missing_ok=True)
+    except OSError:
+        pass
+    os.close(fd)
+    _remove_empty(created)
+
+
+def _remove_empty(folders: list[Path]) -> None:
+    """rmdir each of ``folders`` (deepest first) while it is empty."""
+    for folder in folders:
+        try:
+            folder.rmdir()
+        except OSError:
+            return
 
 
 WORK = ".work"

@@ -176,7 +176,9 @@ def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
     :class:`~bevel_taichi.spec.Study` or anything ``load_study`` accepts) as
     an xarray Dataset (module docs); with ``out``, also ``out/basins.zarr``
     (``out`` must be empty, missing or the tool's: nothing of a user's is
-    overwritten). ``quiet=False`` shows a progress bar on stderr."""
+    overwritten; it is locked while the basins are computed and written,
+    :func:`bevel_taichi.store.writing`). ``quiet=False`` shows a progress
+    bar on stderr."""
     from ..pipeline import _check_out
     from ..spec import Study, load_study
 
@@ -187,8 +189,9 @@ def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
     if out is not None:
         out = Path(out)
         _check_out(out)
-    engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
-    ds = compute(study, quiet=quiet)
-    if out is not None:
-        write(out, ds)
+    with store.writing(out):
+        engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
+        ds = compute(study, quiet=quiet)
+        if out is not None:
+            write(out, ds)
     return ds

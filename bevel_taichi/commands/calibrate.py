@@ -46,7 +46,8 @@ def calibrate(path, out=None, *, screen: bool = False, progress=None, **override
     """Calibrate (or, with ``screen``, screen) the study at ``path``;
     ``overrides`` replace fields of its calibrate: block (maxiter, popsize,
     seed). Writes ``out/calibration.json`` (``out`` default: as for run)
-    and returns its mapping (screening: screening.json's)."""
+    and returns its mapping (screening: screening.json's); ``out`` is
+    locked while the calibration runs (:func:`bevel_taichi.store.writing`)."""
     study = load_study(path)
     if study.calibrate is None:
         raise InputError(f"{path}: the study has no calibrate: block")
@@ -60,10 +61,11 @@ def calibrate(path, out=None, *, screen: bool = False, progress=None, **override
             raise InputError(f"{out / name} exists and bevel-taichi did not write it; move it away or choose "
                              f"another -o OUT")
     try:
-        result = cal.run(study, spec, out, screening=screen, progress=progress)
-        name = cal.SCREENING if screen else RESULT
-        if not screen:
-            write_owned(out, RESULT, result)
+        with store.writing(out):
+            result = cal.run(study, spec, out, screening=screen, progress=progress)
+            name = cal.SCREENING if screen else RESULT
+            if not screen:
+                write_owned(out, RESULT, result)
     except OSError as exc:
         raise RunError(f"cannot write into {out}: {exc.strerror or exc}") from None
     result["path"] = str(out / name)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from .. import store
 from ..errors import InputError
 from ..point import analyze_point, write_point
 from ..spec import load_study
@@ -25,10 +26,14 @@ def parse_sets(items: list[str] | None) -> dict[str, float]:
 
 def point(path, omega: float, sets: dict | None = None, out=None):
     """Analyse one point of the study at ``path`` and write its files;
-    returns (PointResult, {kind: path}) (kinds: npz, json, html, png)."""
+    returns (PointResult, {kind: path}) (kinds: npz, json, html, png). The
+    output directory is locked for the whole command
+    (:func:`bevel_taichi.store.writing`)."""
     study = load_study(path)
-    result = analyze_point(study, omega, sets)
-    paths = write_point(Path(out) if out is not None else study.results_dir, result, study)
+    out = Path(out) if out is not None else study.results_dir
+    with store.writing(out):
+        result = analyze_point(study, omega, sets)
+        paths = write_point(out, result, study)
     return result, paths
 
 

@@ -19,10 +19,11 @@ from __future__ import annotations
 import itertools
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
-from .. import engine, model
+from .. import engine, model, store
 from ..errors import InputError
 from ..analysis.resolution import resolve_period
 from ..spec import load_study
@@ -205,14 +206,26 @@ def continue_study(study, out=None, parameter: str | None = None, *, report: boo
     (unless ``report`` is False) the report there. Returns the continuation record (continuation.json's
     mapping) with the Branch objects under ``"lines"``, and with ``out`` the
     report's path under ``"report"`` (or its error under ``"report_error"``);
-    these three are not written."""
-    from .output import record, write
+    these three are not written. ``out`` is locked for the whole
+    continuation (:func:`bevel_taichi.store.writing`)."""
+    from .output import check_out
 
     t0 = time.perf_counter()
     parameter = parameter or study.continuation.parameter
     if parameter not in model.PARAM_INDEX:
         raise InputError(f"--parameter {parameter!r}: not a model parameter")
     low, high = resolve_range(study, parameter)
+    if out is not None:
+        check_out(Path(out))            # refuse a folder of someone else's before hours of work
+    with store.writing(out):
+        return _continue_locked(study, out, parameter, low, high, report, t0)
+
+
+def _continue_locked(study, out, parameter: str, low: float, high: float, report: bool, t0: float) -> dict:
+    """:func:`continue_study` once its inputs are checked and ``out`` (if
+    any) is locked."""
+    from .output import record, write
+
     settings = settings_of(study, low, high)
     values = np.linspace(low, high, study.continuation.probes)
     lines = make_lines(study, parameter)

@@ -183,7 +183,9 @@ def check(study, out, *, reference=None, results=None, junit_path=None, update: 
     into ``out``, or reuse ``results`` (a results directory of the same
     spec), compare with ``reference`` (a reference file) or the spec's
     expect: block, write check.json, the JUnit XML at ``junit_path`` and the
-    report, and with ``update`` rewrite ``reference`` from the measured points."""
+    report, and with ``update`` rewrite ``reference`` from the measured points.
+    The results directory is locked for the whole check
+    (:func:`bevel_taichi.store.writing`)."""
     from ..spec import Study, load_study
 
     study = study if isinstance(study, Study) else load_study(study)
@@ -194,8 +196,14 @@ def check(study, out, *, reference=None, results=None, junit_path=None, update: 
         raise InputError("--update needs --reference FILE (the file it rewrites)")
     reference = None if reference is None else Path(reference)
     expected, notes = _expected(study, reference, update)
-    t0 = time.perf_counter()
     where = Path(results) if results is not None else Path(out)
+    with store.writing(where):
+        return _check_locked(study, where, expected, notes, reference, results, junit_path, update)
+
+
+def _check_locked(study, where: Path, expected, notes, reference, results, junit_path, update) -> CheckResult:
+    """:func:`check` once its inputs are read and ``where`` is locked."""
+    t0 = time.perf_counter()
     summary = stored_summary(where, study) if results is not None else measure(study, where)
     measured, keys = summary["bifurcations"], line_keys(study)
     points = expectations(expected) if expected is not None else []

@@ -356,13 +356,19 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     stored results; return the report's path. InputError when ``out_dir``
     holds no results, or when a report or figure to be written is there
     already and the directory's marker does not list it (a user's file is
-    never replaced)."""
+    never replaced). ``out_dir`` is locked while the report is written
+    (:func:`bevel_taichi.store.writing`)."""
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
-    if missing and branches.read(out) is not None:
-        return branches.render_alone(out)   # a continuation without a sweep
-    if missing:
+    alone = bool(missing) and branches.read(out) is not None    # a continuation without a sweep
+    if missing and not alone:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
+    with store.writing(out):
+        return branches.render_alone(out) if alone else _render_locked(out)
+
+
+def _render_locked(out: Path) -> Path:
+    """:func:`render_report` once ``out`` holds results and is locked."""
     ds, summary = store.read(out)
     ctx, files = context(out, ds, summary)
     html = with_contents(environment().get_template(TEMPLATE).render(ctx))

@@ -17,7 +17,7 @@ from bevel_taichi.grid import Grid
 
 OMEGA = [0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3, 1.5]
 SHUFFLED = [1.1, 0.7, 1.5, 0.5, 1.3, 0.9, 0.6, 1.2, 0.8, 1.0]
-CHEAP = dict(steps_per_period=64, transient_periods=40, record_periods=16)
+CHEAP = {"steps_per_period": 64, "transient_periods": 40, "record_periods": 16}
 
 
 def _spec_file(tmp_path, sweep: str, extra: str = "") -> str:
@@ -32,7 +32,7 @@ def _spec_file(tmp_path, sweep: str, extra: str = "") -> str:
 def test_repeated_list_value_is_refused_at_its_line_by_validate_and_run(tmp_path, capsys):
     spec = _spec_file(tmp_path, "  omega: [1.0, 1.0, 0.5]\n")
     for argv in (("validate", spec), ("run", spec, "-o", tmp_path / "out", "--quiet")):
-        rc, out, err = cli(capsys, *argv)
+        rc, _, err = cli(capsys, *argv)
         assert rc == 2 and "Traceback" not in err
         assert err.strip() == f"{spec}:3:10: sweep.omega: repeats the value 1.0 (2 times); list each value once"
     assert not (tmp_path / "out").exists()       # refused before anything was integrated or written
@@ -63,8 +63,8 @@ def test_linspace_finer_than_float64_is_refused():
 def test_a_mapping_spec_with_a_repeated_value_raises_the_spec_error():
     with pytest.raises(SpecError) as info:
         bt.load_study(study_dict(sweep={"omega": [0.5, 1.0, 0.5]}))
-    assert [str(i) for i in info.value.issues] == ["<dict>: sweep.omega: repeats the value 0.5 (2 times); "
-                                                   "list each value once"]
+    assert [str(i) for i in info.value.issues] == [("<dict>: sweep.omega: repeats the value 0.5 (2 times); "
+                                                    "list each value once")]
 
 
 # --- order ---------------------------------------------------------------------

@@ -52,9 +52,8 @@ def test_lock_held_by_another_process_refuses_and_touches_nothing(tmp_path):
         before = (out / store.LOCK).read_bytes()
         record = _record(out)
         assert record["pid"] == child.pid and "T" in record["started"]
-        with pytest.raises(FolderBusy) as info:
-            with store.writing(out):
-                pytest.fail("entered a folder another process holds")
+        with pytest.raises(FolderBusy) as info, store.writing(out):
+            pytest.fail("entered a folder another process holds")
         message = str(info.value)
         assert str(out) in message and f"pid {child.pid}" in message and record["started"] in message
         assert info.value.exit_code == 2
@@ -84,9 +83,8 @@ def test_lock_of_a_killed_process_no_longer_refuses(tmp_path):
 def test_lock_is_released_when_the_block_raises(tmp_path):
     out = tmp_path / "out"
     (out / "x").mkdir(parents=True)
-    with pytest.raises(RuntimeError):
-        with store.writing(out):
-            raise RuntimeError("boom")
+    with pytest.raises(RuntimeError), store.writing(out):
+        raise RuntimeError("boom")
     child = _holder(out)                                 # another process can take it at once
     _release(child)
     assert sorted(os.listdir(out)) == ["x"]
@@ -121,7 +119,8 @@ def test_every_writing_command_is_refused_while_the_folder_is_held(tmp_path, cap
     try:
         rc, _, err = cli(capsys, *[{"SPEC": spec, "OUT": out}.get(a, a) for a in command])
         assert rc == 2 and "Traceback" not in err, err
-        assert err.count("\n") == 1 and f"{out} is being written by another bevel-taichi process (pid {child.pid}" in err
+        assert err.count("\n") == 1
+        assert f"{out} is being written by another bevel-taichi process (pid {child.pid}" in err
         assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != store.LOCK} == before
     finally:
         _release(child)
@@ -148,12 +147,12 @@ def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tm
             assert first.poll() is None and time.monotonic() < deadline, "the first run never took the lock"
             time.sleep(0.05)
         second = subprocess.run(CLI + ["run", str(spec), "-o", str(out), "--quiet"],
-                                capture_output=True, text=True, timeout=120)
+                                check=False, capture_output=True, text=True, timeout=120)
         assert first.poll() is None                      # refused while the first was still running
         assert second.returncode == 2 and "Traceback" not in second.stderr
         assert second.stderr.count("\n") == 1
         assert f"{out} is being written by another bevel-taichi process (pid {first.pid}" in second.stderr
-        stdout, stderr = first.communicate(timeout=300)
+        _, stderr = first.communicate(timeout=300)
     finally:
         if first.poll() is None:
             first.kill()
@@ -167,5 +166,5 @@ def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tm
     assert (out / "report.html").exists() and not (out / store.WORK).exists()
     assert not (out / store.LOCK).exists() and store.foreign(out) == []
     rerun = subprocess.run(CLI + ["run", str(spec), "-o", str(out), "--quiet", "--resume"],
-                           capture_output=True, text=True, timeout=300)
+                           check=False, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0 and "nothing was run" in rerun.stdout

@@ -3,7 +3,8 @@
 * :mod:`.backend` -- :func:`init` (the one place ``ti.init`` is called,
   never at import time), lanes, compile options, :func:`backend_info`;
 * :mod:`.runner` -- :class:`Batch`, :class:`Runner`, :func:`integrate`,
-  :func:`integrate_rows`, :func:`extend_rows` and continuation runs;
+  :func:`integrate_rows`, :func:`extend_rows` and continuation runs
+  (:func:`integrate_line`: one line of them);
 * :mod:`.variational` -- :func:`monodromy`, :func:`lyapunov_spectrum` and
   :func:`trace`.
 
@@ -14,10 +15,10 @@ all from here.
 from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,  # noqa: F401
                       compile_options, compile_options_set, ensure, init, lanes)
 from .runner import (Batch, Integration, Runner, _finish, extend_rows,  # noqa: F401
-                     initial_states, integrate, integrate_rows, reporting)
+                     initial_states, integrate, integrate_line, integrate_rows, reporting)
 from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
 
 __all__ = ["ARCHS", "LANES", "MONODROMY_BLOCK", "Batch", "Integration", "Runner", "backend_info",
            "compile_options", "compile_options_set", "ensure", "extend_rows", "init", "initial_states",
-           "integrate", "integrate_rows", "lanes", "lyapunov_spectrum", "monodromy", "reporting",
+           "integrate", "integrate_line", "integrate_rows", "lanes", "lyapunov_spectrum", "monodromy", "reporting",
            "trace"]

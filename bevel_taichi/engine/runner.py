@@ -363,6 +363,20 @@ def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool 
                        timings={"wall_seconds": time.perf_counter() - t0}, starts=extra)
 
 
+def integrate_line(study, params: np.ndarray, *, lyapunov: bool = False, runner: Runner | None = None) -> dict:
+    """Integrate parameter rows ``params`` as one continuation line, in
+    their order: each row for the study's transient and recorded window from
+    the previous row's final state, the first from the study's initial
+    state, a failed row's successor from the initial state again. The very
+    launches a continuation sweep makes for one of its lines (so a point
+    started from the last row's final state is the sweep's next point);
+    returns the arrays :func:`integrate_rows` does, one per row."""
+    backend.ensure(study.arch)
+    runner = runner or Runner(study)
+    order = np.arange(params.shape[0])[:, None]
+    return _guard(_continuation, study, params, order, runner, lyapunov)
+
+
 def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bool) -> dict:
     """One launch family per omega step; every line (a column of ``order``)
     advances together, each point starting from its predecessor's final state

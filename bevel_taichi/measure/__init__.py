@@ -248,11 +248,20 @@ def locate_bifurcations(study, lines: list[Line], params,
             {name: [r for _, r in group_] for name, group_ in aside.items()})
 
 
-def spectrum_at(study, row: np.ndarray, periods: int) -> dict:
+def spectrum_at(study, row: np.ndarray, periods: int, state: np.ndarray | None = None, *,
+                carry_tangent: bool = True) -> dict:
     """One point in depth: its window (with the largest exponent), motion
     class, final state, and the full Lyapunov spectrum over ``periods``
-    periods with its Kaplan–Yorke dimension (None where it failed)."""
-    run = engine.integrate_rows(study, row[None, :], lyapunov=True)
+    periods with its Kaplan–Yorke dimension (None where it failed). The
+    point starts from ``state`` (default the study's initial state): a
+    continuation sweep's point starts from its predecessor's final state.
+    ``carry_tangent`` False classifies the window as a run classifies its
+    grid points, whose stored windows keep no tangent vector: an extension
+    aligns a new one first."""
+    run = engine.integrate_rows(study, row[None, :], None if state is None else np.asarray(state, float)[None, :],
+                                lyapunov=True)
+    if not carry_tangent:
+        run["final_tangent"] = None
     got = Measurement(study).classify(row[None, :], run)
     out = {"run": run, "motion": str(got["motion"][0]), "period": int(got["period"][0]),
            "reason": str(got["reason"][0]), "lle_se": float(got["lle_se"][0]),

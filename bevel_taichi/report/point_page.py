@@ -4,7 +4,9 @@
 self-contained HTML page and the PNG of its figure; it writes nothing (the
 caller does). The page uses the report's Jinja environment
 (:func:`bevel_taichi.report.environment.environment`) and its stylesheet, and
-shows the four panels of :func:`bevel_taichi.report.figures.point`, the
+shows where the integration started (the study's initial state, or the
+sweep's state before the point), the attractors of a multi-start study,
+the four panels of :func:`bevel_taichi.report.figures.point`, the
 motion and impact class, the largest exponent over the recorded window, the
 14-exponent spectrum over ``spectrum_periods`` periods with its sum and
 Kaplan–Yorke dimension, and the parameter values.
@@ -66,8 +68,14 @@ def render_point(result, study, png_file: str) -> tuple[str, bytes | None]:
                   "caption": f"Trajectory at {title}: time history, phase portrait ({SYMBOLS['x_n']}, "
                              f"{SYMBOLS['v_n']}) with the backlash ±{SYMBOLS['b']}, Poincaré map and "
                              f"amplitude spectrum (Hann window, frequency in multiples of the mesh frequency)"}
+    start = summary.get("start") or {}
+    starts = summary.get("starts")
+    attractors = summary.get("attractors")
     ctx = {
         "title": title, "name": study.name if study is not None else "",
+        "start_text": start.get("text") or "not recorded",
+        "attractors": None if attractors is None else
+        [{**a, "count": round(a["fraction"] * starts)} for a in attractors],
         "summary": summary, "fig": figure, "exponents": _exponents(summary),
         "parameters": _parameter_rows(values, study),
         "first_values": [{"symbol": SYMBOLS.get(k, k), "value": v} for k, v in result.first_values.items()],

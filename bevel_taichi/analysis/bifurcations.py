@@ -34,8 +34,8 @@ continuation branch start from a's final state, so the refined point follows
 the same branch. A jump bracket keeps the amplitude step: its new ends are
 the last point on the left end's attractor and the first on the right
 end's (an end's class, amplitude nearer that end's), the points between
-(another class, or unresolved) kept in ``inside`` as its evidence
-(:func:`evidence`); it stops, unrefined, once a round finds no point on
+(another class, or unresolved) kept in ``inside``; its evidence
+(:func:`evidence`) is the amplitude step, from and to, and what lay inside; it stops, unrefined, once a round finds no point on
 either attractor, and only a grid bracket with nothing but unresolved points
 inside is ``stalled``. A jump that turns out continuous (the amplitude step
 falls below half the threshold) is dropped. Pure numpy: the caller's
@@ -263,24 +263,65 @@ def _stopped(br: Bracket, at_grid: bool) -> Bracket:
     return replace(br, stalled=at_grid and all(p.motion == "UN" for p in br.inside))
 
 
+def amplitude_step(br: Bracket) -> str:
+    """The sentence of a jump's amplitude step: peak-to-peak x_n from the
+    left end to the right one (sweep order) with their ratio, the bracket,
+    and the classes on both sides, e.g. ``amplitude step: peak-to-peak x_n
+    0.157 -> 0.902 (x5.7) across [0.647266, 0.647344], both sides P1``. A
+    jump that stays in its class changes no label: the step is what it is."""
+    lo, hi = sorted((br.a.omega, br.b.omega))
+    a, b = br.a.amplitude, br.b.amplitude
+    ratio = f" (x{b / a:.2g})" if a > 0 and np.isfinite(b / a) else ""
+    sides = f"both sides {br.a.motion}" if br.a.motion == br.b.motion else f"{br.a.motion} -> {br.b.motion}"
+    # decimals enough to tell the bracket's ends apart (one below its width)
+    digits = int(np.clip(np.ceil(-np.log10(hi - lo)) + 1, 3, 12)) if hi > lo else 6
+    return (f"amplitude step: peak-to-peak x_n {a:.3g} -> {b:.3g}{ratio} across "
+            f"[{lo:.{digits}f}, {hi:.{digits}f}], {sides}")
+
+
 def evidence(br: Bracket) -> dict | None:
-    """The refinement's evidence of a jump with points inside its final
-    bracket (None for any other bracket): the bracket's ends
-    (``bracket_lo``, ``bracket_hi``: the last point on the left attractor
-    and the first on the right one, in omega order), the omegas of the
-    unresolved points between them (``unresolved_inside``) and the others,
-    of another class (``inside``: [omega, class] pairs)."""
-    if br.criterion != "jump" or not br.inside:
+    """The evidence of a jump (None for any other bracket): the amplitude
+    step, its ends' peak-to-peak x_n (``amplitude_from``, ``amplitude_to``)
+    and the bracket's ends (``bracket_lo``, ``bracket_hi``: the last point on
+    the left attractor and the first on the right one, in omega order), and
+    what the refinement found between them: the omegas of unresolved points
+    (``unresolved_inside``) and the others, of another class (``inside``:
+    [omega, class] pairs). ``reading`` says it in words
+    (:func:`amplitude_step`, then what lay inside)."""
+    if br.criterion != "jump":
         return None
     lo, hi = sorted((br.a.omega, br.b.omega))
     unresolved = [float(p.omega) for p in br.inside if p.motion == "UN"]
     other = [[float(p.omega), p.motion] for p in br.inside if p.motion != "UN"]
     words = [f"{len(other)} point(s) of another class ({', '.join(sorted({m for _, m in other}))})"] if other else []
     words += [f"{len(unresolved)} unresolved point(s)"] if unresolved else []
-    return {"reading": f"amplitude step between the last point on the left attractor and the first on "
-                       f"the right one, {' and '.join(words)} between them",
-            "smooth": None, "bracket_lo": float(lo), "bracket_hi": float(hi),
+    reading = amplitude_step(br)
+    if words:
+        reading += (f"; between the last point on the left attractor and the first on the right one: "
+                    f"{' and '.join(words)}")
+    return {"reading": reading, "smooth": None, "bracket_lo": float(lo), "bracket_hi": float(hi),
+            "amplitude_from": float(br.a.amplitude), "amplitude_to": float(br.b.amplitude),
             "unresolved_inside": unresolved, "inside": other}
+
+
+#: The reading of a located point whose evidence is its change of class alone.
+LABEL_CHANGE = "label change"
+
+
+def join_readings(*readings: str | None) -> str:
+    """Evidence readings joined into one, each sentence once: the parts
+    (split at "; ") in order, repeats dropped, and :data:`LABEL_CHANGE`
+    dropped beside any other sentence (it only says that nothing more is
+    known). "" when there is nothing."""
+    parts: list[str] = []
+    for reading in readings:
+        for part in (reading or "").split("; "):
+            part = part.strip()
+            if part and part not in parts:
+                parts.append(part)
+    if len(parts) > 1 and LABEL_CHANGE in parts:
+        parts.remove(LABEL_CHANGE)
+    return "; ".join(parts)
 
 
 def as_record(br: Bracket, line_values: dict) -> dict:

@@ -186,15 +186,15 @@ def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[
 
 
 def _keep_jump_evidence(brackets: list[bif.Bracket], records: list[dict]) -> None:
-    """Put back the refinement's evidence of jumps (:func:`bif.evidence`:
-    their bracket and the points inside it) into records whose evidence the
-    multipliers replaced, their reading first (in place)."""
+    """Put the evidence of jumps (:func:`bif.evidence`: the amplitude step,
+    its bracket and the points inside it) back into records whose evidence
+    the multipliers replaced, their reading first, each sentence once
+    (:func:`bif.join_readings`; in place)."""
     for br, rec in zip(brackets, records):
         found = bif.evidence(br)
-        if found is not None and rec.get("evidence") is not found:
+        if found is not None:
             typed = rec.get("evidence") or {}
-            rec["evidence"] = {**found, **typed, "reading": f"{typed.get('reading', 'label change')}; "
-                                                            f"{found['reading']}"}
+            rec["evidence"] = {**found, **typed, "reading": bif.join_readings(typed.get("reading"), found["reading"])}
 
 
 def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict, list[bif.Point]]],

@@ -165,10 +165,9 @@ def type_folds(records: list[dict], loop_entries: list[dict], line_key: dict) ->
                 continue
             span = [loop["omega_lo"], loop["omega_hi"]]
             said = f"an end of the hysteresis loop [{span[0]:.6g}, {span[1]:.6g}] of the two sweeps"
-            evidence = rec.setdefault("evidence", {"reading": "label change", "smooth": None})
+            evidence = rec.setdefault("evidence", {"reading": bif.LABEL_CHANGE, "smooth": None})
             evidence["hysteresis"] = span
-            evidence["reading"] = said if rec["kind"] == "jump" and "multipliers_before" not in evidence \
-                else f"{evidence['reading']}; {said}"
+            evidence["reading"] = bif.join_readings(evidence.get("reading"), said)
             rec["kind"] = "fold"
             break
 

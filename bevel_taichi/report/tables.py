@@ -13,6 +13,7 @@ import numpy as np
 
 from .. import store
 from .._version import __version__
+from ..analysis.bifurcations import LABEL_CHANGE, join_readings
 from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
 from . import figures
 from .environment import axis_text, num, pct, rate, seconds
@@ -102,11 +103,25 @@ def axis_effects(ds, x: str, others: list[str], f_g) -> list[dict]:
     return effects
 
 
+def evidence_text(evidence: dict | None) -> str:
+    """The evidence column of a located point: its reading with each
+    sentence once (:func:`~bevel_taichi.analysis.bifurcations.join_readings`,
+    so results that repeated one read right too), then whether the
+    multipliers show it smooth; "label change" without evidence."""
+    if not isinstance(evidence, dict):
+        return LABEL_CHANGE
+    text = join_readings(evidence.get("reading")) or LABEL_CHANGE
+    smooth = evidence.get("smooth")
+    return text if smooth is None else f"{text} ({'smooth' if smooth else 'non-smooth'})"
+
+
 def by_line(marks: list[dict], others: list[str]) -> list[dict]:
-    """Located bifurcations grouped by line (other-axis values), in summary order."""
+    """Located bifurcations grouped by line (other-axis values), in summary
+    order, each row with its ``evidence_text``."""
     groups: dict[str, list[dict]] = {}
     for m in marks:
         row = {**dict.fromkeys(_MARK_KEYS), **m}
+        row["evidence_text"] = evidence_text(row["evidence"])
         groups.setdefault(values_label({a: m[a] for a in others if a in m}), []).append(row)
     return [{"line": line, "rows": rows} for line, rows in groups.items()]
 

@@ -7,6 +7,8 @@ unresolved points inside goes to the unresolved transitions, with a reason."""
 
 from __future__ import annotations
 
+import re
+
 import pytest
 
 from bevel_taichi.analysis import bifurcations as bif
@@ -73,7 +75,10 @@ def test_a_jump_onto_an_unresolved_attractor_is_located_to_tolerance():
     assert found.kind == "jump"
     (br,) = refined(point)
     assert br.refined and (br.a.motion, br.b.motion) == ("P1", "UN")
-    assert br.a.omega <= JUMP < br.b.omega and br.width < 1e-5 and bif.evidence(br) is None
+    assert br.a.omega <= JUMP < br.b.omega and br.width < 1e-5
+    ev = bif.evidence(br)   # the step onto the unresolved attractor, named as such
+    assert ev["reading"].startswith("amplitude step: peak-to-peak x_n 0.1 -> 0.4 (x4) across [")
+    assert ev["reading"].endswith("], P1 -> UN") and (ev["amplitude_from"], ev["amplitude_to"]) == (SMALL, LARGE)
     # without an amplitude step a P1 -> UN neighbour pair is no bracket: UN is no class
     flat = [bif.Point(1.2, "P1", 2.0, SMALL, 1.0), bif.Point(1.3, "UN", 2.0, SMALL + 0.05, 1.0)]
     assert bif.detect("l", flat, jump_threshold=0.1) == []
@@ -91,8 +96,18 @@ def test_a_grid_step_with_only_unresolved_points_inside_is_set_aside_with_its_re
     assert len(rec["evidence"]["unresolved_inside"]) == points
 
 
-def test_a_plain_jump_has_no_evidence_and_locates_as_before():
+def test_a_plain_jump_reads_as_its_amplitude_step_and_locates_as_before():
+    """A jump with nothing inside its bracket, both sides P1: no label
+    changes, so its evidence is the step itself, from and to with the ratio,
+    across a bracket printed finely enough to tell its ends apart."""
     (br,) = refined(line("P1", 0.0))
-    assert br.refined and br.inside == () and bif.evidence(br) is None
-    assert "evidence" not in bif.as_record(br, {})
+    assert br.refined and br.inside == ()
     assert br.a.omega <= JUMP < br.b.omega and br.width < 1e-5
+    ev = bif.as_record(br, {})["evidence"]
+    lo, hi = re.search(r"across \[([\d.]+), ([\d.]+)\]", ev["reading"]).groups()
+    assert float(lo) <= JUMP < float(hi) and lo != hi
+    assert abs(float(lo) - br.a.omega) < br.width and abs(float(hi) - br.b.omega) < br.width
+    assert ev["reading"] == f"amplitude step: peak-to-peak x_n 0.1 -> 0.4 (x4) across [{lo}, {hi}], both sides P1"
+    assert (ev["amplitude_from"], ev["amplitude_to"]) == (SMALL, LARGE) and ev["smooth"] is None
+    assert (ev["bracket_lo"], ev["bracket_hi"]) == (br.a.omega, br.b.omega)
+    assert ev["inside"] == [] and ev["unresolved_inside"] == []

@@ -35,8 +35,9 @@ the same branch. A jump bracket keeps the amplitude step: its new ends are
 the last point on the left end's attractor and the first on the right
 end's (an end's class, amplitude nearer that end's), the points between
 (another class, or unresolved) kept in ``inside``; its evidence
-(:func:`evidence`) is the amplitude step, from and to, and what lay inside; it stops, unrefined, once a round finds no point on
-either attractor, and only a grid bracket with nothing but unresolved points
+(:func:`evidence`) is the amplitude step, from and to, and what lay
+inside; it stops, unrefined, once a round finds no point on either
+attractor, and only a grid bracket with nothing but unresolved points
 inside is ``stalled``. A jump that turns out continuous (the amplitude step
 falls below half the threshold) is dropped. Pure numpy: the caller's
 ``evaluate`` does the integrating.

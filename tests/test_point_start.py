@@ -230,13 +230,30 @@ def test_an_independent_study_has_no_sweep_state_to_read(tmp_path, capsys):
 
 
 def test_a_sweep_both_ways_starts_up_unless_told_down(tmp_path):
-    study = bt.load_study(loop_spec(direction="both"))
+    """Swept both ways, 0.62 is inside the loop: the up-sweep there is on the
+    small orbit, the down-sweep on the large one; each direction's point,
+    integrated or read from the run, is that sweep's grid point."""
+    spec = loop_spec(direction="both")
+    spec["sweep"].pop("xi_p")
+    path = write(tmp_path, "both", spec)
+    assert main(["run", str(path), "-o", str(tmp_path / "run"), "--quiet", "--no-report"]) == 0
+    ds = xr.open_zarr(tmp_path / "run" / "results.zarr").load()
+    study = bt.load_study(path)
     np.testing.assert_allclose(path_omegas(study, W, "down"), np.linspace(0.66, 0.625, 8))
     np.testing.assert_allclose(path_omegas(study, 0.6225, "up"), np.linspace(0.55, 0.62, 15))
-    down = analyze_point(study, W, {"xi_p": XI}, direction="down").summary["start"]
-    assert down["text"] == "the down-sweep's state after omega 0.625 (integrated path of 8 points)"
-    assert analyze_point(study, 0.56, {"xi_p": XI}).summary["start"]["text"] == (
-        "the up-sweep's state after omega 0.555 (integrated path of 2 points)")
+    texts = {"up": "the up-sweep's state after omega 0.615 (integrated path of 14 points)",
+             "down": "the down-sweep's state after omega 0.625 (integrated path of 8 points)"}
+    for direction, given in (("up", None), ("up", "up"), ("down", "down")):
+        at = ds.sel(direction=direction).sel(omega=W, method="nearest")
+        window = (float(at.x_n_min), float(at.x_n_max))
+        path_run = analyze_point(study, W, direction=given).summary
+        read = analyze_point(study, W, direction=given, results=tmp_path / "run").summary
+        assert path_run["start"]["text"] == texts[direction]
+        assert read["start"]["text"].startswith(f"results of {tmp_path / 'run'} at omega "
+                                                f"{0.615 if direction == 'up' else 0.625:g} (the {direction}-sweep's")
+        for s in (path_run, read):
+            assert (s["window_x_n_min"], s["window_x_n_max"]) == window
+        assert (window[1] - window[0] < 0.3) == (direction == "up")     # small orbit up, large down
 
 
 def test_an_omega_typed_for_a_grid_point_is_that_point():

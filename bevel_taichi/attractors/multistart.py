@@ -8,8 +8,20 @@ single-start run. This module adds per-start variables with a ``start``
 dimension, ``attractor`` (index per start, :mod:`.grouping`) and
 ``n_attractors`` per grid point, and to the summary ``attractors`` (grid
 points with more than one attractor), ``multistable`` (per omega line, the
-omega intervals where several attractors coexist), ``starts`` and
-``attractor_seconds`` (the time this analysis took).
+omega intervals where several attractors coexist, and where several that
+are not rare do), ``starts`` and ``attractor_seconds`` (the time this
+analysis took, the further integration of :func:`group_points` included).
+
+The starts are grouped in two passes (:func:`group_points`): the first
+links starts whose windows lie on each other's set (:mod:`.grouping`), the
+second merges groups that are one set (:mod:`.merging`: one settled orbit,
+a family of neutrally stable orbits, one chaotic set). The chaotic test
+needs longer clouds than the window: the first member of every candidate
+group is integrated further from its final state, whole windows of
+``record_periods`` until its cloud holds :data:`.merging.CLOUD_SAMPLES`
+samples (:func:`bevel_taichi.engine.extend_rows`,
+the extension the classification uses), all candidates of the run in one
+batch per window.
 
 A located point whose left end's attractor (start 0 there) is still one of
 the attractors the starts found at the grid point right of the bracket
@@ -32,7 +44,7 @@ from ..engine.runner import START_FIELDS
 from ..grid import Grid
 from ..layout import stat
 from ..measure import classification
-from . import grouping
+from . import grouping, merging
 
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
@@ -74,17 +86,73 @@ def per_start_arrays(study, params, run, variables) -> dict[str, np.ndarray]:
            "final_state": join(run.final_state, raw["final_state"])}
     if run.lle is not None:
         out["lle"] = join(run.lle, raw["lle"])
+        out["lle_se"] = join(variables["lle_se"], got["lle_se"])
     return out
 
 
-def attractor_table(starts: dict, p: int, attractor: np.ndarray, b: float) -> list[dict]:
+def _longer_clouds(study, params: np.ndarray, starts: dict, reps: list[tuple[int, int]]) -> dict:
+    """{(point, start): samples (n_vars, W K)}: each representative's
+    window followed by further ones, W windows of K samples in all, at
+    least :data:`.merging.CLOUD_SAMPLES` samples; NaN where one failed."""
+    if not reps:
+        return {}
+    from .. import engine
+
+    p, s = np.array(reps).T
+    rows, state = params[p], starts["final_state"][p, s].copy()
+    parts = [starts["poincare"][p, s]]
+    runner = engine.Runner(study)
+    windows = -(-merging.CLOUD_SAMPLES // starts["poincare"].shape[-1])
+    for _ in range(windows - 1):
+        ext = engine.extend_rows(study, rows, state, lyapunov=False, runner=runner)
+        parts.append(np.where((ext["status"] != 0)[:, None, None], np.nan, ext["poincare"]))
+        state = ext["final_state"]
+    clouds = np.concatenate(parts, axis=-1)
+    return {rep: clouds[i] for i, rep in enumerate(reps)}
+
+
+def group_points(study, params: np.ndarray, starts: dict, ok: np.ndarray) -> tuple[np.ndarray, list]:
+    """(attractor index per start (n, S), per point the list of its
+    attractors' {family, merged_from}): the two passes of the grouping
+    (module docs)."""
+    a = study.analysis
+    first = grouping.group_grid(starts["poincare"], ok, starts["x_n_min"], starts["x_n_max"],
+                                starts["period"], atol=a.period_atol, rtol=a.period_rtol)
+    lle, se = starts.get("lle"), starts.get("lle_se")
+    forcing = 2 * np.pi / params[:, _OMEGA]
+    is_neutral = (merging.neutral(lle, se, forcing[:, None]) if lle is not None
+                  else np.zeros(first.shape, dtype=bool))
+    merges, pairs = [], {}
+    for p in range(len(params)):
+        m, pairs[p] = merging.first_stage(
+            first[p], starts["poincare"][p], starts["period"][p], starts["motion"][p], starts["x_n_min"][p],
+            starts["x_n_max"][p], is_neutral[p], None if lle is None else lle[p], None if se is None else se[p],
+            atol=a.period_atol, rtol=a.period_rtol)
+        merges.append(m)
+    reps = [(p, s) for p, m in enumerate(merges) for s in merging.representatives(m, pairs[p])]
+    clouds = _longer_clouds(study, params, starts, reps)
+    for p, m in enumerate(merges):
+        if pairs[p]:
+            merging.last_stage(m, pairs[p], {s: c for (q, s), c in clouds.items() if q == p})
+    results = [m.result(starts["x_n_min"][p], starts["x_n_max"][p]) for p, m in enumerate(merges)]
+    attractor = np.stack([r[0] for r in results]) if results else first
+    return attractor, [r[1] for r in results]
+
+
+def attractor_table(starts: dict, p: int, attractor: np.ndarray, b: float, info: list | None = None) -> list[dict]:
     """The attractors of grid point ``p`` in canonical order: motion (the
     commonest class of its starts), fraction of the starts, lle (median),
-    x_n_min/x_n_max (over its starts) and impact class."""
+    x_n_min/x_n_max (over its starts), impact class, ``rare``
+    (:func:`.merging.is_rare`), and from the second pass's ``info``
+    (:func:`group_points`; without it, none merged): ``family``, ``spread``
+    (a family's, :func:`.merging.spread`; None otherwise) and
+    ``merged_from`` (first-pass groups it holds)."""
     S = attractor.shape[-1]
     table = []
     for k in range(int(attractor[p].max(initial=-1)) + 1):
         members = attractor[p] == k
+        extra = info[k] if info is not None else {"family": False, "merged_from": 1}
+        final = starts.get("final_state")
         counts = Counter(str(m) for m in starts["motion"][p][members])
         motion = sorted(counts.items(), key=lambda kv: (-kv[1], kv[0]))[0][0]
         lle = starts.get("lle")
@@ -93,7 +161,12 @@ def attractor_table(starts: dict, p: int, attractor: np.ndarray, b: float) -> li
         table.append({"motion": motion, "fraction": float(members.sum() / S),
                       "lle": None if lle_value is None or not np.isfinite(lle_value) else lle_value,
                       "x_n_min": x_min, "x_n_max": x_max,
-                      "impact": str(impact_regime(np.array([x_min]), np.array([b]))[0])})
+                      "impact": str(impact_regime(np.array([x_min]), np.array([b]))[0]),
+                      "rare": merging.is_rare(int(members.sum()), S), "family": bool(extra["family"]),
+                      "spread": merging.spread(np.nonzero(members)[0], starts["x_n_min"][p], starts["x_n_max"][p],
+                                               None if final is None else final[p], model.STATE_NAMES)
+                      if extra["family"] else None,
+                      "merged_from": int(extra["merged_from"])})
     return table
 
 
@@ -124,10 +197,10 @@ def measure_starts(study, grid: Grid, run, variables: dict, summary: dict) -> tu
     params = grid.parameters()
     starts = per_start_arrays(study, params, run, variables)
     ok = (starts["status"] == 0) & ~np.isin(starts["motion"], ("DIV", "FAIL"))
-    attractor = grouping.group_grid(starts["poincare"], ok, starts["x_n_min"], starts["x_n_max"],
-                                    starts["period"], atol=a.period_atol, rtol=a.period_rtol)
+    attractor, info = group_points(study, params, starts, ok)
     n_att = grouping.n_attractors(attractor)
-    tables = [attractor_table(starts, p, attractor, params[p, _B]) for p in range(len(params))]
+    tables = [attractor_table(starts, p, attractor, params[p, _B], info[p]) for p in range(len(params))]
+    n_common = np.array([sum(not t["rare"] for t in table) for table in tables], dtype=np.int64)
     store_vars = {"n_attractors": ((), n_att), "attractor": (("start",), attractor),
                   "start_offset": (None, start_offsets(study))}
     for name in ("motion", "lle", "x_n_min", "x_n_max", "impact"):
@@ -139,11 +212,13 @@ def measure_starts(study, grid: Grid, run, variables: dict, summary: dict) -> tu
     names = grid.line_keys
     listed = [{"omega": float(params[p, _OMEGA]),
                **{k: float(params[p, model.PARAM_INDEX[k]]) for k in grid.axes if k != "omega"},
-               "attractors": tables[p], "failed_fraction": float((attractor[p] < 0).mean())}
+               "attractors": tables[p], "n_rare": int(n_att[p] - n_common[p]),
+               "failed_fraction": float((attractor[p] < 0).mean())}
               for p in np.nonzero(n_att > 1)[0]]
     lines = grid.lines() if "omega" in grid.axes else []
     multistable = [{**{k: line.key[k] for k in names if k in line.key},
-                    "intervals": multistable_intervals(params[line.rows, _OMEGA], n_att[line.rows] > 1)}
+                    "intervals": multistable_intervals(params[line.rows, _OMEGA], n_att[line.rows] > 1),
+                    "intervals_common": multistable_intervals(params[line.rows, _OMEGA], n_common[line.rows] > 1)}
                    for line in lines]
     move_switches(summary, lines, params, starts, attractor, tables, a.jump_threshold)
     return store_vars, {"starts": int(a.starts), "attractors": listed, "multistable": multistable,

@@ -1,15 +1,17 @@
 """Multi-start runs of the bevel-gear model (analysis.starts > 1): start 0
 keeps every single-start result bit for bit, the per-start variables and
 the summary's attractors and multistable intervals, the coexistence of a
-periodic and a chaotic attractor at the baseline's omega = 0.1, and that a
-change between coexisting attractors is never listed as a bifurcation."""
+periodic and a chaotic attractor at the baseline's omega = 0.1, that a
+change between coexisting attractors is never listed as a bifurcation, and
+that the count at the calibrated baseline's multistable points is the same
+for two seeds."""
 
 from __future__ import annotations
 
 
 import numpy as np
 import pytest
-from earlier_model import earlier_study
+from earlier_model import ROOT, earlier_study
 
 import bevel_taichi as bt
 from bevel_taichi.attractors import multistart
@@ -147,3 +149,28 @@ def test_multistable_intervals():
     w = np.array([0.3, 0.1, 0.2, 0.4, 0.5])
     several = np.array([True, False, True, False, True])
     assert multistart.multistable_intervals(w, several) == [[0.2, 0.3], [0.5, 0.5]]
+
+
+def multistable_spec(omegas, seed: int) -> dict:
+    import yaml
+
+    spec = yaml.safe_load((ROOT / "studies" / "multistable.yaml").read_text())
+    spec["sweep"] = {"omega": [float(w) for w in omegas]}
+    spec["analysis"]["start_seed"] = seed
+    return spec
+
+
+def test_the_count_at_multistable_points_does_not_depend_on_the_seed():
+    """studies/multistable.yaml's grid values at 0.575 (two P1 orbits) and
+    1.325 and 1.4 (one chaotic set, which a single pass splits in two at
+    seed 0): two seeds find the same attractors, none rare."""
+    omegas = np.linspace(0.1, 2.5, 97)[[19, 49, 52]]
+    counts, motions = [], []
+    for seed in (0, 1):
+        ds = bt.run_study(bt.load_study(multistable_spec(omegas, seed)))
+        counts.append(ds.n_attractors.values.tolist())
+        at = {round(p["omega"], 4): p["attractors"] for p in ds.attrs["summary"]["attractors"]}
+        assert not any(a["rare"] for table in at.values() for a in table)
+        motions.append([[a["motion"] for a in at.get(round(w, 4), [])] for w in omegas])
+    assert counts[0] == counts[1] == [2, 1, 1]
+    assert motions[0] == motions[1] and motions[0][0] == ["P1", "P1"]

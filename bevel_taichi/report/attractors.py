@@ -8,7 +8,10 @@ Dataset) or ``OUT/basins.zarr`` holds basins of the same spec:
 * every attractor's Poincaré samples against omega, coloured by attractor
   index (the data: :func:`overlay_points`), over start 0's diagram;
 * the basin plane, each cell coloured by its attractor, labelled with the
-  attractor's motion class and basin fraction.
+  attractor's motion class and basin fraction;
+* the table of multistable points, each attractor noted as a family (with
+  the spread of its members' x_n range), rare, or merged from several
+  first-pass groups (:mod:`bevel_taichi.attractors.merging`).
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import xarray as xr
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Patch
 
+from ..attractors.merging import RARE_FRACTION
 from ..model import SYMBOLS
 from . import figures
 
@@ -107,12 +111,17 @@ def basin(bds):
                   shading="nearest")
     ax.set_xlabel(figures.label(first))
     ax.set_ylabel(figures.label(second))
-    handles = [Patch(color=_colour(k), label=f"{a['motion']} ({100 * a['fraction']:.0f} %)")
+    handles = [Patch(color=_colour(k), label=f"{a['motion']} ({100 * a['fraction']:.0f} %{_tags(a)})")
                for k, a in enumerate(table)]
     if bds.attrs.get("failed_fraction", 0) > 0:
         handles.append(Patch(color=FAILED_COLOUR, label=f"failed ({100 * bds.attrs['failed_fraction']:.0f} %)"))
     ax.legend(handles=handles, loc="upper right", ncols=min(3, len(handles)))
     return fig
+
+
+def _tags(att: dict) -> str:
+    """", family", ", rare" where they apply (a legend's note)."""
+    return "".join(f", {tag}" for tag in ("family", "rare") if att.get(tag))
 
 
 def _basins_of(out: Path, spec_hash: str | None):
@@ -150,7 +159,8 @@ def section(out: Path, add, ds, summary: dict) -> dict | None:
     multi = "n_attractors" in ds and "omega" in ds["n_attractors"].dims
     if not multi and bds is None:
         return None
-    ctx = {"starts": summary.get("starts"), "figures": [], "points": [], "basins": None}
+    ctx = {"starts": summary.get("starts"), "figures": [], "points": [], "basins": None,
+           "rare_share": f"1 in {round(1 / RARE_FRACTION)}"}
     if multi:
         ctx.update(_multi_start(add, ds, summary))
     if bds is not None:

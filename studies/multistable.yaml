@@ -6,26 +6,28 @@
 # seed_baseline it is not an up-sweep (multi-start refuses continuation), so
 # start 0 follows no branch and may sit on another attractor than the sweep.
 # Shows (bevel-taichi run studies/multistable.yaml, 16 x 97 starts, none
-# failed) more than one attractor at 8 of the 97 points, all single-sided:
-# - 0.575-0.6, the jump region: the small P1 (x_n about 1.00-1.14) that the
-#   up-sweep follows to its jump at 0.6473 beside the large P1 (x_n about
-#   0.43-1.34); 7 of 16 starts on the large one at 0.575, 15 of 16 at 0.6,
-#   and start 0 on the small one at 0.575, on the large one from 0.6 on;
-# - 1.0-1.025, past the P1 -> P2 doubling: two P2 orbits, x_n about
-#   0.28-1.28 (15 of 16 starts at 1.0, 5 of 16 at 1.025) and a larger one
-#   reaching 0.05-0.09 and 1.39-1.42 (1 of 16, then 11 of 16);
-# - 1.325 and 1.5, in the chaotic band: two chaotic groups each (13 + 3 and
-#   12 + 4 starts), with nearly the same x_n range and lle (0.035/0.040,
-#   0.045/0.045), which the grouping keeps apart on 64 periods of samples.
-#   With 256 recorded periods the same starts split into 16 and 14 groups,
-#   all of the same x_n range: most likely one chaotic set that the grouping
-#   splits (docs/analysis.md, Limits), not two chaotic attractors;
-# - 1.55-1.575, the inverse doublings: a P4 (13 and 12 of 16 starts) beside
-#   three small non-periodic groups (1 start each: two CH, one P18) at 1.55
-#   and a P6 (4 of 16, start 0 among them) at 1.575.
-# Everywhere else, below 0.575 and from 1.6 up, one attractor. summary.json
-# `attractors` and `multistable`, the report's "Coexisting attractors"
-# section; README ("Coexisting attractors") has the run time.
+# failed) more than one attractor at 6 of the 97 points, all single-sided:
+# - 0.575-0.6, the jump region: the small P1 (x_n 0.998-1.136) that the
+#   up-sweep follows to its jump at 0.6473 beside the large P1 (x_n
+#   0.472-1.325); 7 of 16 starts on the large one at 0.575, 15 of 16 at 0.6
+#   (the small one rare there: 1 of 16), start 0 on the small one at 0.575,
+#   on the large one from 0.6 on;
+# - 1.0-1.025, past the P1 -> P2 doubling: two P2 orbits, x_n 0.296-1.280
+#   (15 of 16 at 1.0, 5 of 16 at 1.025) and a larger one, 0.054-1.389 at 1.0
+#   (1 of 16: rare) and 0.091-1.417 at 1.025 (11 of 16);
+# - 1.55-1.575, the inverse doublings: a P4 (13 of 16 at 1.55, 12 at 1.575)
+#   beside a chaotic set (2 of 16) and a rare P18 (1 of 16) at 1.55 and
+#   beside a P6 (4 of 16, start 0 among them) at 1.575.
+# The chaotic band (1.325-1.5) is one attractor at every point: the first
+# grouping pass splits it in two at 1.325, 1.35, 1.375, 1.4 and 1.475, and
+# the second pass's cloud test (docs/analysis.md) merges each pair.
+# Everywhere else one attractor. With start_seed: 1 (a copy of this file) the
+# same run finds 7 points: the same attractors, but the small P1 5 of 16 at
+# 0.6, a rare small P1 at 0.625 too, and no start on the chaotic set at 1.55
+# (its basin is about 9 % of the start box, 6 of 64 starts at seed 0).
+# summary.json `attractors` (with `rare`, `family`, `merged_from`) and
+# `multistable`, the report's "Coexisting attractors" section; README
+# ("Coexisting attractors") has the run time.
 # `bevel-taichi validate studies/multistable.yaml` prints its size and an estimate of its run time.
 name: multistable
 description: The article's omega sweep at xi_p = 0.08 from 16 starts per point (calibrated baseline).

@@ -5,6 +5,8 @@ attractors, and basins of attraction on a plane of initial states.
   offsets from the static state, ``analysis.start_box``);
 * :mod:`.grouping` -- pure numpy: which starts of a point share an
   attractor, canonical numbering;
+* :mod:`.merging` -- pure numpy: the second pass, groups that are one set
+  merged (one orbit, a neutral family, one chaotic set), rare basins named;
 * :mod:`.multistart` -- the analysis of a multi-start run (per-start
   variables, ``attractors`` and ``multistable`` in the summary, attractor
   switches seen by the starts);

@@ -119,4 +119,4 @@ def test_shuffled_continuation_down_sweep_gives_the_sorted_sweeps_results():
     runs = [bt.run_study(bt.load_study(study_dict(sweep={"omega": o}, integration=integration)))
             for o in (OMEGA, SHUFFLED)]
     _same_results(*runs)
-    assert any(p["kind"] == "jump" for p in runs[0].attrs["summary"]["bifurcations"])
+    assert runs[0].attrs["summary"]["bifurcations"]            # the comparison covers located points

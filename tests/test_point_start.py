@@ -188,10 +188,11 @@ def test_the_first_grid_point_starts_from_the_initial_state_as_the_sweep_does(lo
 
 
 def test_the_point_follows_the_line_of_its_other_axis_values(loop):
-    """Without --set the point is on xi_p's first value: that line's sweep."""
+    """Without --set the point is on xi_p's first value (axes resolve
+    ascending, so the smallest): that line's sweep."""
     folder, spec, _, ds, _ = loop
     s = analyze_point(bt.load_study(spec), W).summary
-    at = ds.sel(omega=W, xi_p=0.3, method="nearest")
+    at = ds.sel(omega=W, xi_p=min(0.3, XI), method="nearest")
     assert s["window_x_n_min"] == float(at.x_n_min) and s["window_x_n_max"] == float(at.x_n_max)
 
 

@@ -227,7 +227,8 @@ def test_replaced_results_without_a_report_leave_no_stale_report(capsys, tiny, t
     rc, _, err = run_cli(capsys, "run", edited, "-o", out, "--quiet", "--no-report")
     assert rc == 0, err
     assert not (out / "report.html").exists() and list((out / "figures").glob("*.png")) == []
-    assert store.owned(out) == {store.RESULTS, store.SUMMARY}
+    points = {p["data"] for p in json.loads((out / "summary.json").read_text())["points"]}
+    assert store.owned(out) == {store.RESULTS, store.SUMMARY} | points   # the new run's own points only
 
 
 def test_scheduler_without_dask_is_refused(capsys, tiny, tmp_path):

@@ -45,7 +45,7 @@ MARKS = [{"kind": "grazing", "omega": 0.6, "omega_lo": 0.599, "omega_hi": 0.601,
 def out(tmp_path_factory) -> Path:
     folder = tmp_path_factory.mktemp("diagram")
     bt.run_study(bt.load_study({"name": "diagram", "sweep": {"omega": OMEGA}, "integration": INTEGRATION,
-                                "record": ["x_n"]}), folder)
+                                "record": ["x_n"], "report": {"auto_points": False}}), folder)
     return folder
 
 

@@ -61,9 +61,10 @@ class Page(HTMLParser):
         return re.sub(r"\s+", " ", " ".join(self.text))
 
 
-def make_run(out: Path, sweep: dict, description: str = "", **integration) -> Path:
+def make_run(out: Path, sweep: dict, description: str = "", auto_points: bool = True, **integration) -> Path:
     spec = {"name": "tiny_report", "description": description, "model": {"xi_p": 0.08},
-            "sweep": sweep, "integration": {**INTEGRATION, **integration}, "record": ["x_n", "F"]}
+            "sweep": sweep, "integration": {**INTEGRATION, **integration}, "record": ["x_n", "F"],
+            "report": {"auto_points": auto_points}}
     bt.run_study(bt.load_study(spec), out)
     return out
 
@@ -137,8 +138,9 @@ def both(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def dense(tmp_path_factory) -> Path:
-    """omega x b (8 values): parameter maps."""
-    out = make_run(tmp_path_factory.mktemp("dense"), {"omega": OMEGA, "b": list(np.linspace(0.4, 1.6, 8))})
+    """omega x b (8 values): parameter maps, no representative points."""
+    out = make_run(tmp_path_factory.mktemp("dense"), {"omega": OMEGA, "b": list(np.linspace(0.4, 1.6, 8))},
+                   auto_points=False)
     enrich(out, with_points=False)
     render_report(out)
     return out

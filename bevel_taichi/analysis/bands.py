@@ -12,7 +12,9 @@ flicker. :func:`chaotic_bands` reports the region once instead:
    when only flicker separates them (no periodic window as in 3.), or when
    their separation (the omega distance from one seed's last point to the
    next seed's first) is below ``gap``; a ``DIV`` point between two seeds
-   keeps them apart;
+   keeps them apart, and so does a periodic window next to a seed of fewer
+   than ``min_seed`` chaotic points (one chaotic point that no neighbour
+   confirms does not turn a doubling cascade beside it into a window);
 3. inside a band, each run of one periodic label (P<n>) spanning at least
    ``min_window`` grid points (>= 2) is listed as a window
    {"omega_lo", "omega_hi", "motion"} (its first and last grid point);
@@ -59,7 +61,7 @@ def _windows(om: np.ndarray, lab: np.ndarray, i0: int, i1: int, min_window: int)
 
 
 def chaotic_bands(omegas, labels, *, min_window: int = 2, gap: float | None = None,
-                  members=MEMBERS) -> list[dict]:
+                  members=MEMBERS, min_seed: int = 1) -> list[dict]:
     """The chaotic bands of one line (module docs), in omega order.
 
     ``omegas``: the line's parameter values (any order, distinct);
@@ -86,9 +88,10 @@ def chaotic_bands(omegas, labels, *, min_window: int = 2, gap: float | None = No
     groups: list[list[int]] = []
     for a, b in seeds:
         if groups:
-            last = groups[-1][1]
+            first, last = groups[-1]
             window = bool(_windows(om, lab, last, a, min_window))
-            apart = (window and om[a] - om[last - 1] >= gap) or (lab[last:a] == "DIV").any()
+            weak = min((lab[first:last] == "CH").sum(), (lab[a:b] == "CH").sum()) < min_seed
+            apart = (window and (om[a] - om[last - 1] >= gap or weak)) or (lab[last:a] == "DIV").any()
             if not apart:
                 groups[-1][1] = b
                 continue

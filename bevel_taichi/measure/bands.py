@@ -41,7 +41,7 @@ def line_bands(key: Hashable, points: list[bif.Point]) -> tuple[list[dict], list
     ascending = omegas[-1] >= omegas[0]
     at = {float(p.omega): p for p in points}
     bands, edges = [], []
-    for band in chaotic_bands(omegas, motions):
+    for band in chaotic_bands(omegas, motions, min_seed=MIN_CHAOTIC):
         lo = band["bracket_start"][0] if band["bracket_start"] else band["omega_start"]
         hi = band["bracket_end"][1] if band["bracket_end"] else band["omega_end"]
         chaotic = sum(m == "CH" and band["omega_start"] <= w <= band["omega_end"]

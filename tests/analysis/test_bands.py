@@ -85,3 +85,16 @@ def test_bad_input():
         chaotic_bands([0.0, 1.0], ["CH", "CH"], min_window=1)
     with pytest.raises(ValueError, match="distinct"):
         chaotic_bands([0.0, 0.0], ["CH", "CH"])
+
+
+def test_one_chaotic_point_does_not_make_a_doubling_cascade_beside_it_a_window():
+    """A lone CH point (weak chaos, at 3 se) before a P2 -> P4 -> P8 cascade
+    that ends in chaos: with ``min_seed`` 2 the cascade stays outside the
+    band, with the default 1 the gap rule makes it a window of one band."""
+    labels = ["P2"] * 4 + ["UN", "CH"] + ["P2"] * 2 + ["P4"] * 6 + ["P8"] + ["CH"] * 8
+    omegas = 1.22 + 0.005 * np.arange(len(labels))
+    merged = chaotic_bands(omegas, labels, gap=0.12)
+    assert len(merged) == 1 and [w["motion"] for w in merged[0]["windows"]] == ["P2", "P4"]
+    apart = chaotic_bands(omegas, labels, gap=0.12, min_seed=2)
+    assert len(apart) == 2 and apart[1]["omega_start"] == pytest.approx(omegas[15])
+    assert apart[1]["windows"] == [] and apart[0]["omega_start"] == apart[0]["omega_end"] == omegas[5]

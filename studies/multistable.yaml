@@ -16,15 +16,20 @@
 #   (15 of 16 at 1.0, 5 of 16 at 1.025) and a larger one, 0.054-1.389 at 1.0
 #   (1 of 16: rare) and 0.091-1.417 at 1.025 (11 of 16);
 # - 1.55-1.575, the inverse doublings: a P4 (13 of 16 at 1.55, 12 at 1.575)
-#   beside a chaotic set (2 of 16) and a rare P18 (1 of 16) at 1.55 and
+#   beside a chaotic set (2 of 16: rare) and a rare P18 (1 of 16) at 1.55 and
 #   beside a P6 (4 of 16, start 0 among them) at 1.575.
+# An attractor is rare when 16 new starts would miss a basin of its size
+# with a probability above 5 % (one or two of 16 starts); 3 of the 6 points
+# have more than one attractor that is not rare (0.575, 1.025, 1.575).
 # The chaotic band (1.325-1.5) is one attractor at every point: the first
 # grouping pass splits it in two at 1.325, 1.35, 1.375, 1.4 and 1.475, and
 # the second pass's cloud test (docs/analysis.md) merges each pair.
 # Everywhere else one attractor. With start_seed: 1 (a copy of this file) the
 # same run finds 7 points: the same attractors, but the small P1 5 of 16 at
-# 0.6, a rare small P1 at 0.625 too, and no start on the chaotic set at 1.55
-# (its basin is about 9 % of the start box, 6 of 64 starts at seed 0).
+# 0.6 (not rare), a rare small P1 at 0.625 too, and no start on the chaotic
+# set at 1.55 (its basin is about 9 % of the start box, 6 of 64 starts at
+# seed 0): the two seeds' counts differ only by attractors one of them names
+# rare, except at 0.6, where seed 0's one start on the small P1 is rare.
 # summary.json `attractors` (with `rare`, `family`, `merged_from`) and
 # `multistable`, the report's "Coexisting attractors" section; README
 # ("Coexisting attractors") has the run time.

@@ -35,11 +35,14 @@ undone here:
   clouds are as close to each other, in the distribution of their samples,
   as each cloud is to itself (:func:`same_cloud`).
 
-An attractor holding at most :data:`RARE_FRACTION` of its point's starts is
-``rare`` (:func:`is_rare`): with 16 starts, a basin of fraction f is missed
-by the other 15 with probability (1 - f)^15, so a one-start basin is found
-by one seed and missed by the next about as often as not, and the count of
-attractors that are not rare is what two seeds should agree on.
+An attractor is ``rare`` (:func:`is_rare`) when another draw of as many
+starts would miss a basin of its observed size with a probability above
+:data:`MISS_PROBABILITY` (5 %): m of S starts estimate the fraction m / S,
+and S starts all miss it with probability (1 - m / S)^S. With 16 starts
+that is 36 % for one start and 12 % for two (rare), 3.6 % for three (not);
+with 64 starts, one or two are rare. So a basin one seed finds and another
+misses is, as a rule, named rare by the seed that finds it, and the count
+of attractors that are not rare is what two seeds should agree on.
 """
 
 from __future__ import annotations
@@ -71,8 +74,8 @@ CLOUD_FACTOR = 1.25
 CLOUD_SAMPLES = 1024
 #: Two-sample Kolmogorov-Smirnov 5 % critical value, times sqrt(2 / k) for two samples of k.
 KS_CRITICAL = 1.36
-#: Share of a point's starts at or below which an attractor is rare (1 of 16).
-RARE_FRACTION = 1.0 / 16.0
+#: Probability above which another draw of as many starts misses a basin: rare.
+MISS_PROBABILITY = 0.05
 
 
 def orbit_points(x: np.ndarray, period: int) -> np.ndarray:
@@ -157,9 +160,10 @@ def same_cloud(a: np.ndarray, b: np.ndarray) -> tuple[bool, float]:
 
 
 def is_rare(members: int, starts: int) -> bool:
-    """Whether an attractor of ``members`` of ``starts`` starts is rare
-    (at most :data:`RARE_FRACTION` of them; module docs)."""
-    return members * (1.0 / RARE_FRACTION) <= starts
+    """Whether an attractor of ``members`` of ``starts`` starts is rare:
+    ``starts`` new starts would all miss a basin of fraction members /
+    starts with probability above :data:`MISS_PROBABILITY` (module docs)."""
+    return (1.0 - members / starts) ** starts > MISS_PROBABILITY
 
 
 class Merge:

@@ -24,7 +24,7 @@ import xarray as xr
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.patches import Patch
 
-from ..attractors.merging import RARE_FRACTION
+from ..attractors.merging import MISS_PROBABILITY
 from ..model import SYMBOLS
 from . import figures
 
@@ -160,7 +160,7 @@ def section(out: Path, add, ds, summary: dict) -> dict | None:
     if not multi and bds is None:
         return None
     ctx = {"starts": summary.get("starts"), "figures": [], "points": [], "basins": None,
-           "rare_share": f"1 in {round(1 / RARE_FRACTION)}"}
+           "miss_percent": f"{100 * MISS_PROBABILITY:g} %"}
     if multi:
         ctx.update(_multi_start(add, ds, summary))
     if bds is not None:

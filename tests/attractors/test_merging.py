@@ -130,5 +130,7 @@ def test_a_dead_zones_continuum_of_orbits_is_one_family_with_its_spread():
 
 
 def test_rare_is_at_most_one_start_in_sixteen():
-    assert merging.is_rare(1, 16) and merging.is_rare(4, 64)
-    assert not merging.is_rare(2, 16) and not merging.is_rare(1, 8) and not merging.is_rare(5, 64)
+    # (1 - m/S)^S: 16 starts miss a 1/16 basin 36 % of the time, a 2/16 one 12 %, a 3/16 one 3.6 %
+    assert merging.is_rare(1, 16) and merging.is_rare(2, 16) and not merging.is_rare(3, 16)
+    assert merging.is_rare(2, 64) and not merging.is_rare(3, 64) and merging.is_rare(2, 8)
+    assert not merging.is_rare(16, 16) and not merging.is_rare(4, 8)

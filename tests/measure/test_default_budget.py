@@ -9,6 +9,8 @@ import numpy as np
 import pytest
 from conftest import run
 
+import bevel_taichi as bt
+
 from bevel_taichi.measure.classification import HOPELESS_AFTER, exponent_hopeless
 
 #: The calibrated baseline (studies/seed_baseline.yaml) with the default
@@ -52,3 +54,19 @@ def test_a_fine_grid_with_default_settings_is_decided_and_its_doublings_located(
     assert first["refined"] and first["to"] == "P2" and first["omega"] == pytest.approx(0.8842, abs=1e-3)
     last = [r for r in s["bifurcations"] if r["kind"] == "inverse_period_doubling" and r["to"] == "P1"][-1]
     assert last["refined"] and last["from"] == "P2" and last["omega"] == pytest.approx(1.7216, abs=5e-3)
+
+
+@pytest.mark.slow
+def test_the_independent_points_flip_is_the_flip_of_their_own_orbit():
+    """The fine grid's P1 -> P2 at 0.8842 is the period doubling of the P1
+    orbit that starts from the static state settle on: continued by
+    shooting from that orbit at 0.86, it flips (a multiplier through -1) at
+    0.88434, within the sweep's refined bracket tolerance."""
+    from bevel_taichi.continuation.run import continue_study
+
+    study = bt.load_study({"name": "fine_flip", **CALIBRATED, "sweep": {"omega": [0.86, 0.895]},
+                           "continuation": {"range": [0.86, 0.895], "transient_periods": 400, "probes": 2,
+                                            "ds": 0.005, "ds_max": 0.01, "max_period": 1}})
+    found = continue_study(study, report=False)
+    flips = [p["omega"] for p in found["special_points"] if p["kind"] == "period_doubling" and p["period"] == 1]
+    assert flips and min(abs(w - 0.8842) for w in flips) < 5e-4

@@ -10,7 +10,6 @@ import pytest
 from conftest import run
 
 import bevel_taichi as bt
-
 from bevel_taichi.measure.classification import HOPELESS_AFTER, exponent_hopeless
 
 #: The calibrated baseline (studies/seed_baseline.yaml) with the default

@@ -204,7 +204,50 @@ def test_present_claims_a_located_point_of_a_kind_inside_the_interval():
     assert score([target], recs[1:], [], missing_penalty=2.4)[0] == 1.0
 
 
+def test_shift_claims_compare_a_point_with_the_same_point_on_the_reference_line():
+    unaffected = _target(kind="shift", event=["jump", "fold"], omega_lo=0.3, omega_hi=0.9, shift=[-0.01, 0.01],
+                         xi_p=0.1, reference={"xi_p": 0.08})
+    earlier = _target(kind="shift", event="inverse_period_doubling", to="P1", last=True, omega_lo=1.0,
+                      omega_hi=2.5, shift=[-2.4, 0.0], xi_p=0.1, reference={"xi_p": 0.08})
+    recs = [_rec("jump", 0.647, xi_p=0.08), _rec("fold", 0.655, xi_p=0.1),
+            _rec("inverse_period_doubling", 1.70, to="P1", xi_p=0.08),
+            _rec("inverse_period_doubling", 1.72, to="P1", xi_p=0.08),
+            _rec("inverse_period_doubling", 1.69, to="P1", xi_p=0.1),
+            _rec("inverse_period_doubling", 1.75, to="P2", xi_p=0.1)]
+    total, details = score([unaffected, earlier], recs, [], missing_penalty=2.4)
+    assert details[0]["measured"]["shift"] == pytest.approx(0.008) and details[0]["distance"] == 0.0
+    assert details[1]["measured"] == pytest.approx({"omega": 1.69, "reference_omega": 1.72, "shift": -0.03})
+    assert total == 0.0
+    moved = [_rec("jump", 0.647, xi_p=0.08), _rec("jump", 0.67, xi_p=0.1)]
+    assert score([unaffected], moved, [], missing_penalty=2.4)[0] == pytest.approx(0.013)
+    assert score([unaffected], moved[:1], [], missing_penalty=2.4)[0] == 1.0        # none on the line
+    later = [_rec("inverse_period_doubling", 1.70, to="P1", xi_p=0.08),
+             _rec("inverse_period_doubling", 1.73, to="P1", xi_p=0.1)]
+    assert score([earlier], later, [], missing_penalty=2.4)[0] == pytest.approx(0.03)
+
+
+def test_amplitude_claims_score_the_largest_drop_against_the_reference_line():
+    target = _target(kind="amplitude", omega_lo=0.1, omega_hi=1.0, reduction=0.3, xi_p=0.12,
+                     reference={"xi_p": 0.1})
+    amplitudes = {0.1: [(0.2, 1.0), (0.5, 2.0), (0.9, 1.0), (1.5, 9.0)],
+                  0.12: [(0.2, 0.9), (0.5, 1.2), (0.9, 1.1), (1.5, 0.1)]}
+    points = [{"omega": w, "motion": "P1", "impact": "no_impact", "amplitude": a, "xi_p": x}
+              for x, rows in amplitudes.items() for w, a in rows]
+    total, (detail,) = score([target], [], points, missing_penalty=2.4)
+    m = detail["measured"]
+    assert m["largest"] == pytest.approx(0.4) and m["at"] == 0.5          # 1.5 lies outside the interval
+    assert m["peak"] == 1.2 and m["reference_peak"] == 2.0 and m["peak_drop"] == pytest.approx(0.4)
+    assert total == pytest.approx(0.1)
+    assert score([target], [], points[:4], missing_penalty=2.4)[0] == 1.0   # no line to compare
+
+
 @pytest.mark.parametrize("target, key, message", [
+    ({"kind": "shift", "event": "jump", "omega_lo": 0.4, "omega_hi": 0.6, "shift": [0.01, -0.01],
+      "reference": {"omega": 0.5}}, "calibrate.targets.0.shift", "low <= high"),
+    ({"kind": "amplitude", "omega_lo": 0.4, "omega_hi": 0.6, "reference": {"xi_p": 0.1}},
+     "calibrate.targets.0", "needs 'reduction'"),
+    ({"kind": "present", "event": "jump", "omega_lo": 0.4, "omega_hi": 0.6, "reduction": 0.3},
+     "calibrate.targets.0.reduction", "belongs to"),
     ({"sequence": [{"kind": "grazing", "omega": 0.6}, {"kind": "jump", "omega": 0.5}]},
      "calibrate.targets.0.sequence.1.omega", "increasing omega"),
     ({"kind": "motion", "omega_lo": 0.4, "omega_hi": 0.6}, "calibrate.targets.0", "needs 'motion'"),

@@ -31,8 +31,8 @@ from .search import STATE
 from .search import search as run_search
 from .targets import CLAIM_PENALTY, ONSET_PENALTY, score, target_line, target_problems
 
-__all__ = ["CLAIM_PENALTY", "ONSET_PENALTY", "Population", "SCREENING", "STATE", "check_spec", "run", "score",
-           "table", "target_line"]
+__all__ = ["CLAIM_PENALTY", "ONSET_PENALTY", "Population", "SCREENING", "STATE", "check_spec", "run",
+           "run_points", "score", "score_run", "table", "target_line"]
 
 
 def _free_problems(study, spec) -> list[tuple[str, str]]:
@@ -69,6 +69,8 @@ def check_spec(study, spec) -> None:
     for i, t in enumerate(spec.targets):
         at = f"calibrate.targets.{i}"
         problems += [(f"{at}.{k}", why) for k in target_line(t) if (why := grid.line_key_problem(k))]
+        problems += [(f"{at}.reference.{k}", why) for k in (t.reference or {})
+                     if (why := grid.line_key_problem(k))]
         problems += target_problems(t, at, omega)
     if problems:
         raise SpecError(located(study.source, problems))
@@ -108,6 +110,31 @@ def run(study, spec, out: Path, *, screening: bool = False,
     }
 
 
+def run_points(ds) -> list[dict]:
+    """The grid points of a run's results (an xarray Dataset as in
+    results.zarr) as the targets read them: omega, motion, impact, amplitude
+    (peak-to-peak x_n over the recorded window) and the line keys (other
+    axes' values, and direction for a sweep both ways)."""
+    flat = ds[["motion", "impact", "x_n_min", "x_n_max"]].to_dataframe().reset_index()
+    keys = [d for d in ds["motion"].dims if d != "omega"]
+    out = []
+    for row in flat.itertuples(index=False):
+        r = row._asdict()
+        out.append({"omega": float(r["omega"]), "motion": str(r["motion"]), "impact": str(r["impact"]),
+                    "amplitude": float(r["x_n_max"] - r["x_n_min"]),
+                    **{k: (str(r[k]) if k == "direction" else float(r[k])) for k in keys}})
+    return out
+
+
+def score_run(targets, summary: Mapping, ds) -> tuple[float, list[dict]]:
+    """(score, per-target details) of a finished run: its summary.json
+    ``bifurcations`` and the grid points of its results, scored as a
+    calibration candidate would be (the missing penalty: the omega axis's
+    span)."""
+    omega = np.asarray(ds["omega"].values, dtype=float)
+    return score(targets, summary["bifurcations"], run_points(ds), missing_penalty=float(np.ptp(omega)))
+
+
 def _wanted_got(t: Mapping) -> list[tuple[str, str, str, str]]:
     """(kind, wanted, measured, distance) rows of one target's details."""
     m = t["measured"]
@@ -123,6 +150,13 @@ def _wanted_got(t: Mapping) -> list[tuple[str, str, str, str]]:
     if t["kind"] in ("motion", "impact"):
         return [(f"{t['kind']} {t.get('motion') or t.get('impact')}", span,
                  f"{m['fraction_off']:.0%} off, {m['breaks']} breaks", f"{t['distance']:.4g}")]
+    if t["kind"] == "shift":
+        got = "missing" if m["shift"] is None else \
+            f"{m['omega']:.5f} vs {m['reference_omega']:.5f} ({m['shift']:+.4f})"
+        return [(f"shift {t['event']}", f"{span} {t['shift']}", got, f"{t['distance']:.4g}")]
+    if t["kind"] == "amplitude":
+        got = "none" if m["largest"] is None else f"{m['largest']:.1%} at {m['at']:.4f}"
+        return [("amplitude drop", f"{span} {t['reduction']:.0%}", got, f"{t['distance']:.4g}")]
     if t["kind"] == "present":
         return [(f"present {t['event']}", span, ", ".join(f"{w:.4f}" for w in m["found"]) or "none",
                  f"{t['distance']:.4g}")]

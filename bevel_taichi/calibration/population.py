@@ -158,5 +158,6 @@ class Population:
         for s in range(len(values)):
             for line in self.lines:
                 out[s][1].extend({"omega": measured[s * n + i].omega, "motion": measured[s * n + i].motion,
-                                  "impact": measured[s * n + i].impact, **line.key} for i in line.rows)
+                                  "impact": measured[s * n + i].impact,
+                                  "amplitude": measured[s * n + i].amplitude, **line.key} for i in line.rows)
         return out

@@ -17,7 +17,16 @@ target costs ``weight`` times its distance (docs/calibration.md):
 * ``motion`` / ``impact``: the fraction of the interval's grid points not in
   the claimed class, plus ``CLAIM_PENALTY`` per located point inside that
   leaves or enters it (a change the grid steps over);
-* ``present``: 0 when a located point of kind ``event`` lies inside, else 1.
+* ``present``: 0 when a located point of kind ``event`` lies inside, else 1;
+* ``shift``: the first located point of kind ``event`` inside (the last
+  with ``last``; ``to`` narrows its sense) on the line and on the
+  ``reference`` line; 0 when the line's lies ``shift`` = [low, high] from
+  the reference's, else how far it falls outside; 1 when either is missing.
+  It scores claims of the form "unaffected" (within +-0.01) or "earlier";
+* ``amplitude``: the largest point-by-point drop of peak-to-peak x_n from the
+  ``reference`` line to the line, 1 - a/a_ref over the interval's grid
+  omegas, against ``reduction``: |largest - reduction|. It scores "a higher
+  damping reduces the amplitudes by up to 30 %".
 """
 
 from __future__ import annotations
@@ -71,9 +80,61 @@ def _inside(items, line, lo, hi):
     return [x for x in items if on_line(line, x) and lo <= x["omega"] <= hi]
 
 
+def reference_line(target) -> dict:
+    """The line a relative claim compares with: the target's line keys with
+    those of ``reference`` in their place."""
+    return {**target_line(target), **(target.reference or {})}
+
+
+def _event_kinds(target) -> tuple[str, ...]:
+    return (target.event,) if isinstance(target.event, str) else tuple(target.event)
+
+
+def _picked(target, records, line) -> float | None:
+    """omega of the first (``last``: the last) located point of the target's
+    event kind and sense inside its interval on ``line``, or None."""
+    found = sorted(float(r["omega"]) for r in _inside(records, line, target.omega_lo, target.omega_hi)
+                   if r["kind"] in _event_kinds(target) and (target.to is None or r.get("to") == target.to))
+    return (found[-1] if target.last else found[0]) if found else None
+
+
+def shift_distance(target, records) -> tuple[float, dict]:
+    """(distance, measured) of a ``shift`` claim: how far the line's point
+    falls outside [low, high] from the reference line's."""
+    here, there = _picked(target, records, target_line(target)), _picked(target, records, reference_line(target))
+    if here is None or there is None:
+        return 1.0, {"omega": here, "reference_omega": there, "shift": None}
+    d = here - there
+    low, high = target.shift
+    return max(0.0, low - d, d - high), {"omega": here, "reference_omega": there, "shift": d}
+
+
+def amplitude_distance(target, points) -> tuple[float, dict]:
+    """(distance, measured) of an ``amplitude`` claim: the largest
+    point-by-point drop of peak-to-peak x_n from the reference line to the
+    line, on the grid omegas both hold, against ``reduction``; also each
+    line's peak and the drop of the peak."""
+    lo, hi = target.omega_lo, target.omega_hi
+    ref = {round(p["omega"], 12): p["amplitude"] for p in _inside(points, reference_line(target), lo, hi)}
+    pairs = [(p["omega"], p["amplitude"], ref[round(p["omega"], 12)])
+             for p in _inside(points, target_line(target), lo, hi) if round(p["omega"], 12) in ref]
+    pairs = [(w, a, r) for w, a, r in pairs if np.isfinite(a) and np.isfinite(r) and r > 0]
+    if not pairs:
+        return 1.0, {"largest": None, "at": None, "peak": None, "reference_peak": None, "peak_drop": None}
+    drops = [1.0 - a / r for _, a, r in pairs]
+    k = int(np.argmax(drops))
+    peak, ref_peak = max(a for _, a, _ in pairs), max(r for _, _, r in pairs)
+    return abs(drops[k] - target.reduction), {"largest": drops[k], "at": pairs[k][0], "peak": peak,
+                                              "reference_peak": ref_peak, "peak_drop": 1.0 - peak / ref_peak}
+
+
 def claim_distance(target, records, points) -> tuple[float, dict]:
     """(distance, what was measured) of an interval claim."""
     line, lo, hi, form = target_line(target), target.omega_lo, target.omega_hi, target.form
+    if form == "shift":
+        return shift_distance(target, records)
+    if form == "amplitude":
+        return amplitude_distance(target, points)
     grid = _inside(points, line, lo, hi)
     inside = _inside(records, line, lo, hi)
     if form == "present":
@@ -119,6 +180,11 @@ def describe(target) -> dict:
              else {"omega_lo": target.omega_lo, "omega_hi": target.omega_hi})
     extra = {"motion": target.motion} if form == "motion" else {"impact": target.impact} if form == "impact" \
         else {"event": target.event} if form == "present" else {}
+    if form == "shift":
+        extra = {"event": target.event, "to": target.to, "last": target.last, "reference": target.reference,
+                 "shift": list(target.shift)}
+    if form == "amplitude":
+        extra = {"reference": target.reference, "reduction": target.reduction}
     return {"kind": "sequence" if form == "sequence" else target.kind, **where, **extra}
 
 
@@ -158,11 +224,16 @@ def target_problems(target, at: str, omega: np.ndarray | None) -> list[tuple[str
             out.append((at, f"{form} needs omega_lo < omega_hi (and no omega)"))
         elif omega is not None and not np.any((omega >= target.omega_lo) & (omega <= target.omega_hi)):
             out.append((at, f"no grid omega lies in [{target.omega_lo}, {target.omega_hi}]"))
-        needs = {"motion": "motion", "impact": "impact", "present": "event"}.get(form)
-        if needs and getattr(target, needs) is None:
-            out.append((at, f"a {form} claim needs '{needs}'"))
-    for name in ("motion", "impact", "event"):
-        if getattr(target, name) is not None and name != {"motion": "motion", "impact": "impact",
-                                                          "present": "event"}.get(form):
-            out.append((f"{at}.{name}", f"'{name}' belongs to a {name if name != 'event' else 'present'} claim"))
+        needs = {"motion": ("motion",), "impact": ("impact",), "present": ("event",),
+                 "shift": ("event", "reference", "shift"), "amplitude": ("reference", "reduction")}.get(form, ())
+        out += [(at, f"a {form} claim needs '{n}'") for n in needs if getattr(target, n) is None]
+        if form == "shift" and target.shift is not None and not target.shift[0] <= target.shift[1]:
+            out.append((f"{at}.shift", f"shift must be [low, high] with low <= high (got {target.shift})"))
+    owners = {"motion": ("motion",), "impact": ("impact",), "event": ("present", "shift"), "to": ("shift",),
+              "reference": ("shift", "amplitude"), "shift": ("shift",), "reduction": ("amplitude",)}
+    for name, forms in owners.items():
+        if getattr(target, name) is not None and form not in forms:
+            out.append((f"{at}.{name}", f"'{name}' belongs to a {' or '.join(forms)} claim"))
+    if target.last and form != "shift":
+        out.append((f"{at}.last", "'last' belongs to a shift claim (in a sequence, to an event)"))
     return out

@@ -270,7 +270,9 @@ class ExpectSpec(_Strict):
 #: sweep's bifurcation kinds (``fold`` is a jump typed by its multipliers).
 POINT_TARGET_KINDS = BIFURCATION_KINDS
 #: Interval claims of a calibration target (docs/calibration.md).
-CLAIM_KINDS = ("no_chaos", "motion", "impact", "present")
+CLAIM_KINDS = ("no_chaos", "motion", "impact", "present", "shift", "amplitude")
+#: Claims that compare the target's line with a ``reference`` line.
+RELATIVE_KINDS = ("shift", "amplitude")
 IMPACT_CLASSES = ("no_impact", "single_sided", "double_sided")
 
 PointKinds = Annotated[BifurcationKind | Annotated[list[BifurcationKind], Field(min_length=1)],
@@ -307,9 +309,15 @@ class CalibrationTarget(BaseModel):
     * an interval claim on [omega_lo, omega_hi]: ``no_chaos``; ``motion``
       (every point classified ``motion``, e.g. P1); ``impact`` (every point
       in impact class ``impact``); ``present`` (some located point of kind
-      ``event`` lies inside).
+      ``event`` lies inside); ``shift`` (the first point of kind ``event``
+      inside, or the last with ``last``, ``to`` narrowing its sense, lies
+      ``shift`` = [low, high] from the same point on the ``reference`` line);
+      ``amplitude`` (the largest point-by-point drop of peak-to-peak x_n from
+      the ``reference`` line to this one, as a fraction, near ``reduction``).
 
-    Extra keys name the line (other axes' values), as in ExpectedPoint."""
+    Extra keys name the line (other axes' values), as in ExpectedPoint;
+    ``reference`` names the line a relative claim compares with, in the same
+    form."""
 
     model_config = ConfigDict(extra="allow", frozen=True)
 
@@ -322,6 +330,11 @@ class CalibrationTarget(BaseModel):
     motion: Annotated[str, Field(pattern=r"^(P[1-9][0-9]*|QP|CH)$")] | None = None
     impact: Annotated[str, _member(IMPACT_CLASSES, "impact class")] | None = None
     event: PointKinds | None = None
+    to: Annotated[str, Field(min_length=1)] | None = None
+    last: bool = False
+    reference: dict[str, Float] | None = None
+    shift: Annotated[list[Float], Field(min_length=2, max_length=2)] | None = None
+    reduction: Annotated[Float, Field(ge=0, le=1)] | None = None
 
     @property
     def form(self) -> str:

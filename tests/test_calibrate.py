@@ -27,6 +27,8 @@ from bevel_taichi.commands.calibrate import calibrate
 from bevel_taichi.errors import InputError
 from bevel_taichi.spec import CalibrationTarget
 
+STUDIES_DIR = Path(__file__).resolve().parents[1] / "studies"
+
 SDOF = {
     "name": "sdof",
     "model": {"a1": 0.0, "a2": 0.0, "a3": 0.0, "eps": 0.0, "xi_p": 0.05, "f_g": 0.1, "e_m": 0.2},
@@ -241,6 +243,37 @@ def test_amplitude_claims_score_the_largest_drop_against_the_reference_line():
     assert score([target], [], points[:4], missing_penalty=2.4)[0] == 1.0   # no line to compare
 
 
+def test_a_finished_run_scores_its_switches_only_when_asked():
+    import xarray as xr
+    omega = np.array([0.5, 0.6, 0.7])
+    ds = xr.Dataset({"motion": ("omega", np.array(["P1"] * 3)), "impact": ("omega", np.array(["no_impact"] * 3)),
+                     "x_n_min": ("omega", np.zeros(3)), "x_n_max": ("omega", np.ones(3))}, coords={"omega": omega})
+    summary = {"bifurcations": [], "attractor_switches": [{"kind": "jump", "omega": 0.58, "from": "P1", "to": "P1"}]}
+    target = _target(kind="present", event=["jump", "fold"], omega_lo=0.5, omega_hi=0.7)
+    assert bt.calibration.score_run([target], summary, ds)[0] == 1.0
+    total, (detail,) = bt.calibration.score_run([target], summary, ds, switches=True)
+    assert total == 0.0 and detail["measured"] == {"found": [0.58]}
+    assert bt.calibration.run_points(ds)[1] == {"omega": 0.6, "motion": "P1", "impact": "no_impact",
+                                                "amplitude": 1.0}
+
+
+def test_switches_count_among_a_candidates_points_when_the_block_asks():
+    """Started independently from the static state, the calibrated baseline
+    lands on the large P1 orbit near 0.58: an attractor switch, which a
+    calibration with ``switches: true`` scores as the jump."""
+    import yaml
+    spec = yaml.safe_load((STUDIES_DIR / "seed_baseline.yaml").read_text())
+    spec.pop("calibrate")
+    spec["sweep"] = {"omega": {"start": 0.56, "stop": 0.60, "num": 5}}
+    spec["integration"].update(mode="independent", transient_periods=200, record_periods=32, steps_per_period=64)
+    spec["integration"].pop("direction")
+    study = bt.load_study(spec)
+    plain, counted = (Population(study, ["eps"], switches=flag).evaluate([[0.283774]])[0][0] for flag in (0, 1))
+    switches = [r for r in counted if r.get("switch")]
+    assert [r["kind"] for r in switches] == ["jump"] and 0.57 < switches[0]["omega"] < 0.6
+    assert not any(r.get("switch") for r in plain) and len(counted) == len(plain) + 1
+
+
 @pytest.mark.parametrize("target, key, message", [
     ({"kind": "shift", "event": "jump", "omega_lo": 0.4, "omega_hi": 0.6, "shift": [0.01, -0.01],
       "reference": {"omega": 0.5}}, "calibrate.targets.0.shift", "low <= high"),
@@ -367,7 +400,7 @@ def test_screening_seeds_the_search(tmp_path, capsys):
 
 # --- the shipped studies ---------------------------------------------------------------
 
-STUDIES = sorted((Path(__file__).resolve().parents[1] / "studies").glob("*.yaml"))
+STUDIES = sorted(STUDIES_DIR.glob("*.yaml"))
 
 
 @pytest.mark.parametrize("path", STUDIES, ids=lambda p: p.stem)

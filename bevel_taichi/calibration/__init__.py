@@ -126,13 +126,16 @@ def run_points(ds) -> list[dict]:
     return out
 
 
-def score_run(targets, summary: Mapping, ds) -> tuple[float, list[dict]]:
+def score_run(targets, summary: Mapping, ds, *, switches: bool = False) -> tuple[float, list[dict]]:
     """(score, per-target details) of a finished run: its summary.json
-    ``bifurcations`` and the grid points of its results, scored as a
-    calibration candidate would be (the missing penalty: the omega axis's
-    span)."""
+    ``bifurcations`` (with ``switches``, its ``attractor_switches`` too) and
+    the grid points of its results, scored as a calibration candidate would
+    be (the missing penalty: the omega axis's span)."""
     omega = np.asarray(ds["omega"].values, dtype=float)
-    return score(targets, summary["bifurcations"], run_points(ds), missing_penalty=float(np.ptp(omega)))
+    records = list(summary["bifurcations"])
+    if switches:
+        records += [{**r, "switch": True} for r in summary.get("attractor_switches", [])]
+    return score(targets, records, run_points(ds), missing_penalty=float(np.ptp(omega)))
 
 
 def _wanted_got(t: Mapping) -> list[tuple[str, str, str, str]]:

@@ -15,7 +15,9 @@ candidate's lines advancing together one omega step at a time (each point
 starting from its predecessor on the same line). It then locates all
 candidates' transitions with :func:`bevel_taichi.measure.locate_transitions`
 (each candidate a group of its own), so a candidate scores what a run of the
-study with its values would report.
+study with its values would report; with ``switches`` its attractor switches
+count among its located points (an independent sweep lands on a coexisting
+orbit at a switch, where an up-sweep would jump).
 """
 
 from __future__ import annotations
@@ -78,8 +80,8 @@ def cheap_study(study, settings, *, floquet: bool = False):
 class Population:
     """Scores candidates of the free parameters, a whole population per batch."""
 
-    def __init__(self, study, free: Sequence[str]):
-        self.study, self.free = study, list(free)
+    def __init__(self, study, free: Sequence[str], *, switches: bool = False):
+        self.study, self.free, self.switches = study, list(free), switches
         self.physical = [n for n in self.free if n in PHYSICAL_FIELDS and n not in model.PARAM_INDEX]
         self.direct = [n for n in self.free if n not in self.physical]
         grid = Grid.from_study(study)
@@ -148,11 +150,14 @@ class Population:
         lines = [((s, line.index), line.key, [measured[s * n + i] for i in line.rows])
                  for s in range(len(values)) for line in self.lines]
         base_row = lambda key: rows[key[0] * n + self.lines[key[1]].rows[0]]   # noqa: E731
-        located, _, _ = locate_transitions(self.study, self.measurement, lines, base_row,
-                                           group=lambda key: key[0])
+        located, _, aside = locate_transitions(self.study, self.measurement, lines, base_row,
+                                               group=lambda key: key[0])
         out = [([], []) for _ in values]
         for (s, _), record in located:
             out[s][0].append(record)
+        if self.switches:                  # an independent sweep's landing on a coexisting orbit counts
+            for (s, _), record in aside.get("attractor_switches", []):
+                out[s][0].append({**record, "switch": True})
         for s, (records, _) in enumerate(out):
             self._type_folds(measured[s * n:(s + 1) * n], records)
         for s in range(len(values)):

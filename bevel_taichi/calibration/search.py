@@ -102,7 +102,7 @@ class Scorer:
 
     def __init__(self, study, spec):
         self.spec, self.names = spec, list(spec.free)
-        self.population = Population(study, self.names)
+        self.population = Population(study, self.names, switches=spec.switches)
         omega = study.axes["omega"]
         self.penalty = float(omega.max() - omega.min())
 

@@ -379,6 +379,7 @@ class CalibrateSpec(_Strict):
     seed: Int = 0
     screen: ScreenSpec = Field(default_factory=ScreenSpec)
     search: CheapSettings | None = None      # the search's settings; null: the study's own
+    switches: bool = False                   # attractor switches count among the located points
 
 
 class ContinuationSpec(_Strict):

@@ -473,9 +473,14 @@ def wrap(text: str, width: int = 76) -> list[str]:
 def header_block(runs: Runs, name: str) -> list[str]:
     """The generated sentences of a study's comment header."""
     if name == "seed_baseline":
-        s = sequence(line_of(runs, "seed_baseline"))
-        text = (f"Measured (bevel-taichi run): impact-free P1 up to the grazing at {w4(_om(s.grazing))} "
-                f"(article 0.5089), a jump at {w4(_om(s.jump))} with the motion staying P1 (0.5673), P1 -> P2 at "
+        ln = line_of(runs, "seed_baseline")
+        s = sequence(ln)
+        below = ln.inside(0.1, 0.5089)
+        clean = int(np.sum((ln.motion[below] == "P1") & (ln.impact[below] == "no_impact")))
+        jump = "" if s.jump is None else f" ({s.jump['from']} -> {s.jump['to']})"
+        text = (f"Measured (bevel-taichi run): {clean} of the {int(below.sum())} points of [0.1, 0.5089] "
+                f"impact-free P1, the grazing at {w4(_om(s.grazing))} "
+                f"(article 0.5089), a jump at {w4(_om(s.jump))}{jump} (0.5673), P1 -> P2 at "
                 f"{w4(_om(s.doubling))} (0.8736), "
                 + " -> ".join(["P2"] + [r["to"] for r in s.cascade])
                 + f" into chaos at {w4(_om(s.onset))} (1.3), inverse doublings back to P1 at {w4(_om(s.back))} "

@@ -35,6 +35,7 @@ from .analysis import floquet
 from .analysis.lyapunov import kaplan_yorke
 from .files import write_atomic
 from .point import amplitude_spectrum, tag
+from .vocabulary import is_periodic, period_of
 from .windows import integrate_window
 
 #: Regimes chosen automatically, at most.
@@ -58,7 +59,7 @@ def regime_of(motion: str, impact: str) -> str:
     whether the teeth part, every other Pn, QP, CH."""
     if motion == "P1":
         return "P1, impact-free" if impact == "no_impact" else "P1, impacting"
-    if motion in ("QP", "CH") or (motion.startswith("P") and motion[1:].isdigit()):
+    if motion in ("QP", "CH") or is_periodic(motion):
         return motion
     return ""
 
@@ -68,7 +69,7 @@ def _rank(regime: str) -> tuple:
     period-doubled classes (P2, P4, ...), then the other periods."""
     if regime in PRIORITY:
         return (0, PRIORITY.index(regime))
-    n = int(regime[1:])
+    n = period_of(regime)
     return (1 if n & (n - 1) == 0 else 2, n)
 
 
@@ -107,7 +108,7 @@ def _shown(regime: str) -> tuple:
         return (0, regime != "P1, impact-free")
     if regime in ("QP", "CH"):
         return (2, regime == "CH")
-    return (1, int(regime[1:]))
+    return (1, period_of(regime))
 
 
 def requested(study, grid) -> list[dict]:

@@ -1,7 +1,7 @@
 """Analysis of sweep results (pure numpy, no taichi).
 
 The words it writes (labels P<n>, QP, CH, UN, DIV; the bifurcation kinds;
-the reasons of unresolved points) are defined once in ``glossary``.
+the reasons of unresolved points) are defined once in ``bevel_taichi.vocabulary``.
 
 ``periodicity``: motion classification from Poincaré samples (P1, P2, ...,
 QP, CH, DIV) by a tolerance-based period test and the largest Lyapunov

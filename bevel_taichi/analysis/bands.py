@@ -36,6 +36,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..vocabulary import is_periodic
+
 MEMBERS = ("CH", "UN")
 
 
@@ -53,7 +55,7 @@ def _windows(om: np.ndarray, lab: np.ndarray, i0: int, i1: int, min_window: int)
         j = i
         while j < i1 and lab[j] == lab[i]:
             j += 1
-        if lab[i].startswith("P") and lab[i][1:].isdigit() and j - i >= min_window:
+        if is_periodic(lab[i]) and j - i >= min_window:
             out.append({"omega_lo": float(om[i]), "omega_hi": float(om[j - 1]),
                         "motion": str(lab[i])})
         i = j

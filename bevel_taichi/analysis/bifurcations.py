@@ -50,13 +50,10 @@ from typing import Callable
 
 import numpy as np
 
-KINDS = ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
-         "chaos_onset", "chaos_exit", "period_change")
+from ..vocabulary import BRACKET_KINDS, CONTACT_KINDS, period_of
 
-
-def period_of(label: str) -> int:
-    """n of a "Pn" label, 0 otherwise."""
-    return int(label[1:]) if label.startswith("P") and label[1:].isdigit() else 0
+#: The kinds a grid bracket of labels, contact margins or amplitudes is named by.
+KINDS = BRACKET_KINDS
 
 
 def label_kind(a: str, b: str) -> str | None:
@@ -329,7 +326,7 @@ def join_readings(*readings: str | None) -> str:
 def as_record(br: Bracket, line_values: dict) -> dict:
     """The summary.json entry of a bracket: the point is the bracket's middle."""
     lo, hi = sorted((br.a.omega, br.b.omega))
-    by_impact = br.kind in ("grazing", "double_sided_onset")
+    by_impact = br.kind in CONTACT_KINDS
     rec = {"kind": br.kind, "omega": 0.5 * (lo + hi), "omega_lo": lo, "omega_hi": hi,
            "uncertainty": 0.5 * (hi - lo),
            "from": br.a.impact if by_impact else br.a.motion,

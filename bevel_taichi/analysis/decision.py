@@ -63,11 +63,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from .. import vocabulary
 from .periodicity import _as_points, diverged_mask
 from .resolution import MARGIN, resolve_period
 
-REASONS = ("drifting", "period_margin", "negative_nonperiodic", "exponent_uncertain",
-           "no_invariant_curve")
+REASONS = tuple(vocabulary.REASONS)
 CURVE_MIN_SAMPLES = 16
 CURVE_EMBED_DIM = 8
 #: Error bars in standard errors (a Gaussian error exceeds 3 se in 0.3 % of points).

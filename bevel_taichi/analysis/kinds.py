@@ -35,9 +35,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..vocabulary import MULTIPLIER_KINDS
 from .floquet import REAL_TOL
 
-KINDS = ("period_doubling", "fold", "neimark_sacker")
+#: The kinds the multipliers tell apart.
+KINDS = MULTIPLIER_KINDS
 #: Distance of the critical multiplier to its crossing point that counts as "at" it.
 TOL = 0.1
 

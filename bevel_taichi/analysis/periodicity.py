@@ -53,6 +53,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..vocabulary import is_periodic, period_of
+
 MOTION_ORDER = ("P", "QP", "CH", "DIV")  # label families in report order
 SAMPLE_EMBED_DIM = 5
 SAMPLE_HORIZON = 3
@@ -222,8 +224,8 @@ def classify(samples, lle, diverged, *, max_period: int = 32, rtol: float = 1e-3
 def motion_sort_key(label: str) -> tuple[int, int, str]:
     """Sort key for labels in report order: P1, P2, ..., QP, CH, DIV, others."""
     label = str(label)
-    if label.startswith("P") and label[1:].isdigit():
-        return (0, int(label[1:]), label)
+    if is_periodic(label):
+        return (0, period_of(label), label)
     if label in MOTION_ORDER:
         return (MOTION_ORDER.index(label), 0, label)
     return (len(MOTION_ORDER), 0, label)

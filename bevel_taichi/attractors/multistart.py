@@ -44,13 +44,13 @@ from ..engine.runner import START_FIELDS
 from ..grid import Grid
 from ..layout import stat
 from ..measure import classification
+from ..vocabulary import ATTRACTOR_KINDS
 from . import grouping, merging
 
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
 #: Located kinds that are changes of attractor (not of contact).
-_MOTION_KINDS = ("jump", "period_doubling", "inverse_period_doubling", "chaos_onset", "chaos_exit",
-                 "period_change", "fold", "neimark_sacker")
+_MOTION_KINDS = ATTRACTOR_KINDS
 
 
 def _extra_starts(study, params: np.ndarray, run) -> tuple[dict, dict, np.ndarray]:

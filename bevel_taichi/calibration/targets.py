@@ -27,13 +27,14 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 
 from ..regression import nearest, on_line
+from ..vocabulary import CONTACT_KINDS
 
 #: Cost per located point that breaks an interval claim (a chaos_onset inside
 #: a no_chaos interval, a change of motion or impact class inside a claim).
 CLAIM_PENALTY = 0.25
 ONSET_PENALTY = CLAIM_PENALTY
 
-_IMPACT_KINDS = ("grazing", "double_sided_onset")
+_IMPACT_KINDS = CONTACT_KINDS
 
 
 def target_line(target) -> dict:

@@ -41,13 +41,13 @@ import numpy as np
 from .. import model
 from ..analysis import bifurcations as bif
 from ..layout import stat
+from ..vocabulary import ATTRACTOR_KINDS
 
 #: Accuracies of the samples by which two periodic orbits' x_n ranges must
 #: differ to be different orbits (the period test's margin).
 MARGIN = 10.0
 #: Kinds whose record can stand for the jump of a sweep (not contact events).
-_JUMP_KINDS = ("jump", "fold", "period_doubling", "inverse_period_doubling", "period_change",
-               "chaos_onset", "chaos_exit", "neimark_sacker")
+_JUMP_KINDS = ATTRACTOR_KINDS
 
 
 def differ(a: dict, b: dict, *, atol: float, rtol: float, jump_threshold: float) -> np.ndarray:

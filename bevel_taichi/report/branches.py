@@ -22,6 +22,7 @@ from .. import store
 from .._version import __version__
 from ..continuation.output import read
 from ..errors import InputError, RunError
+from .. import vocabulary
 from ..files import write_atomic
 from ..model import SYMBOLS
 from . import figures
@@ -29,9 +30,7 @@ from . import figures
 MAX_LINES = 6
 ALONE_TEMPLATE = "continuation.html.j2"
 #: Marker and colour of each special-point kind (Okabe-Ito palette).
-KIND_STYLE = {"fold": ("s", figures.OKABE_ITO[1]), "period_doubling": ("D", figures.OKABE_ITO[2]),
-              "neimark_sacker": ("*", figures.OKABE_ITO[3]), "grazing": ("^", figures.OKABE_ITO[4]),
-              "branch_point": ("X", figures.OKABE_ITO[7])}
+KIND_STYLE = {k: (vocabulary.KIND[k].marker, vocabulary.KIND[k].colour) for k in vocabulary.CONTINUATION_KINDS}
 _BRANCH_COLOURS = (figures.OKABE_ITO[0], figures.OKABE_ITO[5], figures.OKABE_ITO[2], figures.OKABE_ITO[4])
 
 

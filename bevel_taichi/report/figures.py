@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import functools
 import io
-import re
 from dataclasses import dataclass, field
 
 import matplotlib as mpl
@@ -31,17 +30,15 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import LogFormatter
 
+from .. import vocabulary
 from ..model import SYMBOLS
+from ..vocabulary import OKABE_ITO, period_of
 
-#: Okabe & Ito (2008): blue, vermillion, bluish green, reddish purple,
-#: orange, sky blue, yellow, black; distinguishable under colour-vision deficiency.
-OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
 #: The motion-class palette of every figure, in legend order: one colour per
 #: group of classes (:func:`motion_group`). Every periodic group, QP and CH
 #: take an Okabe-Ito colour; unresolved points are neutral grey and failed
 #: ones black, so the eye reads them as "no answer" rather than as a regime.
-MOTION_PALETTE = {"P1": OKABE_ITO[0], "P2": OKABE_ITO[5], "P3": OKABE_ITO[2], "P4+": OKABE_ITO[4],
-                  "QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "UN": "#9a9a9a", "DIV/FAIL": OKABE_ITO[7]}
+MOTION_PALETTE = vocabulary.MOTION_COLOURS
 #: Impact regimes (results variable ``impact``): three grey levels, told apart
 #: by lightness alone, so the band under a diagram never competes with the
 #: motion colours above it.
@@ -54,14 +51,10 @@ DIRECTION_STYLES = {"up": {"filled": True, "ls": "-"}, "down": {"filled": False,
                     "": {"filled": True, "ls": "-"}}
 #: Marker of each kind of located point (summary ``bifurcations``); any other
 #: kind takes DEFAULT_KIND_MARKER.
-KIND_MARKERS = {"grazing": "^", "double_sided_onset": "v", "jump": "X", "period_doubling": "D",
-                "inverse_period_doubling": "d", "chaos_onset": ">", "chaos_exit": "<",
-                "period_change": "o", "fold": "s", "neimark_sacker": "*"}
+KIND_MARKERS = {k: vocabulary.KIND[k].marker for k in vocabulary.SWEEP_KINDS}
 DEFAULT_KIND_MARKER = "P"
 #: The same symbols as text, for the located-points table beside the figures.
-KIND_GLYPHS = {"grazing": "▲", "double_sided_onset": "▼", "jump": "✖", "period_doubling": "◆",
-               "inverse_period_doubling": "♦", "chaos_onset": "▶", "chaos_exit": "◀", "period_change": "●",
-               "fold": "■", "neimark_sacker": "★"}
+KIND_GLYPHS = {k: vocabulary.KIND[k].glyph for k in vocabulary.SWEEP_KINDS}
 #: Shading of chaotic bands (the CH colour, faint) and of hysteresis intervals (hatched).
 BAND_COLOUR, BAND_ALPHA = MOTION_PALETTE["CH"], 0.12
 HYSTERESIS_HATCH, HYSTERESIS_COLOUR = "////", "#8a8a8a"
@@ -185,18 +178,13 @@ def _figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, sharey=F
     return fig, axes
 
 
-def _period(cls: str) -> int | None:
-    m = re.fullmatch(r"P(\d+)", cls)
-    return int(m.group(1)) if m else None
-
-
 def motion_group(cls) -> str:
     """The palette group of a motion class: P1, P2, P3, P4+ (every longer
     period), QP, CH, UN; DIV, FAIL and an empty label (a failed point) are
     DIV/FAIL; any other label counts as unresolved."""
     cls = str(cls)
-    n = _period(cls)
-    if n is not None and n >= 1:
+    n = period_of(cls)
+    if n >= 1:
         return f"P{n}" if n <= 3 else "P4+"
     if cls in ("QP", "CH", "UN"):
         return cls
@@ -210,7 +198,7 @@ def motion_groups(classes) -> dict[str, tuple[str, list[str]]]:
     values = classes if isinstance(classes, (set, frozenset, list, tuple)) else np.asarray(classes).ravel()
     for c in {str(c) for c in values}:
         members.setdefault(motion_group(c), set()).add(c)
-    return {g: (colour, sorted(members[g], key=lambda c: (_period(c) or 0, c)))
+    return {g: (colour, sorted(members[g], key=lambda c: (period_of(c), c)))
             for g, colour in MOTION_PALETTE.items() if g in members}
 
 

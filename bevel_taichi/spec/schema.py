@@ -20,6 +20,7 @@ import numpy as np
 from pydantic import (AfterValidator, AllowInfNan, BaseModel, BeforeValidator, ConfigDict,
                       Discriminator, Field, Tag, TypeAdapter, create_model)
 
+from .. import vocabulary
 from ..kernels.tableaus import METHODS
 from ..model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, STATE_NAMES, PhysicalData
 
@@ -223,13 +224,13 @@ class BasinsSpec(_Strict):
     record_periods: Annotated[Int, Field(ge=1)] | None = None      # null: the integration's
 
 
-BIFURCATION_KINDS = ("grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
-                     "chaos_onset", "chaos_exit", "period_change", "fold", "neimark_sacker")
+#: Kinds of the points a sweep locates (:mod:`bevel_taichi.vocabulary`).
+BIFURCATION_KINDS = vocabulary.SWEEP_KINDS
 BifurcationKind = Annotated[str, _member(BIFURCATION_KINDS, "bifurcation kind")]
 
 
 #: Kinds of the special points ``bevel-taichi continue`` locates on branches.
-CONTINUATION_KINDS = ("fold", "period_doubling", "neimark_sacker", "grazing", "branch_point")
+CONTINUATION_KINDS = vocabulary.CONTINUATION_KINDS
 
 
 def _kind_for_source(value: Any, info) -> Any:

@@ -7,7 +7,6 @@ from __future__ import annotations
 import math
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -201,12 +200,9 @@ def test_attractor_size_and_label_order():
 
 
 def test_modules_do_not_import_taichi():
-    root = Path(__file__).resolve().parents[2] / "bevel_taichi" / "analysis"
     code = (
-        "import importlib.util, sys\n"
-        f"for name in ('periodicity', 'impacts'):\n"
-        f"    spec = importlib.util.spec_from_file_location(name, r'{root}/' + name + '.py')\n"
-        "    spec.loader.exec_module(importlib.util.module_from_spec(spec))\n"
+        "import sys\n"
+        "import bevel_taichi.analysis.periodicity, bevel_taichi.analysis.impacts\n"
         "assert 'taichi' not in sys.modules, 'taichi imported'\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True)

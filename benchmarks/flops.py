@@ -243,7 +243,7 @@ def count_step(tangent_too: bool = False, observers: bool = False, swept=SWEPT) 
         for q in (x_n, force):
             cmin(q, 0.0), cmax(q, 0.0), w * q * q + 0.0
         w + 0.0
-        abs(x_n) <= c["b"]
+        _ = abs(x_n) <= c["b"]
         _ = [cmin(abs(s[i]) - c["b_j"], 0.0) for i in range(6)]
     ks, kds = [], []
     for st in range(4):

@@ -67,7 +67,8 @@ def test_point_set_overrides_a_parameter(spec, tmp_path):
 @pytest.mark.parametrize("args", [["--set", "xi_p"], ["--set", "xx=1"], ["--omega", "-1"],
                                   ["--set", "omega=0.5"]])
 def test_point_bad_input_is_exit_2(spec, tmp_path, capsys, args):
-    argv = ["point", str(spec), "-o", str(tmp_path / "o")] + (["--omega", "0.3"] if "--omega" not in args else []) + args
+    omega = ["--omega", "0.3"] if "--omega" not in args else []
+    argv = ["point", str(spec), "-o", str(tmp_path / "o")] + omega + args
     assert main(argv) == 2
     assert "Traceback" not in capsys.readouterr().err
 
@@ -209,7 +210,7 @@ def test_point_figure_draws_four_panels_and_the_backlash():
     titles = [ax.get_title() for ax in fig.axes]
     assert {"time history", "phase portrait", "Poincaré map (t = kT)", "amplitude spectrum"} <= set(titles)
     phase = fig.axes[titles.index("phase portrait")]
-    vertical = sorted(l.get_xdata()[0] for l in phase.get_lines() if len(set(l.get_xdata())) == 1)
+    vertical = sorted(ln.get_xdata()[0] for ln in phase.get_lines() if len(set(ln.get_xdata())) == 1)
     assert vertical == [-1.0, 1.0]
 
 

@@ -77,7 +77,8 @@ def test_report_points_must_name_sweep_axes(capsys, tmp_path, command):
     spec = tmp_path / "study.yaml"
     spec.write_text("name: pts\nsweep:\n  omega: [0.5, 1.0]\nreport:\n  points:\n"
                     "    - {omega: 1.0}\n    - {omega: 1.0, xi_p: 0.1}\n")
-    rc, out, err = cli(capsys, command, spec, "-o", tmp_path / "out") if command == "run" else cli(capsys, command, spec)
+    args = (spec, "-o", tmp_path / "out") if command == "run" else (spec,)
+    rc, out, err = cli(capsys, command, *args)
     assert rc == 2 and "Traceback" not in err
     assert err.startswith(f"{spec}:7:") and "report.points.1.xi_p: 'xi_p' is not a sweep axis (axes: omega)" in err, err
     assert not (tmp_path / "out").exists()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 import textwrap
-from dataclasses import replace
+from dataclasses import FrozenInstanceError, replace
 
 import numpy as np
 import pytest
@@ -24,7 +24,8 @@ model: {xi_p: 0.08, b: 1.0}
 sweep:
   omega: {start: 0.1, stop: 2.5, num: 800}
   eps: [0.5, 1.0, 1.2]
-integration: {method: rk4, steps_per_period: 256, transient_periods: 400, record_periods: 64, mode: independent, initial_state: static}
+integration: {method: rk4, steps_per_period: 256, transient_periods: 400, record_periods: 64,
+              mode: independent, initial_state: static}
 record: [x_n]
 arch: cpu
 output: runs/seed_baseline
@@ -263,7 +264,7 @@ def test_missing_file_and_non_mapping_top_level(tmp_path):
 
 def test_study_is_frozen(tmp_path):
     study = load_study(write(tmp_path, MINIMAL))
-    with pytest.raises(Exception):
+    with pytest.raises(FrozenInstanceError):
         study.output_dir = None
     assert replace(study, output_dir=tmp_path).hash == study.hash
 

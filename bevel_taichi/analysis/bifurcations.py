@@ -207,7 +207,7 @@ def _narrow(br: Bracket, inner: list[Point], jump_threshold: float) -> Bracket |
     if br.criterion == "motion":
         inner = [p for p in inner if p.motion != "UN"]
     seq = [br.a, *inner, br.b]
-    for prev, cur in zip(seq, seq[1:]):
+    for prev, cur in zip(seq, seq[1:]):  # noqa: B007 - prev is read after the loop
         if not cur.side(br.criterion, br.a, br.b):
             break
     if br.criterion == "motion":

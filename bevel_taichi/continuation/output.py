@@ -5,7 +5,8 @@ xarray Dataset, one entry per branch point on dimension ``point``).
 branches.zarr: per point ``branch_index`` (its branch id), the parameter's
 value (a variable named like the parameter), ``state`` (the orbit's state at
 a period start; dimension ``component``, the state variables' names),
-``poincare_x_n`` (x_n at the orbit's n period starts, NaN past n), ``x_n_min``/``x_n_max`` over the orbit (the kernels' statistics at
+``poincare_x_n`` (x_n at the orbit's n period starts, NaN past n),
+``x_n_min``/``x_n_max`` over the orbit (the kernels' statistics at
 the RK step starts, from integrating the orbit's n periods), ``stable``,
 ``multipliers_real``/``multipliers_imag`` and ``iterations`` (Newton
 corrector steps). Per branch (dimension ``branch``): ``period``, ``status``

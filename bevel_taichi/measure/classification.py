@@ -16,11 +16,12 @@ weak chaos with an exponent near the threshold needs tens of thousands of
 periods, and would otherwise spend the whole budget for nothing. Points
 undecided by their samples (a decaying transient, a period missed by a
 small margin) keep the whole budget: next to a flip their transient decays
-by the multiplier per period, ever more slowly the nearer the flip. With the Lyapunov exponent on, the extensions continue the
-window's aligned tangent vector where the integration kept it (refinement
-points); where it did not (a grid run's stored results hold no tangent), the
-first extension aligns a fresh one over one window before recording (those
-periods count against the budget). Per extended point:
+by the multiplier per period, ever more slowly the nearer the flip. With
+the Lyapunov exponent on, the extensions continue the window's aligned
+tangent vector where the integration kept it (refinement points); where it
+did not (a grid run's stored results hold no tangent), the first extension
+aligns a fresh one over one window before recording (those periods count
+against the budget). Per extended point:
 
 * the stored window (Poincaré samples, window statistics, status, final
   state) is the last one integrated, the one that decided it;

@@ -241,7 +241,8 @@ def _block(axes: dict, ds, var: str, x: str, line: Line, legend: dict, classes: 
     rows = _marks(ax, line.marks, xs, legend)
     ax.set_ylabel(f"{SYMBOLS.get(var, var)}(kT)")
     if line.label:
-        ax.set_title(line.label, loc="left", fontweight="bold", pad=6 + rows * (MARK_LABEL_SIZE + 2) + MARK_SIZE * (rows > 0))
+        ax.set_title(line.label, loc="left", fontweight="bold",
+                     pad=6 + rows * (MARK_LABEL_SIZE + 2) + MARK_SIZE * (rows > 0))
     if "impact" in axes:
         for regime in sorted(_impact_strip(axes["impact"], xs, sub, dirs), key=list(IMPACT_PALETTE).index):
             legend.setdefault(f"impact:{regime}", Patch(facecolor=IMPACT_PALETTE[regime], edgecolor="#777777",
@@ -260,7 +261,7 @@ def _legend_order(legend: dict, classes: set) -> list:
     return figures.motion_handles(classes) + [legend[k] for k in sorted(legend, key=rank)]
 
 
-@figures._styled
+@figures.styled
 def bifurcation(ds, var: str, x: str, lines: list[Line]) -> Figure:
     """The bifurcation diagram of ``var`` against ``x`` (module docs), one
     block of panels per line in ``lines``."""

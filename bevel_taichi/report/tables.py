@@ -219,8 +219,8 @@ def diverged(ds) -> dict:
     for i in idx[:MAX_LISTED_DIVERGED]:
         where = dict(zip(dims, np.unravel_index(i, ds["failed"].shape)))
         point = ds.isel(where)
-        rows.append({"where": ", ".join(f"{SYMBOLS.get(d, d)} = {num(point[d].item()) if d != 'direction' else point[d].item()}"
-                                        for d in dims),
+        shown = {d: num(point[d].item()) if d != "direction" else point[d].item() for d in dims}
+        rows.append({"where": ", ".join(f"{SYMBOLS.get(d, d)} = {shown[d]}" for d in dims),
                      "status": codes.get(str(int(point["status"])), str(int(point["status"]))),
                      "fail_time": float(point["fail_time"])})
     return {"count": int(idx.size), "total": int(flat.size), "rows": rows}

@@ -34,8 +34,8 @@ def dense_reference():
         t = TRANSIENT * T + np.arange(RECORD * STEPS) * (T / STEPS)
 
         def edge(sign):
-            def event(ti, s, p):
-                return ref.x_n_of(ti, s, p) - sign * p["b"]
+            def event(time, state, par):
+                return ref.x_n_of(time, state, par) - sign * par["b"]
             event.direction = sign   # entering: rising through b, falling through -b
             return event
 

@@ -232,7 +232,8 @@ def test_header_and_parameter_table(plain):
 def test_damping_effect_sentence(plain):
     _, p = page(plain)
     text = p.plain
-    m = re.search(r"Mean F RMS over ω changes by ([+−]\d+\.\d) % from ξₚ = 0.08 \(([\d.]+)\) to ξₚ = 1 \(([\d.]+)\)", text)
+    m = re.search(r"Mean F RMS over ω changes by ([+−]\d+\.\d) % "
+                  r"from ξₚ = 0.08 \(([\d.]+)\) to ξₚ = 1 \(([\d.]+)\)", text)
     assert m, text
     ds, _ = store.read(plain)
     means = ds["F_rms"].mean("omega").values

@@ -158,12 +158,12 @@ def _worker(argv: list[str]) -> dict:
         del b
         after_compile = _rss()
         reset = _reset_peak()
-        # integrate_rows' body (batch, window, _finish) with the window cut to
+        # integrate_rows' body (batch, window, finish_batch) with the window cut to
         # ``periods`` periods: the arrays have the record_periods=64 size
         t0 = time.perf_counter()
         b = runner.batch(base_p.params, base_p.states)
         runner.advance(b, 0, periods, 0)
-        out = engine._finish(b, n, 64, False)
+        out = engine.finish_batch(b, n, 64, False)
         wall = time.perf_counter() - t0
         run = _rss()
         arrays = sum(getattr(b, f).nbytes for f in ("state", "params", "poincare", "stats", "status",
@@ -262,7 +262,7 @@ def agreement(contenders: dict, args, report: dict) -> dict:
     refs["rk45_tight"] = taichi_engine.reference_rk45(p)
     refs["dopri5_fixed"] = taichi_engine.fixed_dopri5(p)
     out = {}
-    for key, (c, why) in contenders.items():
+    for key, (c, _why) in contenders.items():
         if c is None:
             continue
         if key.startswith("scipy_"):
@@ -424,7 +424,7 @@ def taichi_variants(args, report: dict) -> None:
         runner.advance(b, 0, p.record, transient, tangent=tangent, lyap_from=0)
 
     rows = {k: [] for k in cases}
-    for r in range(args.repeats):
+    for _ in range(args.repeats):
         for key, (tangent, transient) in cases.items():
             _, wall, cores, la = timed(advance, tangent, transient)
             rows[key].append({"seconds": wall, "steps_per_s": p.n * p.record * p.steps_per_period / wall,
@@ -438,7 +438,7 @@ def taichi_variants(args, report: dict) -> None:
     w = Problem.sweep(args.n, args.transient, args.record)
     c.compile_tangent(w)
     lyap = []
-    for r in range(args.repeats):
+    for _ in range(args.repeats):
         _, t_plain, _, la1 = timed(c.run, w)
         _, t_lyap, _, la2 = timed(c.run_lyapunov, w)
         lyap.append({"plain_s": t_plain, "lyapunov_s": t_lyap, "ratio": t_lyap / t_plain,
@@ -457,7 +457,7 @@ def taichi_variants(args, report: dict) -> None:
     rk4.compile(q)
     rk45.compile(q)
     rows45 = []
-    for r in range(max(args.repeats, RK45_PAIRS)):
+    for _ in range(max(args.repeats, RK45_PAIRS)):
         o4, t4, _, la1 = timed(rk4.run, q)
         o, t45, _, la2 = timed(rk45.run, q)
         k4, k45 = o4.extra["kernel_s"], o.extra["kernel_s"]   # without the runs' Python work

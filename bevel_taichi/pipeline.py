@@ -30,20 +30,12 @@ import xarray as xr
 
 from . import engine, executors, regression, representative, store, windows
 from .errors import InputError
+from .progress import progress_bar
 from .grid import Grid
 from .layout import STATS_FIELDS, lyap_block_periods
 from .attractors.multistart import measure_starts
 from .measure import measure_run
 from .measure.hysteresis import hysteresis_of_run
-
-def _progress_bar(total: int, initial: int, quiet: bool, label: str):
-    if quiet:
-        return None
-    from tqdm import tqdm
-
-    return tqdm(total=total, initial=initial, unit="traj·period", unit_scale=True, desc=label,
-                file=sys.stderr, mininterval=0.5, dynamic_ncols=True)
-
 
 def guard_size(study, force: bool) -> None:
     """Refuse an absurd grid before anything is allocated (unless ``force``)."""
@@ -67,18 +59,6 @@ def complete(out, study) -> bool:
     """Whether ``out`` holds the complete results of ``study`` (no partial run)."""
     return out is not None and store.existing_hash(out) == study.hash \
         and store.ChunkStore(out).manifest() is None
-
-
-def _check_out(out: Path) -> None:
-    """Refuse an output path that is a file, or a directory holding anything
-    the tool cannot prove it wrote; touch nothing."""
-    if out.exists() and not out.is_dir():
-        raise InputError(f"output directory {out} is an existing file; give -o a directory")
-    theirs = store.foreign(out)
-    if theirs:
-        shown = ", ".join(theirs[:5]) + (f" and {len(theirs) - 5} more" if len(theirs) > 5 else "")
-        raise InputError(f"{out} holds files bevel-taichi did not write ({shown}); refusing to "
-                         f"touch them: choose another -o (or move them away)")
 
 
 def _previous_dir(out: Path, old: str) -> Path:
@@ -204,7 +184,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
         study = load_study(study)
     out = Path(out) if out is not None else None
     if out is not None:
-        _check_out(out)
+        store.check_out(out)
     with store.writing(out):
         if out is not None and resume and complete(out, study):
             if report and not (out / "report.html").exists():
@@ -285,7 +265,7 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
         memory = {name: np.zeros(shape, dtype) for name, (shape, dtype) in shapes.items()}
     periods = (integ.transient_periods + integ.record_periods) * n_starts
     finished = sum(chunks[c][1] - chunks[c][0] for c in done) * periods
-    bar = _progress_bar(n * periods, finished, quiet, study.name)
+    bar = progress_bar(n * periods, finished, quiet, study.name)
     if isinstance(ex, executors.LocalExecutor):
         ex.progress = bar
     spec = study.to_dict()
@@ -316,10 +296,11 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
         extra["expect"] = regression.summary_rows(study, extra["bifurcations"])
     extra["executor"] = kind
     extra["chunks"] = len(chunks)
-    ds = store.to_dataset(study, grid, run, used, variables, per_start)
+    ds = store.to_dataset(study, grid, run, used, variables, per_start, backend=engine.backend_info(),
+                          taichi_version=engine.taichi_version())
     if analysis:
         _dense_windows(study, grid, run, ds, variables, extra, out, quiet)
-    summary = store.summary(study, grid, run, used, extra)
+    summary = store.summary(study, grid, run, used, extra, backend=engine.backend_info())
     if out is not None:
         store.write(out, ds, summary)
         state["written"] = True
@@ -333,7 +314,7 @@ def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quie
     ``ds`` and summary ``spectrum_map``) and the representative points
     (summary ``points``), each integrated in one batch; their npz files are
     written only with an output directory."""
-    bar = _progress_bar(grid.size * windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
+    bar = progress_bar(grid.size * windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
     try:
         data = windows.spectrum_map(study, grid.parameters(), run.final_state, run.status, bar)
     finally:
@@ -351,7 +332,7 @@ def _analyse(study, grid: Grid, run, n_starts: int, quiet: bool) -> tuple[dict, 
     Floquet, located points, the extra starts' attractors, hysteresis), its
     batches shown on one progress bar: (variables, summary additions,
     per-start variables)."""
-    bar = _progress_bar(None, 0, quiet, "analysis")
+    bar = progress_bar(None, 0, quiet, "analysis")
     try:
         with engine.reporting(bar):
             variables, extra = measure_run(study, grid, run)

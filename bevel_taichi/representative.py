@@ -35,6 +35,7 @@ from .analysis import floquet
 from .analysis.lyapunov import kaplan_yorke
 from .files import write_atomic
 from .point import amplitude_spectrum, tag
+from .progress import progress_bar
 from .vocabulary import is_periodic, period_of
 from .windows import integrate_window
 
@@ -144,7 +145,7 @@ def lyapunov_spectra(study, rows: np.ndarray, states: np.ndarray, periods: int,
     and re-orthonormalised by a stacked QR on the host (the method of
     :func:`bevel_taichi.engine.lyapunov_spectrum`, for many points at once);
     NaN rows for trajectories that fail."""
-    from .engine.runner import _NEVER, _guard
+    from .engine.runner import NEVER, guarded
 
     engine.ensure(study.arch)
     runner = engine.Runner(study, progress)
@@ -153,7 +154,7 @@ def lyapunov_spectra(study, rows: np.ndarray, states: np.ndarray, periods: int,
     b.tangent[:m * k] = np.tile(np.eye(k), (m, 1))
     sums, failed = np.zeros((m, k)), np.zeros(m, bool)
     for q in range(align + periods):
-        _guard(runner.advance, b, q, 1, _NEVER, tangent=True, renormalize=False)
+        guarded(runner.advance, b, q, 1, NEVER, tangent=True, renormalize=False)
         failed |= b.status[:m * k].reshape(m, k).any(axis=1)
         cols = np.transpose(b.tangent[:m * k].reshape(m, k, k), (0, 2, 1))   # column j: copy j
         cols[failed] = np.eye(k)
@@ -269,11 +270,10 @@ def write_points(out: Path | None, study, grid, run, facts: dict, quiet: bool = 
     longer needs are removed); return the summary additions ``points`` and
     ``points_seconds``. Without ``out`` (an in-memory run) the points are
     measured all the same and their entries carry no ``data`` file."""
-    from .pipeline import _progress_bar
 
     t0 = time.perf_counter()
     chosen = choose(study, grid, np.asarray(facts["motion"]), np.asarray(facts["impact"]))
-    bar = _progress_bar(_work(study, chosen, run, facts), 0, quiet, "representative points")
+    bar = progress_bar(_work(study, chosen, run, facts), 0, quiet, "representative points")
     try:
         measured = measure_points(study, grid, run, facts, chosen, bar)
     finally:

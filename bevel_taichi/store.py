@@ -43,8 +43,7 @@ import numpy as np
 import xarray as xr
 
 from ._version import __version__
-from .engine.backend import backend_info
-from .errors import FolderBusy, RunError
+from .errors import FolderBusy, InputError, RunError
 from .files import write_atomic
 from .layout import BEARING_COORDS, STATUS, stat
 from .model import DESCRIPTIONS, RECORDABLE, STATE_NAMES
@@ -65,15 +64,14 @@ ZARR_FORMAT = 2
 
 
 def to_dataset(study, grid, run, arch: str, extra: dict | None = None,
-               per_start: dict | None = None) -> xr.Dataset:
+               per_start: dict | None = None, *, backend: dict, taichi_version: str) -> xr.Dataset:
     """Gridded xarray Dataset of one run (``run`` is an engine.Integration);
     ``extra`` adds flat per-point variables (the analysis: motion, period,
     impact, floquet_*); ``per_start`` (multi-start runs) maps a name to
     (dims after the grid's, array of shape (n, ...)), or to (None, array)
-    for a variable of its own dims (``start_offset``: start, state)."""
-    import taichi as ti
-
-
+    for a variable of its own dims (``start_offset``: start, state).
+    ``backend`` (``engine.backend_info()``) and ``taichi_version`` say what
+    ran; the caller passes them, so the store needs no Taichi."""
     dims, shape = grid.dims, grid.shape
     coords = grid.coords()
     coords["sample"] = np.arange(study.integration.record_periods)
@@ -116,9 +114,9 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None,
         "spec": json.dumps(study.to_dict()),
         "spec_hash": study.hash,
         "bevel_taichi_version": __version__,
-        "taichi_version": ".".join(map(str, ti.__version__)),
+        "taichi_version": taichi_version,
         "arch": arch,
-        "backend": json.dumps(backend_info()),
+        "backend": json.dumps(backend),
         "status_codes": json.dumps(STATUS),
         "rk_steps": run.rk_steps,
         "kernel_seconds": run.seconds,
@@ -243,17 +241,18 @@ def describe(ds: xr.Dataset) -> xr.Dataset:
     return ds
 
 
-def summary(study, grid, run, arch: str, extra: dict | None = None) -> dict:
-    """The summary.json mapping of one run (``extra``: analysis additions)."""
-    return {**_summary_core(study, grid, run, arch), **(extra or {})}
+def summary(study, grid, run, arch: str, extra: dict | None = None, *, backend: dict) -> dict:
+    """The summary.json mapping of one run (``extra``: analysis additions;
+    ``backend``: ``engine.backend_info()``)."""
+    return {**_summary_core(study, grid, run, arch, backend), **(extra or {})}
 
 
-def _summary_core(study, grid, run, arch: str) -> dict:
+def _summary_core(study, grid, run, arch: str, backend: dict) -> dict:
     return {
         "study": study.name,
         "spec_hash": study.hash,
         "arch": arch,
-        "backend": backend_info(),
+        "backend": backend,
         "method": study.integration.method,
         "grid_shape": list(grid.shape),
         "dims": list(grid.dims),
@@ -397,6 +396,18 @@ def marked(out: str | os.PathLike) -> bool:
 def is_temporary(name: str) -> bool:
     """Whether ``name`` is one of the tool's temporary names."""
     return any(fnmatch.fnmatchcase(name, pattern) for pattern in TEMP_PATTERNS)
+
+
+def check_out(out: Path) -> None:
+    """Refuse an output path that is a file, or a directory holding anything
+    the tool cannot prove it wrote; touch nothing."""
+    if out.exists() and not out.is_dir():
+        raise InputError(f"output directory {out} is an existing file; give -o a directory")
+    theirs = foreign(out)
+    if theirs:
+        shown = ", ".join(theirs[:5]) + (f" and {len(theirs) - 5} more" if len(theirs) > 5 else "")
+        raise InputError(f"{out} holds files bevel-taichi did not write ({shown}); refusing to "
+                         f"touch them: choose another -o (or move them away)")
 
 
 def foreign(out: str | os.PathLike) -> list[str]:

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import engine
-from .engine.runner import _guard, _pad
+from .engine.runner import guarded, pad_rows
 from .point import amplitude_spectrum
 
 #: Periods and samples per period of the spectrum map's window: orders up
@@ -76,14 +76,14 @@ def integrate_window(study, params: np.ndarray, states: np.ndarray, *, dense_per
     for a in range(0, n, BLOCK):
         z = min(a + BLOCK, n)
         rows = -(-(z - a) // lanes) * lanes
-        state, par = _pad(states[a:z], rows), _pad(params[a:z], rows)
+        state, par = pad_rows(states[a:z], rows), pad_rows(params[a:z], rows)
         d = np.zeros((rows, dense_periods * samples, fixed.WINDOW_COLUMNS))
         p = np.zeros((rows, max(section_periods, 1), 2))
         chunk = max(1, int(_STEPS_PER_LAUNCH / (rows * steps)))
         with engine.compile_options_set(engine.compile_options()):
             for q in range(0, periods, chunk):
                 m = min(chunk, periods - q)
-                _guard(kernel, state, par, table, q, m, dense_periods, steps // samples, d, p)
+                guarded(kernel, state, par, table, q, m, dense_periods, steps // samples, d, p)
                 if progress is not None:
                     progress.update((z - a) * m)
         dense[a:z], section[a:z] = d[:z - a], p[:z - a]

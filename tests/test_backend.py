@@ -74,7 +74,7 @@ def test_backend_info_describes_the_session_runtime():
     info = engine.backend_info()
     assert info["arch"] == "cpu" and info["lanes"] == engine.lanes()
     assert info["threads"] >= 1
-    assert info["init_options"] == {k: v for k, v in engine._CPU_TUNING.items()}
+    assert info["init_options"] == {k: v for k, v in engine.backend._CPU_TUNING.items()}
     json.dumps(info)   # recorded in the dataset attributes and the summary
 
 
@@ -91,7 +91,7 @@ def test_dataset_and_summary_record_the_backend(tmp_path):
 def restore_cpu():
     """A refused GPU arch leaves Taichi reset: back on the CPU afterwards."""
     yield
-    engine._state["arch"] = None
+    engine.backend._state["arch"] = None
     bt.init("cpu")
 
 

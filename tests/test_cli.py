@@ -86,7 +86,7 @@ def forget_taichi_arch():
     """After the test, re-initialise Taichi on the cpu from scratch, as
     tests/conftest.py expects (a refused GPU arch leaves Taichi reset)."""
     yield
-    engine._state["arch"] = None
+    engine.backend._state["arch"] = None
     bevel_taichi.init("cpu")
 
 

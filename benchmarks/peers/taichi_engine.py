@@ -75,7 +75,7 @@ class Contender:
         b = runner.batch(p.params, p.states)
         runner.run_window(b, lyapunov=lyapunov)
         self.last_kernel_seconds = runner.kernel_seconds
-        out = engine._finish(b, p.n, p.record, lyapunov)
+        out = engine.finish_batch(b, p.n, p.record, lyapunov)
         return Out(out["poincare"][:, 0, :].copy(), out["stats"].copy(), out["status"].copy(),
                    runner.rk_steps, {"kernel_s": runner.kernel_seconds,
                                      "lle": None if out["lle"] is None else out["lle"].copy()})
@@ -116,7 +116,7 @@ def fixed_dopri5(p: Problem) -> Out:
     from bevel_taichi import layout
     from bevel_taichi.kernels import sweep, tableaus
 
-    engine._state["arch"] or engine.init("cpu")
+    engine.ensure("cpu", source="--arch")
     tab = tableaus.DOPRI5
     kernel = sweep.fixed_step_kernel(tab, 1, False)
     b = engine.Batch.new(p.params, p.states, 1, p.record, 1)

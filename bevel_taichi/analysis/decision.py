@@ -64,7 +64,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import vocabulary
-from .periodicity import _as_points, diverged_mask
+from .periodicity import as_points, diverged_mask
 from .resolution import MARGIN, resolve_period
 
 REASONS = tuple(vocabulary.REASONS)
@@ -108,7 +108,7 @@ def closed_curve(samples, *, var_axis: int | None = None, order_tol: float = 0.0
     ``samples`` as for ``resolve_period``; bool array of the leading shape,
     False for non-finite points, constant ones and fewer than 16 samples.
     """
-    x = _as_points(samples, var_axis)
+    x = as_points(samples, var_axis)
     lead, n = x.shape[:-2], x.shape[-1]
     out = np.zeros(lead, dtype=bool)
     if n < CURVE_MIN_SAMPLES:
@@ -127,7 +127,7 @@ def invariant_curves(samples, *, var_axis: int | None = None) -> np.ndarray:
     :data:`ITERATE_MIN_SAMPLES` samples per subsequence, each of the q
     interleaved subsequences ``x[..., r::q]`` lies on a closed invariant
     curve (module docs: the section of a torus around a period-q orbit)."""
-    x = _as_points(samples, var_axis)
+    x = as_points(samples, var_axis)
     out = closed_curve(x, var_axis=-2)
     for q in range(2, x.shape[-1] // ITERATE_MIN_SAMPLES + 1):
         rest = ~out
@@ -151,7 +151,7 @@ def decide(samples, lle, se, *, atol, rtol: float = 1e-3, max_period: int = 32,
     Returns a dict of arrays of the leading shape: ``motion`` (str),
     ``period`` (int), ``reason`` (str, "" unless motion is "UN").
     """
-    x = _as_points(samples, var_axis)
+    x = as_points(samples, var_axis)
     lead = x.shape[:-2]
     res = resolve_period(x, atol=atol, rtol=rtol, max_period=max_period, var_axis=-2,
                          margin=margin)

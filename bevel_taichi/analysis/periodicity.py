@@ -62,7 +62,7 @@ SAMPLE_CHAOS_THRESHOLD = 0.1
 _EPS = 1e-9  # distance floor (units of the variable's std) in the log ratios
 
 
-def _as_points(samples, var_axis):
+def as_points(samples, var_axis):
     """samples -> float array (..., n_vars, n_samples)."""
     x = np.asarray(samples, dtype=float)
     if x.ndim == 0:
@@ -100,7 +100,7 @@ def detect_period(samples: np.ndarray, *, max_period: int = 32, rtol: float = 1e
     """
     if max_period < 1:
         raise ValueError("max_period must be >= 1")
-    x = _as_points(samples, var_axis)
+    x = as_points(samples, var_axis)
     lead, n = x.shape[:-2], x.shape[-1]
     period = np.zeros(lead, dtype=np.int64)
     top = min(int(max_period), n // 2)
@@ -133,7 +133,7 @@ def sample_lyapunov(samples: np.ndarray, *, var_axis: int | None = None,
     samples; divide by T for per unit time). NaN for non-finite points or
     fewer than dim + horizon + 1 samples. Exact repeats give 0.
     """
-    x = _as_points(samples, var_axis)
+    x = as_points(samples, var_axis)
     lead, (n_vars, n) = x.shape[:-2], x.shape[-2:]
     out = np.full(lead, np.nan)
     k_all = n - dim + 1
@@ -159,7 +159,7 @@ def sample_lyapunov(samples: np.ndarray, *, var_axis: int | None = None,
         d2[:, idx, idx] = np.inf
         nn = d2.argmin(axis=-1)  # (points, k_ref)
 
-        def dist(h):
+        def dist(h, e=e, nn=nn):
             near = np.take_along_axis(e, (nn + h)[..., None], axis=1)
             return np.sqrt(((e[:, h:h + k_ref] - near) ** 2).sum(-1))
 
@@ -194,7 +194,7 @@ def classify(samples, lle, diverged, *, max_period: int = 32, rtol: float = 1e-3
     ``diverged``: bool, broadcastable, or None (then only non-finite samples
     mark divergence).
     """
-    x = _as_points(samples, var_axis)
+    x = as_points(samples, var_axis)
     lead = x.shape[:-2]
     period = detect_period(x, max_period=max_period, rtol=rtol, atol=atol, var_axis=-2,
                            scale_floor=scale_floor)

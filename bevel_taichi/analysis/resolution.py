@@ -82,7 +82,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .periodicity import _as_points
+from .periodicity import as_points
 
 #: Miss factor below which a failed period test is "undecided".
 MARGIN = 10.0
@@ -163,7 +163,7 @@ def resolve_period(samples, *, atol, rtol: float = 1e-3, max_period: int = 32,
     """
     if max_period < 1:
         raise ValueError("max_period must be >= 1")
-    x = _as_points(samples, var_axis)
+    x = as_points(samples, var_axis)
     lead, n = x.shape[:-2], x.shape[-1]
     top = min(int(max_period), n // 2)
     finite = np.isfinite(x).all(axis=(-2, -1))

@@ -34,6 +34,7 @@ from .. import engine, model, store
 from ..errors import RunError, SpecError, SpecIssue
 from ..layout import stat
 from ..measure import classification
+from ..progress import progress_bar
 from . import grouping
 from .multistart import attractor_table
 from .starts import box
@@ -102,9 +103,8 @@ def compute(study, *, quiet: bool = True) -> xr.Dataset:
     axes, states = plane_states(study, row)
     rows = np.tile(row, (states.shape[0], 1))
     integ = work.integration
-    from ..pipeline import _progress_bar   # the sweep's bar (pipeline imports this package)
 
-    bar = _progress_bar(len(rows) * (integ.transient_periods + integ.record_periods), 0, quiet,
+    bar = progress_bar(len(rows) * (integ.transient_periods + integ.record_periods), 0, quiet,
                         f"{study.name} basins")
     runner = engine.Runner(work, bar)
     lyapunov = work.analysis.lyapunov
@@ -179,7 +179,6 @@ def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
     overwritten; it is locked while the basins are computed and written,
     :func:`bevel_taichi.store.writing`). ``quiet=False`` shows a progress
     bar on stderr."""
-    from ..pipeline import _check_out
     from ..spec import Study, load_study
 
     if not isinstance(study, Study):
@@ -188,7 +187,7 @@ def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
         raise _no_block(study)
     if out is not None:
         out = Path(out)
-        _check_out(out)
+        store.check_out(out)
     with store.writing(out):
         engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
         ds = compute(study, quiet=quiet)

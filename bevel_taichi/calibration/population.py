@@ -122,7 +122,7 @@ class Population:
         n = len(self.template)
         engine.ensure(self.study.arch)
         order = np.concatenate([self.grid.line_order() + s * n for s in range(n_candidates)], axis=1)
-        out = engine.runner._continuation(self.study, rows, order, engine.Runner(self.study),
+        out = engine.runner.run_continuation(self.study, rows, order, engine.Runner(self.study),
                                           self.study.analysis.lyapunov)
         m.trajectories += len(rows)
         slots = order.T.reshape(-1)                       # out is in slot order (line after line)

@@ -12,13 +12,13 @@
 all from here.
 """
 
-from .backend import (_CPU_COMPILE, _CPU_TUNING, ARCHS, LANES, _state, backend_info,  # noqa: F401
-                      compile_options, compile_options_set, ensure, init, lanes)
-from .runner import (Batch, Integration, Runner, _finish, extend_rows,  # noqa: F401
-                     initial_states, integrate, integrate_line, integrate_rows, reporting)
+from .backend import (ARCHS, LANES, backend_info, compile_options, compile_options_set, ensure, init, lanes,
+                      taichi_version)
+from .runner import (Batch, Integration, Runner, extend_rows, finish_batch, initial_states, integrate, integrate_line,
+                     integrate_rows, reporting)
 from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
 
 __all__ = ["ARCHS", "LANES", "MONODROMY_BLOCK", "Batch", "Integration", "Runner", "backend_info",
-           "compile_options", "compile_options_set", "ensure", "extend_rows", "init", "initial_states",
-           "integrate", "integrate_line", "integrate_rows", "lanes", "lyapunov_spectrum", "monodromy", "reporting",
-           "trace"]
+           "compile_options", "compile_options_set", "ensure", "extend_rows", "finish_batch", "init",
+           "initial_states", "integrate", "integrate_line", "integrate_rows", "lanes", "lyapunov_spectrum",
+           "monodromy", "reporting", "taichi_version", "trace"]

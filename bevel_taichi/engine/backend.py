@@ -150,3 +150,10 @@ def compile_options_set(options: dict):
     finally:
         for k, v in before.items():
             setattr(cfg, k, v)
+
+
+def taichi_version() -> str:
+    """The version of the Taichi that runs the kernels, e.g. "1.7.4"."""
+    import taichi as ti
+
+    return ".".join(map(str, ti.__version__))

@@ -37,7 +37,7 @@ from . import backend
 _STEPS_PER_LAUNCH = 1.0e7
 #: Initial tangent vector (unit, every direction excited).
 _TANGENT0 = np.full(model.N_STATE, 1.0 / np.sqrt(model.N_STATE))
-_NEVER = 2**30  # a period index no run reaches
+NEVER = 2**30  # a period index no run reaches
 
 
 @dataclass
@@ -62,11 +62,11 @@ class Batch:
             lanes: int = 1) -> "Batch":
         n = -(-params.shape[0] // lanes) * lanes
         out = init_outputs(n, n_record, record_periods)
-        return cls(_pad(states, n), _pad(params, n), *out, np.tile(_TANGENT0, (n, 1)),
+        return cls(pad_rows(states, n), pad_rows(params, n), *out, np.tile(_TANGENT0, (n, 1)),
                    np.zeros(n), np.zeros(n), np.zeros(n), params.shape[0])
 
 
-def _pad(a: np.ndarray, n: int) -> np.ndarray:
+def pad_rows(a: np.ndarray, n: int) -> np.ndarray:
     """Rows padded to n by repeating the last row (lanes must be full)."""
     a = np.ascontiguousarray(a, dtype=np.float64)
     if a.shape[0] == n:
@@ -163,7 +163,7 @@ class Runner:
         kernel(*head, period0, n_periods, *tail)
 
     def advance(self, b: Batch, period0: int, n_periods: int, transient: int, *,
-                tangent: bool = False, lyap_from: int = _NEVER, renormalize: bool = True) -> None:
+                tangent: bool = False, lyap_from: int = NEVER, renormalize: bool = True) -> None:
         """Integrate periods [period0, period0 + n_periods) of batch ``b``."""
         if n_periods <= 0:
             return
@@ -269,7 +269,7 @@ def split_starts(out: dict, n_starts: int) -> tuple[dict, dict]:
     return first, rest
 
 
-def _finish(b: Batch, n: int, record_periods: int, lyapunov: bool):
+def finish_batch(b: Batch, n: int, record_periods: int, lyapunov: bool):
     """Trim padding, compute lle, mask failed trajectories."""
     lle = None
     if lyapunov:
@@ -288,7 +288,7 @@ def _finish(b: Batch, n: int, record_periods: int, lyapunov: bool):
     return out
 
 
-def _guard(fn, *args, **kwargs):
+def guarded(fn, *args, **kwargs):
     """Run ``fn``; a Taichi/LLVM failure becomes a RunError (no traceback)."""
     try:
         return fn(*args, **kwargs)
@@ -309,8 +309,8 @@ def integrate_rows(study, params: np.ndarray, states: np.ndarray | None = None, 
     runner = runner or Runner(study)
     states = initial_states(study, params) if states is None else states
     b = runner.batch(params, states)
-    _guard(runner.run_window, b, lyapunov=lyapunov)
-    out = _finish(b, params.shape[0], study.integration.record_periods, lyapunov)
+    guarded(runner.run_window, b, lyapunov=lyapunov)
+    out = finish_batch(b, params.shape[0], study.integration.record_periods, lyapunov)
     out["final_tangent"] = b.tangent[:params.shape[0]].copy() if lyapunov else None
     return out
 
@@ -334,11 +334,11 @@ def extend_rows(study, params: np.ndarray, states: np.ndarray, tangents: np.ndar
     b = runner.batch(params, states)
     align = 0
     if lyapunov and tangents is not None:
-        b.tangent = _pad(tangents, b.state.shape[0])
+        b.tangent = pad_rows(tangents, b.state.shape[0])
     elif lyapunov:
         align = record
-    _guard(runner.run_window, b, lyapunov=lyapunov, align=align, transient=align, windows=windows)
-    out = _finish(b, params.shape[0], windows * record, lyapunov)
+    guarded(runner.run_window, b, lyapunov=lyapunov, align=align, transient=align, windows=windows)
+    out = finish_batch(b, params.shape[0], windows * record, lyapunov)
     out["tangent"] = b.tangent[:params.shape[0]].copy() if lyapunov else None
     out["block_periods"] = windows * lyap_block_periods(record)
     out["periods"] = align + windows * record
@@ -360,7 +360,7 @@ def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool 
     if study.integration.mode == "continuation":
         n_omega = grid.line_order().shape[0]
         order = grid.line_order()[:, a // n_omega: b // n_omega]
-        out = _guard(_continuation, study, params, order, runner, lyapunov)
+        out = guarded(run_continuation, study, params, order, runner, lyapunov)
     elif study.analysis.starts > 1:   # every start of the chunk's points in the same batch
         rows, states = start_rows(study, params[a:b])
         out, extra = split_starts(integrate_rows(study, rows, states, lyapunov=lyapunov, runner=runner),
@@ -383,10 +383,10 @@ def integrate_line(study, params: np.ndarray, *, lyapunov: bool = False, runner:
     backend.ensure(study.arch)
     runner = runner or Runner(study)
     order = np.arange(params.shape[0])[:, None]
-    return _guard(_continuation, study, params, order, runner, lyapunov)
+    return guarded(run_continuation, study, params, order, runner, lyapunov)
 
 
-def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bool) -> dict:
+def run_continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bool) -> dict:
     """One launch family per omega step; every line (a column of ``order``)
     advances together, each point starting from its predecessor's final state
     on the same line. A point that fails restarts its line from the initial
@@ -403,7 +403,7 @@ def _continuation(study, params, order: np.ndarray, runner: Runner, lyapunov: bo
     for k, row in enumerate(order):
         b = runner.batch(params[row], state)
         runner.run_window(b, lyapunov=lyapunov)
-        out = _finish(b, n_lines, record, lyapunov)
+        out = finish_batch(b, n_lines, record, lyapunov)
         at = slot + k
         poincare[at], stats[at], status[at], fail_time[at] = (
             out["poincare"], out["stats"], out["status"], out["fail_time"])

@@ -11,7 +11,7 @@ import numpy as np
 
 from .. import model
 from . import backend
-from .runner import _NEVER, Runner, _guard, _pad
+from .runner import NEVER, Runner, guarded, pad_rows
 
 def _tangent_copies(study, params_rows: np.ndarray, states: np.ndarray, runner: Runner):
     """A batch of 14 copies of each trajectory, copy j carrying e_j."""
@@ -39,7 +39,7 @@ def monodromy(study, params_rows: np.ndarray, states: np.ndarray, periods: int) 
     for a in range(0, m, MONODROMY_BLOCK):
         z = min(a + MONODROMY_BLOCK, m)
         b = _tangent_copies(study, params_rows[a:z], states[a:z], runner)
-        _guard(runner.advance, b, 0, periods, _NEVER, tangent=True, renormalize=False)
+        guarded(runner.advance, b, 0, periods, NEVER, tangent=True, renormalize=False)
         cols = b.tangent[: (z - a) * k].reshape(z - a, k, k)      # [point, copy j, component]
         out[a:z] = np.transpose(cols, (0, 2, 1))
         out[a:z][b.status[: (z - a) * k].reshape(z - a, k).any(axis=1)] = np.nan
@@ -57,7 +57,7 @@ def lyapunov_spectrum(study, params_row: np.ndarray, state: np.ndarray, periods:
     b = _tangent_copies(study, params_row[None, :], state[None, :], runner)
     sums = np.zeros(k)
     for q in range(align + periods):
-        _guard(runner.advance, b, q, 1, _NEVER, tangent=True, renormalize=False)
+        guarded(runner.advance, b, q, 1, NEVER, tangent=True, renormalize=False)
         if b.status[:k].any():
             return np.full(k, np.nan)
         qm, r = np.linalg.qr(b.tangent[:k].T)
@@ -79,6 +79,6 @@ def trace(study, params_row: np.ndarray, state: np.ndarray, periods: int) -> np.
     n_steps = study.integration.steps_per_period
     out = np.zeros((1, periods * n_steps, len(model.RECORDABLE)))
     kernel = sweep.trace_kernel(tableaus.RK4)
-    _guard(kernel, _pad(state[None, :], 1), _pad(params_row[None, :], 1),
+    guarded(kernel, pad_rows(state[None, :], 1), pad_rows(params_row[None, :], 1),
            sweep.forcing_table(n_steps, tableaus.RK4), periods, out)
     return out[0]

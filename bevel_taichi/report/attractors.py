@@ -62,10 +62,10 @@ def overlay_points(ds, var: str = "x_n", isel: dict | None = None) -> dict[str, 
     return {"omega": omega[keep], "value": samples[keep], "attractor": attractor[keep]}
 
 
-@figures._styled
+@figures.styled
 def strip(ds):
     """n_attractors against omega, one step line per omega line."""
-    fig, axes = figures._figure(1, height=1.6)
+    fig, axes = figures.new_figure(1, height=1.6)
     ax = axes[0, 0]
     for label, sel in _line_selections(ds):
         n = ds["n_attractors"].isel(sel)
@@ -78,10 +78,10 @@ def strip(ds):
     return fig
 
 
-@figures._styled
+@figures.styled
 def overlay(ds, var: str = "x_n", isel: dict | None = None, title: str = ""):
     """Every start's Poincaré samples of ``var`` against omega, coloured by attractor."""
-    fig, axes = figures._figure(1, height=2.6)
+    fig, axes = figures.new_figure(1, height=2.6)
     ax = axes[0, 0]
     pts = overlay_points(ds, var, isel)
     kinds = sorted(set(pts["attractor"].tolist()))
@@ -97,12 +97,12 @@ def overlay(ds, var: str = "x_n", isel: dict | None = None, title: str = ""):
     return fig
 
 
-@figures._styled
+@figures.styled
 def basin(bds):
     """The basin plane, each cell coloured by its attractor."""
     first, second = json.loads(bds.attrs["plane"])
     table = json.loads(bds.attrs["attractors"])
-    fig, axes = figures._figure(1, height=3.6)
+    fig, axes = figures.new_figure(1, height=3.6)
     ax = axes[0, 0]
     n = len(table)
     cmap = ListedColormap([FAILED_COLOUR] + [_colour(k) for k in range(n)])

@@ -77,7 +77,7 @@ def _draw_line(ax, bds, body: dict, ids: list[int]) -> None:
         seen.add(kind)
 
 
-@figures._styled
+@figures.styled
 def diagram(bds, body: dict, sweep=None):
     """The branches' bifurcation diagram (module docs); ``sweep``: the
     sweep's results Dataset to draw underneath, or None."""
@@ -147,9 +147,9 @@ def render_alone(out: Path) -> Path:
     """Write OUT/report.html as the continuation section alone (OUT holds
     no sweep results); InputError when OUT holds no continuation either."""
     from .environment import environment
-    from .render import REPORT, _Figures, _not_ours, _write_figures, figure_paths
+    from .render import REPORT, FigureSet, not_ours, write_figures, figure_paths
 
-    figs = _Figures()
+    figs = FigureSet()
     ctx = section(out, figs.add)
     if ctx is None:
         raise InputError(f"{out}: no results here; run `bevel-taichi run STUDY.yaml -o {out}` "
@@ -158,12 +158,12 @@ def render_alone(out: Path) -> Path:
     html = environment().get_template(ALONE_TEMPLATE).render(
         {"study": found[0]["study"], "continuation": ctx, "version": __version__,
          "rendered": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")})
-    theirs = _not_ours(out, [REPORT] + figure_paths(figs.files))
+    theirs = not_ours(out, [REPORT] + figure_paths(figs.files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
                          f"replace: move them away and render again")
     try:
-        _write_figures(out, figs.files)
+        write_figures(out, figs.files)
         store.claim(out, REPORT, by="report")
         write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:

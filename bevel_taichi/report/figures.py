@@ -8,7 +8,7 @@ located points' numbers landed on it. Nothing here reads files, classifies
 motion or locates bifurcations: the figures only draw what the results and
 the summary hold. The bifurcation diagram lives in :mod:`.diagram`.
 
-One style for every figure (:data:`STYLE`, applied by :func:`_styled`), one
+One style for every figure (:data:`STYLE`, applied by :func:`styled`), one
 colour-blind-safe palette (Okabe–Ito) with one colour per motion-class group
 (:data:`MOTION_PALETTE`, :func:`motion_group`) in every figure, and axis
 labels built from :data:`bevel_taichi.model.SYMBOLS`; every quantity is
@@ -108,7 +108,7 @@ def label(name: str, unit: str = " (dimensionless)") -> str:
     return f"{SYMBOLS.get(name, name)}{unit}"
 
 
-def _styled(fn):
+def styled(fn):
     """Run a figure function inside the report style."""
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
@@ -171,7 +171,7 @@ def directions(ds) -> list[tuple[str, dict]]:
     return [(str(d), {"direction": i}) for i, d in enumerate(ds["direction"].values)]
 
 
-def _figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, sharey=False) -> tuple:
+def new_figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, sharey=False) -> tuple:
     fig = Figure(figsize=(WIDTH, 0.7 + rows * height), layout="constrained")
     axes = fig.subplots(rows, cols, sharex=True, sharey=sharey, squeeze=False,
                         gridspec_kw={"height_ratios": ratios} if ratios else None)
@@ -209,7 +209,8 @@ def group_label(group: str, classes: list[str]) -> str:
 
 def motion_handles(classes) -> list[Patch]:
     """Legend patches of the palette groups present among ``classes``."""
-    return [Patch(color=colour, label=group_label(g, members)) for g, (colour, members) in motion_groups(classes).items()]
+    return [Patch(color=colour, label=group_label(g, members))
+            for g, (colour, members) in motion_groups(classes).items()]
 
 
 def _motion_map(ax, xs, ys, classes) -> list[Patch]:
@@ -222,7 +223,7 @@ def _motion_map(ax, xs, ys, classes) -> list[Patch]:
     return motion_handles(classes)
 
 
-@_styled
+@styled
 def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     """Two-parameter maps over (``x``, ``y``) with the other axes at ``fixed``
     (isel): motion class and lle when the results hold them, else the
@@ -230,7 +231,7 @@ def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     sub = ds.isel(fixed)
     panels = [v for v in ("motion", "lle") if v in ds] or ["x_n_pp"]
     dirs = directions(ds)
-    fig, axes = _figure(len(dirs), len(panels), height=2.8, sharey=True)
+    fig, axes = new_figure(len(dirs), len(panels), height=2.8, sharey=True)
     xs, ys = ds[x].values, ds[y].values
     for r, (name, sel) in enumerate(dirs):
         for c, var in enumerate(panels):
@@ -258,7 +259,7 @@ def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     return fig
 
 
-@_styled
+@styled
 def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
     """RMS (solid) and peak (dashed) of x_n and F against ``x``, one colour per
     line, and the dynamic load factor max(F)/f_g (``f_g`` per line; the row
@@ -266,7 +267,7 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
     with_dlf = all(g != 0 for g in f_g)
     dirs = directions(ds)
     rows = [("x_n_rms", "x_n_max", SYMBOLS["x_n"]), ("F_rms", "F_max", SYMBOLS["F"])]
-    fig, axes = _figure(len(rows) + with_dlf, len(dirs), height=2.0, sharey="row")
+    fig, axes = new_figure(len(rows) + with_dlf, len(dirs), height=2.0, sharey="row")
     xs = ds[x].values
     for c, (name, sel) in enumerate(dirs):
         for i, line in enumerate(lines):
@@ -292,7 +293,7 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
     return fig
 
 
-@_styled
+@styled
 def point(data: dict, title: str, b: float | None = None) -> Figure:
     """One trajectory in a 2x2 grid: time history (x_n, and F on a second
     axis when given), phase portrait (x_n, dx_n/dt) with the backlash lines

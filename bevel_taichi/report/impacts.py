@@ -12,15 +12,15 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..model import SYMBOLS
-from .figures import OKABE_ITO, WIDTH, _styled, label
-from .spectrum import _panels
+from .figures import OKABE_ITO, WIDTH, styled, label
+from .spectrum import spectrum_panels
 
 VARIABLES = ("impacts_front", "impacts_back", "back_contact_fraction", "impact_velocity_max",
              "impact_velocity_mean")
 MAX_LINES = 3
 
 
-@_styled
+@styled
 def impacts(ds, x: str) -> Figure:
     """Three panels sharing x: impacts per period (front solid, back
     dashed), back-contact share, impact velocity (max solid, mean dotted)."""
@@ -28,7 +28,7 @@ def impacts(ds, x: str) -> Figure:
     count, share, speed = fig.subplots(3, 1, sharex=True)
     xs = ds[x].values
     handles = []
-    for k, (text, isel) in enumerate(_panels(ds, x, "impacts_front", MAX_LINES)):
+    for k, (text, isel) in enumerate(spectrum_panels(ds, x, "impacts_front", MAX_LINES)):
         colour = OKABE_ITO[k]
         d = ds.isel(isel)
         count.step(xs, d["impacts_front"].values, where="mid", color=colour, lw=1.0)

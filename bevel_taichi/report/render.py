@@ -116,7 +116,9 @@ def numbered(summary: dict) -> list[dict]:
 
 
 def _thin(items: list, k: int) -> list:
-    return items if len(items) <= k else [items[i] for i in np.unique(np.linspace(0, len(items) - 1, k).round().astype(int))]
+    if len(items) <= k:
+        return items
+    return [items[i] for i in np.unique(np.linspace(0, len(items) - 1, k).round().astype(int))]
 
 
 def point_data(arrays, omega: float) -> dict:
@@ -128,7 +130,8 @@ def point_data(arrays, omega: float) -> dict:
     t = np.asarray(arrays["t"], float)
     out = {k: np.asarray(arrays[k], float) for k in ("t", "x_n", "v_n", "F") if k in arrays}
     if "poincare_x_n" in arrays and "poincare_v_n" in arrays:
-        out["poincare_x_n"], out["poincare_v_n"] = np.asarray(arrays["poincare_x_n"]), np.asarray(arrays["poincare_v_n"])
+        out["poincare_x_n"] = np.asarray(arrays["poincare_x_n"])
+        out["poincare_v_n"] = np.asarray(arrays["poincare_v_n"])
     else:
         period = 2 * np.pi / omega
         pt = (np.asarray(arrays["poincare_t"], float) if "poincare_t" in arrays
@@ -157,7 +160,7 @@ def _point_entries(out: Path, summary: dict) -> list[dict]:
     return entries
 
 
-class _Figures:
+class FigureSet:
     """Figures of one render: the bytes of every file (``<name>.png`` and
     ``<name>.svg``) by file name, and the context entry of each figure."""
 
@@ -177,7 +180,7 @@ class _Figures:
                 "caption": caption, "alt": alt, "links": links}
 
 
-def _maps(ds, x: str, others: list[str], figs: _Figures) -> list[dict]:
+def _maps(ds, x: str, others: list[str], figs: FigureSet) -> list[dict]:
     """Two-parameter maps over x and the densest other axis, one per
     combination of the remaining axes (at most MAX_MAPS, evenly chosen)."""
     y = max(others, key=lambda a: ds.sizes[a])
@@ -193,7 +196,7 @@ def _maps(ds, x: str, others: list[str], figs: _Figures) -> list[dict]:
     return maps
 
 
-def _points(out: Path, summary: dict, figs: _Figures, b: float) -> list[dict]:
+def _points(out: Path, summary: dict, figs: FigureSet, b: float) -> list[dict]:
     """One 2x2 figure per stored trajectory (backlash lines at the point's b,
     else the study's ``b``); a note for a missing data file."""
     points = []
@@ -222,7 +225,7 @@ def _peak_dlf(ds, axes: list[str], f_g) -> dict | None:
     return {"value": float(dlf.max()), "where": tables.values_label({d: float(at[d].values[0]) for d in axes})}
 
 
-def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: _Figures) -> list[dict]:
+def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet) -> list[dict]:
     """One bifurcation diagram per recorded variable, its number links titled."""
     xsym, out = SYMBOLS.get(x, x), []
     below = [what for var, what in (("impact", "the impact regime"), ("lle", "λ₁ ± 2 standard errors"),
@@ -261,10 +264,11 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     base_fg, base_b = study.base_parameters["f_g"], study.base_parameters["b"]
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
-    figs = _Figures()
+    figs = FigureSet()
     diagrams = _diagram_figures(ds, study, x, shown, thinned, figs)
     maps = _maps(ds, x, others, figs) if dense else []
-    amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, [l.values.get("f_g", base_fg) for l in shown]),
+    loads = [line.values.get("f_g", base_fg) for line in shown]
+    amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, loads),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
                          f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}", "amplitudes against omega")
     peak_dlf = _peak_dlf(ds, axes, f_g)
@@ -297,7 +301,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     return ctx, figs.files
 
 
-def _not_ours(out: Path, rels) -> list[str]:
+def not_ours(out: Path, rels) -> list[str]:
     """Those of ``rels`` that exist in ``out`` but its marker does not list."""
     mine = store.owned(out)
     return [rel for rel in rels if (out / rel).exists() and rel not in mine]
@@ -308,7 +312,7 @@ def figure_paths(files) -> list[str]:
     return [f"{FIGURES}/{name}" for name in files]
 
 
-def _write_figures(out: Path, files: dict[str, bytes]) -> None:
+def write_figures(out: Path, files: dict[str, bytes]) -> None:
     """Write ``out/figures/<file>`` for ``files`` ({"name.png": bytes,
     "name.svg": bytes, ...}) and remove the figures an earlier report wrote
     that this one does not: only files the marker lists are replaced or
@@ -372,12 +376,12 @@ def _render_locked(out: Path) -> Path:
     ds, summary = store.read(out)
     ctx, files = context(out, ds, summary)
     html = with_contents(environment().get_template(TEMPLATE).render(ctx))
-    theirs = _not_ours(out, [REPORT] + figure_paths(files))
+    theirs = not_ours(out, [REPORT] + figure_paths(files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
                          f"replace: move them away and render again")
     try:
-        _write_figures(out, files)
+        write_figures(out, files)
         store.claim(out, REPORT, by="report")
         write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:

@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..model import SYMBOLS
-from .figures import WIDTH, _styled, label
+from .figures import WIDTH, styled, label
 from .tables import values_label
 
 MAX_PANELS = 3
@@ -23,7 +23,7 @@ MAX_ORDER = 6.0
 DECADES = 6
 
 
-def _panels(ds, x: str, var: str = "spectrum_x_n", most: int = MAX_PANELS) -> list[tuple[str, dict]]:
+def spectrum_panels(ds, x: str, var: str = "spectrum_x_n", most: int = MAX_PANELS) -> list[tuple[str, dict]]:
     """(label, isel) of each combination of the dims of ``var`` other than
     ``x`` and ``order``, at most ``most`` of them, evenly spaced."""
     others = [d for d in ds[var].dims if d not in (x, "order")]
@@ -39,10 +39,10 @@ def _panels(ds, x: str, var: str = "spectrum_x_n", most: int = MAX_PANELS) -> li
     return out
 
 
-@_styled
+@styled
 def spectrum_map(ds, x: str) -> Figure:
     """One colour map per panel: log10 amplitude of x_n over (x, order)."""
-    panels = _panels(ds, x)
+    panels = spectrum_panels(ds, x)
     fig = Figure(figsize=(WIDTH, 0.8 + 2.6 * len(panels)), layout="constrained")
     axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
     order = ds["order"].values

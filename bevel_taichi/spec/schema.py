@@ -29,12 +29,12 @@ from ..model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, STATE_NAM
 MAX_AXIS_POINTS = 10_000_000
 
 #: Lower bounds a parameter value must respect wherever it comes from.
-_MINIMUM = {"omega": ">", "b": ">=", "b_j": ">="}
+MINIMUM = {"omega": ">", "b": ">=", "b_j": ">="}
 
 
 # --- value types --------------------------------------------------------------
 
-def _show(value: Any) -> str:
+def show_value(value: Any) -> str:
     """A value as a user would recognise it from YAML, kept short."""
     if isinstance(value, bool) or value is None:
         return {True: "true", False: "false", None: "null"}[value]
@@ -46,20 +46,20 @@ def _show(value: Any) -> str:
     return text if len(text) <= 40 else text[:37] + "..."
 
 
-def _unknown(what: str, name: Any, allowed: tuple[str, ...]) -> str:
+def unknown_message(what: str, name: Any, allowed: tuple[str, ...]) -> str:
     """'unknown key 'x'' with a did-you-mean, or the allowed names when few."""
     close = difflib.get_close_matches(str(name), allowed, n=1)
     if close:
-        return f"unknown {what} {_show(name)}; did you mean '{close[0]}'?"
+        return f"unknown {what} {show_value(name)}; did you mean '{close[0]}'?"
     hint = f" (allowed: {', '.join(allowed)})" if 0 < len(allowed) <= 16 else ""
-    return f"unknown {what} {_show(name)}{hint}"
+    return f"unknown {what} {show_value(name)}{hint}"
 
 
 def _not_bool(value: Any) -> Any:
     """Reject booleans: YAML 1.1 reads yes/no/on/off as booleans, and pydantic's
     lax mode would silently turn them into 1 and 0."""
     if isinstance(value, bool):
-        raise ValueError(f"expected a number, got {_show(value)}")
+        raise ValueError(f"expected a number, got {show_value(value)}")
     return value
 
 
@@ -67,7 +67,7 @@ def _member(allowed: tuple[str, ...], what: str):
     """A validator accepting only names in ``allowed`` (short message, unlike Literal's)."""
     def check(value: Any) -> Any:
         if value not in allowed:
-            raise ValueError(_unknown(what, value, allowed))
+            raise ValueError(unknown_message(what, value, allowed))
         return value
     return BeforeValidator(check)
 
@@ -77,7 +77,7 @@ def _method(value: Any) -> Any:
     tableau registered at run time counts); the error lists them all."""
     if value not in METHODS:
         names = [f"'{m}'" for m in METHODS]
-        raise ValueError(f"must be {', '.join(names[:-1])} or {names[-1]} (got {_show(value)})")
+        raise ValueError(f"must be {', '.join(names[:-1])} or {names[-1]} (got {show_value(value)})")
     return value
 
 
@@ -132,7 +132,7 @@ def axis_values(axis: Linspace | list[float]) -> np.ndarray:
 # Unions are tagged so that pydantic reports the errors of the matching branch
 # only. The tag shows up in the error ``loc`` right after the union's own key
 # (position 2: sweep.<axis>.<tag>, integration.initial_state.<tag>).
-_TAGS = {"list", "range", "name", "values"}
+TAGS = {"list", "range", "name", "values"}
 
 Axis = Annotated[
     Annotated[Annotated[list[Float], Field(min_length=1)], Tag("list")] | Annotated[Linspace, Tag("range")],
@@ -239,7 +239,7 @@ def _kind_for_source(value: Any, info) -> Any:
     source = info.data.get("source", "sweep")
     allowed = CONTINUATION_KINDS if source == "continuation" else BIFURCATION_KINDS
     if value not in allowed:
-        raise ValueError(_unknown(f"{source} point kind", value, allowed))
+        raise ValueError(unknown_message(f"{source} point kind", value, allowed))
     return value
 
 
@@ -430,7 +430,7 @@ class StudySpec(_Strict):
     output: Annotated[str, Field(min_length=1)] | None = None
 
 
-_FLOAT = TypeAdapter(Float)
+FLOAT = TypeAdapter(Float)
 
 
 # --- the resolved study -------------------------------------------------------

@@ -23,8 +23,9 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import SpecError, SpecIssue
 from ..model import PhysicalData, parameters
-from .schema import (_FLOAT, _MINIMUM, _TAGS, AnalysisSpec, BasinsSpec, CalibrateSpec, ContinuationSpec, ExecutorSpec, ExpectSpec,
-                     IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, _show, _unknown, axis_values)
+from .schema import (FLOAT, MINIMUM, TAGS, AnalysisSpec, BasinsSpec, CalibrateSpec, ContinuationSpec,
+                     ExecutorSpec, ExpectSpec, IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, show_value,
+                     unknown_message, axis_values)
 
 # --- YAML ---------------------------------------------------------------------
 
@@ -155,8 +156,8 @@ def _pydantic_problems(exc: ValidationError) -> list[tuple[tuple, str, bool]]:
     """(loc, message, at_key) per pydantic error, with short human messages."""
     problems = []
     for err in exc.errors(include_url=False):
-        loc, kind, ctx, got = err["loc"], err["type"], err.get("ctx", {}), _show(err.get("input"))
-        if len(loc) > 2 and loc[0] in ("sweep", "integration") and loc[2] in _TAGS:
+        loc, kind, ctx, got = err["loc"], err["type"], err.get("ctx", {}), show_value(err.get("input"))
+        if len(loc) > 2 and loc[0] in ("sweep", "integration") and loc[2] in TAGS:
             loc = loc[:2] + loc[3:]
         at_key = loc[-1:] == ("[key]",) or kind in ("extra_forbidden", "invalid_key")
         loc = loc[:-1] if loc[-1:] == ("[key]",) else loc
@@ -164,7 +165,7 @@ def _pydantic_problems(exc: ValidationError) -> list[tuple[tuple, str, bool]]:
             message = f"missing required key '{loc[-1]}'"
         elif kind == "extra_forbidden":
             parent = Linspace if len(loc) == 3 and loc[0] == "sweep" else _MODEL_AT.get(loc[:-1])
-            message = _unknown("key", loc[-1], tuple(parent.model_fields) if parent else ())
+            message = unknown_message("key", loc[-1], tuple(parent.model_fields) if parent else ())
         elif kind in ("too_short", "string_too_short"):
             message = "must not be empty" if ctx["min_length"] == 1 else \
                 f"must have at least {ctx['min_length']} entries (got {ctx['actual_length']})"
@@ -198,20 +199,20 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
     # sweep value (physical data and the defaults never give these parameters).
     def bound(name: str, value: Any, loc: tuple) -> None:
         try:
-            value = _FLOAT.validate_python(value)
+            value = FLOAT.validate_python(value)
         except ValidationError:
             return                      # pydantic reports it
-        if not (value > 0 if _MINIMUM[name] == ">" else value >= 0):
-            problems.append((loc, f"must be {_MINIMUM[name]} 0 (got {_show(value)})", False))
+        if not (value > 0 if MINIMUM[name] == ">" else value >= 0):
+            problems.append((loc, f"must be {MINIMUM[name]} 0 (got {show_value(value)})", False))
 
     for name, value in model.items():
-        if name in _MINIMUM:
+        if name in MINIMUM:
             bound(name, value, ("model", name))
     for name, axis in (sweep or {}).items():
-        if name in _MINIMUM and isinstance(axis, list):
+        if name in MINIMUM and isinstance(axis, list):
             for i, value in enumerate(axis):
                 bound(name, value, ("sweep", name, i))
-        elif name in _MINIMUM and isinstance(axis, Mapping):
+        elif name in MINIMUM and isinstance(axis, Mapping):
             bound(name, axis.get("start"), ("sweep", name, "start"))
             if axis.get("num") != 1:    # a single point is start alone
                 bound(name, axis.get("stop"), ("sweep", name, "stop"))
@@ -261,13 +262,13 @@ def _repeated_values(axis: Any) -> str | None:
         values = []
         for value in axis:
             try:
-                values.append(_FLOAT.validate_python(value))
+                values.append(FLOAT.validate_python(value))
             except ValidationError:
                 pass                    # pydantic reports it
         counts: dict[float, int] = {}
         for value in values:
             counts[value] = counts.get(value, 0) + 1
-        repeated = [f"{_show(v)} ({n} times)" for v, n in counts.items() if n > 1]
+        repeated = [f"{show_value(v)} ({n} times)" for v, n in counts.items() if n > 1]
         if not repeated:
             return None
         shown = ", ".join(repeated[:5]) + (f" and {len(repeated) - 5} more" if len(repeated) > 5 else "")
@@ -280,13 +281,13 @@ def _repeated_values(axis: Any) -> str | None:
         if space.num == 1:
             return None
         if space.start == space.stop:
-            return (f"start and stop are both {_show(space.start)}, so all {space.num} values are equal; "
+            return (f"start and stop are both {show_value(space.start)}, so all {space.num} values are equal; "
                     f"give num: 1 for a single value")
         values = np.linspace(space.start, space.stop, space.num)
         same = np.flatnonzero(np.diff(values) == 0)
         if same.size:
-            return (f"{space.num} values from {_show(space.start)} to {_show(space.stop)} are closer than "
-                    f"float64 resolves: {_show(float(values[same[0]]))} repeats; give fewer points")
+            return (f"{space.num} values from {show_value(space.start)} to {show_value(space.stop)} are closer than "
+                    f"float64 resolves: {show_value(float(values[same[0]]))} repeats; give fewer points")
     return None
 
 
@@ -313,7 +314,7 @@ def _continuation_checks(block: Mapping, sweep: Mapping | None) -> list[tuple[tu
         where = ("continuation", "parameter") if "parameter" in block else ("continuation",)
         problems.append((where, f"'{c.parameter}' is not a sweep axis, so the continuation needs a "
                                 f"range: [low, high]", False))
-    if c.range is not None and c.parameter in _MINIMUM and c.range[0] <= 0 and _MINIMUM[c.parameter] == ">":
+    if c.range is not None and c.parameter in MINIMUM and c.range[0] <= 0 and MINIMUM[c.parameter] == ">":
         problems.append((("continuation", "range"), f"{c.parameter} must be > 0 (got {c.range[0]:g})", False))
     return problems
 
@@ -371,7 +372,7 @@ def load_study(source: str | os.PathLike | Mapping, *, name_hint: str | None = N
     else:
         data, file = source, "<dict>"
     if not isinstance(data, Mapping):
-        got = "nothing (the spec is empty)" if data is None else _show(data)
+        got = "nothing (the spec is empty)" if data is None else show_value(data)
         issues.append(SpecIssue("", f"expected a mapping of spec keys at the top level, got {got}", file,
                                 root and root.start_mark.line + 1, root and root.start_mark.column + 1))
         raise SpecError(issues)

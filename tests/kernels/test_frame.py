@@ -33,7 +33,7 @@ SCRIPT = textwrap.dedent("""
     from bevel_taichi.kernels import lanes
     if {identity!r}:
         lanes.aligned_frame = lambda x: x
-    engine._CPU_TUNING.update(print_kernel_asm=True, offline_cache=False)
+    engine.backend._CPU_TUNING.update(print_kernel_asm=True, offline_cache=False)
     bt.init("cpu", threads=1)
     rows = np.tile([model.DEFAULTS[k] for k in model.PARAM_NAMES], (8, 1))
     states = model.static_equilibrium({{k: rows[:, i] for i, k in enumerate(model.PARAM_NAMES)}})

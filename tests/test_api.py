@@ -4,6 +4,7 @@ content) as ``ds.attrs["summary"]`` and writes the report as the CLI does."""
 
 from __future__ import annotations
 
+import pytest
 import json
 
 import bevel_taichi as bt
@@ -20,6 +21,7 @@ SPEC = {
 KEYS = ("bifurcations", "motion_counts", "spectra")
 
 
+@pytest.mark.slow
 def test_in_memory_run_carries_what_summary_json_holds(tmp_path):
     study = bt.load_study(SPEC)
     memory = bt.run_study(study)

@@ -53,6 +53,7 @@ def _fresh_run(arch: str, tmp_path: Path) -> tuple[dict, dict]:
 
 
 @NO_GPU
+@pytest.mark.slow
 def test_auto_fallback_runs_the_cpu_kernels_bitwise(tmp_path):
     """--arch auto without a GPU falls back to the CPU with the CPU tuning
     (SIMD lanes, scheduling, compile options): fresh processes, so Taichi
@@ -78,6 +79,7 @@ def test_backend_info_describes_the_session_runtime():
     json.dumps(info)   # recorded in the dataset attributes and the summary
 
 
+@pytest.mark.slow
 def test_dataset_and_summary_record_the_backend(tmp_path):
     from conftest import TINY
 
@@ -100,6 +102,7 @@ def restore_cpu():
     ("--arch", "--arch cuda:", "use --arch cpu, or --arch auto"),
     ("spec key arch", "arch: cuda in the spec:", "set arch: cpu (or arch: auto"),
 ])
+@pytest.mark.slow
 def test_unusable_gpu_names_where_the_choice_came_from(restore_cpu, source, named, advice):
     with pytest.raises(InputError) as info:
         bt.init("cuda", source=source)

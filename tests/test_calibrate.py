@@ -106,6 +106,7 @@ def test_bad_overrides_and_missing_block_are_invalid_input(tmp_path):
 
 # --- evaluation and search ----------------------------------------------------------
 
+@pytest.mark.slow
 def test_population_reproduces_a_run(tmp_path):
     """Candidate evaluation locates the same points as run_study does."""
     study = bt.load_study(SDOF)
@@ -116,6 +117,7 @@ def test_population_reproduces_a_run(tmp_path):
     assert other != expected
 
 
+@pytest.mark.slow
 def test_calibration_recovers_the_damping_of_a_known_grazing(tmp_path, capsys):
     bt.run_study(bt.load_study(SDOF), tmp_path / "truth")
     summary = json.loads((tmp_path / "truth" / "summary.json").read_text())
@@ -266,6 +268,7 @@ def test_a_model_override_of_a_derived_parameter_is_refused(tmp_path, capsys):
 
 # --- continuation studies -----------------------------------------------------------
 
+@pytest.mark.slow
 def test_population_reproduces_a_continuation_run(tmp_path):
     spec = {**SDOF, "integration": {**SDOF["integration"], "mode": "continuation", "direction": "both"}}
     study = bt.load_study(spec)
@@ -294,6 +297,7 @@ def _grazing_study(tmp_path, **block):
     return path, graze
 
 
+@pytest.mark.slow
 def test_an_interrupted_search_resumes_to_the_same_result(tmp_path):
     path, _ = _grazing_study(tmp_path, maxiter=3, popsize=4, seed=3)
     main(["calibrate", str(path), "-o", str(tmp_path / "whole")])
@@ -308,6 +312,7 @@ def test_an_interrupted_search_resumes_to_the_same_result(tmp_path):
     assert [h["best_score"] for h in resumed["history"]] == [h["best_score"] for h in whole["history"]]
 
 
+@pytest.mark.slow
 def test_screening_seeds_the_search(tmp_path, capsys):
     path, graze = _grazing_study(tmp_path, maxiter=1, popsize=3,
                                  screen={"levels": 5, "omega_num": 16, "transient_periods": 200,
@@ -335,6 +340,7 @@ def test_shipped_studies_load_and_their_calibrations_fit_them(path):
         assert any(t.form == "sequence" for t in study.calibrate.targets)
 
 
+@pytest.mark.slow
 def test_state_files_are_claimed_and_a_foreign_one_is_never_replaced(tmp_path, capsys):
     from bevel_taichi import store
     path, _ = _grazing_study(tmp_path, maxiter=1, popsize=2)

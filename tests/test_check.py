@@ -20,6 +20,8 @@ from bevel_taichi.cli import main
 from bevel_taichi.regression import CAPTURE, Expected, compare, exit_code, table
 from bevel_taichi.spec import load_study
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 SDOF = """\
 name: sdof
 model: {{a1: 0.0, a2: 0.0, a3: 0.0, eps: 0.0, xi_p: {xi_p}, f_g: 0.1, e_m: 0.2}}

@@ -147,6 +147,7 @@ def test_python_dash_m_validate(tiny):
 
 
 @pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
+@pytest.mark.slow
 def test_arch_auto_falls_back_to_cpu_in_a_fresh_process(tiny, tmp_path):
     """--arch auto on a machine without a GPU runs on the CPU (a fresh process,
     so Taichi really chooses: the test session's runtime is already on cpu)."""
@@ -161,6 +162,7 @@ def test_arch_auto_falls_back_to_cpu_in_a_fresh_process(tiny, tmp_path):
 
 # --- run ----------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_run_end_to_end(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     rc, stdout, err = run_cli(capsys, "run", tiny, "-o", out, "--quiet")
@@ -185,6 +187,7 @@ def test_run_end_to_end(capsys, tiny, tmp_path):
     assert "Traceback" not in err
 
 
+@pytest.mark.slow
 def test_run_default_output_is_runs_name_in_cwd(capsys, tiny, tmp_path, monkeypatch):
     cwd = tmp_path / "cwd"
     cwd.mkdir()
@@ -196,6 +199,7 @@ def test_run_default_output_is_runs_name_in_cwd(capsys, tiny, tmp_path, monkeypa
     assert not (tiny.parent / "runs").exists()
 
 
+@pytest.mark.slow
 def test_run_output_key_is_relative_to_the_spec_folder(capsys, tmp_path, monkeypatch):
     spec = write_spec(tmp_path / "specs", TINY + "output: results/here\n")
     cwd = tmp_path / "cwd"
@@ -209,6 +213,7 @@ def test_run_output_key_is_relative_to_the_spec_folder(capsys, tmp_path, monkeyp
     assert not (cwd / "results").exists() and not (cwd / "runs").exists()
 
 
+@pytest.mark.slow
 def test_run_explicit_out_overrides_output_key(capsys, tmp_path):
     spec = write_spec(tmp_path / "specs", TINY + "output: results/here\n")
     out = tmp_path / "explicit"
@@ -230,6 +235,7 @@ def test_run_arch_cuda_without_gpu(capsys, tiny, tmp_path, forget_taichi_arch):
 
 
 @pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
+@pytest.mark.slow
 def test_cpu_run_after_failed_cuda_request(capsys, tiny, tmp_path, forget_taichi_arch):
     assert run_cli(capsys, "run", tiny, "-o", tmp_path / "a", "--quiet")[0] == 0   # Taichi now on cpu
     assert run_cli(capsys, "run", tiny, "-o", tmp_path / "b", "--arch", "cuda", "--quiet")[0] == 2
@@ -264,6 +270,7 @@ def test_run_output_directory_read_only(capsys, tiny, tmp_path):
         locked.chmod(0o700)
 
 
+@pytest.mark.slow
 def test_run_with_diverging_trajectory(capsys, tmp_path):
     spec = write_spec(tmp_path, DIVERGING)
     out = tmp_path / "out"
@@ -410,6 +417,7 @@ def test_help_reads_as_user_documentation(capsys, command):
             assert option in out, (command, option)
 
 
+@pytest.mark.slow
 def test_run_shows_the_analysis_progress_unless_quiet(capsys, tiny, tmp_path):
     """The analysis's batches (extension, refinement, Floquet) report on a bar
     of their own after the sweep's; --quiet silences both."""

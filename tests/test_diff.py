@@ -11,6 +11,8 @@ import pytest
 from bevel_taichi.cli import main
 from bevel_taichi.diff import point_changes, spec_changes
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 STUDY = """\
 name: diffed
 model: {{xi_p: {xi_p}, b: 1.0, b_j: 1.0}}

@@ -24,6 +24,7 @@ def test_the_examples_cover_every_documented_entry_point():
     assert [e for e in ENTRY_POINTS if e not in code] == []
 
 
+@pytest.mark.slow
 def test_every_python_block_of_the_api_page_runs(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     namespace: dict = {"__name__": "api_md"}

@@ -18,6 +18,8 @@ from bevel_taichi import executors, store
 from bevel_taichi.grid import Grid
 from bevel_taichi.cli import main
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 SPEC = study_dict(sweep={"omega": {"start": 0.3, "stop": 1.5, "num": 9}, "xi_p": [0.08, 0.3]},
                   integration={"steps_per_period": 32, "transient_periods": 20, "record_periods": 8},
                   analysis={"refine": False})

@@ -11,6 +11,7 @@ test proves something on every other CPU."""
 
 from __future__ import annotations
 
+import pytest
 import json
 import platform
 import sys
@@ -62,6 +63,7 @@ def measure() -> dict:
             "bifurcations": points, "refine_tol": bt.load_study(SPEC).analysis.refine_tol}
 
 
+@pytest.mark.slow
 def test_a_run_recorded_on_another_cpu_is_reproduced_within_tolerance():
     want = json.loads(RECORD.read_text())
     got = measure()

@@ -106,6 +106,7 @@ expect: {points: [{kind: grazing, omega: 0.6}]}
                                      ["basins", "SPEC", "-o", "OUT", "--quiet"],
                                      ["calibrate", "SPEC", "-o", "OUT"],
                                      ["point", "SPEC", "--omega", "0.7", "-o", "OUT"]])
+@pytest.mark.slow
 def test_every_writing_command_is_refused_while_the_folder_is_held(tmp_path, capsys, command):
     spec = tmp_path / "spec.yaml"
     spec.write_text(SPEC)
@@ -135,6 +136,7 @@ analysis: {lyapunov: false, floquet: false, refine: false}
 """
 
 
+@pytest.mark.slow
 def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tmp_path):
     spec = tmp_path / "race.yaml"
     spec.write_text(RACE)

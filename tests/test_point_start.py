@@ -28,6 +28,8 @@ import bevel_taichi as bt
 from bevel_taichi.cli import main
 from bevel_taichi.point import analyze_point, grid_omega, path_omegas
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 BASELINE = Path(__file__).resolve().parent.parent / "studies" / "seed_baseline.yaml"
 W, XI = 0.62, 0.08            # inside the loop, on the baseline's line
 

@@ -86,6 +86,7 @@ def test_directory_of_someone_elses_files_is_refused_untouched(capsys, tiny, tmp
     assert sorted(os.listdir(out)) == sorted({p.split("/")[0] for p in before})
 
 
+@pytest.mark.slow
 def test_foreign_figure_next_to_real_results_is_refused(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
@@ -96,6 +97,7 @@ def test_foreign_figure_next_to_real_results_is_refused(capsys, tiny, tmp_path):
     assert snapshot(out) == before
 
 
+@pytest.mark.slow
 def test_users_figure_survives_a_rerender(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
@@ -111,6 +113,7 @@ def test_users_figure_survives_a_rerender(capsys, tiny, tmp_path):
         == {"figures/my_plot.png"}
 
 
+@pytest.mark.slow
 def test_report_refuses_to_replace_a_report_it_did_not_write(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet", "--no-report")[0] == 0
@@ -143,6 +146,7 @@ def _interrupt_after(monkeypatch, n_chunks: int) -> None:
     monkeypatch.setattr(store.ChunkStore, "write_chunk", write_chunk)
 
 
+@pytest.mark.slow
 def test_interrupt_in_the_chunk_loop_names_path_and_count(capsys, tiny, tmp_path, monkeypatch):
     out = tmp_path / "out"
     _interrupt_after(monkeypatch, 1)
@@ -164,6 +168,7 @@ def test_interrupt_before_any_chunk_says_none_finished(capsys, tiny, tmp_path, m
     assert not (out / store.WORK).exists()
 
 
+@pytest.mark.slow
 def test_interrupt_during_the_final_write_leaves_no_temporaries(capsys, tiny, tmp_path, monkeypatch):
     out = tmp_path / "out"
 
@@ -199,6 +204,7 @@ def test_failed_dask_start_leaves_no_work(capsys, tiny, tmp_path, monkeypatch, e
 
 # --- the tool's own directory -----------------------------------------------------------
 
+@pytest.mark.slow
 def test_edited_study_replaces_its_results_and_keep_previous_keeps_them(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
@@ -220,6 +226,7 @@ def test_edited_study_replaces_its_results_and_keep_previous_keeps_them(capsys, 
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out", previous.name, "specs"]
 
 
+@pytest.mark.slow
 def test_replaced_results_without_a_report_leave_no_stale_report(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
@@ -238,6 +245,7 @@ def test_scheduler_without_dask_is_refused(capsys, tiny, tmp_path):
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_resume_over_complete_results_says_nothing_was_run(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     rc, stdout, _ = run_cli(capsys, "run", tiny, "-o", out, "--quiet")
@@ -249,6 +257,7 @@ def test_resume_over_complete_results_says_nothing_was_run(capsys, tiny, tmp_pat
     assert snapshot(out) == before
 
 
+@pytest.mark.slow
 def test_a_points_figure_survives_a_rerender_of_the_report(capsys, tiny, tmp_path):
     out = tmp_path / "out"
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0

@@ -17,6 +17,8 @@ from bevel_taichi.errors import RunError
 from bevel_taichi.model import STATE_NAMES
 from bevel_taichi.spec import load_study
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 STEPS, TRANSIENT, RECORD = 32, 4, 4
 OMEGA = [0.6, 1.0, 1.4]
 EPS = [0.5, 1.2]

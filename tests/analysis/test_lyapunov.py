@@ -31,6 +31,7 @@ def _row(study, **values):
     return np.array([p[n] for n in model.PARAM_NAMES]), p
 
 
+@pytest.mark.slow
 def test_linear_spectrum_is_real_parts_of_eigenvalues():
     study = _study(LINEAR)
     row, p = _row(study, omega=0.7)

@@ -19,6 +19,8 @@ from conftest import cli
 import bevel_taichi as bt
 from bevel_taichi import model, store
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 BASE = """\
 name: bistable
 model: {xi_p: 0.08, b: 1.0, b_j: 1.0, f_g: 0.0271528, mu1: 0.898346, mu2: 0.339825, k1x: 0.128333, k2x: 0.0695384}

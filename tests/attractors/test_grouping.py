@@ -13,6 +13,8 @@ from attractor_oscillators import duffing_samples
 from bevel_taichi.analysis import detect_period
 from bevel_taichi.attractors import grouping
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 ATOL, RTOL = 2e-6, 1e-3
 BOX = 4.0
 

@@ -16,6 +16,8 @@ from earlier_model import ROOT, earlier_study
 import bevel_taichi as bt
 from bevel_taichi.attractors import multistart
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 
 
 def baseline(omegas, starts=1, **analysis) -> dict:

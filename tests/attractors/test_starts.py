@@ -5,6 +5,7 @@ chunked multi-start run identical to an unchunked one."""
 
 from __future__ import annotations
 
+import pytest
 import numpy as np
 
 import bevel_taichi as bt
@@ -54,6 +55,7 @@ def test_one_start_and_a_basins_block_keep_the_hash():
     assert bt.load_study(several.to_dict()).hash == several.hash
 
 
+@pytest.mark.slow
 def test_a_chunked_multi_start_run_equals_the_whole_one(tmp_path):
     study = bt.load_study(with_analysis(starts=3))
     whole = bt.run_study(study)

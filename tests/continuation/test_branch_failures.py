@@ -4,6 +4,7 @@ branch of the same batch goes on."""
 
 from __future__ import annotations
 
+import pytest
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,6 +56,7 @@ class FailsAbove(Problem):
         return self.flow(states, params, periods)[0]
 
 
+@pytest.mark.slow
 def test_failing_branch_stops_and_the_other_goes_on():
     problem = FailsAbove(duffing(), force=0.5, omega_max=1.2)
     settings = al.Settings(p_min=0.5, p_max=1.5, ds=0.05, ds_max=0.2, ds_min=1e-4)

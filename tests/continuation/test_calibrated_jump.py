@@ -22,6 +22,8 @@ import bevel_taichi as bt
 from bevel_taichi.continuation import special
 from bevel_taichi.continuation.run import continue_study
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 BASELINE = Path(__file__).resolve().parents[2] / "studies" / "seed_baseline.yaml"
 UP_JUMP = 0.64729          # the calibrated up sweep's jump (studies/ci_check.yaml's expect)
 

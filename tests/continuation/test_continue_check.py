@@ -21,6 +21,7 @@ def fold(omega, **extra):
     return {"source": "continuation", "kind": "fold", "omega": omega, **extra}
 
 
+@pytest.mark.slow
 def test_check_compares_continuation_points(tmp_path, capsys):
     out = tmp_path / "out"
     rc, stdout, _ = cli(capsys, "check", write(tmp_path, spec_with([fold(w) for w in FOLDS])), "-o", out)
@@ -32,6 +33,7 @@ def test_check_compares_continuation_points(tmp_path, capsys):
     assert (out / "continuation.json").is_file() and 'id="continuation"' in (out / "report.html").read_text()
 
 
+@pytest.mark.slow
 def test_moved_and_unexpected_continuation_points_fail(tmp_path, capsys):
     """One fold expected 8.7e-4 off (beyond its tolerance, within its capture
     distance): moved; the other fold, of a checked kind, stands for nothing."""
@@ -44,6 +46,7 @@ def test_moved_and_unexpected_continuation_points_fail(tmp_path, capsys):
     assert rows[1]["measured"] == pytest.approx(FOLDS[1], abs=1e-5)
 
 
+@pytest.mark.slow
 def test_update_rewrites_sweep_points_and_keeps_continuation_points(tmp_path, capsys):
     """--update rewrites the reference's sweep points from the sweep's located
     points and keeps its continuation points as they were."""

@@ -16,6 +16,8 @@ from conftest import cli
 import bevel_taichi as bt
 from bevel_taichi.cli import main
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 MODEL = {"xi_p": 0.08, "b": 1.0, "b_j": 1.0, "f_g": 0.0271528, "mu1": 0.898346, "mu2": 0.339825,
          "k1x": 0.128333, "k2x": 0.0695384}
 SPEC = {

@@ -12,6 +12,8 @@ from scipy.optimize import brentq
 from bevel_taichi.continuation import arclength as al, special
 from oscillators import duffing
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 ZETA, GAMMA, FORCE = 0.05, 0.1, 0.3
 SWEEP_STEP = 0.01
 

@@ -9,6 +9,8 @@ import pytest
 from bevel_taichi.continuation import arclength as al, shooting, special
 from oscillators import OMEGA, duffing
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 ZETA, FORCE = 0.1, 0.5
 
 

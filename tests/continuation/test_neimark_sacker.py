@@ -11,6 +11,8 @@ import pytest
 from bevel_taichi.continuation import Settings, follow, start
 from oscillators import van_der_pol
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 ROW = np.array([0.2, 1.0, 1.2])         # mu, F, omega
 
 

@@ -10,6 +10,8 @@ import pytest
 from bevel_taichi.continuation import arclength as al, shooting, special
 from oscillators import twin_well
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 ROW = np.array([0.25, 1.0, 0.175, 1.0])      # delta, alpha, F, omega
 
 

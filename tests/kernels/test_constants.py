@@ -35,6 +35,7 @@ def test_constants_are_the_fixed_parameters_every_row_shares():
 
 
 @pytest.mark.parametrize("method, rtol", [("rk4", 1e-12), ("rk45", 1e-7)])
+@pytest.mark.slow
 def test_specialised_kernels_match_the_generic_ones(method, rtol, monkeypatch):
     """The same trajectories through kernels with 27 parameters built in and
     through the generic kernels: rk4 to rounding, rk45 (rtol 1e-11) as two

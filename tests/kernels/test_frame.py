@@ -67,6 +67,7 @@ def _kernel_asm(tmp_path: Path, method: str, identity: bool) -> str:
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
 @pytest.mark.parametrize("method", ["rk4", "rk45"])
+@pytest.mark.slow
 def test_kernel_frame_is_realigned_and_spills_are_aligned(tmp_path, method):
     asm = _kernel_asm(tmp_path, method, identity=False)
     _needs_avx(asm)
@@ -79,6 +80,7 @@ def test_kernel_frame_is_realigned_and_spills_are_aligned(tmp_path, method):
 
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
+@pytest.mark.slow
 def test_without_the_helper_the_frame_keeps_its_entry_alignment(tmp_path):
     """The reason for the helper: if this starts failing, Taichi/LLVM
     realign on their own and _aligned_frame can go."""

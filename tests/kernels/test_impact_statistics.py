@@ -15,6 +15,8 @@ from scipy.integrate import solve_ivp
 import bevel_taichi as bt
 from bevel_taichi import model
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 # b = 0.2, e_m = 0.3: double-sided impacts at both omegas (back flanks hit
 # once per period at 0.8, every other period at 1.4).
 MODEL = {"b": 0.2, "e_m": 0.3}

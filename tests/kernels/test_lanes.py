@@ -38,6 +38,7 @@ def _integrate(method: str, rows: np.ndarray, lanes: int, monkeypatch, **integra
 
 
 @pytest.mark.parametrize("method, rtol", [("rk4", 1e-12), ("rk45", 1e-7)])
+@pytest.mark.slow
 def test_simd_lanes_match_one_trajectory_per_thread(method, rtol, monkeypatch):
     """rk4: the same arithmetic per lane (only the contraction of multiply-adds
     may differ: agreement to rounding); rk45: the same, but a last-bit
@@ -63,6 +64,7 @@ def test_simd_lanes_match_one_trajectory_per_thread(method, rtol, monkeypatch):
 
 
 @pytest.mark.parametrize("method", ["rk4", "rk45"])
+@pytest.mark.slow
 def test_a_failing_lane_leaves_its_neighbours_bit_for_bit(method, monkeypatch):
     """Rows 0-3 share one thread's lanes; row 1 diverges (negative mesh
     damping). The healthy rows must be exactly what they are next to healthy
@@ -204,6 +206,7 @@ np.savez(sys.argv[1], poincare=out.poincare, stats=out.stats, lle=out.lle)
 """
 
 
+@pytest.mark.slow
 def test_gpu_code_path_agrees_with_the_simd_lanes(tmp_path):
     """GPUs run the kernels with Taichi's scalarised matrices and one
     trajectory per thread; no GPU here, so that configuration runs on the

@@ -43,6 +43,7 @@ def _final_state(method: str, steps: int) -> np.ndarray:
 
 
 @pytest.mark.parametrize("tableau", [HEUN, KUTTA38], ids=lambda t: t.name)
+@pytest.mark.slow
 def test_registered_fixed_step_tableau_converges_at_its_order(registered, tableau):
     reference = _final_state("rk4", 1024)
     coarse, fine = 32, 64

@@ -13,6 +13,8 @@ from conftest import run, study_dict
 from bevel_taichi import model
 from bevel_taichi.model import STATE_NAMES
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 # Points of the default model that settle on a period-1 orbit (checked below
 # from the reference itself): below grazing, with impacts, and high omega.
 # The lightly damped bearing modes (decay rate xi_2x ~ 0.011 per unit time)

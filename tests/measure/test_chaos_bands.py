@@ -5,6 +5,7 @@ model where its chaos is resolved: studies/damping_fine.yaml at xi_p = 0.06)."""
 
 from __future__ import annotations
 
+import pytest
 from dataclasses import replace
 
 import numpy as np
@@ -66,6 +67,7 @@ def test_points_outside_bands_are_kept():
     assert any(br.kind == "period_doubling" for br in kept)
 
 
+@pytest.mark.slow
 def test_the_gear_models_chaotic_band_has_located_edges_and_no_flicker():
     """damping_fine's line at xi_p = 0.06 over omega 1.20-1.70 (26 points,
     400 + 64 periods): P2, chaos from about 1.24 to 1.52-1.56 (how far the

@@ -5,6 +5,7 @@ P2, the linear limit's P1, a transient that a longer integration settles)."""
 
 from __future__ import annotations
 
+import pytest
 import numpy as np
 from conftest import run, study_dict
 from earlier_model import earlier_study
@@ -81,6 +82,7 @@ def test_extension_pools_the_exponent_over_every_window():
     assert np.isfinite(out["lle"][0]) and out["lle"][0] < 0
 
 
+@pytest.mark.slow
 def test_linear_limit_has_no_points():
     # b = b_j = 0, eps = 0: no contact nonlinearity, a forced linear
     # oscillator whose only attractor is the P1 response at every omega

@@ -10,6 +10,7 @@ transient."""
 
 from __future__ import annotations
 
+import pytest
 from conftest import run
 from earlier_model import earlier_study
 
@@ -41,6 +42,7 @@ def located(summary: dict, key: str) -> list[tuple[str, float]]:
     return [(r["kind"], r["omega"]) for r in summary[key]]
 
 
+@pytest.mark.slow
 def test_a_half_step_shift_locates_the_same_points():
     first, second = (run(s).attrs["summary"] for s in (spec(), shifted(spec())))
     tol = WITHIN * 1e-4          # the default refine_tol, which ci_check keeps

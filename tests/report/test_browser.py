@@ -27,6 +27,8 @@ import bevel_taichi as bt
 from bevel_taichi.cli import main
 from bevel_taichi.report import render_report
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 CHROMIUM = Path("/usr/bin/chromium")
 WINDOW = (1280, 2000)
 #: Offline and quiet: no network (every host name fails to resolve), no

@@ -28,6 +28,8 @@ from bevel_taichi.errors import InputError
 from bevel_taichi.report import diagram, figures, render_report
 from bevel_taichi.report.figures import Line
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 INTEGRATION = {"method": "rk4", "steps_per_period": 32, "transient_periods": 6, "record_periods": 8}
 OMEGA = {"start": 0.3, "stop": 2.2, "num": 20}
 CLASSES = ["P1", "P2", "P3", "P4", "P8", "QP", "CH", "UN", "DIV", "P1"] * 2

@@ -16,6 +16,8 @@ from bevel_taichi import store
 from bevel_taichi.report import points as point_tables
 from bevel_taichi.report import render_report
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 
 class Rows(HTMLParser):
     """Section ids, and the cells of every row of the table with class 'points'."""

@@ -29,6 +29,8 @@ from bevel_taichi.report import render_report
 from bevel_taichi.report.environment import template_dir
 from bevel_taichi.report.render import point_data
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 EVIL = "<script>alert(1)</script> & \"quotes\""
 INTEGRATION = {"method": "rk4", "steps_per_period": 32, "transient_periods": 6, "record_periods": 8}

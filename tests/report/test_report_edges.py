@@ -21,6 +21,8 @@ from bevel_taichi import store
 from bevel_taichi.report import diagram, figures, render_report
 from bevel_taichi.report.tables import MAX_LOCATED_SHOWN
 
+pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
+
 INTEGRATION = {"method": "rk4", "steps_per_period": 32, "transient_periods": 6, "record_periods": 8}
 OMEGA = {"start": 0.3, "stop": 2.2, "num": 20}
 

@@ -35,6 +35,8 @@ from .analysis import floquet
 from .analysis.lyapunov import kaplan_yorke
 from .files import write_atomic
 from .point import amplitude_spectrum, tag
+from .progress import progress_bar
+from .vocabulary import is_periodic, period_of
 from .windows import integrate_window
 
 #: Regimes chosen automatically, at most.
@@ -58,7 +60,7 @@ def regime_of(motion: str, impact: str) -> str:
     whether the teeth part, every other Pn, QP, CH."""
     if motion == "P1":
         return "P1, impact-free" if impact == "no_impact" else "P1, impacting"
-    if motion in ("QP", "CH") or (motion.startswith("P") and motion[1:].isdigit()):
+    if motion in ("QP", "CH") or is_periodic(motion):
         return motion
     return ""
 
@@ -68,7 +70,7 @@ def _rank(regime: str) -> tuple:
     period-doubled classes (P2, P4, ...), then the other periods."""
     if regime in PRIORITY:
         return (0, PRIORITY.index(regime))
-    n = int(regime[1:])
+    n = period_of(regime)
     return (1 if n & (n - 1) == 0 else 2, n)
 
 
@@ -107,7 +109,7 @@ def _shown(regime: str) -> tuple:
         return (0, regime != "P1, impact-free")
     if regime in ("QP", "CH"):
         return (2, regime == "CH")
-    return (1, int(regime[1:]))
+    return (1, period_of(regime))
 
 
 def requested(study, grid) -> list[dict]:
@@ -143,7 +145,7 @@ def lyapunov_spectra(study, rows: np.ndarray, states: np.ndarray, periods: int,
     and re-orthonormalised by a stacked QR on the host (the method of
     :func:`bevel_taichi.engine.lyapunov_spectrum`, for many points at once);
     NaN rows for trajectories that fail."""
-    from .engine.runner import _NEVER, _guard
+    from .engine.runner import NEVER, guarded
 
     engine.ensure(study.arch)
     runner = engine.Runner(study, progress)
@@ -152,7 +154,7 @@ def lyapunov_spectra(study, rows: np.ndarray, states: np.ndarray, periods: int,
     b.tangent[:m * k] = np.tile(np.eye(k), (m, 1))
     sums, failed = np.zeros((m, k)), np.zeros(m, bool)
     for q in range(align + periods):
-        _guard(runner.advance, b, q, 1, _NEVER, tangent=True, renormalize=False)
+        guarded(runner.advance, b, q, 1, NEVER, tangent=True, renormalize=False)
         failed |= b.status[:m * k].reshape(m, k).any(axis=1)
         cols = np.transpose(b.tangent[:m * k].reshape(m, k, k), (0, 2, 1))   # column j: copy j
         cols[failed] = np.eye(k)
@@ -268,11 +270,10 @@ def write_points(out: Path | None, study, grid, run, facts: dict, quiet: bool = 
     longer needs are removed); return the summary additions ``points`` and
     ``points_seconds``. Without ``out`` (an in-memory run) the points are
     measured all the same and their entries carry no ``data`` file."""
-    from .pipeline import _progress_bar
 
     t0 = time.perf_counter()
     chosen = choose(study, grid, np.asarray(facts["motion"]), np.asarray(facts["impact"]))
-    bar = _progress_bar(_work(study, chosen, run, facts), 0, quiet, "representative points")
+    bar = progress_bar(_work(study, chosen, run, facts), 0, quiet, "representative points")
     try:
         measured = measure_points(study, grid, run, facts, chosen, bar)
     finally:

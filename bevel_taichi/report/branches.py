@@ -22,6 +22,7 @@ from .. import store
 from .._version import __version__
 from ..continuation.output import read
 from ..errors import InputError, RunError
+from .. import vocabulary
 from ..files import write_atomic
 from ..model import SYMBOLS
 from . import figures
@@ -29,9 +30,7 @@ from . import figures
 MAX_LINES = 6
 ALONE_TEMPLATE = "continuation.html.j2"
 #: Marker and colour of each special-point kind (Okabe-Ito palette).
-KIND_STYLE = {"fold": ("s", figures.OKABE_ITO[1]), "period_doubling": ("D", figures.OKABE_ITO[2]),
-              "neimark_sacker": ("*", figures.OKABE_ITO[3]), "grazing": ("^", figures.OKABE_ITO[4]),
-              "branch_point": ("X", figures.OKABE_ITO[7])}
+KIND_STYLE = {k: (vocabulary.KIND[k].marker, vocabulary.KIND[k].colour) for k in vocabulary.CONTINUATION_KINDS}
 _BRANCH_COLOURS = (figures.OKABE_ITO[0], figures.OKABE_ITO[5], figures.OKABE_ITO[2], figures.OKABE_ITO[4])
 
 
@@ -78,7 +77,7 @@ def _draw_line(ax, bds, body: dict, ids: list[int]) -> None:
         seen.add(kind)
 
 
-@figures._styled
+@figures.styled
 def diagram(bds, body: dict, sweep=None):
     """The branches' bifurcation diagram (module docs); ``sweep``: the
     sweep's results Dataset to draw underneath, or None."""
@@ -148,9 +147,9 @@ def render_alone(out: Path) -> Path:
     """Write OUT/report.html as the continuation section alone (OUT holds
     no sweep results); InputError when OUT holds no continuation either."""
     from .environment import environment
-    from .render import REPORT, _Figures, _not_ours, _write_figures, figure_paths
+    from .render import REPORT, FigureSet, not_ours, write_figures, figure_paths
 
-    figs = _Figures()
+    figs = FigureSet()
     ctx = section(out, figs.add)
     if ctx is None:
         raise InputError(f"{out}: no results here; run `bevel-taichi run STUDY.yaml -o {out}` "
@@ -159,12 +158,12 @@ def render_alone(out: Path) -> Path:
     html = environment().get_template(ALONE_TEMPLATE).render(
         {"study": found[0]["study"], "continuation": ctx, "version": __version__,
          "rendered": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")})
-    theirs = _not_ours(out, [REPORT] + figure_paths(figs.files))
+    theirs = not_ours(out, [REPORT] + figure_paths(figs.files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
                          f"replace: move them away and render again")
     try:
-        _write_figures(out, figs.files)
+        write_figures(out, figs.files)
         store.claim(out, REPORT, by="report")
         write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:

@@ -8,7 +8,7 @@ located points' numbers landed on it. Nothing here reads files, classifies
 motion or locates bifurcations: the figures only draw what the results and
 the summary hold. The bifurcation diagram lives in :mod:`.diagram`.
 
-One style for every figure (:data:`STYLE`, applied by :func:`_styled`), one
+One style for every figure (:data:`STYLE`, applied by :func:`styled`), one
 colour-blind-safe palette (Okabe–Ito) with one colour per motion-class group
 (:data:`MOTION_PALETTE`, :func:`motion_group`) in every figure, and axis
 labels built from :data:`bevel_taichi.model.SYMBOLS`; every quantity is
@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import functools
 import io
-import re
 from dataclasses import dataclass, field
 
 import matplotlib as mpl
@@ -31,17 +30,15 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import LogFormatter
 
+from .. import vocabulary
 from ..model import SYMBOLS
+from ..vocabulary import OKABE_ITO, period_of
 
-#: Okabe & Ito (2008): blue, vermillion, bluish green, reddish purple,
-#: orange, sky blue, yellow, black; distinguishable under colour-vision deficiency.
-OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
 #: The motion-class palette of every figure, in legend order: one colour per
 #: group of classes (:func:`motion_group`). Every periodic group, QP and CH
 #: take an Okabe-Ito colour; unresolved points are neutral grey and failed
 #: ones black, so the eye reads them as "no answer" rather than as a regime.
-MOTION_PALETTE = {"P1": OKABE_ITO[0], "P2": OKABE_ITO[5], "P3": OKABE_ITO[2], "P4+": OKABE_ITO[4],
-                  "QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "UN": "#9a9a9a", "DIV/FAIL": OKABE_ITO[7]}
+MOTION_PALETTE = vocabulary.MOTION_COLOURS
 #: Impact regimes (results variable ``impact``): three grey levels, told apart
 #: by lightness alone, so the band under a diagram never competes with the
 #: motion colours above it.
@@ -54,14 +51,10 @@ DIRECTION_STYLES = {"up": {"filled": True, "ls": "-"}, "down": {"filled": False,
                     "": {"filled": True, "ls": "-"}}
 #: Marker of each kind of located point (summary ``bifurcations``); any other
 #: kind takes DEFAULT_KIND_MARKER.
-KIND_MARKERS = {"grazing": "^", "double_sided_onset": "v", "jump": "X", "period_doubling": "D",
-                "inverse_period_doubling": "d", "chaos_onset": ">", "chaos_exit": "<",
-                "period_change": "o", "fold": "s", "neimark_sacker": "*"}
+KIND_MARKERS = {k: vocabulary.KIND[k].marker for k in vocabulary.SWEEP_KINDS}
 DEFAULT_KIND_MARKER = "P"
 #: The same symbols as text, for the located-points table beside the figures.
-KIND_GLYPHS = {"grazing": "▲", "double_sided_onset": "▼", "jump": "✖", "period_doubling": "◆",
-               "inverse_period_doubling": "♦", "chaos_onset": "▶", "chaos_exit": "◀", "period_change": "●",
-               "fold": "■", "neimark_sacker": "★"}
+KIND_GLYPHS = {k: vocabulary.KIND[k].glyph for k in vocabulary.SWEEP_KINDS}
 #: Shading of chaotic bands (the CH colour, faint) and of hysteresis intervals (hatched).
 BAND_COLOUR, BAND_ALPHA = MOTION_PALETTE["CH"], 0.12
 HYSTERESIS_HATCH, HYSTERESIS_COLOUR = "////", "#8a8a8a"
@@ -115,7 +108,7 @@ def label(name: str, unit: str = " (dimensionless)") -> str:
     return f"{SYMBOLS.get(name, name)}{unit}"
 
 
-def _styled(fn):
+def styled(fn):
     """Run a figure function inside the report style."""
     @functools.wraps(fn)
     def wrapper(*args, **kwargs):
@@ -178,16 +171,11 @@ def directions(ds) -> list[tuple[str, dict]]:
     return [(str(d), {"direction": i}) for i, d in enumerate(ds["direction"].values)]
 
 
-def _figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, sharey=False) -> tuple:
+def new_figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, sharey=False) -> tuple:
     fig = Figure(figsize=(WIDTH, 0.7 + rows * height), layout="constrained")
     axes = fig.subplots(rows, cols, sharex=True, sharey=sharey, squeeze=False,
                         gridspec_kw={"height_ratios": ratios} if ratios else None)
     return fig, axes
-
-
-def _period(cls: str) -> int | None:
-    m = re.fullmatch(r"P(\d+)", cls)
-    return int(m.group(1)) if m else None
 
 
 def motion_group(cls) -> str:
@@ -195,8 +183,8 @@ def motion_group(cls) -> str:
     period), QP, CH, UN; DIV, FAIL and an empty label (a failed point) are
     DIV/FAIL; any other label counts as unresolved."""
     cls = str(cls)
-    n = _period(cls)
-    if n is not None and n >= 1:
+    n = period_of(cls)
+    if n >= 1:
         return f"P{n}" if n <= 3 else "P4+"
     if cls in ("QP", "CH", "UN"):
         return cls
@@ -210,7 +198,7 @@ def motion_groups(classes) -> dict[str, tuple[str, list[str]]]:
     values = classes if isinstance(classes, (set, frozenset, list, tuple)) else np.asarray(classes).ravel()
     for c in {str(c) for c in values}:
         members.setdefault(motion_group(c), set()).add(c)
-    return {g: (colour, sorted(members[g], key=lambda c: (_period(c) or 0, c)))
+    return {g: (colour, sorted(members[g], key=lambda c: (period_of(c), c)))
             for g, colour in MOTION_PALETTE.items() if g in members}
 
 
@@ -221,7 +209,8 @@ def group_label(group: str, classes: list[str]) -> str:
 
 def motion_handles(classes) -> list[Patch]:
     """Legend patches of the palette groups present among ``classes``."""
-    return [Patch(color=colour, label=group_label(g, members)) for g, (colour, members) in motion_groups(classes).items()]
+    return [Patch(color=colour, label=group_label(g, members))
+            for g, (colour, members) in motion_groups(classes).items()]
 
 
 def _motion_map(ax, xs, ys, classes) -> list[Patch]:
@@ -234,7 +223,7 @@ def _motion_map(ax, xs, ys, classes) -> list[Patch]:
     return motion_handles(classes)
 
 
-@_styled
+@styled
 def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     """Two-parameter maps over (``x``, ``y``) with the other axes at ``fixed``
     (isel): motion class and lle when the results hold them, else the
@@ -242,7 +231,7 @@ def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     sub = ds.isel(fixed)
     panels = [v for v in ("motion", "lle") if v in ds] or ["x_n_pp"]
     dirs = directions(ds)
-    fig, axes = _figure(len(dirs), len(panels), height=2.8, sharey=True)
+    fig, axes = new_figure(len(dirs), len(panels), height=2.8, sharey=True)
     xs, ys = ds[x].values, ds[y].values
     for r, (name, sel) in enumerate(dirs):
         for c, var in enumerate(panels):
@@ -270,7 +259,7 @@ def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     return fig
 
 
-@_styled
+@styled
 def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
     """RMS (solid) and peak (dashed) of x_n and F against ``x``, one colour per
     line, and the dynamic load factor max(F)/f_g (``f_g`` per line; the row
@@ -278,7 +267,7 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
     with_dlf = all(g != 0 for g in f_g)
     dirs = directions(ds)
     rows = [("x_n_rms", "x_n_max", SYMBOLS["x_n"]), ("F_rms", "F_max", SYMBOLS["F"])]
-    fig, axes = _figure(len(rows) + with_dlf, len(dirs), height=2.0, sharey="row")
+    fig, axes = new_figure(len(rows) + with_dlf, len(dirs), height=2.0, sharey="row")
     xs = ds[x].values
     for c, (name, sel) in enumerate(dirs):
         for i, line in enumerate(lines):
@@ -304,7 +293,7 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
     return fig
 
 
-@_styled
+@styled
 def point(data: dict, title: str, b: float | None = None) -> Figure:
     """One trajectory in a 2x2 grid: time history (x_n, and F on a second
     axis when given), phase portrait (x_n, dx_n/dt) with the backlash lines

@@ -33,7 +33,7 @@ SCRIPT = textwrap.dedent("""
     from bevel_taichi.kernels import lanes
     if {identity!r}:
         lanes.aligned_frame = lambda x: x
-    engine._CPU_TUNING.update(print_kernel_asm=True, offline_cache=False)
+    engine.backend._CPU_TUNING.update(print_kernel_asm=True, offline_cache=False)
     bt.init("cpu", threads=1)
     rows = np.tile([model.DEFAULTS[k] for k in model.PARAM_NAMES], (8, 1))
     states = model.static_equilibrium({{k: rows[:, i] for i, k in enumerate(model.PARAM_NAMES)}})
@@ -67,6 +67,7 @@ def _kernel_asm(tmp_path: Path, method: str, identity: bool) -> str:
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
 @pytest.mark.parametrize("method", ["rk4", "rk45"])
+@pytest.mark.slow
 def test_kernel_frame_is_realigned_and_spills_are_aligned(tmp_path, method):
     asm = _kernel_asm(tmp_path, method, identity=False)
     _needs_avx(asm)
@@ -79,6 +80,7 @@ def test_kernel_frame_is_realigned_and_spills_are_aligned(tmp_path, method):
 
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
+@pytest.mark.slow
 def test_without_the_helper_the_frame_keeps_its_entry_alignment(tmp_path):
     """The reason for the helper: if this starts failing, Taichi/LLVM
     realign on their own and _aligned_frame can go."""

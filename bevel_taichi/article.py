@@ -493,7 +493,8 @@ def header_block(runs: Runs, name: str) -> list[str]:
             parts.append(f"xi_p = {two(xi)}: grazing {w4(d.grazing)}, "
                          + ("no jump" if d.jump is None else f"jump {w4(d.jump)}")
                          + f", {d.chaos} of {d.chaos_of} points of [1.35, 1.6] CH, "
-                         + (f"last return to P1 {w4(d.back)}{d.back_note}" if d.p1_from is not None else "P1 throughout 1.0-2.5")
+                         + (f"last return to P1 {w4(d.back)}{d.back_note}" if d.p1_from is not None
+                            else "P1 throughout 1.0-2.5")
                          + f", peak x_n peak-to-peak {d.peak:.3f}")
         r = reduction(runs, name, *values)
         text = ("Measured (bevel-taichi run): " + "; ".join(parts)

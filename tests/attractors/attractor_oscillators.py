@@ -109,3 +109,15 @@ def dead_zone_samples(x0, v0, *, transient: int = 60, record: int = 32, steps: i
 
     return _rk4_periods(f, jac, np.array(x0, float), np.array(v0, float), W, transient + record, steps, transient)
 
+
+def logistic(r, x0, n, skip=500):
+    """n samples of x -> r x (1 - x) from each start ``x0`` (array-like)
+    after ``skip`` iterations; ``r`` broadcasts against the starts."""
+    x = np.array(x0, dtype=float)
+    for _ in range(skip):
+        x = r * x * (1 - x)
+    out = np.empty(x.shape + (n,))
+    for k in range(n):
+        out[..., k] = x
+        x = r * x * (1 - x)
+    return out

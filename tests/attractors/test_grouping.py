@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from attractor_oscillators import duffing_samples
+from attractor_oscillators import duffing_samples, logistic
 
 from bevel_taichi.analysis import detect_period
 from bevel_taichi.attractors import grouping
@@ -94,17 +94,6 @@ def test_failed_starts_are_their_own_category(duffing):
     assert att[3] == grouping.FAILED and att[5] == grouping.FAILED
     assert (att[[0, 1, 2, 4, 6, 7]] >= 0).all()
     assert grouping.n_attractors(att[None])[0] == len(set(att[att >= 0].tolist()))
-
-
-def logistic(r, x0, n, skip=500):
-    x = np.array(x0, dtype=float)
-    for _ in range(skip):
-        x = r * x * (1 - x)
-    out = np.empty(x.shape + (n,))
-    for k in range(n):
-        out[..., k] = x
-        x = r * x * (1 - x)
-    return out
 
 
 def test_two_starts_on_one_chaotic_set_are_one_attractor():

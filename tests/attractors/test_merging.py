@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from attractor_oscillators import W, dead_zone_samples, duffing_with_lle
+from attractor_oscillators import W, dead_zone_samples, duffing_with_lle, logistic
 
 from bevel_taichi.analysis import detect_period
 from bevel_taichi.attractors import grouping, merging
@@ -48,19 +48,8 @@ def test_one_orbit_up_to_a_cyclic_shift_and_no_other():
     assert not merging.same_orbit(a, np.tile(orbit[:, [0, 2, 1]], 8), 3, atol=ATOL, rtol=RTOL)
 
 
-def logistic(r, x0, n, skip=600):
-    x = np.array(x0, dtype=float)
-    for _ in range(skip):
-        x = r * x * (1 - x)
-    out = np.empty(x.shape + (n,))
-    for k in range(n):
-        out[..., k] = x
-        x = r * x * (1 - x)
-    return out
-
-
 def test_a_periodic_orbit_from_many_starts_and_phases_is_one_attractor():
-    x = logistic(3.5, np.linspace(0.05, 0.95, 16), 32)[:, None, :]   # the P4 of r = 3.5
+    x = logistic(3.5, np.linspace(0.05, 0.95, 16), 32, skip=600)[:, None, :]   # the P4 of r = 3.5
     assert (periods(x) == 4).all()
     assert len({tuple(np.round(s[0, :1], 6)) for s in x}) > 1        # the starts sit at different phases
     label, info = both_passes(x, "P4")
@@ -84,7 +73,7 @@ def test_the_duffing_oscillators_two_orbits_stay_two(duffing):
 
 
 def test_a_chaotic_set_split_by_the_first_pass_merges_into_one():
-    samples = logistic(4.0, np.linspace(0.05, 0.95, 12), 256)[:, None, :]
+    samples = logistic(4.0, np.linspace(0.05, 0.95, 12), 256, skip=600)[:, None, :]
     assert len(set(first_pass(samples).tolist())) > 1                  # 256 samples: split in pieces
 
     def longer(idx):        # each start's orbit continued to the cloud test's length
@@ -98,8 +87,8 @@ def test_a_chaotic_set_split_by_the_first_pass_merges_into_one():
 
 
 def test_two_different_chaotic_sets_stay_two():
-    a = logistic(3.9, np.linspace(0.1, 0.9, 6), 256)
-    b = logistic(3.8, np.linspace(0.1, 0.9, 6), 256)
+    a = logistic(3.9, np.linspace(0.1, 0.9, 6), 256, skip=600)
+    b = logistic(3.8, np.linspace(0.1, 0.9, 6), 256, skip=600)
     samples = np.concatenate([a, b])[:, None, :]           # overlapping ranges: 0.10-0.98 and 0.18-0.95
     r = np.array([3.9] * 6 + [3.8] * 6)
     first = first_pass(samples)

@@ -1,7 +1,8 @@
 """Throughput of the sweep kernels: trajectory RK steps per second.
 
     python benchmarks/bench_engine.py [--trajectories 1000 10000] [--repeats 5]
-                                      [--lanes 4] [--json OUT.json]
+                                      [--lanes 4] [--json OUT.json] [--quick]
+    python benchmarks/bench_engine.py --parameters [--trajectories 10000] [--repeats 7]
 
 Runs the omega sweep of the default model (0.1..2.5) from the static
 equilibrium, RK4 at 256 steps per period, through engine.Runner (the code
@@ -11,6 +12,15 @@ observers (recorded window) and with the tangent vector (Lyapunov); rk45 on
 the smallest grid. Compile time is reported separately, and the median CPU
 time of the process over the same launches (``cpu s``: less disturbed than
 the wall-clock time on a machine shared with other work).
+
+``--parameters`` compares, in one process and in alternating order within
+each round, how the parameters that a study fixes reach the kernels
+(engine.Runner.constants): ``all`` every one a compile-time number (a kernel
+per set of values), ``shared`` run-time scalars shared by the batch (one
+kernel per structure), ``zeros`` shared plus the parameters at 0 of the
+default model (f_a, phi, psi1, phi_a) as numbers, ``generic`` every
+parameter per trajectory. Reported: median kernel seconds per mode, the
+ratio to ``all``, and the compile time of each variant.
 """
 
 from __future__ import annotations
@@ -70,6 +80,110 @@ def time_case(method: str, n: int, periods: int, repeats: int, *, recording: boo
             "cpu_s": statistics.median(cpu)}
 
 
+#: Parameter modes of --parameters: BEVEL_TAICHI_CONSTANTS and FOLDED_ZEROS.
+MODES = {"all": ("all", ()), "shared": ("", ()), "zeros": ("", ("f_a", "phi", "psi1", "phi_a")),
+         "generic": ("0", ())}
+
+
+def mode_runner(mode: str, method: str, periods: int):
+    """A Runner whose kernels take the fixed parameters as ``mode`` says."""
+    from bevel_taichi.engine import runner as runner_module
+
+    env, zeros = MODES[mode]
+    os.environ["BEVEL_TAICHI_CONSTANTS"] = env
+    runner_module.FOLDED_ZEROS = zeros
+    try:
+        return make_runner(method, 256, periods)
+    finally:
+        os.environ.pop("BEVEL_TAICHI_CONSTANTS")
+
+
+#: --parameters cases: (method, periods, recording, tangent)
+PARAMETER_CASES = {"rk4": ("rk4", 8, False, False), "rk4-rec": ("rk4", 8, True, False),
+                   "rk4-tangent": ("rk4", 8, True, True), "rk45-rec": ("rk45", 2, True, False),
+                   "rk45-tangent": ("rk45", 2, True, True)}
+
+
+def compare_parameters(n: int, repeats: int, modes: list[str], cases: list[str]) -> list[dict]:
+    """Median kernel time (wall, and the process's CPU time over the same
+    launch) of every case in every parameter mode, the modes of one case
+    timed in a rotated order inside each round."""
+    from bevel_taichi.engine import runner as runner_module
+
+    shipped = runner_module.FOLDED_ZEROS
+    cases = [PARAMETER_CASES[c] for c in cases]
+    params, states = rows_for(n)
+    rows = []
+    for method, periods, recording, tangent in cases:
+        transient = 0 if recording else 10**6
+        runners, compile_s, times, cpu = {}, {}, {m: [] for m in modes}, {m: [] for m in modes}
+        for mode in modes:
+            runners[mode] = r = mode_runner(mode, method, periods)
+            runner_module.FOLDED_ZEROS = MODES[mode][1]
+            r.advance(r.batch(params, states), 0, 1, transient, tangent=tangent, lyap_from=0)
+            compile_s[mode] = r.compile_seconds
+        for k in range(repeats):
+            for mode in modes[k % len(modes):] + modes[:k % len(modes)]:
+                r = runners[mode]
+                runner_module.FOLDED_ZEROS = MODES[mode][1]
+                r.kernel_seconds = 0.0
+                b = r.batch(params, states)
+                c0 = time.process_time()
+                r.advance(b, 0, periods, transient, tangent=tangent, lyap_from=0)
+                cpu[mode].append(time.process_time() - c0)
+                times[mode].append(r.kernel_seconds)
+        med = {m: statistics.median(t) for m, t in times.items()}
+        rows.append({"method": method, "periods": periods, "recording": recording, "tangent": tangent,
+                     "trajectories": n, "median_s": med, "compile_s": compile_s, "loadavg": os.getloadavg()[0],
+                     "median_cpu_s": {m: statistics.median(t) for m, t in cpu.items()},
+                     "times": times, "cpu_times": cpu})
+    runner_module.FOLDED_ZEROS = shipped
+    print(f"{'case':24} " + " ".join(f"{m + ' s':>10}" for m in modes)
+          + " " + " ".join(f"{m + '/all':>11}" for m in modes if m != "all") + "   load")
+    for r in rows:
+        name = f"{r['method']} {'rec' if r['recording'] else 'transient'}{' tangent' if r['tangent'] else ''}"
+        base = r["median_s"].get("all")
+        print(f"{name:24} " + " ".join(f"{r['median_s'][m]:>10.4f}" for m in modes) + " "
+              + " ".join(f"{r['median_s'][m] / base:>11.3f}" for m in modes if m != "all" and base)
+              + f"   {r['loadavg']:.2f}")
+        cpu = r["median_cpu_s"]
+        print(f"{'  cpu s':24} " + " ".join(f"{cpu[m]:>10.4f}" for m in modes) + " "
+              + " ".join(f"{cpu[m] / cpu['all']:>11.3f}" for m in modes if m != "all" and "all" in cpu))
+        print(f"{'  compile s':24} " + " ".join(f"{r['compile_s'][m]:>10.2f}" for m in modes))
+    return rows
+
+
+def compare_study(path: str, repeats: int, modes: list[str]) -> dict:
+    """A study's whole sweep (engine.integrate, the Lyapunov exponent as
+    the study asks) in every parameter mode, alternating: median kernel
+    seconds, and each mode's compile seconds in this process."""
+    from bevel_taichi.engine import runner as runner_module
+
+    shipped = runner_module.FOLDED_ZEROS
+    study = bt.load_study(path)
+    lyapunov = bool(study.analysis.lyapunov)
+    times = {m: [] for m in modes}
+    compile_s = {m: [] for m in modes}
+    for k in range(repeats):
+        for mode in modes[k % len(modes):] + modes[:k % len(modes)]:
+            env, zeros = MODES[mode]
+            os.environ["BEVEL_TAICHI_CONSTANTS"] = env
+            runner_module.FOLDED_ZEROS = zeros
+            try:
+                run = engine.integrate(study, lyapunov=lyapunov)
+            finally:
+                os.environ.pop("BEVEL_TAICHI_CONSTANTS")
+            times[mode].append(run.seconds)
+            compile_s[mode].append(run.compile_seconds)
+    runner_module.FOLDED_ZEROS = shipped
+    med = {m: statistics.median(t) for m, t in times.items()}
+    print(f"{study.name}: kernel seconds, median of {repeats} (load {os.getloadavg()[0]:.2f})")
+    for m in modes:
+        print(f"  {m:8} {med[m]:8.3f} s  x{med[m] / med[modes[0]]:.3f} of {modes[0]}; "
+              f"compile s per run {', '.join(f'{c:.2f}' for c in compile_s[m])}")
+    return {"study": path, "median_s": med, "times": times, "compile_s": compile_s}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trajectories", type=int, nargs="+", default=[1000, 10000])
@@ -78,8 +192,27 @@ def main(argv=None) -> int:
     ap.add_argument("--lanes", type=int, nargs="+", default=[engine.LANES["cpu"]])
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--json")
+    ap.add_argument("--quick", action="store_true", help="a smoke run: 200 trajectories, 2 repeats")
+    ap.add_argument("--parameters", nargs="*", choices=sorted(MODES), default=None,
+                    help="compare how fixed parameters reach the kernels (default: all four modes)")
+    ap.add_argument("--study", help="with --parameters: time this study's whole sweep instead")
+    ap.add_argument("--cases", nargs="+", choices=list(PARAMETER_CASES), default=list(PARAMETER_CASES),
+                    help="with --parameters: the kernels to time")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.trajectories, args.repeats, args.periods = [200], 2, 2
     bt.init("cpu", threads=args.threads)
+    if args.parameters is not None:
+        modes = args.parameters or ["all", "shared", "zeros", "generic"]
+        if args.study:
+            out = compare_study(args.study, args.repeats, modes)
+            if args.json:
+                Path(args.json).write_text(json.dumps(out, indent=2))
+            return 0
+        rows = compare_parameters(max(args.trajectories), args.repeats, modes, args.cases)
+        if args.json:
+            Path(args.json).write_text(json.dumps({"threads": args.threads, "parameters": rows}, indent=2))
+        return 0
     rows = []
     for lanes in args.lanes:
         os.environ["BEVEL_TAICHI_LANES"] = str(lanes)

@@ -56,10 +56,16 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
 from bevel_taichi.engine import LANES  # noqa: E402
+from bevel_taichi.layout import IMPACT_FIELDS as IMPACT_COLUMNS  # noqa: E402
+from bevel_taichi.layout import STATS_FIELDS as LAYOUT_STATS  # noqa: E402
 
 #: the shipped lanes on the CPU: the row every peer is paired with
 SHIPPED = LANES["cpu"]
 SHIPPED_KEY = f"taichi_l{SHIPPED}"
+#: the shipped kernel as a run uses it: the peers' work plus the impact
+#: statistics (layout.IMPACT_FIELDS), paired with SHIPPED_KEY like a peer, so
+#: its ratio is what those columns cost
+IMPACTS_KEY = f"taichi_l{SHIPPED}_impacts"
 CHECK_OMEGAS = (0.3, 0.55, 1.8, 2.0)
 TOL_FIXED = 1e-9      # fixed-step RK4 / DOPRI5, same table: rounding only
 TOL_ADAPTIVE = 1e-6   # adaptive at rtol 1e-9 vs the project's rk45 at rtol 1e-11
@@ -236,7 +242,8 @@ def make_contenders(args) -> dict:
 
     out = {}
     for lanes in args.lanes:
-        out[f"taichi_l{lanes}"] = (taichi_engine.Contender(lanes), "")
+        out[f"taichi_l{lanes}"] = (taichi_engine.Contender(lanes, impacts=False), "")
+    out[IMPACTS_KEY] = (taichi_engine.Contender(SHIPPED), "")
     why = numba_scalar.available()
     out["numba_scalar_trig"] = (None if why else numba_scalar.Contender(True), why)
     out["numba_scalar_table"] = (None if why else numba_scalar.Contender(False), why)
@@ -255,7 +262,7 @@ def make_contenders(args) -> dict:
 def agreement(contenders: dict, args, report: dict) -> dict:
     """Max |dx_n| of every contender against its reference at the check points."""
     from peers import taichi_engine
-    from peers.common import Problem
+    from peers.common import N_STATS, Problem
 
     p = Problem.at(CHECK_OMEGAS, args.check_transient, args.check_record)
     refs = {"rk4": contenders[SHIPPED_KEY][0].run(p)}
@@ -274,7 +281,7 @@ def agreement(contenders: dict, args, report: dict) -> dict:
             c.compile(p)
         o, wall, _, _ = timed(c.run, p)
         d = float(np.max(np.abs(o.poincare - refs[ref].poincare)))
-        d_stats = (float(np.max(np.abs(o.stats - refs[ref].stats)))
+        d_stats = (float(np.max(np.abs(o.stats[:, :N_STATS] - refs[ref].stats[:, :N_STATS])))
                    if o.stats is not None and ref == "rk4" else None)
         d_rk4 = float(np.max(np.abs(o.poincare - refs["rk4"].poincare)))
         ok = bool(np.isfinite(d) and d <= tol)
@@ -576,6 +583,13 @@ def print_report(report: dict) -> None:
               f"{'' if cs is None else f'{cs:7.2f}':>7} {agree[key]['max_abs_diff_poincare']:9.1e}")
     for key, why in report["skipped"].items():
         print(f"{key:40} skipped: {why}")
+    if IMPACTS_KEY in t["contenders"]:
+        r = t["contenders"][IMPACTS_KEY]
+        ratio, how = headline_ratio(r)
+        print(f"taichi rows without '+ impact statistics' compute what the peers compute (x_n, the "
+              f"first {len(LAYOUT_STATS) - len(IMPACT_COLUMNS)} window statistics); the shipped kernel "
+              f"also counts impacts ({', '.join(IMPACT_COLUMNS)}): {100 * (1 / ratio - 1):+.1f} % "
+              f"time ({how}, t/p {ratio:.3f})")
     print("scipy rows: RK4-equivalent rate (n x periods x 256 / projected grid time, one core); "
           "own steps/s: " + ", ".join(
               f"{k[6:]} {r['median_own_steps_per_s'] / 1e3:.1f} k ({r['own_steps_per_period']:.0f}/period)"

@@ -6,8 +6,11 @@ Taichi kernel (bevel_taichi/kernels/sweep.py, docs/model.md):
 * classic RK4 with h = T/steps_per_period, T = 2 pi/omega;
 * ``transient`` periods, then ``record`` periods in which the observers run:
   the Poincaré sample x_n at every period start and, at every step start, the
-  window statistics of layout.STATS_FIELDS (x_n and F min/max/sum of squares,
-  weight, time separated, bearing-gap minima), weight 1/steps_per_period;
+  window statistics of layout.STATS_FIELDS up to the impact columns (x_n
+  and F min/max/sum of squares, weight, time separated, bearing-gap minima:
+  the first N_STATS columns), weight 1/steps_per_period. The project's
+  kernel also counts impacts (layout.IMPACT_FIELDS); the benchmark times it
+  without them against the peers, and with them as a row of its own;
 * once per period, a trajectory whose |state|_1 exceeds ``bound`` (or is not
   finite) is marked diverged and its state zeroed.
 
@@ -26,6 +29,8 @@ import numpy as np
 from bevel_taichi import model
 
 N_STATE = model.N_STATE
+#: window statistics every contender computes: layout.STATS_FIELDS before
+#: the impact columns
 N_STATS = 14
 #: steps per period of every figure (the project's default)
 STEPS_PER_PERIOD = 256
@@ -116,8 +121,9 @@ class Problem:
 @dataclass
 class Out:
     """A contender's results. ``poincare`` (n, record): x_n at the period
-    starts of the recording window; ``stats`` (n, 14) as layout.STATS_FIELDS
-    (None where a contender does not compute them); ``rk_steps``: trajectory
+    starts of the recording window; ``stats`` (n, 14 or more) in
+    layout.STATS_FIELDS order, the first N_STATS compared (None where a
+    contender does not compute them); ``rk_steps``: trajectory
     RK steps taken (adaptive ones count attempted steps)."""
 
     poincare: np.ndarray

@@ -12,6 +12,7 @@ tableau, the reference for scipy's fixed-step-equivalent RK45).
 
 from __future__ import annotations
 
+import functools
 import os
 import time
 
@@ -41,13 +42,21 @@ def study_for(p: Problem, method: str = "rk4", **integration):
 
 
 class Contender:
-    def __init__(self, lanes: int | None = None, method: str = "rk4", **integration):
+    """The Runner path with ``lanes`` trajectories per thread. ``impacts``
+    off builds the fixed-step kernel without the impact observers
+    (layout.IMPACT_FIELDS stay at their start values): the window statistics
+    the peers compute (common.N_STATS columns), the same work."""
+
+    def __init__(self, lanes: int | None = None, method: str = "rk4", impacts: bool = True,
+                 **integration):
         from bevel_taichi import engine
 
         self.lanes = engine.LANES["cpu"] if lanes is None else lanes
         self.method = method
+        self.impacts = impacts
         self.integration = integration
-        self.name = f"{NAME} ({method}, lanes {self.lanes})"
+        self.name = (f"{NAME} ({method}, lanes {self.lanes}"
+                     + (", + impact statistics)" if impacts and method == "rk4" else ")"))
         self._runners: dict = {}
         self.last_kernel_seconds = 0.0
 
@@ -59,7 +68,10 @@ class Contender:
             old = os.environ.get("BEVEL_TAICHI_LANES")
             os.environ["BEVEL_TAICHI_LANES"] = str(self.lanes)
             try:
-                self._runners[key] = engine.Runner(study_for(p, self.method, **self.integration))
+                runner = engine.Runner(study_for(p, self.method, **self.integration))
+                if not self.impacts and runner.fixed:
+                    runner._factory = functools.partial(runner._factory, impacts=False)
+                self._runners[key] = runner
             finally:
                 if old is None:
                     os.environ.pop("BEVEL_TAICHI_LANES")

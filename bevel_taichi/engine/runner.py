@@ -38,6 +38,17 @@ _STEPS_PER_LAUNCH = 1.0e7
 #: Initial tangent vector (unit, every direction excited).
 _TANGENT0 = np.full(model.N_STATE, 1.0 / np.sqrt(model.N_STATE))
 _NEVER = 2**30  # a period index no run reaches
+#: Parameters whose value +0.0 the kernels take as a compile-time number
+#: when a batch shares it (:meth:`Runner.constants`); every other shared
+#: parameter is a run-time value. Empty: folding the default model's zeros
+#: (f_a, phi, psi1, phi_a) changed the kernel time by 0-3 %, within the
+#: noise, so no value is compiled in (benchmarks/NOTES.md, "Fixed
+#: parameters as run-time values"; ``bench_engine.py --parameters``).
+FOLDED_ZEROS: tuple = ()
+
+
+def _positive_zero(x: float) -> bool:
+    return x == 0.0 and not np.signbit(x)
 
 
 @dataclass
@@ -107,7 +118,7 @@ class Runner:
     timing kernel time and compile time separately."""
 
     def __init__(self, study, progress=None):
-        from ..kernels import sweep, tableaus
+        from ..kernels import lanes, sweep, tableaus
 
         self.integ = study.integration
         self.tableau = tableaus.METHODS[self.integ.method]
@@ -117,30 +128,55 @@ class Runner:
         self.kernel_seconds = 0.0
         self.compile_seconds = 0.0
         self.rk_steps = 0.0
-        self._kernels: dict = {}   # (tangent, constants) -> compiled kernel
+        self._kernels: dict = {}   # (tangent, constants, shared names) -> compiled kernel
         self.fixed = not self.tableau.adaptive
         self.lanes = backend.lanes()
         self._compile = backend.compile_options()
         self._factory = sweep.kernel_family(self.tableau)
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
-        # parameters a kernel may take as numbers: off the sweep axes (omega
-        # sets the step and the table, so it always stays a per-trajectory value)
-        self._fixed_values = ({} if os.environ.get("BEVEL_TAICHI_CONSTANTS") == "0" else
+        # parameters a batch may share: off the sweep axes (omega sets the
+        # step and the table, so it always stays a per-trajectory value)
+        self._mode = os.environ.get("BEVEL_TAICHI_CONSTANTS", "")
+        self._scalars = lanes.BATCH_SCALARS
+        self._fixed_values = ({} if self._mode == "0" else
                               {name: float(v) for name, v in study.base_parameters.items()
                                if name not in study.axes and name != "omega"})
 
-    def constants(self, b: Batch) -> tuple:
-        """(name, value) of every parameter that the study fixes and that all
-        of batch ``b``'s rows have at that value: the kernel for ``b`` takes
-        them as compile-time numbers (fewer live per-trajectory values, fewer
-        register spills). Rows that differ (calibration's
-        free parameters, a test's overrides) keep the parameter per
-        trajectory, so the result never depends on this choice beyond
-        rounding."""
+    def shared(self, b: Batch) -> tuple:
+        """Names of the parameters that the study fixes and that all of batch
+        ``b``'s rows have at one value: the kernel for ``b`` reads each once
+        per lane group as a scalar instead of a lane vector per trajectory
+        (fewer live per-trajectory values, fewer register spills, the
+        coefficients derived from them computed once per lane group). Rows
+        that differ (calibration's free parameters, a test's overrides) keep
+        the parameter per trajectory. The kernel depends on these names only,
+        so an edited value reuses the compiled kernel."""
         rows = b.params[:b.rows]
-        return tuple((name, v) for name, v in self._fixed_values.items()
-                     if (rows[:, model.PARAM_INDEX[name]] == v).all())
+        every = self._mode == "all"
+        return tuple(name for name in self._fixed_values
+                     if (every or name in self._scalars)
+                     and (rows[:, model.PARAM_INDEX[name]] == rows[0, model.PARAM_INDEX[name]]).all())
+
+    def constants(self, b: Batch) -> tuple:
+        """(name, value) of the shared parameters (:meth:`shared`) that the
+        kernel for ``b`` takes as compile-time numbers: those of
+        :data:`FOLDED_ZEROS` at +0.0, which remove terms from the right-hand
+        side; with ``BEVEL_TAICHI_CONSTANTS=all``, every shared parameter at
+        its value (a kernel per set of values, for comparison). The result
+        never depends on this choice beyond rounding."""
+        values = b.params[0]
+        every = self._mode == "all"
+        return tuple((name, float(values[model.PARAM_INDEX[name]])) for name in self.shared(b)
+                     if every or (name in FOLDED_ZEROS
+                                  and _positive_zero(values[model.PARAM_INDEX[name]])))
+
+    def structure(self, b: Batch) -> tuple:
+        """(shared names, compile-time constants) of the kernel for ``b``:
+        the key of the kernel cache."""
+        constants = self.constants(b)
+        folded = {name for name, _ in constants}
+        return tuple(n for n in self.shared(b) if n not in folded), constants
 
     def batch(self, params: np.ndarray, states: np.ndarray) -> Batch:
         return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes)
@@ -167,10 +203,11 @@ class Runner:
         """Integrate periods [period0, period0 + n_periods) of batch ``b``."""
         if n_periods <= 0:
             return
-        key = (tangent, self.constants(b))
+        shared, constants = self.structure(b)
+        key = (tangent, constants, shared)
         kernel = self._kernels.get(key)
         if kernel is None:  # a zero-period launch compiles without doing work
-            kernel = self._factory(self.tableau, self.lanes, *key)
+            kernel = self._factory(self.tableau, self.lanes, tangent, constants, shared)
             t0 = time.perf_counter()
             with backend.compile_options_set(self._compile):
                 self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)

@@ -181,10 +181,11 @@ def _mark_failed(code, status: ti.template(), fail_time: ti.template(), base, t0
 
 @functools.cache
 def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = False,
-                    constants: tuple = (), control: StepControl = STEP_CONTROL):
+                    constants: tuple = (), shared: tuple = (), control: StepControl = STEP_CONTROL):
     """Build the adaptive sweep kernel, ``lanes`` trajectories per thread
     with their own step sizes. ``tableau`` must have ``b_error`` and be FSAL
-    (Dormand–Prince); ``constants`` as for the fixed-step kernel.
+    (Dormand–Prince); ``constants`` and ``shared`` as for the fixed-step
+    kernel.
 
     Arguments: as the fixed-step kernel without ``table``, then step (n,)
     in/out (last step size, <= 0 for "start at T/h0_div"), steps (n,) in/out
@@ -207,7 +208,8 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
               step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64, max_steps: f64):
         for g in range(state.shape[0] // L):
             base = g * L
-            s, d, acc, p = load_group(state, tangent_vec, stats, params, base, L, tangent, constants)
+            s, d, acc, p = load_group(state, tangent_vec, stats, params, base, L, tangent, constants,
+                                     shared)
             live = live_lanes(status, base, L)
             c = rhs.coefficients(p)
             omega = p["omega"]

@@ -48,10 +48,15 @@ def _advance(tableau: ButcherTableau, s, d, c, h, table, n, tangent: bool):
 
 @functools.cache
 def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False,
-                      constants: tuple = ()):
+                      constants: tuple = (), shared: tuple = (), impacts: bool = True):
     """Build (once per process and arch) the fixed-step sweep kernel;
     ``constants``: (name, value) pairs of parameters built into it as
-    numbers (the columns of ``params`` for them are not read).
+    numbers (the columns of ``params`` for them are not read); ``shared``:
+    names of parameters that every row of a batch has at one value, read
+    once from its first row (:func:`.lanes.load_params`). The kernel depends
+    on which parameters are shared, never on their values. ``impacts`` off
+    leaves the impact columns of ``stats`` untouched (the peer comparison
+    times the window statistics the peers compute, with and without them).
 
     Arguments: state (n, 14), params (n, len(PARAM_NAMES)), table (N, stages, 2),
     period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
@@ -62,6 +67,10 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     """
     L = lanes
 
+    def impact_speed(v_n):
+        """v_n for the impact observers, or None to leave them out."""
+        return v_n if impacts else None
+
     @ti.kernel
     def sweep(state: arr2, params: arr2, table: arr3, period0: ti.i32, n_periods: ti.i32,
               transient: ti.i32, rec_codes: iarr1, poincare: arr3, stats: arr2,
@@ -70,7 +79,8 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
         n_steps = table.shape[0]
         for g in range(state.shape[0] // L):
             base = g * L
-            s, d, acc, p = load_group(state, tangent_vec, stats, params, base, L, tangent, constants)
+            s, d, acc, p = load_group(state, tangent_vec, stats, params, base, L, tangent, constants,
+                                     shared)
             live = live_lanes(status, base, L)
             c = rhs.coefficients(p)
             period = TWO_PI / p["omega"]
@@ -82,7 +92,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                     if recording:
                         C0, S0 = _table_pair(table, n, 0)
                         x_n, v_n, force = rhs.mesh(s, c, C0, S0)
-                        observe_into(acc, weight, x_n, force, c, s, v_n=v_n)
+                        observe_into(acc, weight, x_n, force, c, s, v_n=impact_speed(v_n))
                         if n == 0:
                             record(poincare, rec_codes, base, q - transient, recordables(s, c, C0, S0))
                     _advance(tableau, s, d, c, h, table, n, tangent)

@@ -100,24 +100,44 @@ def l2_norm(values):
     return rhs.lanewise(ti.sqrt, acc)
 
 
-def load_params(params, base, lanes: int, constants: tuple):
+#: Parameters a kernel reads as one scalar per lane group when every row of
+#: the batch has the same value (the Runner's ``shared`` names): those whose
+#: coefficients enter the work a fixed-step lane group shares (the forcing's
+#: phase shifts with the table's cos/sin, the mesh stiffness's variation,
+#: the static and axial forces) or the gap functions. The other parameters
+#: multiply state lane vectors and stay lane vectors read per trajectory
+#: even when the rows agree: a run-time scalar there costs a broadcast at
+#: every use, which made the whole step 12 % slower on SSE2 code
+#: (benchmarks/NOTES.md, "Fixed parameters as run-time values").
+BATCH_SCALARS = ("psi1", "phi", "phi_a", "e_m", "k_m", "eps", "f_g", "f_a", "b", "b_j")
+
+
+def load_params(params, base, lanes: int, constants: tuple, shared: tuple = ()):
     """Parameters by name of the trajectories base..base + lanes - 1: lane
     vectors read from ``params``, except the ``constants`` ((name, value)
-    pairs), which are compile-time numbers of this kernel."""
+    pairs), which are compile-time numbers of this kernel, and the
+    ``shared`` names (of :data:`BATCH_SCALARS`), whose value every row of
+    the batch has: those are one scalar read from the batch's first row, so
+    the coefficients derived from them are computed once per lane group (as
+    compile-time numbers would be), while their values stay run-time data
+    and a value edit needs no new kernel."""
     fixed = dict(constants)
     vec = ti.types.vector(lanes, f64)
     return {name: fixed[name] if name in fixed
+            else subscript(None, params, 0, j) if name in shared
             else vec([subscript(None, params, base + l, j) for l in range(lanes)])
             for j, name in enumerate(PARAM_NAMES)}
 
 
-def load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bool, constants: tuple):
+def load_group(state, tangent_vec, stats, params, base, lanes: int, tangent: bool, constants: tuple,
+               shared: tuple = ()):
     """(state, tangent, window statistics, parameters by name) of the
     trajectories base..base + lanes - 1 as lane vectors; a zero tangent
-    unless the kernel carries one."""
+    unless the kernel carries one. ``constants`` and ``shared`` as for
+    :func:`load_params`."""
     d = gather(tangent_vec, base, lanes, N_STATE) if tangent else zeros(lanes, N_STATE)
     return (gather(state, base, lanes, N_STATE), d, gather(stats, base, lanes, len(STATS_FIELDS)),
-            load_params(params, base, lanes, constants))
+            load_params(params, base, lanes, constants, shared))
 
 
 def live_lanes(status, base, lanes: int):

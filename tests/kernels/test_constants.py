@@ -1,7 +1,8 @@
-"""Kernels built with the study's fixed parameters as numbers
-(engine.Runner.constants) must compute what the generic kernels compute,
-and take as numbers exactly the parameters every row has at the study's
-value."""
+"""How a study's fixed parameters reach the kernels (engine.Runner.shared,
+.constants, .structure): run-time scalars shared by the batch, keyed by
+which parameters are shared and never by their values, computing what the
+generic kernels (every parameter per trajectory) and the constant-folded
+ones compute."""
 
 from __future__ import annotations
 
@@ -11,50 +12,91 @@ from conftest import study_dict
 
 import bevel_taichi as bt
 from bevel_taichi import engine, model
+from bevel_taichi.kernels import lanes
 
 
-def _study(method: str):
+def _study(method: str, **model_values):
     tol = dict(rtol=1e-11, atol=1e-14) if method == "rk45" else {}
     return bt.load_study(study_dict(sweep={"omega": [0.5, 1.0], "xi_p": [0.06, 0.08]},
+                                    model=model_values,
                                     integration=dict(method=method, steps_per_period=64,
                                                      transient_periods=20, record_periods=8, **tol)))
 
 
-def test_constants_are_the_fixed_parameters_every_row_shares():
+def _rows(study, n=3):
+    rows = np.tile([study.base_parameters[k] for k in model.PARAM_NAMES], (n, 1))
+    rows[:, model.PARAM_INDEX["omega"]] = np.linspace(0.5, 0.9, n)
+    return rows
+
+
+def test_shared_are_the_fixed_batch_scalars_every_row_has():
     study = _study("rk4")
     runner = engine.Runner(study)
-    rows = np.tile([study.base_parameters[k] for k in model.PARAM_NAMES], (3, 1))
-    rows[:, model.PARAM_INDEX["omega"]] = [0.5, 0.7, 0.9]
-    names = dict(runner.constants(runner.batch(rows, np.zeros((3, model.N_STATE)))))
-    assert "omega" not in names and "xi_p" not in names           # sweep axes stay per trajectory
+    rows = _rows(study)
+    b = runner.batch(rows, np.zeros((3, model.N_STATE)))
+    assert set(runner.shared(b)) == set(lanes.BATCH_SCALARS)     # xi_p is an axis, omega never
+    assert runner.constants(b) == ()                             # no value is compiled in
+    rows[1, model.PARAM_INDEX["b"]] *= 1.5                       # one row differs: b per trajectory
+    b = runner.batch(rows, np.zeros((3, model.N_STATE)))
+    assert "b" not in runner.shared(b) and "b_j" in runner.shared(b)
+    rows[:, model.PARAM_INDEX["b_j"]] = 0.7                      # all rows agree on another value
+    assert "b_j" in runner.shared(runner.batch(rows, np.zeros((3, model.N_STATE))))
+
+
+def test_every_fixed_parameter_is_a_number_with_constants_all(monkeypatch):
+    monkeypatch.setenv("BEVEL_TAICHI_CONSTANTS", "all")
+    study = _study("rk4")
+    runner = engine.Runner(study)
+    names = dict(runner.constants(runner.batch(_rows(study), np.zeros((3, model.N_STATE)))))
     assert set(names) == set(model.PARAM_NAMES) - {"omega", "xi_p"}
     assert names["k1x"] == study.base_parameters["k1x"]
-    rows[1, model.PARAM_INDEX["k1x"]] *= 1.5                      # one row differs: k1x per trajectory
-    names = dict(runner.constants(runner.batch(rows, np.zeros((3, model.N_STATE)))))
-    assert "k1x" not in names and "b" in names
+    assert runner.structure(runner.batch(_rows(study), np.zeros((3, model.N_STATE))))[0] == ()
+
+
+def test_an_edited_value_reuses_the_kernel_and_is_read_at_run_time():
+    """Two studies that differ in the values of fixed parameters (b, k1x)
+    build the same kernel (one structure), and that kernel computes each
+    study's own trajectories: the same as the generic kernel at that value."""
+    base, edited = _study("rk4"), _study("rk4", b=1.2, k1x=0.9)
+    outputs = {}
+    for name, study in (("base", base), ("edited", edited)):
+        runner = engine.Runner(study)
+        rows = _rows(study)
+        b = runner.batch(rows, np.zeros((3, model.N_STATE)))
+        outputs[name] = (runner.structure(b),
+                         runner._factory(runner.tableau, runner.lanes, False, *runner.structure(b)[::-1]),
+                         engine.integrate_rows(study, rows, runner=runner))
+    assert outputs["base"][0] == outputs["edited"][0]
+    assert outputs["base"][1] is outputs["edited"][1]
+    assert not np.array_equal(outputs["base"][2]["final_state"], outputs["edited"][2]["final_state"])
+    runner = engine.Runner(edited)
+    rows = _rows(edited)
+    rows[0, model.PARAM_INDEX["b"]] = np.nextafter(1.2, 2.0)     # b per trajectory (generic)
+    generic = engine.integrate_rows(edited, rows, runner=runner)
+    np.testing.assert_allclose(generic["final_state"][1:], outputs["edited"][2]["final_state"][1:],
+                               rtol=1e-12, atol=1e-12)
 
 
 @pytest.mark.parametrize("method, rtol", [("rk4", 1e-12), ("rk45", 1e-7)])
-def test_specialised_kernels_match_the_generic_ones(method, rtol, monkeypatch):
-    """The same trajectories through kernels with 27 parameters built in and
-    through the generic kernels: rk4 to rounding, rk45 (rtol 1e-11) as two
-    valid integrations agree (a last-bit difference changes its step
-    sequence, as in test_lanes; its exponent to 1e-3 or 1e-5: measured
-    1.5e-6 on an exponent of -7e-4)."""
+@pytest.mark.parametrize("variant", ["shared", "all"])
+def test_kernels_with_shared_or_folded_values_match_the_generic_ones(method, rtol, variant, monkeypatch):
+    """The same trajectories through kernels with the fixed parameters as
+    shared run-time scalars or as compile-time numbers, and through the
+    generic kernels: rk4 to rounding, rk45 (rtol 1e-11) as two valid
+    integrations agree (a last-bit difference changes its step sequence, as
+    in test_lanes; its exponent to 1e-3 or 1e-5: measured 1.5e-6 on an
+    exponent of -7e-4)."""
     study = _study(method)
     outputs = {}
-    for variant in ("generic", "constants"):
-        if variant == "generic":
-            monkeypatch.setenv("BEVEL_TAICHI_CONSTANTS", "0")
-        else:
-            monkeypatch.delenv("BEVEL_TAICHI_CONSTANTS", raising=False)
+    for mode in ("generic", variant):
+        monkeypatch.setenv("BEVEL_TAICHI_CONSTANTS", {"generic": "0", "shared": "", "all": "all"}[mode])
         runner = engine.Runner(study)
         rows = bt.grid.Grid.from_study(study).parameters()
         b = runner.batch(rows, model.static_equilibrium(model.DEFAULTS)[None].repeat(len(rows), 0))
-        assert bool(runner.constants(b)) == (variant == "constants")
-        outputs[variant] = engine.integrate_rows(study, rows, lyapunov=True, runner=runner)
+        assert (runner.structure(b) == ((), ())) == (mode == "generic")
+        outputs[mode] = engine.integrate_rows(study, rows, lyapunov=True, runner=runner)
     for key in ("poincare", "final_state"):
-        np.testing.assert_allclose(outputs["constants"][key], outputs["generic"][key],
+        np.testing.assert_allclose(outputs[variant][key], outputs["generic"][key],
                                    rtol=rtol, atol=rtol, err_msg=key)
     lle_tol = dict(rtol=rtol, atol=rtol) if method == "rk4" else dict(rtol=1e-3, atol=1e-5)
-    np.testing.assert_allclose(outputs["constants"]["lle"], outputs["generic"]["lle"], **lle_tol)
+    np.testing.assert_allclose(outputs[variant]["lle"], outputs["generic"]["lle"], **lle_tol)

@@ -2,12 +2,14 @@
 refinement add at most 2x to a sweep's run time).
 
     python benchmarks/bench_analysis.py [--num 800] [--transient 400] [--record 64] [--repeats 3]
+                                        [--quick]
 
 Runs the article's baseline sweep (omega 0.1..2.5, default parameters, rk4
 at 256 steps per period) three ways, interleaved, median of ``--repeats``:
 plain (no Lyapunov, no analysis), + Lyapunov exponent, + full analysis
 (classification, Floquet multipliers, bifurcation detection and
 refinement). Wall time of run_study, compile excluded by a warm-up run.
+``--quick``: 40 points, 40 + 16 periods, one repeat (a smoke run).
 """
 
 from __future__ import annotations
@@ -39,7 +41,10 @@ def main(argv=None) -> int:
     ap.add_argument("--record", type=int, default=64)
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--json")
+    ap.add_argument("--quick", action="store_true", help="a smoke run: 40 points, 40 + 16 periods, 1 repeat")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.num, args.transient, args.record, args.repeats = 40, 40, 16, 1
     bt.init("cpu")
     cases = {"plain": (False, False), "lyapunov": (True, False), "full analysis": (True, True)}
     studies = {k: bt.load_study(spec(args.num, args.transient, args.record, lyap))

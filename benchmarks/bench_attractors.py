@@ -1,6 +1,7 @@
 """Cost of coexisting-attractor analysis: multi-start throughput and a basin plane.
 
     python benchmarks/bench_attractors.py [--starts 16] [--repeats 3] [--resolution 200] [--json FILE]
+                                          [--quick]
 
 1. The article's baseline sweep (studies/seed_baseline.yaml: 481 omegas,
    400 + 64 periods, 128 steps per period, Lyapunov on) as independent
@@ -32,6 +33,20 @@ sys.path.insert(0, str(ROOT))
 import bevel_taichi as bt  # noqa: E402
 
 
+#: --quick: integration settings of a smoke run (its figures mean nothing)
+QUICK = {"transient_periods": 20, "record_periods": 16}
+_quick = False
+
+
+def _shrunk(spec: dict, num: int | None = None) -> dict:
+    """``spec`` with the smoke run's periods (and ``num`` omegas) under --quick."""
+    if _quick:
+        spec["integration"].update(QUICK)
+        if "sweep" in spec and num is None:
+            spec["sweep"] = {"omega": {"start": 0.1, "stop": 2.5, "num": 16}}
+    return spec
+
+
 def sweep_spec(starts: int, num: int | None = None) -> dict:
     spec = yaml.safe_load((ROOT / "studies" / "seed_baseline.yaml").read_text())
     for key in ("output", "calibrate"):
@@ -44,12 +59,14 @@ def sweep_spec(starts: int, num: int | None = None) -> dict:
         spec["sweep"] = {"omega": {"start": 0.1, "stop": 2.5, "num": num}}
     if starts > 1:
         spec["analysis"]["starts"] = starts
-    return spec
+    return _shrunk(spec, num)
 
 
 def basins_spec(resolution: int) -> dict:
     spec = yaml.safe_load((ROOT / "studies" / "basins.yaml").read_text())
     spec["basins"]["resolution"] = [resolution, resolution]
+    if _quick:
+        spec["integration"].update(QUICK)
     return spec
 
 
@@ -81,7 +98,13 @@ def main(argv=None) -> int:
     ap.add_argument("--resolution", type=int, default=200)
     ap.add_argument("--skip-sweep", action="store_true")
     ap.add_argument("--json")
+    ap.add_argument("--quick", action="store_true",
+                    help="a smoke run: 16 points, 4 starts, an 8 x 8 plane, 20 + 16 periods, 1 repeat")
     args = ap.parse_args(argv)
+    if args.quick:
+        global _quick
+        _quick = True
+        args.starts, args.repeats, args.resolution = 4, 1, 8
     bt.init("cpu")
     result = {"args": vars(args), "load_start": os.getloadavg()[0]}
     if not args.skip_sweep:

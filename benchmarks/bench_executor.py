@@ -39,7 +39,10 @@ def main(argv=None) -> int:
     ap.add_argument("--num", type=int, default=400)
     ap.add_argument("--chunk", type=int, default=50)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--quick", action="store_true", help="a smoke run: 40 points in chunks of 20, 1 repeat")
     args = ap.parse_args(argv)
+    if args.quick:
+        args.num, args.chunk, args.repeats = 40, 20, 1
     os.environ.setdefault("BEVEL_TAICHI_THREADS", "1")   # workers: one thread each
     bt.init("cpu", threads=2)                             # local: both cores
     s = study(args.num)

@@ -3,12 +3,14 @@ windows in numba (prange scalar, two forcing variants; SIMD lanes), numpy,
 scipy solve_ivp and JAX; plus compile time, memory, scaling, Lyapunov and
 rk45 cost, and the fraction of the float64 ceiling.
 
-    python benchmarks/bench_peers.py [--quick] [--no-jax] [--skip-cold] [--json OUT.json]
+    python benchmarks/bench_peers.py [--quick | --smoke] [--no-jax] [--skip-cold] [--json OUT.json]
 
 Default: about 6 minutes on the project's 2-core machine (results in
 benchmarks/results/peers.json); ``--quick`` about 1.5 minutes (2000
 trajectories, 3 rounds, no lanes 4 / fastmath / 1e5 extras; results in
-benchmarks/results/peers_quick.json). Needs numba (``pip install -e
+benchmarks/results/peers_quick.json); ``--smoke`` a few seconds of every
+step on 64 trajectories, without numba and jax (the test that the benchmark
+runs; its figures mean nothing). Needs numba (``pip install -e
 .[bench]``); jax is optional (skipped with a note when it cannot be imported).
 
 Method (benchmarks/NOTES.md, "Peer comparison", has the results):
@@ -244,7 +246,7 @@ def make_contenders(args) -> dict:
     for lanes in args.lanes:
         out[f"taichi_l{lanes}"] = (taichi_engine.Contender(lanes, impacts=False), "")
     out[IMPACTS_KEY] = (taichi_engine.Contender(SHIPPED), "")
-    why = numba_scalar.available()
+    why = "skipped (--smoke)" if args.smoke else numba_scalar.available()
     out["numba_scalar_trig"] = (None if why else numba_scalar.Contender(True), why)
     out["numba_scalar_table"] = (None if why else numba_scalar.Contender(False), why)
     out["numba_simd"] = (None if why else numba_simd.Contender(numba_simd.BLOCK), why)
@@ -588,7 +590,7 @@ def print_report(report: dict) -> None:
         ratio, how = headline_ratio(r)
         print(f"taichi rows without '+ impact statistics' compute what the peers compute (x_n, the "
               f"first {len(LAYOUT_STATS) - len(IMPACT_COLUMNS)} window statistics); the shipped kernel "
-              f"also counts impacts ({', '.join(IMPACT_COLUMNS)}): {100 * (1 / ratio - 1):+.1f} % "
+              f"also counts impacts ({', '.join(IMPACT_COLUMNS)}): {100 * (ratio - 1):+.1f} % "
               f"time ({how}, t/p {ratio:.3f})")
     print("scipy rows: RK4-equivalent rate (n x periods x 256 / projected grid time, one core); "
           "own steps/s: " + ", ".join(
@@ -684,6 +686,8 @@ def targets(report: dict) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="about 2 minutes: smaller grid and extras")
+    ap.add_argument("--smoke", action="store_true",
+                    help="seconds: every step on a tiny grid, no numba or jax (a test, not a measurement)")
     ap.add_argument("--json", help="default benchmarks/results/peers.json (--quick: peers_quick.json)")
     ap.add_argument("--no-jax", action="store_true")
     ap.add_argument("--skip-cold", action="store_true", help="no cold-compile subprocess")
@@ -706,6 +710,12 @@ def main(argv=None) -> int:
     args.variant_periods = 2 if q else 4
     args.rk45_n = 1000 if q else 5000
     args.thread_alternations = 1 if q else 2
+    if args.smoke:
+        q = args.quick = args.no_jax = args.skip_cold = True
+        args.n, args.repeats, args.scipy_points, args.lanes = 64, 2, 2, [SHIPPED]
+        args.check_transient, args.check_record = 4, 2
+        args.sizes = args.memory_sizes = [64]
+        args.memory_periods, args.variant_periods, args.rk45_n = 2, 1, 64
 
     import bevel_taichi as bt
     import flops
@@ -717,7 +727,7 @@ def main(argv=None) -> int:
     print(f"machine: {report['machine'].get('Model name')}, {os.cpu_count()} cores, "
           f"AVX-512: {'yes' if report['machine']['avx512'] else 'no'}; loadavg {load():.2f}", flush=True)
     report["flops"] = flops.summary()
-    args.ceiling_fn = lambda: flops.ceiling(4096 if not q else 2048, repeats=2)
+    args.ceiling_fn = lambda: flops.ceiling(512 if args.smoke else 2048 if q else 4096, repeats=2)
     samples = [args.ceiling_fn()]
     print(f"ceiling: {samples[0]['gflops_best']:.1f} GFLOP/s (loadavg {samples[0]['loadavg'][0]:.2f})",
           flush=True)

@@ -63,9 +63,14 @@ def main(argv=None) -> int:
                                                     / "studies" / "seed_baseline.yaml"))
     ap.add_argument("--within", type=float, default=2e-3)
     ap.add_argument("--json")
+    ap.add_argument("--quick", action="store_true", help="a smoke run: 16 omegas, 40 + 16 periods")
     args = ap.parse_args(argv)
     spec = yaml.safe_load(Path(args.study).read_text())
     spec.pop("output", None)
+    if args.quick:        # a smoke run: its figures mean nothing
+        spec["sweep"] = {"omega": {"start": 0.3, "stop": 2.0, "num": 16}}
+        spec.setdefault("integration", {}).update(transient_periods=40, record_periods=16)
+        spec.pop("calibrate", None)
     bt.init("cpu")
     studies = [bt.load_study(s) for s in (spec, shifted(spec))]
     axes = [s.axes for s in studies]

@@ -33,9 +33,14 @@ def main(argv=None) -> int:
     ap.add_argument("study", nargs="?", default=str(Path(__file__).resolve().parents[1]
                                                     / "studies" / "seed_baseline.yaml"))
     ap.add_argument("--loose", type=float, default=1e-6)
+    ap.add_argument("--quick", action="store_true", help="a smoke run: 16 omegas, 40 + 16 periods")
     args = ap.parse_args(argv)
     spec = yaml.safe_load(Path(args.study).read_text())
     spec.pop("output", None)
+    if args.quick:        # a smoke run: its figures mean nothing
+        spec["sweep"] = {"omega": {"start": 0.3, "stop": 2.0, "num": 16}}
+        spec.setdefault("integration", {}).update(transient_periods=40, record_periods=16)
+        spec.pop("calibrate", None)
     spec.setdefault("analysis", {}).update(max_extra_periods=0, refine=False, floquet=False)
     bt.init("cpu")
     ds = bt.run_study(bt.load_study(spec))

@@ -26,6 +26,7 @@ ratio to ``all``, and the compile time of each variant.
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import statistics
@@ -80,9 +81,12 @@ def time_case(method: str, n: int, periods: int, repeats: int, *, recording: boo
             "cpu_s": statistics.median(cpu)}
 
 
-#: Parameter modes of --parameters: BEVEL_TAICHI_CONSTANTS and FOLDED_ZEROS.
+#: Parameter modes of --parameters: BEVEL_TAICHI_CONSTANTS and FOLDED_ZEROS
+#: (a "-noimpacts" suffix builds the fixed-step kernel without the impact
+#: observers, as bench_peers pairs it with the peers).
 MODES = {"all": ("all", ()), "shared": ("", ()), "zeros": ("", ("f_a", "phi", "psi1", "phi_a")),
          "generic": ("0", ())}
+MODES.update({f"{k}-noimpacts": v for k, v in list(MODES.items())})
 
 
 def mode_runner(mode: str, method: str, periods: int):
@@ -93,15 +97,19 @@ def mode_runner(mode: str, method: str, periods: int):
     os.environ["BEVEL_TAICHI_CONSTANTS"] = env
     runner_module.FOLDED_ZEROS = zeros
     try:
-        return make_runner(method, 256, periods)
+        runner = make_runner(method, 256, periods)
     finally:
         os.environ.pop("BEVEL_TAICHI_CONSTANTS")
+    if mode.endswith("-noimpacts") and runner.fixed:
+        runner._factory = functools.partial(runner._factory, impacts=False)
+    return runner
 
 
-#: --parameters cases: (method, periods, recording, tangent)
-PARAMETER_CASES = {"rk4": ("rk4", 8, False, False), "rk4-rec": ("rk4", 8, True, False),
-                   "rk4-tangent": ("rk4", 8, True, True), "rk45-rec": ("rk45", 2, True, False),
-                   "rk45-tangent": ("rk45", 2, True, True)}
+#: --parameters cases: (method, periods, transient, tangent); "rk4-6+1" is
+#: bench_peers' throughput window (6 transient periods, then 1 observed)
+PARAMETER_CASES = {"rk4": ("rk4", 8, 10**6, False), "rk4-rec": ("rk4", 8, 0, False),
+                   "rk4-6+1": ("rk4", 7, 6, False), "rk4-tangent": ("rk4", 8, 0, True),
+                   "rk45-rec": ("rk45", 2, 0, False), "rk45-tangent": ("rk45", 2, 0, True)}
 
 
 def compare_parameters(n: int, repeats: int, modes: list[str], cases: list[str]) -> list[dict]:
@@ -114,8 +122,7 @@ def compare_parameters(n: int, repeats: int, modes: list[str], cases: list[str])
     cases = [PARAMETER_CASES[c] for c in cases]
     params, states = rows_for(n)
     rows = []
-    for method, periods, recording, tangent in cases:
-        transient = 0 if recording else 10**6
+    for method, periods, transient, tangent in cases:
         runners, compile_s, times, cpu = {}, {}, {m: [] for m in modes}, {m: [] for m in modes}
         for mode in modes:
             runners[mode] = r = mode_runner(mode, method, periods)
@@ -133,7 +140,7 @@ def compare_parameters(n: int, repeats: int, modes: list[str], cases: list[str])
                 cpu[mode].append(time.process_time() - c0)
                 times[mode].append(r.kernel_seconds)
         med = {m: statistics.median(t) for m, t in times.items()}
-        rows.append({"method": method, "periods": periods, "recording": recording, "tangent": tangent,
+        rows.append({"method": method, "periods": periods, "transient": transient, "tangent": tangent,
                      "trajectories": n, "median_s": med, "compile_s": compile_s, "loadavg": os.getloadavg()[0],
                      "median_cpu_s": {m: statistics.median(t) for m, t in cpu.items()},
                      "times": times, "cpu_times": cpu})
@@ -141,7 +148,9 @@ def compare_parameters(n: int, repeats: int, modes: list[str], cases: list[str])
     print(f"{'case':24} " + " ".join(f"{m + ' s':>10}" for m in modes)
           + " " + " ".join(f"{m + '/all':>11}" for m in modes if m != "all") + "   load")
     for r in rows:
-        name = f"{r['method']} {'rec' if r['recording'] else 'transient'}{' tangent' if r['tangent'] else ''}"
+        window = ("transient" if r["transient"] >= r["periods"] else "rec" if not r["transient"]
+                  else f"{r['transient']}+{r['periods'] - r['transient']}")
+        name = f"{r['method']} {window}{' tangent' if r['tangent'] else ''}"
         base = r["median_s"].get("all")
         print(f"{name:24} " + " ".join(f"{r['median_s'][m]:>10.4f}" for m in modes) + " "
               + " ".join(f"{r['median_s'][m] / base:>11.3f}" for m in modes if m != "all" and base)
@@ -193,7 +202,7 @@ def main(argv=None) -> int:
     ap.add_argument("--threads", type=int, default=os.cpu_count())
     ap.add_argument("--json")
     ap.add_argument("--quick", action="store_true", help="a smoke run: 200 trajectories, 2 repeats")
-    ap.add_argument("--parameters", nargs="*", choices=sorted(MODES), default=None,
+    ap.add_argument("--parameters", nargs="*", choices=list(MODES), default=None,
                     help="compare how fixed parameters reach the kernels (default: all four modes)")
     ap.add_argument("--study", help="with --parameters: time this study's whole sweep instead")
     ap.add_argument("--cases", nargs="+", choices=list(PARAMETER_CASES), default=list(PARAMETER_CASES),

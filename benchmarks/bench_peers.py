@@ -68,6 +68,10 @@ SHIPPED_KEY = f"taichi_l{SHIPPED}"
 #: statistics (layout.IMPACT_FIELDS), paired with SHIPPED_KEY like a peer, so
 #: its ratio is what those columns cost
 IMPACTS_KEY = f"taichi_l{SHIPPED}_impacts"
+#: IMPACTS_KEY with the fixed parameters compiled in as numbers instead of
+#: run-time values, paired with SHIPPED_KEY like a peer: against IMPACTS_KEY
+#: it is the price of a kernel that an edited value does not recompile
+CONSTANTS_KEY = f"taichi_l{SHIPPED}_constants"
 CHECK_OMEGAS = (0.3, 0.55, 1.8, 2.0)
 TOL_FIXED = 1e-9      # fixed-step RK4 / DOPRI5, same table: rounding only
 TOL_ADAPTIVE = 1e-6   # adaptive at rtol 1e-9 vs the project's rk45 at rtol 1e-11
@@ -246,6 +250,7 @@ def make_contenders(args) -> dict:
     for lanes in args.lanes:
         out[f"taichi_l{lanes}"] = (taichi_engine.Contender(lanes, impacts=False), "")
     out[IMPACTS_KEY] = (taichi_engine.Contender(SHIPPED), "")
+    out[CONSTANTS_KEY] = (taichi_engine.Contender(SHIPPED, constants=True), "")
     why = "skipped (--smoke)" if args.smoke else numba_scalar.available()
     out["numba_scalar_trig"] = (None if why else numba_scalar.Contender(True), why)
     out["numba_scalar_table"] = (None if why else numba_scalar.Contender(False), why)
@@ -592,6 +597,12 @@ def print_report(report: dict) -> None:
               f"first {len(LAYOUT_STATS) - len(IMPACT_COLUMNS)} window statistics); the shipped kernel "
               f"also counts impacts ({', '.join(IMPACT_COLUMNS)}): {100 * (ratio - 1):+.1f} % "
               f"time ({how}, t/p {ratio:.3f})")
+    if CONSTANTS_KEY in t["contenders"] and IMPACTS_KEY in t["contenders"]:
+        shipped, _ = headline_ratio(t["contenders"][IMPACTS_KEY])
+        folded, how = headline_ratio(t["contenders"][CONSTANTS_KEY])
+        print(f"the shipped kernel (fixed parameters as run-time values) against the same kernel with "
+              f"them compiled in: {100 * (shipped / folded - 1):+.1f} % time (t/p {shipped:.3f} and "
+              f"{folded:.3f}, {how})")
     print("scipy rows: RK4-equivalent rate (n x periods x 256 / projected grid time, one core); "
           "own steps/s: " + ", ".join(
               f"{k[6:]} {r['median_own_steps_per_s'] / 1e3:.1f} k ({r['own_steps_per_period']:.0f}/period)"
@@ -759,10 +770,10 @@ def main(argv=None) -> int:
     report["targets_text"] = targets(report)
     bad = [k for k, v in ok.items() if isinstance(v, dict) and not v.get("ok", True)]
     report["disagreeing"] = bad
-    print_report(report)
     path = Path(args.json or HERE / "results" / ("peers_quick.json" if q else "peers.json"))
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(report, indent=1, default=float))
+    path.write_text(json.dumps(report, indent=1, default=float))   # before the table: a print bug loses nothing
+    print_report(report)
     print(f"wrote {path}")
     if bad:
         print(f"DISAGREEING contenders (not timed): {', '.join(bad)}")

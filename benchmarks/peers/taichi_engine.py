@@ -45,17 +45,22 @@ class Contender:
     """The Runner path with ``lanes`` trajectories per thread. ``impacts``
     off builds the fixed-step kernel without the impact observers
     (layout.IMPACT_FIELDS stay at their start values): the window statistics
-    the peers compute (common.N_STATS columns), the same work."""
+    the peers compute (common.N_STATS columns), the same work. ``constants``
+    builds the kernels with every fixed parameter as a compile-time number
+    (``BEVEL_TAICHI_CONSTANTS=all``: a kernel per set of values) instead of
+    the shipped run-time values."""
 
     def __init__(self, lanes: int | None = None, method: str = "rk4", impacts: bool = True,
-                 **integration):
+                 constants: bool = False, **integration):
         from bevel_taichi import engine
 
         self.lanes = engine.LANES["cpu"] if lanes is None else lanes
         self.method = method
         self.impacts = impacts
+        self.constants = constants
         self.integration = integration
         self.name = (f"{NAME} ({method}, lanes {self.lanes}"
+                     + (", constants" if constants else "")
                      + (", + impact statistics)" if impacts and method == "rk4" else ")"))
         self._runners: dict = {}
         self.last_kernel_seconds = 0.0
@@ -67,12 +72,16 @@ class Contender:
         if key not in self._runners:
             old = os.environ.get("BEVEL_TAICHI_LANES")
             os.environ["BEVEL_TAICHI_LANES"] = str(self.lanes)
+            if self.constants:
+                os.environ["BEVEL_TAICHI_CONSTANTS"] = "all"
             try:
                 runner = engine.Runner(study_for(p, self.method, **self.integration))
                 if not self.impacts and runner.fixed:
                     runner._factory = functools.partial(runner._factory, impacts=False)
                 self._runners[key] = runner
             finally:
+                if self.constants:
+                    os.environ.pop("BEVEL_TAICHI_CONSTANTS")
                 if old is None:
                     os.environ.pop("BEVEL_TAICHI_LANES")
                 else:

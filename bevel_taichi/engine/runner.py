@@ -158,25 +158,28 @@ class Runner:
                      if (every or name in self._scalars)
                      and (rows[:, model.PARAM_INDEX[name]] == rows[0, model.PARAM_INDEX[name]]).all())
 
-    def constants(self, b: Batch) -> tuple:
-        """(name, value) of the shared parameters (:meth:`shared`) that the
-        kernel for ``b`` takes as compile-time numbers: those of
-        :data:`FOLDED_ZEROS` at +0.0, which remove terms from the right-hand
-        side; with ``BEVEL_TAICHI_CONSTANTS=all``, every shared parameter at
-        its value (a kernel per set of values, for comparison). The result
-        never depends on this choice beyond rounding."""
+    def constants(self, b: Batch, shared: tuple | None = None) -> tuple:
+        """(name, value) of the shared parameters (:meth:`shared`, or
+        ``shared`` when given) that the kernel for ``b`` takes as
+        compile-time numbers: those of :data:`FOLDED_ZEROS` at +0.0, which
+        remove terms from the right-hand side; with
+        ``BEVEL_TAICHI_CONSTANTS=all``, every shared parameter at its value
+        (a kernel per set of values, for comparison). The result never
+        depends on this choice beyond rounding."""
         values = b.params[0]
         every = self._mode == "all"
-        return tuple((name, float(values[model.PARAM_INDEX[name]])) for name in self.shared(b)
+        return tuple((name, float(values[model.PARAM_INDEX[name]]))
+                     for name in (self.shared(b) if shared is None else shared)
                      if every or (name in FOLDED_ZEROS
                                   and _positive_zero(values[model.PARAM_INDEX[name]])))
 
     def structure(self, b: Batch) -> tuple:
-        """(shared names, compile-time constants) of the kernel for ``b``:
-        the key of the kernel cache."""
-        constants = self.constants(b)
+        """(shared run-time names, compile-time constants) of the kernel for
+        ``b``: the key of the kernel cache."""
+        shared = self.shared(b)
+        constants = self.constants(b, shared)
         folded = {name for name, _ in constants}
-        return tuple(n for n in self.shared(b) if n not in folded), constants
+        return tuple(n for n in shared if n not in folded), constants
 
     def batch(self, params: np.ndarray, states: np.ndarray) -> Batch:
         return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes)

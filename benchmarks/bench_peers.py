@@ -3,12 +3,14 @@ windows in numba (prange scalar, two forcing variants; SIMD lanes), numpy,
 scipy solve_ivp and JAX; plus compile time, memory, scaling, Lyapunov and
 rk45 cost, and the fraction of the float64 ceiling.
 
-    python benchmarks/bench_peers.py [--quick] [--no-jax] [--skip-cold] [--json OUT.json]
+    python benchmarks/bench_peers.py [--quick | --smoke] [--no-jax] [--skip-cold] [--json OUT.json]
 
 Default: about 6 minutes on the project's 2-core machine (results in
 benchmarks/results/peers.json); ``--quick`` about 1.5 minutes (2000
 trajectories, 3 rounds, no lanes 4 / fastmath / 1e5 extras; results in
-benchmarks/results/peers_quick.json). Needs numba (``pip install -e
+benchmarks/results/peers_quick.json); ``--smoke`` a few seconds of every
+step on 64 trajectories, without numba and jax (the test that the benchmark
+runs; its figures mean nothing). Needs numba (``pip install -e
 .[bench]``); jax is optional (skipped with a note when it cannot be imported).
 
 Method (benchmarks/NOTES.md, "Peer comparison", has the results):
@@ -56,10 +58,20 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(HERE))
 
 from bevel_taichi.engine import LANES  # noqa: E402
+from bevel_taichi.layout import IMPACT_FIELDS as IMPACT_COLUMNS  # noqa: E402
+from bevel_taichi.layout import STATS_FIELDS as LAYOUT_STATS  # noqa: E402
 
 #: the shipped lanes on the CPU: the row every peer is paired with
 SHIPPED = LANES["cpu"]
 SHIPPED_KEY = f"taichi_l{SHIPPED}"
+#: the shipped kernel as a run uses it: the peers' work plus the impact
+#: statistics (layout.IMPACT_FIELDS), paired with SHIPPED_KEY like a peer, so
+#: its ratio is what those columns cost
+IMPACTS_KEY = f"taichi_l{SHIPPED}_impacts"
+#: IMPACTS_KEY with the fixed parameters compiled in as numbers instead of
+#: run-time values, paired with SHIPPED_KEY like a peer: against IMPACTS_KEY
+#: it is the price of a kernel that an edited value does not recompile
+CONSTANTS_KEY = f"taichi_l{SHIPPED}_constants"
 CHECK_OMEGAS = (0.3, 0.55, 1.8, 2.0)
 TOL_FIXED = 1e-9      # fixed-step RK4 / DOPRI5, same table: rounding only
 TOL_ADAPTIVE = 1e-6   # adaptive at rtol 1e-9 vs the project's rk45 at rtol 1e-11
@@ -236,8 +248,10 @@ def make_contenders(args) -> dict:
 
     out = {}
     for lanes in args.lanes:
-        out[f"taichi_l{lanes}"] = (taichi_engine.Contender(lanes), "")
-    why = numba_scalar.available()
+        out[f"taichi_l{lanes}"] = (taichi_engine.Contender(lanes, impacts=False), "")
+    out[IMPACTS_KEY] = (taichi_engine.Contender(SHIPPED), "")
+    out[CONSTANTS_KEY] = (taichi_engine.Contender(SHIPPED, constants=True), "")
+    why = "skipped (--smoke)" if args.smoke else numba_scalar.available()
     out["numba_scalar_trig"] = (None if why else numba_scalar.Contender(True), why)
     out["numba_scalar_table"] = (None if why else numba_scalar.Contender(False), why)
     out["numba_simd"] = (None if why else numba_simd.Contender(numba_simd.BLOCK), why)
@@ -255,7 +269,7 @@ def make_contenders(args) -> dict:
 def agreement(contenders: dict, args, report: dict) -> dict:
     """Max |dx_n| of every contender against its reference at the check points."""
     from peers import taichi_engine
-    from peers.common import Problem
+    from peers.common import N_STATS, Problem
 
     p = Problem.at(CHECK_OMEGAS, args.check_transient, args.check_record)
     refs = {"rk4": contenders[SHIPPED_KEY][0].run(p)}
@@ -274,7 +288,7 @@ def agreement(contenders: dict, args, report: dict) -> dict:
             c.compile(p)
         o, wall, _, _ = timed(c.run, p)
         d = float(np.max(np.abs(o.poincare - refs[ref].poincare)))
-        d_stats = (float(np.max(np.abs(o.stats - refs[ref].stats)))
+        d_stats = (float(np.max(np.abs(o.stats[:, :N_STATS] - refs[ref].stats[:, :N_STATS])))
                    if o.stats is not None and ref == "rk4" else None)
         d_rk4 = float(np.max(np.abs(o.poincare - refs["rk4"].poincare)))
         ok = bool(np.isfinite(d) and d <= tol)
@@ -576,6 +590,19 @@ def print_report(report: dict) -> None:
               f"{'' if cs is None else f'{cs:7.2f}':>7} {agree[key]['max_abs_diff_poincare']:9.1e}")
     for key, why in report["skipped"].items():
         print(f"{key:40} skipped: {why}")
+    if IMPACTS_KEY in t["contenders"]:
+        r = t["contenders"][IMPACTS_KEY]
+        ratio, how = headline_ratio(r)
+        print(f"taichi rows without '+ impact statistics' compute what the peers compute (x_n, the "
+              f"first {len(LAYOUT_STATS) - len(IMPACT_COLUMNS)} window statistics); the shipped kernel "
+              f"also counts impacts ({', '.join(IMPACT_COLUMNS)}): {100 * (ratio - 1):+.1f} % "
+              f"time ({how}, t/p {ratio:.3f})")
+    if CONSTANTS_KEY in t["contenders"] and IMPACTS_KEY in t["contenders"]:
+        shipped, _ = headline_ratio(t["contenders"][IMPACTS_KEY])
+        folded, how = headline_ratio(t["contenders"][CONSTANTS_KEY])
+        print(f"the shipped kernel (fixed parameters as run-time values) against the same kernel with "
+              f"them compiled in: {100 * (shipped / folded - 1):+.1f} % time (t/p {shipped:.3f} and "
+              f"{folded:.3f}, {how})")
     print("scipy rows: RK4-equivalent rate (n x periods x 256 / projected grid time, one core); "
           "own steps/s: " + ", ".join(
               f"{k[6:]} {r['median_own_steps_per_s'] / 1e3:.1f} k ({r['own_steps_per_period']:.0f}/period)"
@@ -670,6 +697,8 @@ def targets(report: dict) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="about 2 minutes: smaller grid and extras")
+    ap.add_argument("--smoke", action="store_true",
+                    help="seconds: every step on a tiny grid, no numba or jax (a test, not a measurement)")
     ap.add_argument("--json", help="default benchmarks/results/peers.json (--quick: peers_quick.json)")
     ap.add_argument("--no-jax", action="store_true")
     ap.add_argument("--skip-cold", action="store_true", help="no cold-compile subprocess")
@@ -692,6 +721,12 @@ def main(argv=None) -> int:
     args.variant_periods = 2 if q else 4
     args.rk45_n = 1000 if q else 5000
     args.thread_alternations = 1 if q else 2
+    if args.smoke:
+        q = args.quick = args.no_jax = args.skip_cold = True
+        args.n, args.repeats, args.scipy_points, args.lanes = 64, 2, 2, [SHIPPED]
+        args.check_transient, args.check_record = 4, 2
+        args.sizes = args.memory_sizes = [64]
+        args.memory_periods, args.variant_periods, args.rk45_n = 2, 1, 64
 
     import bevel_taichi as bt
     import flops
@@ -703,7 +738,7 @@ def main(argv=None) -> int:
     print(f"machine: {report['machine'].get('Model name')}, {os.cpu_count()} cores, "
           f"AVX-512: {'yes' if report['machine']['avx512'] else 'no'}; loadavg {load():.2f}", flush=True)
     report["flops"] = flops.summary()
-    args.ceiling_fn = lambda: flops.ceiling(4096 if not q else 2048, repeats=2)
+    args.ceiling_fn = lambda: flops.ceiling(512 if args.smoke else 2048 if q else 4096, repeats=2)
     samples = [args.ceiling_fn()]
     print(f"ceiling: {samples[0]['gflops_best']:.1f} GFLOP/s (loadavg {samples[0]['loadavg'][0]:.2f})",
           flush=True)
@@ -735,10 +770,10 @@ def main(argv=None) -> int:
     report["targets_text"] = targets(report)
     bad = [k for k, v in ok.items() if isinstance(v, dict) and not v.get("ok", True)]
     report["disagreeing"] = bad
-    print_report(report)
     path = Path(args.json or HERE / "results" / ("peers_quick.json" if q else "peers.json"))
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(report, indent=1, default=float))
+    path.write_text(json.dumps(report, indent=1, default=float))   # before the table: a print bug loses nothing
+    print_report(report)
     print(f"wrote {path}")
     if bad:
         print(f"DISAGREEING contenders (not timed): {', '.join(bad)}")

@@ -226,3 +226,61 @@ def static_equilibrium(p: dict) -> np.ndarray:
     coords = mesh_normal_coords(q)
     state[..., 6] = xn - sum(coords[i] * state[..., i] for i in range(6))
     return state
+
+
+# --- physical units -----------------------------------------------------------
+
+#: Teeth on the pinion of the assumed pair (20 and 40 teeth, docs/model.md):
+#: the mesh frequency is this many times the pinion's rotation frequency.
+PINION_TEETH = 20
+
+
+@dataclass(frozen=True)
+class Units:
+    """The scales that turn the model's dimensionless quantities into
+    physical ones, for the reader of a report or an export.
+
+    Time is scaled by the mesh's natural frequency ``omega_n`` = sqrt(K_m/m_e)
+    [rad/s], lengths by ``b_c`` [m] and forces by K_m b_c [N]
+    (:meth:`PhysicalData.dimensionless`). So a dimensionless mesh frequency
+    omega is omega * omega_n rad/s of the mesh, omega * omega_n / 2 pi Hz,
+    and the pinion turns at 60 f_mesh / z1 rpm. The dynamic load factor is
+    F / f_g: the dynamic mesh force over the static one, in either scale.
+    """
+
+    omega_n: float              # [rad/s]
+    b_c: float                  # [m]
+    force_scale: float          # K_m b_c [N]
+    pinion_teeth: int = PINION_TEETH
+
+    def mesh_hz(self, omega):
+        """The mesh frequency [Hz] of the dimensionless mesh frequency ``omega``."""
+        return np.asarray(omega, float) * self.omega_n / (2.0 * math.pi)
+
+    def rpm(self, omega):
+        """The pinion speed [rpm] at the dimensionless mesh frequency ``omega``."""
+        return 60.0 * self.mesh_hz(omega) / self.pinion_teeth
+
+    def omega(self, rpm):
+        """The dimensionless mesh frequency of a pinion speed ``rpm`` (the inverse of :meth:`rpm`)."""
+        return np.asarray(rpm, float) * self.pinion_teeth * 2.0 * math.pi / (60.0 * self.omega_n)
+
+    def micrometres(self, x):
+        """A dimensionless displacement (x_n, b, ...) in µm."""
+        return np.asarray(x, float) * self.b_c * 1e6
+
+    def newtons(self, force):
+        """A dimensionless mesh force (F, f_g, ...) in N."""
+        return np.asarray(force, float) * self.force_scale
+
+    @staticmethod
+    def load_factor(force, f_g):
+        """The dynamic load factor F / F_static (``f_g`` the static mesh load, dimensionless)."""
+        return np.asarray(force, float) / np.asarray(f_g, float)
+
+
+def units(physical: PhysicalData | None = None, pinion_teeth: int = PINION_TEETH) -> Units:
+    """The physical scales of ``physical`` (default :class:`PhysicalData`)."""
+    p = physical or PhysicalData()
+    return Units(omega_n=math.sqrt(p.K_m / p.equivalent_mass()), b_c=p.b_c, force_scale=p.K_m * p.b_c,
+                 pinion_teeth=pinion_teeth)

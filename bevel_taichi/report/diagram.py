@@ -261,9 +261,11 @@ def _legend_order(legend: dict, classes: set) -> list:
 
 
 @figures._styled
-def bifurcation(ds, var: str, x: str, lines: list[Line]) -> Figure:
+def bifurcation(ds, var: str, x: str, lines: list[Line], units=None) -> Figure:
     """The bifurcation diagram of ``var`` against ``x`` (module docs), one
-    block of panels per line in ``lines``."""
+    block of panels per line in ``lines``; under the last panel a second
+    axis in pinion rpm when ``units`` (:class:`bevel_taichi.model.Units`)
+    is given and ``x`` is omega."""
     names = ["samples"] + strips(ds)
     heights = [HEIGHTS[n] for n in names] * len(lines)
     fig = Figure(figsize=(figures.WIDTH, 0.9 + sum(heights) + 0.25 * len(lines)), layout="constrained")
@@ -273,6 +275,7 @@ def bifurcation(ds, var: str, x: str, lines: list[Line]) -> Figure:
         block = dict(zip(names, axes[i * len(names):(i + 1) * len(names)]))
         _block(block, ds, var, x, line, legend, classes)
     axes[-1].set_xlabel(figures.label(x))
+    figures.speed_axis(axes[-1], units if x == "omega" else None)
     handles = _legend_order(legend, classes)
     if handles:
         fig.legend(handles=handles, loc="outside upper center", ncols=min(len(handles), 7))

@@ -44,6 +44,13 @@ def num(value, digits: int = 4) -> str:
     return f"{float(value):.{digits}g}".replace("-", "−")
 
 
+def rpm(value) -> str:
+    """A speed in rpm, to the nearest rpm (thin-space thousands); '—' for None and NaN."""
+    if value is None or not math.isfinite(value):
+        return "—"
+    return f"{round(value):,}".replace(",", "\u2009")
+
+
 def pct(value) -> str:
     return "—" if value is None or not math.isfinite(value) else f"{value:+.1f} %".replace("-", "−")
 
@@ -77,6 +84,6 @@ def environment() -> jinja2.Environment:
     """The report's Jinja environment; every custom filter is registered here."""
     env = jinja2.Environment(loader=jinja2.FileSystemLoader(template_dir()), autoescape=True,
                              undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True)
-    env.filters.update(num=num, pct=pct, seconds=seconds, rate=rate, axis_text=axis_text,
+    env.filters.update(num=num, rpm=rpm, pct=pct, seconds=seconds, rate=rate, axis_text=axis_text,
                        yaml=to_yaml, data_uri=data_uri, sym=lambda name: SYMBOLS.get(name, name))
     return env

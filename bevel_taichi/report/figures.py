@@ -115,6 +115,23 @@ def label(name: str, unit: str = " (dimensionless)") -> str:
     return f"{SYMBOLS.get(name, name)}{unit}"
 
 
+#: gid of the second omega axis, in pinion rpm (:func:`speed_axis`).
+SPEED_AXIS = "pinion-speed"
+
+
+def speed_axis(ax, units) -> None:
+    """A second omega axis under ``ax``, in pinion rpm (``units``: a
+    :class:`bevel_taichi.model.Units`; nothing when None), its label giving
+    the mesh frequency in Hz as a multiple of the speed."""
+    if units is None:
+        return
+    sec = ax.secondary_xaxis("bottom", functions=(units.rpm, units.omega))
+    sec.spines["bottom"].set_position(("outward", 30))
+    sec.set_gid(SPEED_AXIS)
+    sec.tick_params(labelsize=7.5)
+    sec.set_xlabel(f"pinion speed (rpm); mesh frequency (Hz) = rpm × {units.pinion_teeth}/60", fontsize=8.5)
+
+
 def _styled(fn):
     """Run a figure function inside the report style."""
     @functools.wraps(fn)
@@ -271,7 +288,7 @@ def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
 
 
 @_styled
-def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
+def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> Figure:
     """RMS (solid) and peak (dashed) of x_n and F against ``x``, one colour per
     line, and the dynamic load factor max(F)/f_g (``f_g`` per line; the row
     is left out when any f_g is 0); one column per continuation direction."""
@@ -292,6 +309,7 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float]) -> Figure:
         if name:
             axes[0, c].set_title(f"{name} sweep", loc="left")
         axes[-1, c].set_xlabel(label(x))
+        speed_axis(axes[-1, c], units if x == "omega" else None)
     for r, (_, _, sym) in enumerate(rows):
         axes[r, 0].set_ylabel(f"{sym}: RMS, peak")
     if with_dlf:

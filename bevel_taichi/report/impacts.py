@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..model import SYMBOLS
-from .figures import OKABE_ITO, WIDTH, _styled, label
+from .figures import OKABE_ITO, WIDTH, _styled, label, speed_axis
 from .spectrum import _panels
 
 VARIABLES = ("impacts_front", "impacts_back", "back_contact_fraction", "impact_velocity_max",
@@ -21,7 +21,7 @@ MAX_LINES = 3
 
 
 @_styled
-def impacts(ds, x: str) -> Figure:
+def impacts(ds, x: str, units=None) -> Figure:
     """Three panels sharing x: impacts per period (front solid, back
     dashed), back-contact share, impact velocity (max solid, mean dotted)."""
     fig = Figure(figsize=(WIDTH, 6.2), layout="constrained")
@@ -42,6 +42,7 @@ def impacts(ds, x: str) -> Figure:
     share.set(ylabel="share of time", title=f"back flanks in contact ({SYMBOLS['x_n']} < −{SYMBOLS['b']})")
     speed.set(ylabel=f"|{SYMBOLS['v_n']}|", title="impact velocity: largest (solid), mean (dotted)")
     speed.set_xlabel(label(x))
+    speed_axis(speed, units if x == "omega" else None)
     for ax in (count, share):
         ax.set_ylim(bottom=0)
     if handles:
@@ -49,13 +50,13 @@ def impacts(ds, x: str) -> Figure:
     return fig
 
 
-def section(ds, add) -> dict | None:
+def section(ds, add, units=None) -> dict | None:
     """The impact figure's context (None when the results hold no impact
     statistics) and a few facts: where impacts occur on either side."""
     if not all(v in ds for v in VARIABLES):
         return None
     x = "omega" if "omega" in ds["impacts_front"].dims else ds["impacts_front"].dims[0]
-    fig = add("impacts", impacts(ds, x), f"Impact statistics against {SYMBOLS.get(x, x)}: entries into "
+    fig = add("impacts", impacts(ds, x, units), f"Impact statistics against {SYMBOLS.get(x, x)}: entries into "
               f"contact per mesh period, back-contact share and impact velocity", f"impact statistics against {x}")
     front, back = ds["impacts_front"].values, ds["impacts_back"].values
     return {"figure": fig, "points": int(np.isfinite(front).sum()),

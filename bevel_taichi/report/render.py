@@ -63,10 +63,10 @@ import numpy as np
 from .. import store
 from ..errors import InputError, RunError
 from ..files import write_atomic
-from ..model import PARAM_NAMES, SYMBOLS
+from ..model import PARAM_NAMES, SYMBOLS, PhysicalData, units as physical_units
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import attractors, branches, diagram, figures, impacts, spectrum, tables
+from . import attractors, branches, diagram, figures, hazards, impacts, spectrum, tables
 from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
@@ -222,7 +222,7 @@ def _peak_dlf(ds, axes: list[str], f_g) -> dict | None:
     return {"value": float(dlf.max()), "where": tables.values_label({d: float(at[d].values[0]) for d in axes})}
 
 
-def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: _Figures) -> list[dict]:
+def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: _Figures, scale=None) -> list[dict]:
     """One bifurcation diagram per recorded variable, its number links titled."""
     xsym, out = SYMBOLS.get(x, x), []
     below = [what for var, what in (("impact", "the impact regime"), ("lle", "λ₁ ± 2 standard errors"),
@@ -230,7 +230,7 @@ def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: _Figures) -> 
     caption = ("; under each: " + ", ".join(below)) if below else ""
     marks = {m["n"]: m for line in shown for m in line.marks}
     for v in (v for v in study.record if f"poincare_{v}" in ds):
-        f = figs.add(f"bifurcation_{v}", diagram.bifurcation(ds, v, x, shown),
+        f = figs.add(f"bifurcation_{v}", diagram.bifurcation(ds, v, x, shown, scale),
                      f"Bifurcation diagram: Poincaré samples of {SYMBOLS.get(v, v)} against {xsym}{thinned}, "
                      f"coloured by motion class{caption}.", f"bifurcation diagram of {v} against {x}")
         for link in f["links"]:
@@ -261,17 +261,27 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     base_fg, base_b = study.base_parameters["f_g"], study.base_parameters["b"]
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
+    scale = physical_units(PhysicalData(**study.spec.physical.model_dump()))
+    for m in marks:
+        m["rpm"] = float(scale.rpm(m["omega"])) if m.get("omega") is not None else None
     figs = _Figures()
-    diagrams = _diagram_figures(ds, study, x, shown, thinned, figs)
+    diagrams = _diagram_figures(ds, study, x, shown, thinned, figs, scale)
     maps = _maps(ds, x, others, figs) if dense else []
-    amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, [l.values.get("f_g", base_fg) for l in shown]),
+    amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, [l.values.get("f_g", base_fg) for l in shown],
+                                                           scale),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
                          f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}", "amplitudes against omega")
     peak_dlf = _peak_dlf(ds, axes, f_g)
+    sweep = study.integration.direction if study.integration.mode == "continuation" else "up"
+    hazard = hazards.table(ds, summary, base_fg, scale if x == "omega" else None,
+                           study.spec.report.load_factor_limit, marks, sweep if sweep != "both" else "up")
     ctx = {
         "study": {"name": study.name, "description": study.description},
         "header": tables.header(out, ds, summary, study),
         "overview": tables.overview(ds, summary, line_keys, peak_dlf),
+        "hazards": hazard,
+        "scale": {"omega_n": scale.omega_n, "teeth": scale.pinion_teeth, "hz_per_rpm": scale.pinion_teeth / 60.0,
+                  "um": scale.b_c * 1e6, "newtons": scale.force_scale},
         "spec": json.loads(ds.attrs["spec"]),
         "parameters": tables.parameters(study),
         "x": x,
@@ -292,7 +302,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "has_lle": "lle" in ds, "has_motion": "motion" in ds, "strips": diagram.strips(ds),
         "point_table": point_tables.section(summary, study),
         "spectrum_map": spectrum.section(ds, summary, figs.add),
-        "impact_stats": impacts.section(ds, figs.add),
+        "impact_stats": impacts.section(ds, figs.add, scale),
     }
     return ctx, figs.files
 

@@ -402,10 +402,18 @@ class ExecutorSpec(_Strict):
 
 
 class ReportSpec(_Strict):
-    """Trajectories the report shows in depth (bevel_taichi.representative)."""
+    """Trajectories the report shows in depth (bevel_taichi.representative),
+    and the dynamic load factor above which the report's hazards table names
+    a speed range to avoid (max F / f_g; 2.0: the dynamic mesh force twice
+    the static one)."""
 
     points: list[dict[ParamName, Float]] = Field(default_factory=list)   # nearest grid points, shown too
     auto_points: bool = True                     # one representative point per regime of the sweep
+    load_factor_limit: Annotated[Float, Field(gt=1.0)] = 2.0   # presentation only: not in the hash
+
+
+#: ReportSpec keys that change only how results are shown: left out of the hash.
+REPORT_VIEW_KEYS = ("load_factor_limit",)
 
 
 class StudySpec(_Strict):
@@ -491,7 +499,9 @@ class Study:
         :meth:`to_dict`; the sweep keeps spec order since it sets the grid layout."""
         ignored = ("output", "arch", "description", "expect", "calibrate", "executor", "continuation", "basins")
         body = {k: v for k, v in self.to_dict().items() if k not in ignored}
-        if body["report"] == ReportSpec().model_dump(mode="json"):
+        body["report"] = {k: v for k, v in body["report"].items() if k not in REPORT_VIEW_KEYS}
+        if body["report"] == {k: v for k, v in ReportSpec().model_dump(mode="json").items()
+                              if k not in REPORT_VIEW_KEYS}:
             del body["report"]   # the default report block: the hash of a spec without one
         text = json.dumps(body, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()

@@ -66,7 +66,7 @@ from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS, PhysicalData, units as physical_units
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import attractors, branches, diagram, figures, hazards, impacts, spectrum, tables
+from . import attractors, branches, diagram, figures, hazards, impacts, key, spectrum, tables
 from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
@@ -381,7 +381,8 @@ def _render_locked(out: Path) -> Path:
     """:func:`render_report` once ``out`` holds results and is locked."""
     ds, summary = store.read(out)
     ctx, files = context(out, ds, summary)
-    html = with_contents(environment().get_template(TEMPLATE).render(ctx))
+    env = environment()
+    html = with_contents(key.with_key(env.get_template(TEMPLATE).render(ctx), env))
     theirs = _not_ours(out, [REPORT] + figure_paths(files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "

@@ -70,7 +70,8 @@ PAGE_TERMS = (
 def _text(page: str) -> str:
     """The page's visible text (styles and tags dropped, entities read)."""
     page = re.sub(r"<style.*?</style>|<title>.*?</title>", " ", page, flags=re.S)
-    return html_lib.unescape(re.sub(r"<[^>]+>", "", page))
+    page = re.sub(r"</?(?:sub|sup)>", "", page)          # D<sub>KY</sub> reads DKY
+    return html_lib.unescape(re.sub(r"<[^>]+>", " ", page))
 
 
 def _pattern(word: str) -> str:

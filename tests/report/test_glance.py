@@ -1,0 +1,144 @@
+"""The report's first screen for an engineer: the hazards table (speed
+ranges to avoid, with each jump's size), rpm beside omega, the pinion-speed
+axis of the omega figures, the key, and ``report.load_factor_limit``."""
+
+from __future__ import annotations
+
+import re
+import textwrap
+
+import numpy as np
+import pytest
+import xarray as xr
+
+import bevel_taichi as bt
+from bevel_taichi.cli import main
+from bevel_taichi.model import units
+from bevel_taichi.report import figures, hazards, key
+from bevel_taichi.report.environment import environment
+
+
+def sweep(n: int = 41) -> xr.Dataset:
+    """A synthetic up-sweep over omega 0.4 .. 1.2: no impacts below 0.6, a
+    jump at 0.8 onto a larger orbit, back-flank impacts above 1.0, chaos
+    at 1.05 .. 1.1, F_max / f_g above 2 from the jump on."""
+    omega = np.linspace(0.4, 1.2, n)
+    big = omega > 0.8
+    pp = np.where(big, 1.2, 0.3)
+    x_min = 1.0 - pp / 2
+    f_g = 0.05
+    dlf = np.where(big, 4.5, 1.5)
+    impact = np.where(omega < 0.6, "no_impact", np.where(omega > 1.0, "double_sided", "single_sided"))
+    motion = np.where((omega >= 1.05) & (omega <= 1.1), "CH", "P1")
+    return xr.Dataset({"x_n_min": ("omega", x_min), "x_n_max": ("omega", x_min + pp),
+                       "F_max": ("omega", dlf * f_g), "failed": ("omega", np.zeros(n, bool)),
+                       "impact": ("omega", impact), "motion": ("omega", motion)}, coords={"omega": omega})
+
+
+FOLD = {"kind": "fold", "omega": 0.81, "omega_lo": 0.805, "omega_hi": 0.815, "from": "P1", "to": "P1",
+        "direction": "up", "n": 2}
+
+
+def test_hazards_name_every_range_with_its_speed():
+    u = units()
+    t = hazards.table(sweep(), {}, 0.05, u, 2.0, [FOLD])
+    by_kind = {}
+    for r in t["rows"]:
+        by_kind.setdefault(r["kind"], []).append(r)
+    assert set(by_kind) == {"impacts", "double_sided", "chaos", "load_factor", "jump"}
+    (imp,) = by_kind["impacts"]
+    assert imp["omega_lo"] == pytest.approx(0.6) and imp["omega_hi"] == pytest.approx(1.2)
+    assert imp["rpm_lo"] == pytest.approx(float(u.rpm(0.6))) and imp["rpm_hi"] == pytest.approx(float(u.rpm(1.2)))
+    (back,) = by_kind["double_sided"]
+    assert back["omega_lo"] == pytest.approx(1.02)
+    (chaos,) = by_kind["chaos"]
+    assert (chaos["omega_lo"], chaos["omega_hi"]) == pytest.approx((1.06, 1.1))
+    (load,) = by_kind["load_factor"]
+    assert load["omega_lo"] == pytest.approx(0.82) and load["peak"] == pytest.approx(4.5)
+    # the jump's size, before and after in the sweep's direction
+    (jump,) = by_kind["jump"]
+    assert jump["before"]["pp"] == pytest.approx(0.3) and jump["after"]["pp"] == pytest.approx(1.2)
+    assert jump["before"]["dlf"] == pytest.approx(1.5) and jump["after"]["dlf"] == pytest.approx(4.5)
+    assert "larger orbit" in jump["detail"] and "0.3 (30 µm) → 1.2 (120 µm)" in jump["detail"]
+    assert "1.5 → 4.5" in jump["detail"]
+    assert t["one_way"]
+
+
+def test_a_down_sweep_reads_its_jump_from_above():
+    ds = sweep()
+    t = hazards.table(ds, {}, 0.05, units(), 2.0, [{**FOLD, "direction": "down"}], sweep="down")
+    (jump,) = [r for r in t["rows"] if r["kind"] == "jump"]
+    assert jump["before"]["pp"] == pytest.approx(1.2) and "smaller orbit" in jump["detail"]
+
+
+def test_the_limit_moves_the_load_factor_rows():
+    t = hazards.table(sweep(), {}, 0.05, units(), 5.0, [])
+    assert not [r for r in t["rows"] if r["kind"] == "load_factor"]
+
+
+def test_a_hysteresis_loop_says_which_orbit_each_sweep_sees():
+    up, down = sweep(), sweep()
+    down["x_n_max"] = down["x_n_min"] + 1.2        # the down sweep stays on the large orbit
+    ds = xr.concat([up, down], dim=xr.DataArray(["up", "down"], dims="direction", name="direction"))
+    loop = {"omega_lo": 0.6, "omega_hi": 0.8, "jump_up": 0.8, "jump_down": 0.6}
+    t = hazards.table(ds, {"hysteresis": [loop]}, 0.05, units(), 2.0, [])
+    (row,) = [r for r in t["rows"] if r["kind"] == "hysteresis"]
+    assert (row["omega_lo"], row["omega_hi"]) == (0.6, 0.8)
+    assert "up-sweep stays on the smaller orbit" in row["detail"]
+    assert "down-sweep stays on the larger orbit" in row["detail"] and "down to ω 0.6" in row["detail"]
+    assert not t["one_way"]
+
+
+def test_the_speed_axis_is_in_rpm():
+    from matplotlib.figure import Figure
+
+    fig = Figure()
+    ax = fig.add_subplot()
+    ax.set_xlim(0.5, 1.0)
+    figures.speed_axis(ax, units())
+    (sec,) = [c for c in ax.child_axes if c.get_gid() == figures.SPEED_AXIS]
+    fig.draw_without_rendering()
+    lo, hi = sec.get_xlim()
+    assert (lo, hi) == pytest.approx((float(units().rpm(0.5)), float(units().rpm(1.0))))
+    assert "rpm" in sec.get_xlabel() and "Hz" in sec.get_xlabel()
+
+
+def test_the_key_defines_what_the_page_shows_and_only_that():
+    page = ("<html><style>.UN {}</style><body><p>P2 and CH (label change); the unresolved UN points;"
+            " D<sub>KY</sub> = 1.2</p><table><tr><td>period doubling</td></tr></table></body></html>")
+    found = {t["term"] for t in key.terms(page)}
+    assert {"P1, P2, …, Pn", "CH", "UN", "label change", "D_KY", "period doubling"} <= found
+    assert not found & {"QP", "DIV", "fold", "inverse period doubling", "Floquet |μ|max", "drifting"}
+    html = key.with_key(page.replace("</body>", key.KEY_SLOT + "</body>"), environment())
+    assert '<section id="key">' in html and 'id="key-un"' in html and "unresolved:" in html
+
+
+SPEC = """\
+name: limit
+sweep:
+  omega: {{start: 0.5, stop: 1.0, num: 3}}
+report:
+  auto_points: false
+  load_factor_limit: {limit}
+"""
+
+
+def test_the_load_factor_limit_is_validated_with_its_place(tmp_path, capsys):
+    path = tmp_path / "limit.yaml"
+    path.write_text(textwrap.dedent(SPEC.format(limit=0.5)))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert re.search(r"limit\.yaml:6:\d+: report\.load_factor_limit", err), err
+    path.write_text(textwrap.dedent(SPEC.format(limit=3.0)))
+    assert bt.load_study(path).spec.report.load_factor_limit == 3.0
+
+
+def test_the_limit_does_not_change_the_hash(tmp_path):
+    path = tmp_path / "limit.yaml"
+    hashes = []
+    for limit in (2.0, 3.0):
+        path.write_text(textwrap.dedent(SPEC.format(limit=limit)))
+        hashes.append(bt.load_study(path).hash)
+    path.write_text(textwrap.dedent(SPEC.format(limit=2.0)).replace("  load_factor_limit: 2.0\n", ""))
+    hashes.append(bt.load_study(path).hash)
+    assert len(set(hashes)) == 1

@@ -11,4 +11,4 @@ tests call in-process, and prints. Nothing below the CLI imports this
 package.
 """
 
-COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "continue", "diff", "basins")
+COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "continue", "diff", "basins", "export")

@@ -5,12 +5,18 @@ located bifurcation points moved, appeared or disappeared, and where the
 motion class of a grid point changed. :func:`diff_runs` reads two results
 directories (it never simulates) and returns a :class:`RunDiff`.
 
-Located points are paired as a check pairs expected with measured ones
-(:func:`bevel_taichi.regression.pairs`): same kind, same line, one to one,
-nearest first, within ``CAPTURE`` times ``tolerance``; a paired point is
-``same`` within ``tolerance`` and ``moved`` beyond it; unpaired points are
-``removed`` (in A only) or ``added`` (in B only). Motion classes are compared
-point by point when both runs have the same grid, else by their counts.
+Located points are paired across the runs by kind and line, one to one,
+nearest omega first, within the capture distance ``capture`` (default
+:data:`CAPTURE_DISTANCE`: an edit of a study moves its points by a few
+hundredths, and a point that moved is one point, not one removed and one
+added); a paired point is ``same`` within ``tolerance`` and ``moved`` beyond
+it (shown as "moved +0.045"); unpaired points are ``removed`` (in A only) or
+``added`` (in B only). Motion classes are compared point by point when both
+runs have the same grid, else by their counts.
+
+The text table cuts long spec values to :data:`TEXT_WIDTH` characters, so
+that one long value does not set the width of every row; the HTML page
+shows them whole.
 """
 
 from __future__ import annotations
@@ -24,11 +30,15 @@ import numpy as np
 
 from . import store
 from .errors import InputError
-from .regression import CAPTURE, Expected, pairs
+from .regression import on_line
 from .textable import aligned
 
 #: Located points within this distance in omega count as the same point.
 TOLERANCE = 1e-3
+#: Located points of one kind and line this far apart in omega, or nearer, may be one point that moved.
+CAPTURE_DISTANCE = 0.1
+#: Spec values longer than this are cut (with "…") in the text table.
+TEXT_WIDTH = 40
 #: Motion changes listed one by one (the rest are counted).
 MAX_LISTED = 20
 
@@ -44,6 +54,7 @@ class RunDiff:
     motion_changes: list[dict] = field(default_factory=list)   # grid values, motion_a, motion_b
     n_motion_changes: int | None = None             # None: grids differ, compared by counts
     motion_counts: dict = field(default_factory=dict)          # label -> (count A, count B)
+    capture: float = CAPTURE_DISTANCE                           # the pairing's reach in omega
 
     @property
     def unchanged(self) -> bool:
@@ -81,20 +92,40 @@ def _line(record: Mapping, keys: list[str]) -> dict:
 
 
 def point_changes(points_a: list[Mapping], points_b: list[Mapping], line_keys: list[str], *,
-                  tolerance: float = TOLERANCE) -> list[dict]:
-    """Located points of A and B paired (see module docs), in A's order, then B's additions."""
-    expected = [Expected(p["kind"], float(p["omega"]), tolerance, _line(p, line_keys)) for p in points_a]
-    paired = pairs(expected, points_b)
+                  tolerance: float = TOLERANCE, capture: float = CAPTURE_DISTANCE) -> list[dict]:
+    """Located points of A and B paired (see module docs), in A's order, then
+    B's additions; a paired row has ``shift`` = omega B - omega A."""
+    lines_a = [_line(p, line_keys) for p in points_a]
+    candidates = sorted((abs(float(q["omega"]) - float(p["omega"])), i, j)
+                        for i, p in enumerate(points_a) for j, q in enumerate(points_b)
+                        if q["kind"] == p["kind"] and on_line(lines_a[i], q)
+                        and abs(float(q["omega"]) - float(p["omega"])) <= capture)
+    paired, used = {}, set()
+    for _, i, j in candidates:
+        if i not in paired and j not in used:
+            paired[i] = j
+            used.add(j)
     rows = []
-    for i, e in enumerate(expected):
-        j = paired.get(i)
+    for i, p in enumerate(points_a):
+        omega_a, j = float(p["omega"]), paired.get(i)
         omega_b = None if j is None else float(points_b[j]["omega"])
-        status = ("removed" if j is None else "same" if abs(omega_b - e.omega) <= tolerance else "moved")
-        rows.append({"kind": e.kind, "line": e.line, "omega_a": e.omega, "omega_b": omega_b, "status": status})
-    used = set(paired.values())
-    rows += [{"kind": p["kind"], "line": _line(p, line_keys), "omega_a": None, "omega_b": float(p["omega"]),
-              "status": "added"} for j, p in enumerate(points_b) if j not in used]
+        shift = None if j is None else omega_b - omega_a
+        status = "removed" if j is None else "same" if abs(shift) <= tolerance else "moved"
+        rows.append({"kind": p["kind"], "line": lines_a[i], "omega_a": omega_a, "omega_b": omega_b,
+                     "shift": shift, "status": status})
+    rows += [{"kind": q["kind"], "line": _line(q, line_keys), "omega_a": None, "omega_b": float(q["omega"]),
+              "shift": None, "status": "added"} for j, q in enumerate(points_b) if j not in used]
     return rows
+
+
+def status_text(row: Mapping) -> str:
+    """``moved +0.045`` for a moved point, else its status."""
+    return f"moved {row['shift']:+.3g}" if row["status"] == "moved" else row["status"]
+
+
+def cut(value: str, width: int = TEXT_WIDTH) -> str:
+    """``value`` cut to ``width`` characters, the cut marked with "…"."""
+    return value if len(value) <= width else value[: width - 1] + "…"
 
 
 def _same_grid(ds_a, ds_b) -> bool:
@@ -120,15 +151,15 @@ def _read(out: Path):
     return store.read(out)
 
 
-def diff_runs(a, b, *, tolerance: float = TOLERANCE) -> RunDiff:
+def diff_runs(a, b, *, tolerance: float = TOLERANCE, capture: float = CAPTURE_DISTANCE) -> RunDiff:
     """Compare the results directories ``a`` and ``b`` (see module docs)."""
     a, b = Path(a), Path(b)
     (ds_a, sum_a), (ds_b, sum_b) = _read(a), _read(b)
     spec_a, spec_b = json.loads(ds_a.attrs["spec"]), json.loads(ds_b.attrs["spec"])
     keys = sorted({k for s in (spec_a, spec_b) for k in s["sweep"] if k != "omega"}) + ["direction"]
     points = point_changes(sum_a.get("bifurcations") or [], sum_b.get("bifurcations") or [], keys,
-                           tolerance=tolerance)
-    result = RunDiff(a, b, spec_changes(spec_a, spec_b), points)
+                           tolerance=tolerance, capture=capture)
+    result = RunDiff(a, b, spec_changes(spec_a, spec_b), points, capture=capture)
     counts_a, counts_b = sum_a.get("motion_counts") or {}, sum_b.get("motion_counts") or {}
     result.motion_counts = {k: (counts_a.get(k, 0), counts_b.get(k, 0)) for k in sorted(set(counts_a) | set(counts_b))}
     if "motion" in ds_a and "motion" in ds_b and _same_grid(ds_a, ds_b):
@@ -148,10 +179,11 @@ def text(d: RunDiff) -> str:
     """The differences as plain text: spec, located points, motion."""
     out = [f"A: {d.a}", f"B: {d.b}", ""]
     out += (["spec: unchanged"] if not d.spec else
-            ["spec changes:"] + ["  " + x for x in aligned(("key", "A", "B"), d.spec)])
+            ["spec changes:"] + ["  " + x for x in aligned(("key", "A", "B"),
+                                                            [(k, cut(a), cut(b)) for k, a, b in d.spec])])
     rows = [(p["kind"], _line_text(p["line"]), _num(p["omega_a"]), _num(p["omega_b"]),
              "-" if None in (p["omega_a"], p["omega_b"]) else f"{p['omega_b'] - p['omega_a']:+.2e}",
-             p["status"]) for p in d.points]
+             status_text(p)) for p in d.points]
     tally = {s: sum(p["status"] == s for p in d.points) for s in ("same", "moved", "removed", "added")}
     out += ["", "located points: " + ", ".join(f"{n} {s}" for s, n in tally.items())]
     if rows:
@@ -178,4 +210,4 @@ def html(d: RunDiff) -> str:
 
     return environment().get_template("diff.html.j2").render(
         d=d, tally={s: sum(p["status"] == s for p in d.points) for s in ("same", "moved", "removed", "added")},
-        line_text=_line_text, capture=CAPTURE)
+        line_text=_line_text, status_text=status_text, capture=d.capture)

@@ -2,25 +2,28 @@
 
 from __future__ import annotations
 
+import os
+import sys
 from pathlib import Path
 
-from ..diff import TOLERANCE, diff_runs, html, text
+from ..diff import CAPTURE_DISTANCE, TOLERANCE, diff_runs, html, text
 from ..errors import RunError
 from ..files import write_atomic
 
 HELP = """Compare two results directories of a study: what changed?
 
-Prints the spec values that differ, the located bifurcation points that
-moved, appeared or disappeared (paired by kind and line, nearest first), and
+Prints the spec values that differ (long ones cut; whole in the HTML page),
+the located bifurcation points that moved ("moved +0.045"), appeared or
+disappeared (paired by kind and line, nearest first, within --capture), and
 the grid points whose motion class changed (point by point when both runs
 have the same grid, else by class counts). Reads stored results only.
 Exit 0 when nothing changed, 1 when something did, 2 on invalid input.
 """
 
 
-def diff(a, b, *, html_path=None, tolerance: float = TOLERANCE):
+def diff(a, b, *, html_path=None, tolerance: float = TOLERANCE, capture: float = CAPTURE_DISTANCE):
     """Compare ``a`` and ``b``; write the HTML page to ``html_path`` when given."""
-    d = diff_runs(a, b, tolerance=tolerance)
+    d = diff_runs(a, b, tolerance=tolerance, capture=capture)
     if html_path is not None:
         try:
             write_atomic(Path(html_path), html(d))
@@ -35,11 +38,18 @@ def add_arguments(parser) -> None:
     parser.add_argument("--html", metavar="FILE", help="also write the comparison as an HTML page")
     parser.add_argument("--tolerance", type=float, default=TOLERANCE, metavar="T",
                         help=f"located points within T in omega are the same point (default {TOLERANCE:g})")
+    parser.add_argument("--capture", type=float, default=CAPTURE_DISTANCE, metavar="D",
+                        help="located points of one kind and line within D in omega are one point that "
+                             f"moved (default {CAPTURE_DISTANCE:g})")
 
 
 def main(args) -> int:
-    d = diff(args.a, args.b, html_path=args.html, tolerance=args.tolerance)
-    print(text(d))
-    if args.html:
-        print(f"page: {args.html}")
+    d = diff(args.a, args.b, html_path=args.html, tolerance=args.tolerance, capture=args.capture)
+    try:
+        print(text(d))
+        if args.html:
+            print(f"page: {args.html}")
+        sys.stdout.flush()
+    except BrokenPipeError:      # the reader left (`| head`): stop quietly, nothing more to say
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
     return 0 if d.unchanged else 1

@@ -169,3 +169,53 @@ def section(out: Path, add, ds, summary: dict) -> dict | None:
         ctx["basins"] = {"figure": add("basins", basin(bds), caption, "basins of attraction"),
                          "attractors": json.loads(bds.attrs["attractors"])}
     return ctx
+
+
+BASINS_TEMPLATE = "basins.html.j2"
+
+
+def render_alone(out: Path) -> Path:
+    """Write OUT/report.html for a folder that holds basins of attraction
+    (``bevel-taichi basins``) and no sweep: the basin figure, and the
+    attractors with their basin fractions; figures in OUT/figures/ as for
+    every report. InputError when OUT holds no basins either."""
+    import datetime as dt
+
+    from .. import store
+    from .._version import __version__
+    from ..errors import InputError, RunError
+    from ..files import write_atomic
+    from .environment import environment
+    from .render import REPORT, _Figures, _not_ours, _write_figures, figure_paths
+
+    path = Path(out) / BASINS
+    if not path.is_dir():
+        raise InputError(f"{out}: no results here; run `bevel-taichi run STUDY.yaml -o {out}` first")
+    try:
+        bds = xr.open_zarr(path, consolidated=True).load()
+        at, plane = json.loads(bds.attrs["at"]), json.loads(bds.attrs["plane"])
+        table = json.loads(bds.attrs["attractors"])
+    except (OSError, KeyError, ValueError) as exc:
+        raise InputError(f"{path}: not readable as basins of bevel-taichi ({exc})") from exc
+    figs = _Figures()
+    caption = (f"Basins of attraction at {SYMBOLS['omega']} = {at['omega']:g} over ({', '.join(plane)}): "
+               f"each initial state coloured by the attractor it settles on")
+    figure = figs.add("basins", basin(bds), caption, "basins of attraction")
+    shown = {k: at[k] for k in ("omega", "xi_p", "b", "b_j", "eps", "f_g") if k in at}
+    html = environment().get_template(BASINS_TEMPLATE).render({
+        "study": bds.attrs.get("study", Path(out).name), "figure": figure, "attractors": table,
+        "at": shown, "plane": plane, "cells": int(bds["attractor"].size),
+        "failed_fraction": float(bds.attrs.get("failed_fraction", 0.0)),
+        "periods": (bds.attrs.get("transient_periods"), bds.attrs.get("record_periods")),
+        "version": __version__, "rendered": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")})
+    theirs = _not_ours(out, [REPORT] + figure_paths(figs.files))
+    if theirs:
+        raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
+                         f"replace: move them away and render again")
+    try:
+        _write_figures(out, figs.files)
+        store.claim(out, REPORT, by="report")
+        write_atomic(out / REPORT, html.encode("utf-8"))
+    except OSError as exc:
+        raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc
+    return out / REPORT

@@ -371,9 +371,12 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
     alone = bool(missing) and branches.read(out) is not None    # a continuation without a sweep
-    if missing and not alone:
+    basins_alone = bool(missing) and not alone and (out / attractors.BASINS).is_dir()
+    if missing and not alone and not basins_alone:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
     with store.writing(out):
+        if basins_alone:
+            return attractors.render_alone(out)
         return branches.render_alone(out) if alone else _render_locked(out)
 
 

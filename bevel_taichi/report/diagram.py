@@ -40,6 +40,8 @@ INK = "#1a1a1a"
 MARK_SIZE = 5.5
 #: Rows of located-point numbers above a panel.
 MARK_ROWS = 2
+#: Unresolved samples are drawn this faint, so the decided classes beside them lead the eye.
+UNDECIDED_ALPHA = 0.35
 #: Legend text of the impact band's regimes ("impacts: ..." tells them from the motion greys).
 IMPACT_LEGEND = {"no_impact": "none", "single_sided": "single-sided", "double_sided": "double-sided"}
 
@@ -104,7 +106,8 @@ def _cloud(ax, xs, y, classes, name: str, size: float) -> None:
         xx = np.broadcast_to(xs[rows, None], yy.shape)
         style = ({"ms": size, "mfc": colour, "mec": colour, "mew": 0} if filled
                  else {"ms": max(2.4, 1.6 * size), "mfc": "none", "mec": colour, "mew": 0.6})
-        ax.plot(xx.ravel(), yy.ravel(), ls="none", marker="o", alpha=0.85, rasterized=True, **style)
+        ax.plot(xx.ravel(), yy.ravel(), ls="none", marker="o", alpha=UNDECIDED_ALPHA if group == "UN" else 0.85,
+                rasterized=True, **style)
 
 
 def _mark_diverged(ax, xs, diverged) -> bool:
@@ -148,8 +151,9 @@ def _marks(ax, marks, xs, legend: dict) -> int:
     """Each located point as a symbol of its kind on the top axis and its
     number (as in the table) above it, as tick labels of a secondary x axis
     (MARK_STRIP). A number too close to the previous one of its row goes to
-    the next row up (MARK_ROWS rows), and is left out when every row is
-    taken there (the table lists it). Returns the number of rows used."""
+    the next row up (MARK_ROWS rows); when every row is taken there it
+    joins the nearest number as "4,5", so every number is shown. Returns
+    the number of rows used."""
     gap = LABEL_GAP * float(np.ptp(xs) or 1.0)
     last, rows = [-np.inf] * MARK_ROWS, [([], []) for _ in range(MARK_ROWS)]
     for m in sorted(marks, key=lambda m: m["omega"]):
@@ -161,6 +165,9 @@ def _marks(ax, marks, xs, legend: dict) -> int:
         if row is not None:
             last[row] = m["omega"]
             rows[row][0].append(m["omega"]), rows[row][1].append(str(m["n"]))
+        else:       # every row is taken here: the number joins the nearest one ("4,5")
+            near = min((r for r in range(MARK_ROWS) if rows[r][1]), key=lambda r: m["omega"] - last[r])
+            rows[near][1][-1] += f",{m['n']}"
     used = 0
     for r, (ticks, texts) in enumerate(rows):
         if ticks:
@@ -278,5 +285,5 @@ def bifurcation(ds, var: str, x: str, lines: list[Line], units=None) -> Figure:
     figures.speed_axis(axes[-1], units if x == "omega" else None)
     handles = _legend_order(legend, classes)
     if handles:
-        fig.legend(handles=handles, loc="outside upper center", ncols=min(len(handles), 7))
+        figures.fitted_legend(fig, handles, "outside upper center", min(len(handles), 7))
     return fig

@@ -178,14 +178,34 @@ def mark_links(fig: Figure, pad: float = 3.0) -> list[dict]:
     for ax in fig.axes:
         for strip in (c for c in ax.child_axes if c.get_gid() == MARK_STRIP):
             for text in strip.get_xticklabels():
-                if not text.get_text().isdigit():
+                label = text.get_text()
+                parts = label.split(",")
+                if not all(p.isdigit() for p in parts):
                     continue
                 box = text.get_window_extent(renderer)
-                links.append({"n": int(text.get_text()),
-                              "left": 100 * (box.x0 - pad) / width, "top": 100 * (1 - (box.y1 + pad) / height),
-                              "width": 100 * (box.width + 2 * pad) / width,
-                              "height": 100 * (box.height + 2 * pad) / height})
+                start = 0       # a grouped label "4,5": each number its share of the box, by characters
+                for part in parts:
+                    x0 = box.x0 + box.width * start / len(label)
+                    w = box.width * len(part) / len(label)
+                    start += len(part) + 1
+                    links.append({"n": int(part),
+                                  "left": 100 * (x0 - pad) / width, "top": 100 * (1 - (box.y1 + pad) / height),
+                                  "width": 100 * (w + 2 * pad) / width,
+                                  "height": 100 * (box.height + 2 * pad) / height})
     return sorted(links, key=lambda link: link["n"])
+
+
+def fitted_legend(fig: Figure, handles, loc: str, ncols: int):
+    """A figure legend of ``handles`` at ``loc`` in as many columns as fit
+    the figure's width (at most ``ncols``): a legend wider than its figure
+    is clipped at the edge, so columns are taken away until it fits."""
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    room = fig.bbox.width * 0.98
+    for n in range(max(ncols, 1), 0, -1):
+        legend = fig.legend(handles=handles, loc=loc, ncols=n)
+        if n == 1 or legend.get_window_extent(renderer).width <= room:
+            return legend
+        legend.remove()
 
 
 def directions(ds) -> list[tuple[str, dict]]:
@@ -318,7 +338,7 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> F
                Line2D([], [], color="#1a1a1a", ls="--", lw=0.8, label="peak")]
     handles += [Line2D([], [], color=OKABE_ITO[i % len(OKABE_ITO)], label=line.label)
                 for i, line in enumerate(lines) if line.label]
-    fig.legend(handles=handles, loc="outside upper right", ncols=min(len(handles), 6))
+    fitted_legend(fig, handles, "outside upper right", min(len(handles), 6))
     return fig
 
 

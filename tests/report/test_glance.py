@@ -142,3 +142,83 @@ def test_the_limit_does_not_change_the_hash(tmp_path):
     path.write_text(textwrap.dedent(SPEC.format(limit=2.0)).replace("  load_factor_limit: 2.0\n", ""))
     hashes.append(bt.load_study(path).hash)
     assert len(set(hashes)) == 1
+
+
+# --- the diagram as a reviewer reads it: legend inside, every number shown, UN faint ----------
+
+def diagram_data(n: int = 60) -> xr.Dataset:
+    """Poincaré samples of every motion group and impact regime along omega."""
+    omega = np.linspace(0.1, 2.5, n)
+    classes = np.array(["P1", "P2", "P3", "P4", "P8", "QP", "CH", "UN", "DIV", "P14"])[np.arange(n) % 10]
+    rng = np.random.default_rng(1)
+    ds = xr.Dataset({"poincare_x_n": (("omega", "sample"), rng.normal(1.0, 0.2, (n, 16))),
+                     "motion": ("omega", classes), "failed": ("omega", classes == "DIV"),
+                     "impact": ("omega", np.array(["no_impact", "single_sided", "double_sided"])[np.arange(n) % 3]),
+                     "lle": ("omega", rng.normal(0, 0.02, n)), "lle_se": ("omega", np.full(n, 0.005))},
+                    coords={"omega": omega})
+    return ds
+
+
+def _draw(fig):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    renderer = FigureCanvasAgg(fig).get_renderer()
+    fig.draw(renderer)
+    return renderer
+
+
+def test_the_legend_of_a_crowded_diagram_stays_inside_the_figure():
+    from bevel_taichi.report import diagram
+    from bevel_taichi.report.figures import Line
+
+    kinds = ["grazing", "double_sided_onset", "jump", "period_doubling", "inverse_period_doubling",
+             "chaos_onset", "chaos_exit", "period_change", "fold", "neimark_sacker"]
+    marks = tuple({"kind": k, "omega": 0.2 + 0.2 * i, "n": i + 1} for i, k in enumerate(kinds))
+    fig = diagram.bifurcation(diagram_data(), "x_n", "omega", [Line("", {}, {}, marks=marks)], units())
+    renderer = _draw(fig)
+    (legend,) = fig.legends
+    box, frame = legend.get_window_extent(renderer), fig.bbox
+    assert box.x0 >= frame.x0 - 0.5 and box.x1 <= frame.x1 + 0.5 and box.y1 <= frame.y1 + 0.5
+    texts = [t for t in legend.get_texts()]
+    assert "inverse period doubling" in [t.get_text() for t in texts]
+    for t in texts:                                   # no entry cut at the edge
+        assert t.get_window_extent(renderer).x1 <= frame.x1 + 0.5
+    # the pinion-speed axis sits inside the figure too, its label clear of the omega label
+    (speed,) = [c for ax in fig.axes for c in ax.child_axes if c.get_gid() == figures.SPEED_AXIS]
+    label_box = speed.xaxis.label.get_window_extent(renderer)
+    assert label_box.y0 >= frame.y0 - 0.5
+    omega_label = [ax for ax in fig.axes if ax.get_xlabel()][-1].xaxis.label.get_window_extent(renderer)
+    assert label_box.y1 <= omega_label.y0 + 0.5
+
+
+def test_colliding_marks_show_every_number_without_overlap():
+    from bevel_taichi.report import diagram
+    from bevel_taichi.report.figures import Line
+
+    ds = diagram_data()
+    gap = figures.LABEL_GAP * float(np.ptp(ds["omega"].values))
+    close = tuple({"kind": "period_doubling", "omega": 0.876 + k * 0.2 * gap, "n": k + 3} for k in range(3))
+    fig = diagram.bifurcation(ds, "x_n", "omega", [Line("", {}, {}, marks=close)])
+    figures.png(fig)
+    renderer = fig.canvas.get_renderer()
+    strips = [c for ax in fig.axes for c in ax.child_axes if c.get_gid() == figures.MARK_STRIP]
+    labels = [t for s in strips for t in s.get_xticklabels() if t.get_text()]
+    shown = sorted(int(n) for t in labels for n in t.get_text().split(","))
+    assert shown == [3, 4, 5]                        # every number, none left out
+    boxes = [t.get_window_extent(renderer) for t in labels]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not a.overlaps(b)
+    assert sorted(link["n"] for link in figures.mark_links(fig)) == [3, 4, 5]
+
+
+def test_unresolved_samples_are_fainter_than_decided_ones():
+    from bevel_taichi.report import diagram
+    from bevel_taichi.report.figures import Line
+
+    fig = diagram.bifurcation(diagram_data(), "x_n", "omega", [Line("", {}, {})])
+    from matplotlib.colors import to_hex
+
+    alpha = {to_hex(a.get_markerfacecolor()): a.get_alpha() for a in fig.axes[0].lines if a.get_marker() == "o"}
+    assert alpha[figures.MOTION_PALETTE["UN"].lower()] < min(v for k, v in alpha.items()
+                                                            if k != figures.MOTION_PALETTE["UN"].lower())

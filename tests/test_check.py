@@ -296,3 +296,12 @@ def test_a_junit_file_inside_the_results_is_the_tools_on_the_next_run(base, tmp_
         assert rc == 0, capsys.readouterr().err
     assert "junit.xml" in store.owned(out) and "check.json" in store.owned(out)
     assert store.foreign(out) == []
+
+
+def test_a_difference_on_the_tolerance_prints_enough_digits_to_see_why():
+    rows = compare([Expected("jump", 0.5673, 1e-3, {})], [_rec("jump", 0.5673 - 1.0004e-3)])
+    text = table(rows)
+    kind, expected, measured, difference, tolerance, status = _row(text, "jump").split()
+    assert status == "MOVED"
+    assert difference == "-1.0004e-03" and tolerance == "1.0000e-03"
+    assert float(expected) - float(measured) == pytest.approx(1.0004e-3, abs=1e-9)

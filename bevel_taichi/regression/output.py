@@ -22,6 +22,18 @@ def _num(x: float | None, fmt: str) -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
+def _digits(difference: float | None, tolerance: float | None, most: int = 10) -> int:
+    """Digits after the point of the difference's mantissa (2 at least):
+    enough that |difference| and the tolerance print differently, so a row
+    on the edge shows which side of it the point fell."""
+    if difference is None or tolerance is None or not (math.isfinite(difference) and math.isfinite(tolerance)):
+        return 2
+    for d in range(2, most + 1):
+        if format(abs(difference), f".{d}e") != format(tolerance, f".{d}e"):
+            return d
+    return most
+
+
 def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
     """The rows as an aligned text table, with a one-line tally; the line
     column is left out when ``show_line`` is false (default: when no row has
@@ -29,9 +41,12 @@ def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
     if show_line is None:
         show_line = any(r.line for r in rows)
     head = ("kind", "line", "expected", "measured", "difference", "tolerance", "status")
-    body = [(r.label, line_label(r.line), _num(r.expected, ".5f"), _num(r.measured, ".5f"),
-             _num(r.difference, "+.2e"), _num(r.tolerance, ".1e"), r.status.upper() if r.status != "ok" else "ok")
-            for r in rows]
+    body = []
+    for r in rows:
+        d = _digits(r.difference, r.tolerance)
+        body.append((r.label, line_label(r.line), _num(r.expected, f".{3 + d}f"), _num(r.measured, f".{3 + d}f"),
+                     _num(r.difference, f"+.{d}e"), _num(r.tolerance, f".{d if d > 2 else 1}e"),
+                     r.status.upper() if r.status != "ok" else "ok"))
     lines = aligned(head, body, drop=() if show_line else ("line",))
     count = {s: sum(r.status == s for r in rows) for s in ("ok", "moved", "missing", "unexpected")}
     n_expected = len(rows) - count["unexpected"]
@@ -63,7 +78,8 @@ def junit(rows: Sequence[Row], *, suite: str, seconds: float = 0.0) -> ET.Elemen
             message = (f"expected {r.kind} at omega {r.expected:.6g}, none measured within "
                        f"{CAPTURE * r.tolerance:.3g} on this line")
         else:
-            message = (f"expected {r.expected:.6g}, measured {r.measured:.6g}, "
-                       f"difference {r.difference:+.3g} exceeds tolerance {r.tolerance:.3g}")
+            d = _digits(r.difference, r.tolerance)
+            message = (f"expected {r.expected:.{4 + d}g}, measured {r.measured:.{4 + d}g}, "
+                       f"difference {r.difference:+.{d}e} exceeds tolerance {r.tolerance:.{d}e}")
         ET.SubElement(case, "failure", message=message, type=r.status).text = message
     return ET.ElementTree(root)

@@ -22,28 +22,36 @@ MAX_LINES = 3
 
 @_styled
 def impacts(ds, x: str, units=None) -> Figure:
-    """Three panels sharing x: impacts per period (front solid, back
-    dashed), back-contact share, impact velocity (max solid, mean dotted)."""
-    fig = Figure(figsize=(WIDTH, 6.2), layout="constrained")
-    count, share, speed = fig.subplots(3, 1, sharex=True)
+    """Panels sharing x over the sweep's range (as the diagrams): impacts
+    per period (front solid, back dashed), back-contact share (left out
+    when the back flanks never touch: an empty panel says nothing), impact
+    velocity (max solid, mean dotted)."""
+    back = bool(np.nan_to_num(ds["back_contact_fraction"].values).any())
+    fig = Figure(figsize=(WIDTH, 6.2 if back else 4.4), layout="constrained")
+    panels = fig.subplots(3 if back else 2, 1, sharex=True)
+    count, speed = panels[0], panels[-1]
+    share = panels[1] if back else None
     xs = ds[x].values
+    count.set_xlim(float(np.min(xs)), float(np.max(xs)))
     handles = []
     for k, (text, isel) in enumerate(_panels(ds, x, "impacts_front", MAX_LINES)):
         colour = OKABE_ITO[k]
         d = ds.isel(isel)
         count.step(xs, d["impacts_front"].values, where="mid", color=colour, lw=1.0)
         count.step(xs, d["impacts_back"].values, where="mid", color=colour, lw=1.0, ls="--")
-        share.plot(xs, d["back_contact_fraction"].values, color=colour, lw=1.0)
+        if share is not None:
+            share.plot(xs, d["back_contact_fraction"].values, color=colour, lw=1.0)
         speed.plot(xs, d["impact_velocity_max"].values, color=colour, lw=1.0)
         speed.plot(xs, d["impact_velocity_mean"].values, color=colour, lw=0.9, ls=":")
         if text:
             handles.append(Line2D([], [], color=colour, label=text))
     count.set(ylabel="impacts per period", title="entries into contact: front (solid), back (dashed)")
-    share.set(ylabel="share of time", title=f"back flanks in contact ({SYMBOLS['x_n']} < −{SYMBOLS['b']})")
+    if share is not None:
+        share.set(ylabel="share of time", title=f"back flanks in contact ({SYMBOLS['x_n']} < −{SYMBOLS['b']})")
     speed.set(ylabel=f"|{SYMBOLS['v_n']}|", title="impact velocity: largest (solid), mean (dotted)")
     speed.set_xlabel(label(x))
     speed_axis(speed, units if x == "omega" else None)
-    for ax in (count, share):
+    for ax in (a for a in (count, share) if a is not None):
         ax.set_ylim(bottom=0)
     if handles:
         count.legend(handles=handles, loc="upper right")

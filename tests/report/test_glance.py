@@ -222,3 +222,20 @@ def test_unresolved_samples_are_fainter_than_decided_ones():
     alpha = {to_hex(a.get_markerfacecolor()): a.get_alpha() for a in fig.axes[0].lines if a.get_marker() == "o"}
     assert alpha[figures.MOTION_PALETTE["UN"].lower()] < min(v for k, v in alpha.items()
                                                             if k != figures.MOTION_PALETTE["UN"].lower())
+
+
+def test_the_impact_figure_leaves_out_an_empty_back_panel_and_shares_the_sweep_range():
+    from bevel_taichi.report import impacts
+
+    omega = np.linspace(0.1, 2.5, 30)
+    front = np.where(omega > 0.5, 1.0, 0.0)
+    data = {"impacts_front": front, "impacts_back": np.zeros(30), "back_contact_fraction": np.zeros(30),
+            "impact_velocity_max": front * 0.3, "impact_velocity_mean": front * 0.2}
+    ds = xr.Dataset({k: ("omega", v) for k, v in data.items()}, coords={"omega": omega})
+    fig = impacts.impacts(ds, "omega", units())
+    main_axes = [ax for ax in fig.axes if ax.get_gid() != figures.SPEED_AXIS and ax not in
+                 [c for a in fig.axes for c in a.child_axes]]
+    assert len(main_axes) == 2                       # no back-contact panel: the back flanks never touch
+    assert main_axes[0].get_xlim() == pytest.approx((0.1, 2.5))
+    ds["back_contact_fraction"] = ("omega", np.where(omega > 2.0, 0.1, 0.0))
+    assert len([ax for ax in impacts.impacts(ds, "omega").axes if not ax.get_gid()]) == 3

@@ -103,7 +103,7 @@ def _jump(m: dict, sub, f_g: float, units: Units | None, direction: str, line: s
     sense = "onto a larger orbit" if grows else "onto a smaller orbit"
     row = _row("jump", line, m["omega"], m["omega"], units, f"{sense}: " + "; ".join(parts),
                n=m.get("n"), before=before, after=after)
-    row["label"] = f"jump ({m['kind'].replace('_', ' ')})"
+    row["label"] = "jump" if m["kind"] == "jump" else f"jump ({m['kind'].replace('_', ' ')})"
     return row
 
 

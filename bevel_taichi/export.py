@@ -4,8 +4,9 @@
 Two tables, written by pandas (from the results through xarray), as CSV or
 Parquet (Parquet needs pyarrow: ``pip install 'bevel-taichi[export]'``):
 
-- the points: one row per grid point (and per start, and per direction of
-  a continuation run both ways): the swept axes, the motion class, the
+- the points: one row per grid point (and per start of a multi-start run,
+  with its ``start_*`` values and ``attractor``, and per direction of a
+  continuation run both ways): the swept axes, the motion class, the
   impact regime, lle and lle_se, the window's amplitudes (x_n and F: RMS,
   min, max) and their physical values (:func:`bevel_taichi.model.units`):
   ``pinion_rpm``, ``mesh_hz``, ``x_n_pp`` and ``x_n_pp_um``,
@@ -54,9 +55,12 @@ def points_table(ds, study):
     """The points as a pandas DataFrame (module docs)."""
     dims = list(ds["failed"].dims)
     names = [v for v in COLUMNS if v in ds and set(ds[v].dims) <= set(dims)]
+    per_start = sorted(v for v in ds.data_vars if "start" in ds[v].dims and set(ds[v].dims) <= {*dims, "start"})
+    if per_start:           # a multi-start run: one row per grid point and start, the point's values repeated
+        dims, names = [*dims, "start"], [*names, *per_start]
     df = ds[names].to_dataframe().reset_index()
     df = df[[*dims, *names]]
-    for v in ("motion", "motion_reason", "impact"):
+    for v in ("motion", "motion_reason", "impact", "start_motion", "start_impact"):
         if v in df:
             df[v] = df[v].astype(str)
     scale = units(PhysicalData(**study.spec.physical.model_dump()))

@@ -110,3 +110,24 @@ def test_parquet_without_pyarrow_says_what_to_install(run, tmp_path, capsys, mon
 def test_a_folder_without_results_exits_2(tmp_path, capsys):
     assert main(["export", str(tmp_path)]) == 2
     assert "not a results directory" in capsys.readouterr().err
+
+
+def test_a_multi_start_run_has_a_row_per_point_and_start():
+    import bevel_taichi as bt
+    import xarray as xr
+
+    study = bt.load_study(yaml.safe_load(STUDY))
+    omega, xi_p, start = np.array([0.5, 0.9]), np.array([0.08, 0.2]), np.arange(3)
+    grid = ("omega", "xi_p")
+    ds = xr.Dataset({"failed": (grid, np.zeros((2, 2), bool)), "motion": (grid, np.full((2, 2), "P1")),
+                     "x_n_min": (grid, np.full((2, 2), 0.5)), "x_n_max": (grid, np.full((2, 2), 1.5)),
+                     "F_max": (grid, np.full((2, 2), 0.1)),
+                     "start_motion": (grid + ("start",), np.array(["P1", "P2", "P1"] * 4).reshape(2, 2, 3)),
+                     "attractor": (grid + ("start",), np.tile([0, 1, 0], (2, 2, 1))),
+                     "start_poincare_x_n": (grid + ("start", "sample"), np.zeros((2, 2, 3, 4)))},
+                    coords={"omega": omega, "xi_p": xi_p, "start": start})
+    df = export_module.points_table(ds, study)
+    assert len(df) == 12 and {"start", "start_motion", "attractor"} <= set(df.columns)
+    assert "start_poincare_x_n" not in df
+    assert df[df["start"] == 1]["start_motion"].tolist() == ["P2"] * 4
+    assert (df["x_n_pp"] == 1.0).all()

@@ -80,6 +80,43 @@ def _pattern(word: str) -> str:
     return r"(?<![\w-])" + re.escape(word.replace("_", " ")) + r"(?![\w-])"
 
 
+#: Elements whose text is never linked to the key: links themselves, headings (the contents repeat
+#: them), code, and what is not running text.
+_NO_LINK = {"a", "h1", "h2", "h3", "code", "pre", "style", "script", "title", "summary", "svg", "nav"}
+_TAG = re.compile(r"<!--.*?-->|<(/?)([a-zA-Z][\w-]*)[^>]*?(/?)>", re.S)
+
+
+def _link_first_uses(page: str, entries: list[dict]) -> str:
+    """``page`` with the first use of each entry in its running text made a
+    link to the entry's definition (``<a class="term" href="#key-...">``)."""
+    pending = {e["id"]: re.compile(e["pattern"]) for e in entries}
+    body = page.find("<body")
+    if body < 0 or not pending:
+        return page
+    out, depth, pos = [page[:body]], 0, body
+    for m in _TAG.finditer(page, body):
+        text = page[pos:m.start()]
+        if depth == 0 and text.strip() and pending:
+            hits = sorted((found.start(), found.end(), ident) for ident, rx in pending.items()
+                          if (found := rx.search(text)))
+            taken, end = [], -1
+            for start, stop, ident in hits:      # the earliest, not overlapping
+                if start >= end:
+                    taken.append((start, stop, ident))
+                    end = stop
+            for start, stop, ident in reversed(taken):
+                text = f'{text[:start]}<a class="term" href="#{ident}">{text[start:stop]}</a>{text[stop:]}'
+                del pending[ident]
+        out.append(text)
+        closing, name, self_closing = m.group(1), (m.group(2) or "").lower(), m.group(3)
+        if name in _NO_LINK and not self_closing:
+            depth = max(0, depth - 1) if closing else depth + 1
+        out.append(m.group(0))
+        pos = m.end()
+    out.append(page[pos:])
+    return "".join(out)
+
+
 def terms(page: str) -> list[dict]:
     """The key's entries for ``page``: every analysis word and page term
     its text shows, each once ({"term", "id", "meaning"}), in the order of
@@ -91,17 +128,20 @@ def terms(page: str) -> list[dict]:
             shown = "P1, P2, …, Pn" if word == "P<n>" else word.replace("_", " ")
             meaning = glossary.LABELS["P<n>"] if word == "P<n>" else glossary.describe(word)
             out.append({"term": shown, "id": "key-" + re.sub(r"\W+", "-", shown).strip("-").lower(),
-                        "meaning": meaning})
+                        "meaning": meaning, "pattern": _pattern(word)})
     for shown, pattern, meaning in PAGE_TERMS:
         if re.search(pattern, text):
             out.append({"term": shown, "id": "key-" + re.sub(r"\W+", "-", shown).strip("-").lower(),
-                        "meaning": meaning})
+                        "meaning": meaning, "pattern": pattern})
     return out
 
 
 def with_key(page: str, env) -> str:
-    """``page`` with its key (template ``_key.html.j2``) at KEY_SLOT."""
+    """``page`` with its key (template ``_key.html.j2``) at KEY_SLOT, and
+    the first use of each term linked to it."""
     if KEY_SLOT not in page:
         return page
     found = terms(page)
-    return page.replace(KEY_SLOT, env.get_template("_key.html.j2").render(terms=found) if found else "", 1)
+    before, after = page.split(KEY_SLOT, 1)
+    key = env.get_template("_key.html.j2").render(terms=found) if found else ""
+    return _link_first_uses(before, found) + key + after

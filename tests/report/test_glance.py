@@ -239,3 +239,16 @@ def test_the_impact_figure_leaves_out_an_empty_back_panel_and_shares_the_sweep_r
     assert main_axes[0].get_xlim() == pytest.approx((0.1, 2.5))
     ds["back_contact_fraction"] = ("omega", np.where(omega > 2.0, 0.1, 0.0))
     assert len([ax for ax in impacts.impacts(ds, "omega").axes if not ax.get_gid()]) == 3
+
+
+def test_the_first_use_of_each_term_links_to_its_definition():
+    page = ('<html><head><title>UN</title></head><body><h2>UN and CH</h2><p>three UN points, then UN again;'
+            ' <a href="#x">CH</a> and <code>CH</code></p><p>CH here, and a label change</p>'
+            '<!-- contents -->' + key.KEY_SLOT + '<p>UN after the key</p></body></html>')
+    html = key.with_key(page, environment())
+    assert html.count('href="#key-un"') == 1 and 'three <a class="term" href="#key-un">UN</a> points' in html
+    assert html.count('href="#key-ch"') == 1 and '<p><a class="term" href="#key-ch">CH</a> here' in html
+    assert '<h2>UN and CH</h2>' in html and "<code>CH</code>" in html and "<title>UN</title>" in html
+    assert '<a class="term" href="#key-label-change">label change</a>' in html
+    assert "<!-- contents -->" in html and "<p>UN after the key</p>" in html
+    assert 'id="key-un"' in html and 'id="key-ch"' in html

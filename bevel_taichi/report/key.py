@@ -81,8 +81,8 @@ def _pattern(word: str) -> str:
 
 
 #: Elements whose text is never linked to the key: links themselves, headings (the contents repeat
-#: them), code, and what is not running text.
-_NO_LINK = {"a", "h1", "h2", "h3", "code", "pre", "style", "script", "title", "summary", "svg", "nav"}
+#: them), code, what is not running text, and the summary box's chips (``dd``: counts read at a glance).
+_NO_LINK = {"a", "h1", "h2", "h3", "code", "pre", "style", "script", "title", "summary", "svg", "nav", "dd"}
 _TAG = re.compile(r"<!--.*?-->|<(/?)([a-zA-Z][\w-]*)[^>]*?(/?)>", re.S)
 
 

@@ -138,6 +138,8 @@ def table(ds, summary: dict, base_fg: float, units: Units | None, limit: float, 
     ``limit``, and ``one_way`` (a one-way continuation with a jump: a sweep
     the other way may stay on the other orbit past it). ``sweep`` is the
     direction of a run without a direction dimension."""
+    if "omega" not in ds["failed"].dims:        # ranges are along the speed: none without an omega axis
+        return {"rows": [], "limit": limit, "units": False, "one_way": False, "along": False}
     rows, xs = [], ds["omega"].values
     bands = [b for b in summary.get("chaotic_bands") or [] if isinstance(b, dict)]
     loops = [h for h in summary.get("hysteresis") or [] if isinstance(h, dict)]
@@ -192,5 +194,5 @@ def table(ds, summary: dict, base_fg: float, units: Units | None, limit: float, 
     rows.sort(key=lambda r: (order.index(r["kind"]), r["line"], r["omega_lo"]))
     directions = set(ds["direction"].values.tolist()) if "direction" in ds.dims else {None}
     one_way = len(directions) == 1
-    return {"rows": rows, "limit": limit, "units": units is not None,
+    return {"rows": rows, "limit": limit, "units": units is not None, "along": True,
             "one_way": one_way and any(r["kind"] == "jump" for r in rows)}

@@ -252,3 +252,9 @@ def test_the_first_use_of_each_term_links_to_its_definition():
     assert '<a class="term" href="#key-label-change">label change</a>' in html
     assert "<!-- contents -->" in html and "<p>UN after the key</p>" in html
     assert 'id="key-un"' in html and 'id="key-ch"' in html
+
+
+def test_a_study_without_an_omega_axis_has_no_speed_ranges():
+    ds = sweep().rename({"omega": "xi_p"})
+    t = hazards.table(ds, {}, 0.05, None, 2.0, [])
+    assert t["rows"] == [] and not t["along"]

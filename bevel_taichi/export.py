@@ -40,7 +40,8 @@ FORMATS = ("csv", "parquet")
 COLUMNS = ("motion", "motion_reason", "period", "impact", "lle", "lle_se", "k01",
            "x_n_rms", "x_n_min", "x_n_max", "F_rms", "F_min", "F_max", "floquet_abs_max",
            "impacts_front", "impacts_back", "separation_fraction", "back_contact_fraction", "failed", "status")
-PARQUET_MISSING = "Parquet needs pyarrow, which is not installed: pip install 'bevel-taichi[export]' (or write --format csv)"
+PARQUET_MISSING = ("Parquet needs pyarrow, which is not installed: pip install 'bevel-taichi[export]' "
+                   "(or write --format csv)")
 
 
 def paths(out: Path, fmt: str, path=None, name: str = "export") -> tuple[Path, Path]:

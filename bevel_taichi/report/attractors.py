@@ -63,14 +63,16 @@ def overlay_points(ds, var: str = "x_n", isel: dict | None = None) -> dict[str, 
 
 
 @figures._styled
-def strip(ds):
-    """n_attractors against omega, one step line per omega line."""
+def strip(ds, units=None):
+    """n_attractors against omega, one step line per omega line (a
+    pinion-speed axis under it when ``units`` is given)."""
     fig, axes = figures._figure(1, height=1.6)
     ax = axes[0, 0]
     for label, sel in _line_selections(ds):
         n = ds["n_attractors"].isel(sel)
         ax.step(n["omega"].values, n.values, where="mid", label=label or None)
     ax.set_xlabel(figures.label("omega"))
+    figures.speed_axis(ax, units)
     ax.set_ylabel("attractors")
     ax.yaxis.get_major_locator().set_params(integer=True)
     if len(_line_selections(ds)) > 1:
@@ -79,8 +81,9 @@ def strip(ds):
 
 
 @figures._styled
-def overlay(ds, var: str = "x_n", isel: dict | None = None, title: str = ""):
-    """Every start's Poincaré samples of ``var`` against omega, coloured by attractor."""
+def overlay(ds, var: str = "x_n", isel: dict | None = None, title: str = "", units=None):
+    """Every start's Poincaré samples of ``var`` against omega, coloured by
+    attractor (a pinion-speed axis under it when ``units`` is given)."""
     fig, axes = figures._figure(1, height=2.6)
     ax = axes[0, 0]
     pts = overlay_points(ds, var, isel)
@@ -90,6 +93,7 @@ def overlay(ds, var: str = "x_n", isel: dict | None = None, title: str = ""):
         ax.scatter(pts["omega"][at], pts["value"][at], s=1.5, color=_colour(int(k)), linewidths=0,
                    label="failed" if k < 0 else f"attractor {int(k)}")
     ax.set_xlabel(figures.label("omega"))
+    figures.speed_axis(ax, units)
     ax.set_ylabel(figures.label(var))
     if title:
         ax.set_title(title)
@@ -136,25 +140,26 @@ def _basins_of(out: Path, spec_hash: str | None):
 MAX_TABLE_POINTS = 60
 
 
-def _multi_start(add, ds, summary: dict) -> dict:
+def _multi_start(add, ds, summary: dict, units=None) -> dict:
     """The multi-start part of the section: strip, overlays (at most 4 lines), table."""
     starts = summary.get("starts")
-    figs = [add("attractors_strip", strip(ds), f"Number of coexisting attractors the {starts} starts "
+    figs = [add("attractors_strip", strip(ds, units), f"Number of coexisting attractors the {starts} starts "
                 "found at each grid point", "attractors against omega")]
     var = next(v.removeprefix("start_poincare_") for v in ds.data_vars if v.startswith("start_poincare_"))
     for i, (label, sel) in enumerate(_line_selections(ds)[:4]):
         caption = (f"Poincaré samples of {SYMBOLS.get(var, var)} of every start, coloured by attractor"
                    + (f" at {label}" if label else ""))
-        figs.append(add(f"attractors_overlay_{i}", overlay(ds, var, sel, label), caption,
+        figs.append(add(f"attractors_overlay_{i}", overlay(ds, var, sel, label, units), caption,
                         "every attractor against omega"))
     listed = summary.get("attractors", [])
     return {"figures": figs, "points": listed[:MAX_TABLE_POINTS], "n_points": len(listed),
             "multistable": summary.get("multistable", [])}
 
 
-def section(out: Path, add, ds, summary: dict) -> dict | None:
+def section(out: Path, add, ds, summary: dict, units=None) -> dict | None:
     """The template context of the section (None when there is nothing to
-    show); ``add(name, fig, caption, alt)`` registers a figure."""
+    show); ``add(name, fig, caption, alt)`` registers a figure; ``units``
+    (:class:`bevel_taichi.model.Units`) adds pinion-speed axes."""
     bds = _basins_of(out, ds.attrs.get("spec_hash"))
     multi = "n_attractors" in ds and "omega" in ds["n_attractors"].dims
     if not multi and bds is None:
@@ -162,7 +167,7 @@ def section(out: Path, add, ds, summary: dict) -> dict | None:
     ctx = {"starts": summary.get("starts"), "figures": [], "points": [], "basins": None,
            "miss_percent": f"{100 * MISS_PROBABILITY:g} %"}
     if multi:
-        ctx.update(_multi_start(add, ds, summary))
+        ctx.update(_multi_start(add, ds, summary, units))
     if bds is not None:
         at, plane = json.loads(bds.attrs["at"]), ", ".join(json.loads(bds.attrs["plane"]))
         caption = f"Basins of attraction at {SYMBOLS['omega']} = {at['omega']:g} over ({plane})"

@@ -296,12 +296,12 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "expect": tables.expect(summary, line_keys),
         "check": tables.check(out, ds.attrs.get("spec_hash")),
         "continuation": branches.section(out, figs.add, ds),
-        "attractors": attractors.section(out, figs.add, ds, summary),
+        "attractors": attractors.section(out, figs.add, ds, summary, scale if x == "omega" else None),
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds, "strips": diagram.strips(ds),
         "point_table": point_tables.section(summary, study),
-        "spectrum_map": spectrum.section(ds, summary, figs.add),
+        "spectrum_map": spectrum.section(ds, summary, figs.add, scale),
         "impact_stats": impacts.section(ds, figs.add, scale),
     }
     return ctx, figs.files

@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..model import SYMBOLS
-from .figures import WIDTH, _styled, label
+from .figures import WIDTH, _styled, label, speed_axis
 from .tables import values_label
 
 MAX_PANELS = 3
@@ -40,8 +40,9 @@ def _panels(ds, x: str, var: str = "spectrum_x_n", most: int = MAX_PANELS) -> li
 
 
 @_styled
-def spectrum_map(ds, x: str) -> Figure:
-    """One colour map per panel: log10 amplitude of x_n over (x, order)."""
+def spectrum_map(ds, x: str, units=None) -> Figure:
+    """One colour map per panel: log10 amplitude of x_n over (x, order);
+    a pinion-speed axis under the last when ``units`` is given and x is omega."""
     panels = _panels(ds, x)
     fig = Figure(figsize=(WIDTH, 0.8 + 2.6 * len(panels)), layout="constrained")
     axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
@@ -60,12 +61,13 @@ def spectrum_map(ds, x: str) -> Figure:
         ax.set(ylabel="order (frequency / mesh frequency)", title=text or None)
         ax.grid(False)
     axes[-1].set_xlabel(label(x))
+    speed_axis(axes[-1], units if x == "omega" else None)
     if mesh is not None:
         fig.colorbar(mesh, ax=list(axes), label=f"log₁₀ amplitude of {SYMBOLS['x_n']}", shrink=0.9)
     return fig
 
 
-def section(ds, summary: dict, add) -> dict | None:
+def section(ds, summary: dict, add, units=None) -> dict | None:
     """The spectrum map's context (None when the results hold no
     ``spectrum_x_n``): the figure (through ``add``, the render's figure
     registry) and the window it was computed over."""
@@ -73,7 +75,7 @@ def section(ds, summary: dict, add) -> dict | None:
         return None
     x = "omega" if "omega" in ds["spectrum_x_n"].dims else ds["spectrum_x_n"].dims[0]
     window = summary.get("spectrum_map") or {}
-    fig = add("spectrum_map", spectrum_map(ds, x),
+    fig = add("spectrum_map", spectrum_map(ds, x, units),
               f"Spectrum map: amplitude spectrum of {SYMBOLS['x_n']} (Hann window) against {SYMBOLS.get(x, x)} "
               f"and the frequency order, log colour scale ({DECADES} decades)", f"spectrum map over {x}")
     return {"figure": fig, "periods": window.get("periods"), "samples": window.get("samples_per_period"),

@@ -221,7 +221,7 @@ def test_junit_counts_failures(base, tmp_path):
     failures = [c.find("failure") for c in cases]
     assert [f is None for f in failures] == [True, False, False]
     assert [f.get("type") for f in failures[1:]] == ["moved", "missing"]
-    assert re.search(r"expected 0\.53\d*, measured 0\.53\d*, difference -0\.005", failures[1].get("message"))
+    assert re.search(r"expected 0\.53\d*, measured 0\.53\d*, difference -5\.0+e-03 exceeds", failures[1].get("message"))
 
 
 def test_unexpected_points_fail(base, tmp_path, capsys):
@@ -298,3 +298,12 @@ def test_a_junit_file_inside_the_results_is_the_tools_on_the_next_run(base, tmp_
         assert rc == 0, capsys.readouterr().err
     assert "junit.xml" in store.owned(out) and "check.json" in store.owned(out)
     assert store.foreign(out) == []
+
+
+def test_a_difference_on_the_tolerance_prints_enough_digits_to_see_why():
+    rows = compare([Expected("jump", 0.5673, 1e-3, {})], [_rec("jump", 0.5673 - 1.0004e-3)])
+    text = table(rows)
+    kind, expected, measured, difference, tolerance, status = _row(text, "jump").split()
+    assert status == "MOVED"
+    assert difference == "-1.0004e-03" and tolerance == "1.0000e-03"
+    assert float(expected) - float(measured) == pytest.approx(1.0004e-3, abs=1e-9)

@@ -12,4 +12,5 @@ tests call in-process, and prints. Nothing below the CLI imports this
 package.
 """
 
-COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "continue", "diff", "basins", "article")
+COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "continue", "diff", "basins", "article",
+            "export")

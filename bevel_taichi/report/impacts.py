@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..model import SYMBOLS
-from .figures import OKABE_ITO, WIDTH, styled, label
+from .figures import OKABE_ITO, WIDTH, styled, label, speed_axis
 from .spectrum import spectrum_panels
 
 VARIABLES = ("impacts_front", "impacts_back", "back_contact_fraction", "impact_velocity_max",
@@ -21,41 +21,50 @@ MAX_LINES = 3
 
 
 @styled
-def impacts(ds, x: str) -> Figure:
-    """Three panels sharing x: impacts per period (front solid, back
-    dashed), back-contact share, impact velocity (max solid, mean dotted)."""
-    fig = Figure(figsize=(WIDTH, 6.2), layout="constrained")
-    count, share, speed = fig.subplots(3, 1, sharex=True)
+def impacts(ds, x: str, units=None) -> Figure:
+    """Panels sharing x over the sweep's range (as the diagrams): impacts
+    per period (front solid, back dashed), back-contact share (left out
+    when the back flanks never touch: an empty panel says nothing), impact
+    velocity (max solid, mean dotted)."""
+    back = bool(np.nan_to_num(ds["back_contact_fraction"].values).any())
+    fig = Figure(figsize=(WIDTH, 6.2 if back else 4.4), layout="constrained")
+    panels = fig.subplots(3 if back else 2, 1, sharex=True)
+    count, speed = panels[0], panels[-1]
+    share = panels[1] if back else None
     xs = ds[x].values
+    count.set_xlim(float(np.min(xs)), float(np.max(xs)))
     handles = []
     for k, (text, isel) in enumerate(spectrum_panels(ds, x, "impacts_front", MAX_LINES)):
         colour = OKABE_ITO[k]
         d = ds.isel(isel)
         count.step(xs, d["impacts_front"].values, where="mid", color=colour, lw=1.0)
         count.step(xs, d["impacts_back"].values, where="mid", color=colour, lw=1.0, ls="--")
-        share.plot(xs, d["back_contact_fraction"].values, color=colour, lw=1.0)
+        if share is not None:
+            share.plot(xs, d["back_contact_fraction"].values, color=colour, lw=1.0)
         speed.plot(xs, d["impact_velocity_max"].values, color=colour, lw=1.0)
         speed.plot(xs, d["impact_velocity_mean"].values, color=colour, lw=0.9, ls=":")
         if text:
             handles.append(Line2D([], [], color=colour, label=text))
     count.set(ylabel="impacts per period", title="entries into contact: front (solid), back (dashed)")
-    share.set(ylabel="share of time", title=f"back flanks in contact ({SYMBOLS['x_n']} < −{SYMBOLS['b']})")
+    if share is not None:
+        share.set(ylabel="share of time", title=f"back flanks in contact ({SYMBOLS['x_n']} < −{SYMBOLS['b']})")
     speed.set(ylabel=f"|{SYMBOLS['v_n']}|", title="impact velocity: largest (solid), mean (dotted)")
     speed.set_xlabel(label(x))
-    for ax in (count, share):
+    speed_axis(speed, units if x == "omega" else None)
+    for ax in (a for a in (count, share) if a is not None):
         ax.set_ylim(bottom=0)
     if handles:
         count.legend(handles=handles, loc="upper right")
     return fig
 
 
-def section(ds, add) -> dict | None:
+def section(ds, add, units=None) -> dict | None:
     """The impact figure's context (None when the results hold no impact
     statistics) and a few facts: where impacts occur on either side."""
     if not all(v in ds for v in VARIABLES):
         return None
     x = "omega" if "omega" in ds["impacts_front"].dims else ds["impacts_front"].dims[0]
-    fig = add("impacts", impacts(ds, x), f"Impact statistics against {SYMBOLS.get(x, x)}: entries into "
+    fig = add("impacts", impacts(ds, x, units), f"Impact statistics against {SYMBOLS.get(x, x)}: entries into "
               f"contact per mesh period, back-contact share and impact velocity", f"impact statistics against {x}")
     front, back = ds["impacts_front"].values, ds["impacts_back"].values
     return {"figure": fig, "points": int(np.isfinite(front).sum()),

@@ -63,10 +63,10 @@ import numpy as np
 from .. import store
 from ..errors import InputError, RunError
 from ..files import write_atomic
-from ..model import PARAM_NAMES, SYMBOLS
+from ..model import PARAM_NAMES, SYMBOLS, PhysicalData, units as physical_units
 from ..point import amplitude_spectrum
 from ..spec import load_study
-from . import attractors, branches, diagram, figures, impacts, spectrum, tables
+from . import attractors, branches, diagram, figures, hazards, impacts, key, spectrum, tables
 from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
@@ -225,7 +225,7 @@ def _peak_dlf(ds, axes: list[str], f_g) -> dict | None:
     return {"value": float(dlf.max()), "where": tables.values_label({d: float(at[d].values[0]) for d in axes})}
 
 
-def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet) -> list[dict]:
+def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet, scale=None) -> list[dict]:
     """One bifurcation diagram per recorded variable, its number links titled."""
     xsym, out = SYMBOLS.get(x, x), []
     below = [what for var, what in (("impact", "the impact regime"), ("lle", "λ₁ ± 2 standard errors"),
@@ -233,7 +233,7 @@ def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet) ->
     caption = ("; under each: " + ", ".join(below)) if below else ""
     marks = {m["n"]: m for line in shown for m in line.marks}
     for v in (v for v in study.record if f"poincare_{v}" in ds):
-        f = figs.add(f"bifurcation_{v}", diagram.bifurcation(ds, v, x, shown),
+        f = figs.add(f"bifurcation_{v}", diagram.bifurcation(ds, v, x, shown, scale),
                      f"Bifurcation diagram: Poincaré samples of {SYMBOLS.get(v, v)} against {xsym}{thinned}, "
                      f"coloured by motion class{caption}.", f"bifurcation diagram of {v} against {x}")
         for link in f["links"]:
@@ -264,18 +264,27 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     base_fg, base_b = study.base_parameters["f_g"], study.base_parameters["b"]
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
+    scale = physical_units(PhysicalData(**study.spec.physical.model_dump()))
+    for m in marks:
+        m["rpm"] = float(scale.rpm(m["omega"])) if m.get("omega") is not None else None
     figs = FigureSet()
-    diagrams = _diagram_figures(ds, study, x, shown, thinned, figs)
+    diagrams = _diagram_figures(ds, study, x, shown, thinned, figs, scale)
     maps = _maps(ds, x, others, figs) if dense else []
     loads = [line.values.get("f_g", base_fg) for line in shown]
-    amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, loads),
+    amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, loads, scale),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
                          f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}", "amplitudes against omega")
     peak_dlf = _peak_dlf(ds, axes, f_g)
+    sweep = study.integration.direction if study.integration.mode == "continuation" else "up"
+    hazard = hazards.table(ds, summary, base_fg, scale if x == "omega" else None,
+                           study.spec.report.load_factor_limit, marks, sweep if sweep != "both" else "up")
     ctx = {
         "study": {"name": study.name, "description": study.description},
         "header": tables.header(out, ds, summary, study),
         "overview": tables.overview(ds, summary, line_keys, peak_dlf),
+        "hazards": hazard,
+        "scale": {"omega_n": scale.omega_n, "teeth": scale.pinion_teeth, "hz_per_rpm": scale.pinion_teeth / 60.0,
+                  "um": scale.b_c * 1e6, "newtons": scale.force_scale},
         "spec": json.loads(ds.attrs["spec"]),
         "parameters": tables.parameters(study),
         "x": x,
@@ -290,13 +299,13 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "expect": tables.expect(summary, line_keys),
         "check": tables.check(out, ds.attrs.get("spec_hash")),
         "continuation": branches.section(out, figs.add, ds),
-        "attractors": attractors.section(out, figs.add, ds, summary),
+        "attractors": attractors.section(out, figs.add, ds, summary, scale if x == "omega" else None),
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),
         "has_lle": "lle" in ds, "has_motion": "motion" in ds, "strips": diagram.strips(ds),
         "point_table": point_tables.section(summary, study),
-        "spectrum_map": spectrum.section(ds, summary, figs.add),
-        "impact_stats": impacts.section(ds, figs.add),
+        "spectrum_map": spectrum.section(ds, summary, figs.add, scale),
+        "impact_stats": impacts.section(ds, figs.add, scale),
     }
     return ctx, figs.files
 
@@ -365,9 +374,12 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
     alone = bool(missing) and branches.read(out) is not None    # a continuation without a sweep
-    if missing and not alone:
+    basins_alone = bool(missing) and not alone and (out / attractors.BASINS).is_dir()
+    if missing and not alone and not basins_alone:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
     with store.writing(out):
+        if basins_alone:
+            return attractors.render_alone(out)
         return branches.render_alone(out) if alone else _render_locked(out)
 
 
@@ -375,7 +387,8 @@ def _render_locked(out: Path) -> Path:
     """:func:`render_report` once ``out`` holds results and is locked."""
     ds, summary = store.read(out)
     ctx, files = context(out, ds, summary)
-    html = with_contents(environment().get_template(TEMPLATE).render(ctx))
+    env = environment()
+    html = with_contents(key.with_key(env.get_template(TEMPLATE).render(ctx), env))
     theirs = not_ours(out, [REPORT] + figure_paths(files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "

@@ -558,6 +558,9 @@ def write(root: Path, files: Mapping[str, str]) -> list[str]:
     return changed
 
 
+_NOTE = re.compile(r" \(\+-[^)]*\)")
+#: A line break inside a study header's comment block (the text is rewrapped when it changes).
+_WRAP = re.compile(r"[ \t]*\n#[ \t]*(?=\S)")
 _NUMBER = re.compile(r"(?<![A-Za-z_\d.])[-+]?\d+(?:\.\d+)?(?:e[-+]?\d+)?(?![A-Za-z_\d])")
 
 
@@ -566,9 +569,15 @@ def agree(a: str, b: str) -> bool:
     within what differs across CPUs: numbers of four or more decimals
     (located points, which agree to their refinement tolerance of 1e-4)
     within 1e-3; those of fewer (amplitudes, percentages, Lyapunov exponents,
-    whose chaotic values agree only in their statistics) within 5 %; whole
+    whose chaotic values agree only in their statistics: the smallest
+    exponent over a band read 0.008 on one build of the kernels and 0.012 on
+    another) within 5e-3 or 10 %; whole
     numbers (counts of points, which may change class near a transition)
-    within 2 or 5 %."""
+    within 2 or 5 %. A located point's note of how it was located, such as
+    "(+-0.0001, through unresolved points)", is left out: whether the points
+    next to a transition are decided depends on those last bits too; so is
+    the wrapping of a study header's comment lines."""
+    a, b = (_NOTE.sub("", _WRAP.sub(" ", text)) for text in (a, b))
     pa, pb = _NUMBER.split(a), _NUMBER.split(b)
     na, nb = _NUMBER.findall(a), _NUMBER.findall(b)
     if pa != pb or len(na) != len(nb):
@@ -579,7 +588,7 @@ def agree(a: str, b: str) -> bool:
         if not any(c in x + y for c in ".e"):
             tol = max(2.0, 0.05 * abs(fx))
         else:
-            tol = 1e-3 if places >= 4 else max(1e-3, 0.05 * abs(fx))
+            tol = 1e-3 if places >= 4 else max(5e-3, 0.1 * abs(fx))
         if abs(fx - fy) > tol:
             return False
     return True

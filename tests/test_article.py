@@ -19,6 +19,7 @@ ROOT = Path(__file__).resolve().parents[1]
 def test_numbers_agree_within_rounding_and_words_exactly():
     assert art.agree("jump at 0.6473, 34 of 51 CH, lle 0.068, met", "jump at 0.6475, 35 of 51 CH, lle 0.070, met")
     assert not art.agree("jump at 0.6473", "jump at 0.6493")             # 20 refinement tolerances
+    assert art.agree("| 1.7216 | 1.308 |", "| 1.7213 (+-0.0001, through unresolved points) | 1.308 |")
     assert not art.agree("jump at 0.6473", "jump at 0.6573")             # a located point moved
     assert not art.agree("34 of 51 CH", "24 of 51 CH")                   # a count changed
     assert not art.agree("| met |", "| **not met** |")                   # a verdict changed
@@ -63,3 +64,12 @@ def test_the_committed_page_and_blocks_are_what_the_command_writes(tmp_path):
                   "jump unaffected, xi_p = 0.10", "chaos suppressed in [1.35, 1.6], xi_p = 0.12",
                   "amplitudes lower by up to 30 %", "Lyapunov exponent"):
         assert claim in page
+
+
+def test_a_header_rewrapped_around_a_note_still_agrees():
+    old = "# last return to P1 1.7216, peak x_n\n# peak-to-peak 1.308; xi_p = 0.10\n"
+    new = ("# last return to P1 1.7213 (+-0.0001, through\n# unresolved points), peak x_n peak-to-peak"
+           " 1.308;\n# xi_p = 0.10\n")
+    assert art.agree(old, new)
+    assert not art.agree(old, new.replace("1.308", "1.708"))       # an amplitude 30 % larger
+    assert not art.agree(old, new.replace("1.7213", "1.7313"))     # a located point moved

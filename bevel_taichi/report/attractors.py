@@ -186,12 +186,10 @@ def render_alone(out: Path) -> Path:
     every report. InputError when OUT holds no basins either."""
     import datetime as dt
 
-    from .. import store
     from .._version import __version__
-    from ..errors import InputError, RunError
-    from ..files import write_atomic
+    from ..errors import InputError
     from .environment import environment
-    from .render import REPORT, FigureSet, figure_paths, not_ours, write_figures
+    from .render import FigureSet, write_page
 
     path = Path(out) / BASINS
     if not path.is_dir():
@@ -213,14 +211,4 @@ def render_alone(out: Path) -> Path:
         "failed_fraction": float(bds.attrs.get("failed_fraction", 0.0)),
         "periods": (bds.attrs.get("transient_periods"), bds.attrs.get("record_periods")),
         "version": __version__, "rendered": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")})
-    theirs = not_ours(out, [REPORT] + figure_paths(figs.files))
-    if theirs:
-        raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
-                         f"replace: move them away and render again")
-    try:
-        write_figures(out, figs.files)
-        store.claim(out, REPORT, by="report")
-        write_atomic(out / REPORT, html.encode("utf-8"))
-    except OSError as exc:
-        raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc
-    return out / REPORT
+    return write_page(out, html, figs.files)

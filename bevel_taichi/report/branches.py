@@ -21,9 +21,8 @@ import numpy as np
 from .. import store
 from .._version import __version__
 from ..continuation.output import read
-from ..errors import InputError, RunError
+from ..errors import InputError
 from .. import vocabulary
-from ..files import write_atomic
 from ..model import SYMBOLS
 from . import figures
 
@@ -147,7 +146,7 @@ def render_alone(out: Path) -> Path:
     """Write OUT/report.html as the continuation section alone (OUT holds
     no sweep results); InputError when OUT holds no continuation either."""
     from .environment import environment
-    from .render import REPORT, FigureSet, not_ours, write_figures, figure_paths
+    from .render import FigureSet, write_page
 
     figs = FigureSet()
     ctx = section(out, figs.add)
@@ -158,14 +157,4 @@ def render_alone(out: Path) -> Path:
     html = environment().get_template(ALONE_TEMPLATE).render(
         {"study": found[0]["study"], "continuation": ctx, "version": __version__,
          "rendered": dt.datetime.now(dt.timezone.utc).isoformat(timespec="seconds")})
-    theirs = not_ours(out, [REPORT] + figure_paths(figs.files))
-    if theirs:
-        raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
-                         f"replace: move them away and render again")
-    try:
-        write_figures(out, figs.files)
-        store.claim(out, REPORT, by="report")
-        write_atomic(out / REPORT, html.encode("utf-8"))
-    except OSError as exc:
-        raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc
-    return out / REPORT
+    return write_page(out, html, figs.files)

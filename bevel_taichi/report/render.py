@@ -389,6 +389,14 @@ def _render_locked(out: Path) -> Path:
     ctx, files = context(out, ds, summary)
     env = environment()
     html = with_contents(key.with_key(env.get_template(TEMPLATE).render(ctx), env))
+    return write_page(out, html, files)
+
+
+def write_page(out: Path, html: str, files: dict[str, bytes]) -> Path:
+    """Write ``html`` as ``out/report.html`` with its figure ``files``,
+    refusing (InputError) when one of those paths holds a file the tool did
+    not write; every page of the tool (the report, the branches alone, the
+    basins alone) is written here."""
     theirs = not_ours(out, [REPORT] + figure_paths(files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "

@@ -1,5 +1,5 @@
-"""Cost of the analysis relative to a plain sweep (issue: Lyapunov and
-refinement add at most 2x to a sweep's run time).
+"""Cost of the analysis relative to a plain sweep (the records in
+benchmarks/NOTES.md give the budget and each measurement).
 
     python benchmarks/bench_analysis.py [--num 800] [--transient 400] [--record 64] [--repeats 3]
                                         [--quick]

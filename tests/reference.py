@@ -1,5 +1,5 @@
 """Independent references for the kernels: the model written out again from
-the equations (issue "Engine", docs/model.md) with numpy and scipy, sharing
+the equations (docs/model.md) with numpy and scipy, sharing
 no code with bevel_taichi's kernels, plus the closed-form periodic response
 of the linear time-invariant case."""
 

@@ -3,7 +3,8 @@
 :func:`analyze_point` integrates the study's transient at one point, then
 records over ``record_periods`` periods: the dense time history of x_n,
 dx_n/dt and F, the Poincaré samples, the amplitude spectrum of x_n
-(:func:`amplitude_spectrum`, the convention the report uses too), the full
+(:func:`bevel_taichi.analysis.spectra.amplitude_spectrum`, the convention the
+report uses too), the full
 Lyapunov spectrum over ``spectrum_periods`` periods with its Kaplan–Yorke
 dimension, and the motion and impact class (the motion from the largest
 exponent over the recorded window, as in a sweep). :func:`write_point`
@@ -41,6 +42,7 @@ import numpy as np
 
 from . import engine, model, store
 from .analysis import impact_regime
+from .analysis.spectra import amplitude_spectrum
 from .errors import InputError
 from .files import write_atomic
 from .layout import stat
@@ -76,25 +78,6 @@ class PointResult:
     arrays: dict          # npz content
     first_values: dict    # other sweep axes the point takes at their first value (no --set)
     start: Start | None = None
-
-
-def amplitude_spectrum(x: np.ndarray, dt: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
-    """(order, amplitude): the single-sided amplitude spectrum of ``x``
-    (uniform samples ``dt`` apart, mean removed) under a periodic Hann window
-    w_n = (1 - cos(2πn/N))/2, scaled by 2/sum(w) so that a sinusoid on a bin
-    reads its amplitude; frequency as order, in multiples of the mesh
-    frequency ω/2π. Over a window of whole periods a harmonic of ω falls on a
-    bin and spreads to its two neighbours only; the window keeps the leakage
-    of subharmonic, quasi-periodic and chaotic content from hiding the floor.
-    The report uses this same function for a trajectory without a spectrum.
-    A 2-d ``x`` holds one series per row (the spectrum map): the spectrum
-    of each row."""
-    x = np.asarray(x, float)
-    n = x.shape[-1]
-    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)
-    amplitude = 2.0 * np.abs(np.fft.rfft((x - x.mean(axis=-1, keepdims=True)) * window, axis=-1)) / window.sum()
-    order = np.fft.rfftfreq(n, dt) / (omega / (2 * np.pi))
-    return order, amplitude
 
 
 def impact_statistics(x_n: np.ndarray, v_n: np.ndarray, b: float, periods: float) -> dict:

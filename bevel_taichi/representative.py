@@ -34,7 +34,8 @@ from . import engine, model, store
 from .analysis import floquet
 from .analysis.lyapunov import kaplan_yorke
 from .files import write_atomic
-from .point import amplitude_spectrum, tag
+from .analysis.spectra import amplitude_spectrum
+from .point import tag
 from .progress import progress_bar
 from .vocabulary import is_periodic, period_of
 from .windows import integrate_window

@@ -42,8 +42,6 @@ CYCLE_EDGES = {
                               "offsets are plain numpy and belong below the engine (beside grid)",
     ("continuation", "report"): "continuation/run.py renders the branch page after a run; rendering belongs to "
                                 "the continue workflow above both",
-    ("report", "point"): "report/render.py takes amplitude_spectrum from point.py; the spectrum is a pure "
-                         "numpy judgement and belongs in analysis",
     ("regression", "pipeline"): "regression/check.py runs the study it compares; running belongs to the check "
                                 "workflow, regression keeps only the comparison",
 }

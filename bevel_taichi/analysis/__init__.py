@@ -29,6 +29,8 @@ Judgements at the samples' own resolution:
 ``locate``      ``locate_bifurcation``: bisection on an orbit's stability, typed;
 ``bands``       ``chaotic_bands``: chaotic regions along a line as
                 intervals with their periodic windows.
+``spectra``     ``amplitude_spectrum``: the Hann-windowed amplitude
+                spectrum of a series in orders of the mesh frequency.
 """
 
 from .bands import chaotic_bands

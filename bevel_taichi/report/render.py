@@ -46,7 +46,7 @@ The report shows what the results contain. Optional inputs, used when present:
   ``freq``, ``amplitude``     single-sided amplitude spectrum of x_n, frequency
                               in multiples of the mesh frequency ω/2π, Hann
                               window (optional; else computed here the same
-                              way, by bevel_taichi.point.amplitude_spectrum)
+                              way, by bevel_taichi.analysis.spectra.amplitude_spectrum)
   ==========================  ===================================================
 """
 
@@ -64,7 +64,7 @@ from .. import store
 from ..errors import InputError, RunError
 from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS, PhysicalData, units as physical_units
-from ..point import amplitude_spectrum
+from ..analysis.spectra import amplitude_spectrum
 from ..spec import load_study
 from . import attractors, branches, diagram, figures, hazards, impacts, key, spectrum, tables
 from . import points as point_tables
@@ -124,7 +124,7 @@ def _thin(items: list, k: int) -> list:
 def point_data(arrays, omega: float) -> dict:
     """Arrays of one stored trajectory (npz keys in the module docstring),
     completed with its Poincaré samples and, when it has none, the amplitude
-    spectrum of x_n by :func:`bevel_taichi.point.amplitude_spectrum` (Hann
+    spectrum of x_n by :func:`bevel_taichi.analysis.spectra.amplitude_spectrum` (Hann
     window, frequency in multiples of the mesh frequency ω/2π), the
     convention ``bevel-taichi point`` stores."""
     t = np.asarray(arrays["t"], float)

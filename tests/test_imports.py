@@ -38,8 +38,6 @@ TAICHI_ALLOWED = {
 
 #: Unit imports that close today's cycles: (importer, imported) -> why, and where it should go.
 CYCLE_EDGES = {
-    ("engine", "attractors"): "runner.py builds multi-start initial states with attractors.starts; the start "
-                              "offsets are plain numpy and belong below the engine (beside grid)",
     ("continuation", "report"): "continuation/run.py renders the branch page after a run; rendering belongs to "
                                 "the continue workflow above both",
     ("regression", "pipeline"): "regression/check.py runs the study it compares; running belongs to the check "
@@ -190,6 +188,6 @@ def test_no_private_name_is_imported_from_another_module():
 
 
 def test_the_scan_sees_imports_inside_functions():
-    # the lazy import that ties the engine to the attractors is one of them
-    assert any(t == "bevel_taichi.attractors.starts" for t, _, _ in IMPORTS["bevel_taichi.engine.runner"])
+    # the engine's start states are imported inside a function
+    assert any(t == "bevel_taichi.starts" for t, _, _ in IMPORTS["bevel_taichi.engine.runner"])
     assert set(_unit_graph()) >= set(CYCLE_EDGES)

@@ -1,8 +1,9 @@
 """Coexisting attractors: several starts per grid point, grouped into
 attractors, and basins of attraction on a plane of initial states.
+Where the starts begin (seeded offsets from the static state,
+``analysis.start_box``) is :mod:`bevel_taichi.starts`, below the engine
+that integrates them.
 
-* :mod:`.starts` -- where the starts of a multi-start run begin (seeded
-  offsets from the static state, ``analysis.start_box``);
 * :mod:`.grouping` -- pure numpy: which starts of a point share an
   attractor, canonical numbering;
 * :mod:`.merging` -- pure numpy: the second pass, groups that are one set

@@ -37,7 +37,7 @@ from ..measure import classification
 from ..progress import progress_bar
 from . import grouping
 from .multistart import attractor_table
-from .starts import box
+from ..starts import box
 
 BASINS = "basins.zarr"
 _B = model.PARAM_INDEX["b"]

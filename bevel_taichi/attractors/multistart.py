@@ -190,7 +190,7 @@ def measure_starts(study, grid: Grid, run, variables: dict, summary: dict) -> tu
     """(per-start variables for the store, summary additions) of a finished
     multi-start run; moves attractor switches in ``summary`` (module docs).
     Store entries are ``name: (dims after the grid's, array)``."""
-    from .starts import start_offsets
+    from ..starts import start_offsets
 
     t0 = time.perf_counter()
     a = study.analysis

@@ -284,8 +284,8 @@ def start_rows(study, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(rows, states) of a multi-start run over ``params``: each row
     repeated ``analysis.starts`` times (point-major: row i's start s is
     i S + s), start 0 from the study's initial state, the others from the
-    static state plus the seeded offsets (:mod:`bevel_taichi.attractors.starts`)."""
-    from ..attractors.starts import start_offsets, start_states
+    static state plus the seeded offsets (:mod:`bevel_taichi.starts`)."""
+    from ..starts import start_offsets, start_states
 
     n_starts = study.analysis.starts
     states = start_states(params, initial_states(study, params), start_offsets(study))

@@ -193,7 +193,7 @@ class AnalysisSpec(_Strict):
     spectrum_at: list[dict[ParamName, Float]] = Field(default_factory=list)
     spectrum_periods: Annotated[Int, Field(ge=1)] = 200
     # multi-start (bevel_taichi.attractors): starts per grid point, start 0 the initial state,
-    # the others seeded draws in the static state +- start_box (defaults: attractors.starts.DEFAULT_BOX)
+    # the others seeded draws in the static state +- start_box (defaults: starts.DEFAULT_BOX)
     starts: Annotated[Int, Field(ge=1, le=MAX_STARTS)] = 1
     start_seed: Annotated[Int, Field(ge=0)] = 0
     start_box: dict[StateName, Annotated[Float, Field(ge=0)]] = Field(default_factory=dict)

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import model
+from . import model
 
 #: Default half-width of the start box: 3 length units (three half-backlashes
 #: at the default b = 1) for the seven displacements, 1 for the velocities.

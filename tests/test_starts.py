@@ -10,7 +10,7 @@ import numpy as np
 
 import bevel_taichi as bt
 from bevel_taichi import model
-from bevel_taichi.attractors import starts
+from bevel_taichi import starts
 from bevel_taichi.engine.runner import initial_states, start_rows
 from bevel_taichi.grid import Grid
 

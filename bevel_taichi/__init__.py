@@ -22,12 +22,13 @@ _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 _os.environ.setdefault("TI_LOG_LEVEL", "warn")
 
 from ._version import __version__  # noqa: E402
-from .attractors.basins import basins  # noqa: E402
 from .engine import init  # noqa: E402
 from .errors import BevelError, InputError, RunError, SpecError  # noqa: E402
 from .model import DEFAULTS, PARAM_NAMES, PhysicalData  # noqa: E402
-from .pipeline import RunInterrupted, run_study  # noqa: E402
+from .pipeline import RunInterrupted  # noqa: E402
 from .spec import Study, load_study  # noqa: E402
+from .workflows.basin_maps import basins  # noqa: E402
+from .workflows.studies import run_study  # noqa: E402
 
 __all__ = [
     "BevelError", "DEFAULTS", "InputError", "PARAM_NAMES", "PhysicalData", "RunError",

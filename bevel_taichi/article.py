@@ -6,9 +6,10 @@ states a bifurcation sequence for its baseline sweep, what damping does to
 it, and what the Lyapunov exponents confirm. Every such claim is listed in
 :data:`claims` order with the model's measured value, its difference from
 the article's and a verdict by a criterion stated beside it. Nothing here is
-a result: :func:`measure` runs the shipped studies (``seed_baseline``,
-``seed_damping``, ``seed_damping_literal`` and the continuation of
-``continuation``) and every figure is read from those runs, so the page and
+a result: :func:`bevel_taichi.workflows.article_page.measure` runs the
+shipped studies (``seed_baseline``, ``seed_damping``,
+``seed_damping_literal`` and the continuation of ``continuation``) and
+every figure is read from those runs, so the page and
 the blocks cannot go stale without :func:`compare` (and its test) saying so.
 
 Generated text lives between markers (:data:`BEGIN`, :data:`END`): the
@@ -22,10 +23,9 @@ within :func:`agree`'s tolerance and words exactly).
 
 from __future__ import annotations
 
-import json
 import re
 import textwrap
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -67,35 +67,6 @@ class Runs:
 
 def study_path(root: Path, name: str) -> Path:
     return Path(root) / "studies" / f"{name}.yaml"
-
-
-def measure(root: Path, runs: Path, *, progress: Callable[[str], None] | None = None) -> Runs:
-    """Run every study of :data:`STUDIES` from ``root/studies`` into
-    ``runs/<name>`` (a complete run of the same spec there is reused) and
-    return what the page reads."""
-    import xarray as xr
-
-    from .continuation.run import continue_study
-    from .pipeline import run_study
-    from .spec import load_study
-
-    missing = [str(study_path(root, n)) for n in STUDIES if not study_path(root, n).is_file()]
-    if missing:
-        raise InputError(f"{root}: not a bevel-taichi checkout: missing {', '.join(missing)}")
-    out = Runs()
-    for name, how in STUDIES.items():
-        study = load_study(study_path(root, name))
-        out.studies[name] = study
-        if progress:
-            progress(f"{how} {name}")
-        if how == "run":
-            run_study(study, out=Path(runs) / name, report=False, resume=True)
-            out.summaries[name] = json.loads((Path(runs) / name / "summary.json").read_text())
-            out.datasets[name] = xr.open_zarr(Path(runs) / name / "results.zarr").load()
-        else:
-            record = continue_study(study, out=Path(runs) / name, report=False)
-            out.continuation = {k: v for k, v in record.items() if k not in ("lines", "report", "report_error")}
-    return out
 
 
 # --- reading one line ---------------------------------------------------------------

@@ -171,7 +171,7 @@ def _num(x) -> str:
     return "-" if x is None else f"{x:.5f}"
 
 
-def _line_text(line: Mapping) -> str:
+def line_text(line: Mapping) -> str:
     return ", ".join(f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}" for k, v in line.items()) or "-"
 
 
@@ -181,7 +181,7 @@ def text(d: RunDiff) -> str:
     out += (["spec: unchanged"] if not d.spec else
             ["spec changes:"] + ["  " + x for x in aligned(("key", "A", "B"),
                                                             [(k, cut(a), cut(b)) for k, a, b in d.spec])])
-    rows = [(p["kind"], _line_text(p["line"]), _num(p["omega_a"]), _num(p["omega_b"]),
+    rows = [(p["kind"], line_text(p["line"]), _num(p["omega_a"]), _num(p["omega_b"]),
              "-" if None in (p["omega_a"], p["omega_b"]) else f"{p['omega_b'] - p['omega_a']:+.2e}",
              status_text(p)) for p in d.points]
     tally = {s: sum(p["status"] == s for p in d.points) for s in ("same", "moved", "removed", "added")}
@@ -202,12 +202,3 @@ def text(d: RunDiff) -> str:
         if d.n_motion_changes > len(d.motion_changes):
             out.append(f"  ... and {d.n_motion_changes - len(d.motion_changes)} more")
     return "\n".join(out)
-
-
-def html(d: RunDiff) -> str:
-    """The differences as a self-contained HTML page (the report's style)."""
-    from .report.environment import environment
-
-    return environment().get_template("diff.html.j2").render(
-        d=d, tally={s: sum(p["status"] == s for p in d.points) for s in ("same", "moved", "removed", "added")},
-        line_text=_line_text, status_text=status_text, capture=d.capture)

@@ -21,6 +21,7 @@ after the grid-level measurement.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 import sys
 import time
 from pathlib import Path
@@ -152,17 +153,19 @@ def _make_executor(executor, kind: str, scheduler):
 def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None = None,
               quiet: bool = True, analysis: bool = True, resume: bool = False, force: bool = False,
               executor=None, scheduler: str | None = None, chunk_trajectories: int | None = None,
-              report: bool = True, keep_previous: bool = False) -> xr.Dataset:
+              render: Callable[[Path], object] | None = None,
+              keep_previous: bool = False) -> xr.Dataset:
     """Integrate every grid point of ``study`` (a :class:`~bevel_taichi.spec.Study`,
     or anything :func:`~bevel_taichi.spec.load_study` accepts) and return the
     results as an xarray Dataset (layout in :mod:`bevel_taichi.store`) whose
     ``attrs["summary"]`` is the summary mapping (summary.json's content).
 
     With ``out``, also write ``out/results.zarr``, ``out/summary.json``
-    (atomically) and, unless ``report`` is false, ``out/report.html``,
-    resuming a partial run of the same spec in ``out``. ``out`` must be
-    empty, missing or a results directory the tool made (its marker lists
-    everything in it); there, results of another spec are replaced (moved to
+    (atomically), then call ``render(out)`` (the report, which the run
+    workflow passes in: the run does not import the report), resuming a
+    partial run of the same spec in ``out``. ``out`` must be empty, missing
+    or a results directory the tool made (its marker lists everything in
+    it); there, results of another spec are replaced (moved to
     ``OUT.previous-<hash>`` first with ``keep_previous``) and a partial run
     of another spec is discarded, each said in one line on stderr.
     ``resume`` with complete results of this spec in ``out`` returns them
@@ -187,18 +190,18 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
         store.check_out(out)
     with store.writing(out):
         if out is not None and resume and complete(out, study):
-            if report and not (out / "report.html").exists():
-                _render(out)
+            if render is not None and not (out / "report.html").exists():
+                render(out)
             return store.read(out)[0]
         kind = _executor_kind(executor, study, scheduler)
         guard_size(study, force)
         return _run_locked(study, out, arch, kind, quiet=quiet, analysis=analysis, executor=executor,
-                           scheduler=scheduler, chunk_trajectories=chunk_trajectories, report=report,
+                           scheduler=scheduler, chunk_trajectories=chunk_trajectories, render=render,
                            keep_previous=keep_previous)
 
 
 def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler, chunk_trajectories,
-                report, keep_previous) -> xr.Dataset:
+                render, keep_previous) -> xr.Dataset:
     """:func:`run_study` once its inputs are checked and ``out`` is locked:
     the executor's life, the report, and what an interrupt kept."""
     used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
@@ -207,8 +210,8 @@ def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler,
     try:
         ds = _run(study, out, used, ex, kind, state, quiet=quiet, analysis=analysis,
                   keep_previous=keep_previous, chunk_trajectories=chunk_trajectories)
-        if out is not None and report:
-            _render(out)
+        if out is not None and render is not None:
+            render(out)
         elif state.get("replaced"):
             _drop_report(out)
         return ds
@@ -231,12 +234,6 @@ def _drop_report(out: Path) -> None:
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
     store.disown(out, *stale)
-
-
-def _render(out: Path) -> None:
-    from .report import render_report   # matplotlib and jinja2 load only when a report is made
-
-    render_report(out)
 
 
 def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,

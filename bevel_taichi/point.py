@@ -7,7 +7,8 @@ dx_n/dt and F, the Poincaré samples, the amplitude spectrum of x_n
 report uses too), the full
 Lyapunov spectrum over ``spectrum_periods`` periods with its Kaplan–Yorke
 dimension, and the motion and impact class (the motion from the largest
-exponent over the recorded window, as in a sweep). :func:`write_point`
+exponent over the recorded window, as in a sweep). The point workflow
+(:func:`bevel_taichi.workflows.deep_point.write_point`)
 stores it as ``point_<tag>.npz`` (arrays), ``point_<tag>.json`` (scalars)
 and its own page ``point_<tag>.html`` with ``figures/point_<tag>.png``;
 the design report shows every point_*.json it finds as well.
@@ -32,8 +33,6 @@ npz keys: ``t``, ``x_n``, ``v_n``, ``F`` (dense, step starts), ``states``
 
 from __future__ import annotations
 
-import io
-import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -44,7 +43,6 @@ from . import engine, model, store
 from .analysis import impact_regime
 from .analysis.spectra import amplitude_spectrum
 from .errors import InputError
-from .files import write_atomic
 from .layout import stat
 from .measure import spectrum_at
 
@@ -344,49 +342,3 @@ def point_files(result: PointResult) -> dict[str, str]:
     name = f"point_{tag(result.values)}"
     return {"npz": f"{name}.npz", "json": f"{name}.json", "html": f"{name}.html",
             "png": f"figures/{name}.png"}
-
-
-def _refuse_foreign(out: Path, files: dict[str, str]) -> None:
-    """InputError when a file of ours would replace one this tool did not write."""
-    mine = store.owned(out)
-    foreign = [rel for rel in files.values() if (out / rel).exists() and rel not in mine]
-    if foreign:
-        raise InputError(f"{out}: {', '.join(foreign)} already exist{'s' if len(foreign) == 1 else ''} "
-                         "and bevel-taichi did not write them; move them away or choose another -o OUT")
-
-
-def write_point(out: str | os.PathLike, result: PointResult, study=None) -> dict[str, Path]:
-    """Write point_<tag>.npz, .json and .html (and figures/point_<tag>.png)
-    into ``out``; return their paths by kind. Refuses (InputError) before
-    writing anything when one of those names holds a file this tool did not
-    write. ``study`` gives the page its parameter table (None: the point's
-    own values only). ``out`` is locked while they are written
-    (:func:`bevel_taichi.store.writing`)."""
-    out = Path(out)
-    files = point_files(result)
-    with store.writing(out):
-        return _write_point_locked(out, files, result, study)
-
-
-def _write_point_locked(out: Path, files: dict[str, str], result: PointResult, study) -> dict[str, Path]:
-    """:func:`write_point` once ``out`` is locked."""
-    from .report.point_page import render_point
-
-    out.mkdir(parents=True, exist_ok=True)
-    _refuse_foreign(out, files)
-    store.claim(out, *files.values(), by="point")   # before writing: an interrupt leaves nothing unclaimed
-    paths = {k: out / rel for k, rel in files.items()}
-    npz = io.BytesIO()
-    np.savez_compressed(npz, **result.arrays)
-    write_atomic(paths["npz"], npz.getvalue())
-    body = {**result.summary, "data": files["npz"], "html": files["html"]}
-    write_atomic(paths["json"], json.dumps(body, indent=2, allow_nan=False) + "\n")
-    html, png = render_point(result, study, files["png"])
-    if png is not None:
-        paths["png"].parent.mkdir(exist_ok=True)
-        write_atomic(paths["png"], png)
-    else:
-        paths.pop("png")
-        store.disown(out, files["png"])
-    write_atomic(paths["html"], html)
-    return paths

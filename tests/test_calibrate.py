@@ -23,7 +23,7 @@ from bevel_taichi.calibration import CLAIM_PENALTY, ONSET_PENALTY, Population, c
 from bevel_taichi.calibration import screening, search
 from bevel_taichi.calibration.population import governed
 from bevel_taichi.cli import main
-from bevel_taichi.commands.calibrate import calibrate
+from bevel_taichi.workflows.calibrations import calibrate
 from bevel_taichi.errors import InputError
 from bevel_taichi.spec import CalibrationTarget
 

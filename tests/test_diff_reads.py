@@ -15,7 +15,8 @@ import xarray as xr
 
 from bevel_taichi import store
 from bevel_taichi.cli import main
-from bevel_taichi.diff import TEXT_WIDTH, diff_runs, html, point_changes, text
+from bevel_taichi.diff import TEXT_WIDTH, diff_runs, point_changes, text
+from bevel_taichi.workflows.comparisons import html
 
 LONG = "a description long enough to set the width of every row of the text table " * 3
 

@@ -12,6 +12,7 @@ import pytest
 import yaml
 
 from bevel_taichi import export as export_module
+from bevel_taichi.workflows import exports
 from bevel_taichi import store
 from bevel_taichi.cli import main
 from bevel_taichi.model import PhysicalData, units
@@ -99,7 +100,7 @@ def test_parquet_reads_back_the_same_table(run, tmp_path):
 
 def test_parquet_without_pyarrow_says_what_to_install(run, tmp_path, capsys, monkeypatch):
     real = importlib.util.find_spec
-    monkeypatch.setattr(export_module.importlib.util, "find_spec",
+    monkeypatch.setattr(exports.importlib.util, "find_spec",
                         lambda name, *a: None if name == "pyarrow" else real(name, *a))
     assert main(["export", str(run), "--format", "parquet", "-o", str(tmp_path / "s.parquet")]) == 2
     err = capsys.readouterr().err

@@ -37,12 +37,7 @@ TAICHI_ALLOWED = {
 }
 
 #: Unit imports that close today's cycles: (importer, imported) -> why, and where it should go.
-CYCLE_EDGES = {
-    ("continuation", "report"): "continuation/run.py renders the branch page after a run; rendering belongs to "
-                                "the continue workflow above both",
-    ("regression", "pipeline"): "regression/check.py runs the study it compares; running belongs to the check "
-                                "workflow, regression keeps only the comparison",
-}
+CYCLE_EDGES: dict[tuple[str, str], str] = {}
 
 #: Cross-module imports of private names that remain: (importer, name) -> why.
 PRIVATE_ALLOWED: dict[tuple[str, str], str] = {}

@@ -17,7 +17,8 @@ import yaml
 from bevel_taichi import store
 from bevel_taichi.cli import main
 from bevel_taichi.analysis.spectra import amplitude_spectrum
-from bevel_taichi.point import PointResult, write_point
+from bevel_taichi.point import PointResult
+from bevel_taichi.workflows.deep_point import write_point
 from bevel_taichi.report import figures
 from bevel_taichi.report.environment import num
 from bevel_taichi.report.render import point_data

@@ -43,7 +43,7 @@ BASINS = "basins.zarr"
 _B = model.PARAM_INDEX["b"]
 
 
-def _no_block(study) -> SpecError:
+def no_block(study) -> SpecError:
     file = str(study.source) if study.source is not None else "<dict>"
     return SpecError([SpecIssue("basins", "the study has no basins: block; add one, e.g. "
                                 "'basins: {at: {omega: 1.7}, plane: [th, vth], resolution: [200, 200]}'",
@@ -97,7 +97,7 @@ def _window_study(study):
 def compute(study, *, quiet: bool = True) -> xr.Dataset:
     """The basins Dataset of ``study`` (module docs); integrates one batch."""
     if study.basins is None:
-        raise _no_block(study)
+        raise no_block(study)
     work = _window_study(study)
     row = point_row(study)
     axes, states = plane_states(study, row)
@@ -168,29 +168,3 @@ def write(out: Path, ds: xr.Dataset) -> Path:
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return target
-
-
-def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
-           arch: str | None = None) -> xr.Dataset:
-    """The basins of attraction of ``study``'s ``basins:`` block (a
-    :class:`~bevel_taichi.spec.Study` or anything ``load_study`` accepts) as
-    an xarray Dataset (module docs); with ``out``, also ``out/basins.zarr``
-    (``out`` must be empty, missing or the tool's: nothing of a user's is
-    overwritten; it is locked while the basins are computed and written,
-    :func:`bevel_taichi.store.writing`). ``quiet=False`` shows a progress
-    bar on stderr."""
-    from ..spec import Study, load_study
-
-    if not isinstance(study, Study):
-        study = load_study(study)
-    if study.basins is None:
-        raise _no_block(study)
-    if out is not None:
-        out = Path(out)
-        store.check_out(out)
-    with store.writing(out):
-        engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
-        ds = compute(study, quiet=quiet)
-        if out is not None:
-            write(out, ds)
-    return ds

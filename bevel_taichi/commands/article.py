@@ -10,9 +10,8 @@ when a committed file no longer agrees with the runs.
 from __future__ import annotations
 
 import sys
-from pathlib import Path
 
-from .. import article as art
+from ..workflows.article_page import article
 
 HELP = """\
 Write the article's claims beside the model's measured values.
@@ -26,17 +25,6 @@ generated blocks of README.md and of those studies' headers. With --check it
 writes nothing and exits 1 when a file no longer agrees with the runs
 (numbers within rounding, words exactly).
 """
-
-
-def article(root=".", runs=None, *, check: bool = False, progress=None) -> dict:
-    """Measure and write (or, with ``check``, compare); returns
-    ``{"changed": [...]}`` (written files) or ``{"stale": [...]}``."""
-    root = Path(root)
-    runs = Path(runs) if runs is not None else root / "runs" / "article"
-    files = art.generate(root, art.measure(root, runs, progress=progress))
-    if check:
-        return {"stale": art.stale(root, files)}
-    return {"changed": art.write(root, files)}
 
 
 def add_arguments(parser) -> None:

@@ -1,5 +1,5 @@
 """``bevel-taichi basins STUDY.yaml [-o OUT] [--arch ...] [--quiet]``: parse,
-call :func:`bevel_taichi.attractors.basins.basins`, print the attractors."""
+call :func:`bevel_taichi.workflows.basin_maps.basins`, print the attractors."""
 
 from __future__ import annotations
 
@@ -7,7 +7,9 @@ import json
 from pathlib import Path
 
 from ..engine import ARCHS
+from ..attractors.basins import BASINS
 from ..spec import load_study
+from ..workflows.basin_maps import basins
 
 HELP = """Basins of attraction on a plane of initial states at one parameter point.
 
@@ -32,8 +34,6 @@ def add_arguments(parser) -> None:
 
 
 def main(args) -> int:
-    from ..attractors.basins import BASINS, basins
-
     study = load_study(args.study)
     out = Path(args.out) if args.out is not None else study.results_dir
     ds = basins(study, out, quiet=args.quiet, arch=args.arch)

@@ -1,5 +1,5 @@
 """``bevel-taichi check``: parse the options, call
-:func:`bevel_taichi.regression.check`, print its table and notes.
+:func:`bevel_taichi.workflows.checks.check`, print its table and notes.
 
 The matching rules, the reference format and check.json are described in
 :mod:`bevel_taichi.regression`.
@@ -11,6 +11,7 @@ import sys
 
 from .. import regression
 from ..spec import load_study
+from ..workflows.checks import check
 
 HELP = f"""\
 Regression check of located bifurcation points.
@@ -53,8 +54,8 @@ def add_arguments(parser) -> None:
 def main(args) -> int:
     study = load_study(args.study)
     out = args.out if args.out is not None else study.results_dir
-    result = regression.check(study, out, reference=args.reference, results=args.results,
-                              junit_path=args.junit, update=args.update)
+    result = check(study, out, reference=args.reference, results=args.results,
+                   junit_path=args.junit, update=args.update)
     for note in result.notes:
         print(note)
     print(f"{result.study}: bifurcation points of {result.results}")

@@ -1,11 +1,12 @@
 """``bevel-taichi continue``: parse the options, call
-:func:`bevel_taichi.continuation.run.continue_study`, print the branches."""
+:func:`bevel_taichi.workflows.continuations.continue_study`, print the branches."""
 
 from __future__ import annotations
 
 import sys
 
 from ..spec import load_study
+from ..workflows.continuations import continue_study
 
 HELP = """\
 Continue the study's periodic orbits over a parameter range.
@@ -42,8 +43,6 @@ def _line(values: dict) -> str:
 
 
 def main(args) -> int:
-    from ..continuation.run import continue_study
-
     study = load_study(args.study)
     out = args.out if args.out is not None else study.results_dir
     result = continue_study(study, out, parameter=args.parameter)

@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import os
 import sys
-from pathlib import Path
 
-from ..diff import CAPTURE_DISTANCE, TOLERANCE, diff_runs, html, text
-from ..errors import RunError
-from ..files import write_atomic
+from ..diff import CAPTURE_DISTANCE, TOLERANCE, text
+from ..workflows.comparisons import diff
 
 HELP = """Compare two results directories of a study: what changed?
 
@@ -19,17 +17,6 @@ the grid points whose motion class changed (point by point when both runs
 have the same grid, else by class counts). Reads stored results only.
 Exit 0 when nothing changed, 1 when something did, 2 on invalid input.
 """
-
-
-def diff(a, b, *, html_path=None, tolerance: float = TOLERANCE, capture: float = CAPTURE_DISTANCE):
-    """Compare ``a`` and ``b``; write the HTML page to ``html_path`` when given."""
-    d = diff_runs(a, b, tolerance=tolerance, capture=capture)
-    if html_path is not None:
-        try:
-            write_atomic(Path(html_path), html(d))
-        except OSError as exc:
-            raise RunError(f"cannot write {html_path}: {exc.strerror or exc}") from None
-    return d
 
 
 def add_arguments(parser) -> None:

@@ -2,7 +2,8 @@
 
 from __future__ import annotations
 
-from ..export import FORMATS, export
+from ..export import FORMATS
+from ..workflows.exports import export
 
 HELP = """\
 Write a results directory as two flat tables, CSV or Parquet.

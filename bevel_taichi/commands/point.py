@@ -3,12 +3,8 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
-from .. import store
 from ..errors import InputError
-from ..point import analyze_point, write_point
-from ..spec import load_study
+from ..workflows.deep_point import point
 
 
 def parse_sets(items: list[str] | None) -> dict[str, float]:
@@ -23,21 +19,6 @@ def parse_sets(items: list[str] | None) -> dict[str, float]:
         except ValueError:
             raise InputError(f"--set {item!r}: expected key=number, e.g. --set xi_p=1.0") from None
     return out
-
-
-def point(path, omega: float, sets: dict | None = None, out=None, *, direction: str | None = None,
-          results=None):
-    """Analyse one point of the study at ``path`` and write its files;
-    returns (PointResult, {kind: path}) (kinds: npz, json, html, png).
-    ``direction`` and ``results`` choose the start of a continuation study's
-    point (:func:`bevel_taichi.point.point_start`). The output directory is
-    locked for the whole command (:func:`bevel_taichi.store.writing`)."""
-    study = load_study(path)
-    out = Path(out) if out is not None else study.results_dir
-    with store.writing(out):
-        result = analyze_point(study, omega, sets, direction=direction, results=results)
-        paths = write_point(out, result, study)
-    return result, paths
 
 
 def _g(value) -> str:

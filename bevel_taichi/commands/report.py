@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pathlib import Path
+from ..workflows.report_pages import report
 
 HELP = """\
 Re-render the design report of a results directory without simulating.
@@ -11,15 +11,6 @@ Reads OUT/results.zarr and OUT/summary.json (and OUT/check.json when a check
 wrote one) and writes OUT/report.html, a self-contained page to open from
 disk, with its figures in OUT/figures/. Exits 2 when OUT holds no results.
 """
-
-
-def report(out) -> Path:
-    """Write ``out/report.html`` (and ``out/figures/*.png``) from
-    ``out/results.zarr`` and ``out/summary.json``; return the report's path.
-    InputError when ``out`` holds no results."""
-    from ..report import render_report   # matplotlib and jinja2 load only when a report is made
-
-    return render_report(out)
 
 
 def add_arguments(parser) -> None:

@@ -3,13 +3,11 @@
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 from ..engine import ARCHS
 from ..errors import InputError
-from ..pipeline import complete, run_study
-from ..spec import load_study
 from ..store import SUMMARY
+from ..workflows.studies import run
 
 HELP = """Run a parameter study: integrate every grid point and analyse the results.
 
@@ -21,21 +19,6 @@ report OUT/report.html. Finished chunks are kept in OUT/.work, so an
 interrupted run resumes when the same command is run again. The tool replaces
 only what it wrote: a directory holding other files is refused.
 """
-
-
-def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report: bool = True,
-        **options) -> tuple[Path, bool]:
-    """Run the study at ``path`` into ``out`` (default: ``study.results_dir``),
-    writing ``out/report.html`` unless ``report`` is false; return the
-    results directory and whether anything was run (``--resume`` over
-    complete results runs nothing). ``options`` go to
-    :func:`~bevel_taichi.pipeline.run_study` (resume, force, keep_previous,
-    executor, scheduler, chunk_trajectories)."""
-    study = load_study(path)
-    out = Path(out) if out is not None else study.results_dir
-    ran = not (options.get("resume") and complete(out, study))
-    run_study(study, out, arch=arch, quiet=quiet, report=report, **options)
-    return out, ran
 
 
 def add_arguments(parser) -> None:

@@ -4,11 +4,11 @@ or too large), print its grid, method, work and the time range of
 
 from __future__ import annotations
 
-from ..errors import InputError
-from ..estimate import cores, estimate, size_problem
+from ..estimate import cores
 from ..grid import Grid
 from ..kernels.tableaus import METHODS
-from ..spec import Study, load_study
+from ..spec import Study
+from ..workflows.validation import validate
 
 HELP = """\
 Check a study spec without running it.
@@ -22,16 +22,6 @@ study needs, then once Taichi has cached them, and the range of each stage
 (kernels, compilation, analysis, report, start-up). A grid so large that run
 would refuse it is reported as such and exits 2.
 """
-
-
-def validate(path) -> tuple[Study, dict]:
-    """Load and validate ``path``; return the study and its work estimate.
-    InputError when run would refuse the grid as too large."""
-    study = load_study(path)
-    problem = size_problem(study, cores())
-    if problem is not None:
-        raise InputError(f"{path}: {problem}; run refuses it (unless --force): shrink the grid")
-    return study, estimate(study, cores())
 
 
 def _method(study: Study) -> str:

@@ -188,25 +188,15 @@ def continue_line(line: Line, found: dict, values: np.ndarray, settings: Setting
             return
 
 
-def _render(out) -> tuple[str | None, str | None]:
-    """Re-render OUT's report with the continuation: (its path, None) or
-    (None, the error's message); the continuation files stay either way."""
-    from ..errors import BevelError
-    from ..report import render_report   # matplotlib and jinja2 load only when a report is made
-
-    try:
-        return str(render_report(out)), None
-    except BevelError as exc:
-        return None, str(exc)
-
-
-def continue_study(study, out=None, parameter: str | None = None, *, report: bool = True) -> dict:
+def continue_study(study, out=None, parameter: str | None = None, *, render=None) -> dict:
     """Continue the periodic orbits of ``study`` over its continuation range
-    (module docs); with ``out`` write branches.zarr, continuation.json and
-    (unless ``report`` is False) the report there. Returns the continuation record (continuation.json's
-    mapping) with the Branch objects under ``"lines"``, and with ``out`` the
-    report's path under ``"report"`` (or its error under ``"report_error"``);
-    these three are not written. ``out`` is locked for the whole
+    (module docs); with ``out`` write branches.zarr and continuation.json
+    there, then call ``render(out)`` when given (the report, passed in by the
+    continue workflow: it returns the report's path and the error message,
+    one of them None). Returns the continuation record (continuation.json's
+    mapping) with the Branch objects under ``"lines"``, and after ``render``
+    the report's path under ``"report"`` (or its error under
+    ``"report_error"``); these three are not written. ``out`` is locked for the whole
     continuation (:func:`bevel_taichi.store.writing`)."""
     from .output import check_out
 
@@ -218,10 +208,10 @@ def continue_study(study, out=None, parameter: str | None = None, *, report: boo
     if out is not None:
         check_out(Path(out))            # refuse a folder of someone else's before hours of work
     with store.writing(out):
-        return _continue_locked(study, out, parameter, low, high, report, t0)
+        return _continue_locked(study, out, parameter, low, high, render, t0)
 
 
-def _continue_locked(study, out, parameter: str, low: float, high: float, report: bool, t0: float) -> dict:
+def _continue_locked(study, out, parameter: str, low: float, high: float, render, t0: float) -> dict:
     """:func:`continue_study` once its inputs are checked and ``out`` (if
     any) is locked."""
     from .output import record, write
@@ -236,7 +226,7 @@ def _continue_locked(study, out, parameter: str, low: float, high: float, report
     result = record(study, parameter, (low, high), lines, found["trajectories"], time.perf_counter() - t0)
     if out is not None:
         write(out, study, result, lines)
-        if report:
-            result["report"], result["report_error"] = _render(out)
+        if render is not None:
+            result["report"], result["report_error"] = render(out)
     result["lines"] = lines
     return result

@@ -17,11 +17,12 @@ outside; an unpaired one is ``missing``. Measured points of a checked kind
 (``kinds``, default: the kinds of the expected points) that serve no
 expected point are ``unexpected``. Every status but ``ok`` fails the check.
 
-:func:`check` runs the whole check: it measures the study into its results
-directory (a cache it replaces when it holds another spec's results), or
-reuses a results directory of the same spec, compares, and writes
-``OUT/check.json`` (:func:`check_record`), the JUnit file, the rewritten
-reference (``--update``) and the report.
+:func:`bevel_taichi.workflows.checks.check` runs the whole check: it
+measures the study into its results directory (a cache it replaces when it
+holds another spec's results), or reuses a results directory of the same
+spec, compares, and writes ``OUT/check.json`` (:func:`check_record`), the
+JUnit file, the rewritten reference (``--update``) and the report. This
+package compares and records; it runs nothing.
 
 Reference file (JSON), written by ``bevel-taichi check --update``::
 
@@ -42,22 +43,24 @@ tolerance and direction, the other axes' values as extra keys, and
 (kinds fold, period_doubling, neimark_sacker, grazing, branch_point) are
 compared, by the same rules, with the special points of ``bevel-taichi
 continue``, which the check runs into the results directory when there are
-any (:func:`~.check.continuation_rows`); their rows carry ``source`` in
+any (:func:`bevel_taichi.workflows.checks.continuation_rows`); their rows carry ``source`` in
 check.json and ``--update`` keeps them as they were.
 ``--update`` rewrites the points of the checked kinds from the measured ones
 and keeps the points of every other kind as they were.
 
 Modules: :mod:`.compare` (pairing, pure), :mod:`.reference` (reference
-files), :mod:`.output` (text table, JUnit), :mod:`.check` (the whole check).
+files), :mod:`.output` (text table, JUnit), :mod:`.check` (expected points, check.json, JUnit, the
+updated reference).
 """
 
-from .check import CHECK_RECORD, CheckResult, check, check_record, measure, stored_summary
+from .check import (CHECK_RECORD, check_lines, check_record, expected_points, stored_summary, update_reference,
+                    write_junit)
 from .compare import (CAPTURE, LINE_ATOL, Expected, Row, compare, exit_code, expectations, line_keys,
                       nearest, on_line, pairs, summary_rows)
 from .output import junit, line_label, table
 from .reference import read_reference, reference_points, write_reference
 
-__all__ = ["CAPTURE", "CHECK_RECORD", "LINE_ATOL", "CheckResult", "Expected", "Row", "check", "check_record",
-           "compare", "exit_code", "expectations", "junit", "line_keys", "line_label", "measure", "nearest",
-           "on_line", "pairs", "read_reference", "reference_points", "stored_summary", "summary_rows", "table",
-           "write_reference"]
+__all__ = ["CAPTURE", "CHECK_RECORD", "LINE_ATOL", "Expected", "Row", "check_lines", "check_record", "compare",
+           "exit_code", "expectations", "expected_points", "junit", "line_keys", "line_label", "nearest", "on_line",
+           "pairs", "read_reference", "reference_points", "stored_summary", "summary_rows", "table",
+           "update_reference", "write_junit", "write_reference"]

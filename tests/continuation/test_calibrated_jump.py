@@ -63,7 +63,7 @@ def loop_and_jumps(study):
 
 @pytest.fixture(scope="module")
 def folds(study):
-    result = continue_study(study, report=False)
+    result = continue_study(study)
     (branch,) = [b for line in result["lines"] for b in line.branches]
     return sorted((p for p in branch.special if p.kind == "fold"), key=lambda p: p.p)
 

@@ -66,6 +66,6 @@ def test_the_independent_points_flip_is_the_flip_of_their_own_orbit():
     study = bt.load_study({"name": "fine_flip", **CALIBRATED, "sweep": {"omega": [0.86, 0.895]},
                            "continuation": {"range": [0.86, 0.895], "transient_periods": 400, "probes": 2,
                                             "ds": 0.005, "ds_max": 0.01, "max_period": 1}})
-    found = continue_study(study, report=False)
+    found = continue_study(study)
     flips = [p["omega"] for p in found["special_points"] if p["kind"] == "period_doubling" and p["period"] == 1]
     assert flips and min(abs(w - 0.8842) for w in flips) < 5e-4

@@ -5,13 +5,13 @@ inside functions alike (a lazy import ties two parts together as firmly
 as an eager one; it only hides it). A *unit* is a top-level module or
 subpackage of bevel_taichi (``store``, ``analysis``, ``report``, ...).
 
+* Every unit has a place in :data:`LAYERS`, and every import runs to the
+  importer's own layer or one below it. Within a layer the unit graph has
+  no cycle: together the two rules make the package a stack. Only the
+  workflows call the report.
 * store, analysis, spec, regression and vocabulary import no Taichi:
   neither ``taichi`` itself nor the units that drive it (engine, kernels),
   apart from the one listed exception, and importing them loads none.
-* The unit graph has no cycle beyond the listed imports that close the
-  cycles there are today (:data:`CYCLE_EDGES`). Each entry says why it
-  exists and where the import should go; an entry that no longer exists
-  fails the test too, so the list only shrinks.
 * No module imports another module's ``_private`` name.
 """
 
@@ -36,8 +36,24 @@ TAICHI_ALLOWED = {
                                      "method names against it",
 }
 
-#: Unit imports that close today's cycles: (importer, imported) -> why, and where it should go.
-CYCLE_EDGES: dict[tuple[str, str], str] = {}
+#: The layers, top to bottom; a unit may import its own layer and those below.
+LAYERS = (
+    ("__main__", "bevel_taichi", "cli"),      # the entry points and the package's public names
+    ("commands",),                            # parse, call one workflow, print, exit code
+    ("workflows",),                           # one module per question; the only callers of the report
+    ("report", "article"),                    # pages and figures from stored results
+    ("pipeline",),                            # the run: chunks -> executor -> store -> measurement
+    ("calibration", "representative", "windows", "point", "attractors", "continuation", "measure"),
+    ("regression", "diff", "export"),         # readers and comparers of stored results; they run nothing
+    ("outdir", "store", "executors", "estimate"),
+    ("engine",),
+    ("spec", "grid", "starts"),               # above kernels: the spec checks method names in its tableaus
+    ("kernels",),
+    ("analysis", "layout"),                   # pure numpy judgements; the raw result's fields
+    ("model", "vocabulary"),
+    ("errors", "files", "progress", "textable", "_version"),
+)
+RANK = {unit: depth for depth, layer in enumerate(LAYERS) for unit in layer}
 
 #: Cross-module imports of private names that remain: (importer, name) -> why.
 PRIVATE_ALLOWED: dict[tuple[str, str], str] = {}
@@ -64,8 +80,12 @@ def _unit(module: str) -> str:
 def _imports(module: str, path: Path):
     """(target module, imported name or None, line) of every import in
     ``module``; a ``from X import y`` where X.y is a module targets X.y."""
+    return _imports_of_source(module, path, path.read_text(encoding="utf-8"))
+
+
+def _imports_of_source(module: str, path: Path, source: str):
     package = module.split(".") if path.name == "__init__.py" else module.split(".")[:-1]
-    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+    for node in ast.walk(ast.parse(source)):
         if isinstance(node, ast.Import):
             for alias in node.names:
                 yield alias.name, None, node.lineno
@@ -148,17 +168,59 @@ def test_importing_the_no_taichi_units_loads_no_taichi():
     subprocess.run([sys.executable, "-c", code], check=True)
 
 
-def test_no_cycle_between_units_beyond_the_listed_ones():
+def upward_imports(imports) -> list[str]:
+    """The imports of ``imports`` (module -> [(target, name, line)]) that run
+    up the stack of :data:`LAYERS`, and the units that have no layer."""
+    bad = []
+    for module, found in imports.items():
+        unit = _unit(module)
+        for target, _, line in found:
+            if target.split(".")[0] != "bevel_taichi" or _unit(target) == unit:
+                continue
+            other = _unit(target)
+            if unit not in RANK or other not in RANK:
+                bad.append(f"{module}:{line}: {unit if unit not in RANK else other} has no place in LAYERS")
+            elif RANK[other] < RANK[unit]:
+                bad.append(f"{module}:{line} imports {target}, a layer above it")
+    return bad
+
+
+def test_every_unit_has_a_layer():
+    assert sorted({_unit(m) for m in MODULES} - set(RANK)) == []
+    assert sorted(set(RANK) - {_unit(m) for m in MODULES} - {"outdir"}) == []
+
+
+def test_every_import_runs_down_the_layers():
+    assert upward_imports(IMPORTS) == []
+
+
+def test_the_layer_check_catches_an_upward_import():
+    # the engine importing the report, once at module level and once inside a function
+    synthetic = {**IMPORTS, "bevel_taichi.engine.runner": IMPORTS["bevel_taichi.engine.runner"]
+                 + [("bevel_taichi.report.render", "render_report", 1)]}
+    assert upward_imports(synthetic) == ["bevel_taichi.engine.runner:1 imports bevel_taichi.report.render, "
+                                         "a layer above it"]
+    lazy = ("import numpy\n\ndef f():\n    from .workflows.studies import run_study\n    return run_study\n")
+    path = PACKAGE / "store.py"
+    found = list(_imports_of_source("bevel_taichi.store", path, lazy))
+    assert upward_imports({"bevel_taichi.store": found}) == [
+        "bevel_taichi.store:4 imports bevel_taichi.workflows.studies, a layer above it"]
+    assert upward_imports({"bevel_taichi.store": [("bevel_taichi.newunit", None, 3)]}) == [
+        "bevel_taichi.store:3: newunit has no place in LAYERS"]
+
+
+def test_only_the_workflows_call_the_report():
+    callers = {_unit(m) for m, found in IMPORTS.items() for t, _, _ in found
+               if t.startswith("bevel_taichi.report") and _unit(m) != "report"}
+    assert callers == {"workflows"}
+
+
+def test_no_cycle_between_units():
     edges = _unit_graph()
-    stale = [e for e in CYCLE_EDGES if e not in edges]
-    assert not stale, f"listed cycle edges that no longer exist (delete them from CYCLE_EDGES): {stale}"
-    rest = {e: sites for e, sites in edges.items() if e not in CYCLE_EDGES}
-    cycles = _cycles(rest)
-    detail = "\n".join(f"{a} -> {b}: {', '.join(s)}" for (a, b), s in sorted(rest.items())
+    cycles = _cycles(edges)
+    detail = "\n".join(f"{a} -> {b}: {', '.join(s)}" for (a, b), s in sorted(edges.items())
                        if any(a in c and b in c for c in cycles))
-    assert not cycles, f"new import cycles between units {cycles}:\n{detail}"
-    # each listed edge closes a cycle today: without it the list is only a permission
-    assert all(_cycles({**rest, e: edges[e]}) for e in CYCLE_EDGES)
+    assert not cycles, f"import cycles between units {cycles}:\n{detail}"
 
 
 def test_no_private_name_is_imported_from_another_module():
@@ -185,4 +247,3 @@ def test_no_private_name_is_imported_from_another_module():
 def test_the_scan_sees_imports_inside_functions():
     # the engine's start states are imported inside a function
     assert any(t == "bevel_taichi.starts" for t, _, _ in IMPORTS["bevel_taichi.engine.runner"])
-    assert set(_unit_graph()) >= set(CYCLE_EDGES)

@@ -46,7 +46,7 @@ def measure(study, out: Path) -> dict:
     from ..pipeline import guard_size, run_study
 
     guard_size(study, False)
-    run_study(study, out, force=True, report=False)   # check renders the report once, with the check
+    run_study(study, out, force=True)   # no report: the check renders it once, with the check
     return stored_summary(out, study)
 
 

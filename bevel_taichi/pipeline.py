@@ -6,7 +6,7 @@ each finished chunk goes into ``OUT/.work`` at once (:class:`store.ChunkStore`),
 so a rerun into the same OUT (or ``--resume``) skips finished chunks and an
 interruption loses at most the chunks in flight; a partial run of another
 spec is discarded rather than mixed. OUT is touched only when it is empty,
-missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs,
+missing or marked as the tool's (:func:`bevel_taichi.outdir.owned`). Once every chunk is in, the analysis runs,
 then the dense windows (the spectrum map of every point and the
 representative points, :mod:`.windows`, :mod:`.representative`), and
 results.zarr + summary.json are written atomically. Results are
@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import engine, executors, regression, representative, store, windows
+from . import engine, executors, outdir, regression, representative, store, windows
 from .errors import InputError
 from .progress import progress_bar
 from .grid import Grid
@@ -74,13 +74,13 @@ def _keep_previous(out: Path, old: str) -> Path:
     """Move the tool's files of the previous results (all but .work) from
     ``out`` to a marked sibling directory; return it."""
     target = _previous_dir(out, old)
-    moving = [rel for rel in sorted(store.owned(out) - {store.WORK}) if (out / rel).exists()]
+    moving = [rel for rel in sorted(outdir.owned(out) - {store.WORK}) if (out / rel).exists()]
     target.mkdir()
-    store.claim(target, *moving, spec_hash=old)   # marked before anything lands there
+    outdir.claim(target, *moving, spec_hash=old)   # marked before anything lands there
     for rel in moving:
         (target / rel).parent.mkdir(parents=True, exist_ok=True)
         os.replace(out / rel, target / rel)
-    store.disown(out, *moving)
+    outdir.disown(out, *moving)
     return target
 
 
@@ -89,8 +89,8 @@ def _take_over(out: Path, study, keep_previous: bool) -> bool:
     replace results of another spec (saying so on stderr, moving them aside
     with ``keep_previous``) and discard a partial run of another spec.
     True when results of another spec are being replaced."""
-    store.check_writable(out)
-    store.sweep(out)
+    outdir.check_writable(out)
+    outdir.sweep(out)
     old = store.existing_hash(out)
     manifest = store.ChunkStore(out).manifest()
     said = []
@@ -104,7 +104,7 @@ def _take_over(out: Path, study, keep_previous: bool) -> bool:
         store.ChunkStore(out).remove()
     if said:
         print("bevel-taichi: " + "; ".join(said), file=sys.stderr)
-    store.claim(out)
+    outdir.claim(out)
     return old is not None and old != study.hash
 
 
@@ -178,7 +178,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     (:mod:`bevel_taichi.measure`). ``quiet=False`` shows a progress bar on
     stderr. ``force`` lifts the size guard. An interrupt raises
     :class:`RunInterrupted` (a KeyboardInterrupt saying what was kept).
-    ``out`` is locked for the whole run (:func:`bevel_taichi.store.writing`):
+    ``out`` is locked for the whole run (:func:`bevel_taichi.outdir.writing`):
     while another process writes it, FolderBusy, and nothing is touched.
     """
     from .spec import Study, load_study
@@ -187,8 +187,8 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
         study = load_study(study)
     out = Path(out) if out is not None else None
     if out is not None:
-        store.check_out(out)
-    with store.writing(out):
+        outdir.check_out(out)
+    with outdir.writing(out):
         if out is not None and resume and complete(out, study):
             if render is not None and not (out / "report.html").exists():
                 render(out)
@@ -230,10 +230,10 @@ def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler,
 def _drop_report(out: Path) -> None:
     """Remove the tool's report and figures of replaced results (they
     describe another spec)."""
-    stale = [rel for rel in store.owned(out, by="report") if rel == "report.html" or rel.startswith("figures/")]
+    stale = [rel for rel in outdir.owned(out, by="report") if rel == "report.html" or rel.startswith("figures/")]
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
-    store.disown(out, *stale)
+    outdir.disown(out, *stale)
 
 
 def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,

@@ -30,7 +30,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import engine, model, store
+from . import engine, model, outdir
 from .analysis import floquet
 from .analysis.lyapunov import kaplan_yorke
 from .files import write_atomic
@@ -295,14 +295,14 @@ def _store(out: Path, measured: list[tuple[dict, dict]], grid) -> None:
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)
         files[entry["data"]] = buffer.getvalue()
-    stale = [rel for rel in store.owned(out, by="points") if rel not in files]
-    store.claim(out, *files, by="points")     # before writing: an interrupt leaves nothing unclaimed
+    stale = [rel for rel in outdir.owned(out, by="points") if rel not in files]
+    outdir.claim(out, *files, by="points")     # before writing: an interrupt leaves nothing unclaimed
     if files:
         (out / POINTS_DIR).mkdir(exist_ok=True)
     for rel, data in files.items():
         write_atomic(out / rel, data)
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
-    store.disown(out, *stale)
+    outdir.disown(out, *stale)
     if (out / POINTS_DIR).is_dir() and not any((out / POINTS_DIR).iterdir()):
         (out / POINTS_DIR).rmdir()            # emptied of this tool's files: nothing else was there

@@ -8,7 +8,7 @@ import pytest
 import json
 
 import bevel_taichi as bt
-from bevel_taichi import store
+from bevel_taichi import outdir, store
 
 SPEC = {
     "name": "api_summary",
@@ -40,7 +40,7 @@ def test_in_memory_run_carries_what_summary_json_holds(tmp_path):
     back, summary = store.read(tmp_path / "out")
     assert back.attrs["summary"] == summary == written
     assert (tmp_path / "out" / "report.html").is_file()               # as `bevel-taichi run` does
-    assert "report.html" in store.owned(tmp_path / "out")
+    assert "report.html" in outdir.owned(tmp_path / "out")
 
 
 def test_report_false_skips_the_report(tmp_path):

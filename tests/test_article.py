@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from bevel_taichi import article as art
+from bevel_taichi.workflows.article_page import measure
 from bevel_taichi.cli import main
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,7 +58,7 @@ def test_the_committed_page_and_blocks_are_what_the_command_writes(tmp_path):
     shutil.copytree(ROOT / "studies", root / "studies")
     for rel in (art.PAGE, art.README):
         shutil.copy(ROOT / rel, root / rel)
-    files = art.generate(root, art.measure(root, tmp_path / "runs"))
+    files = art.generate(root, measure(root, tmp_path / "runs"))
     assert art.stale(ROOT, files) == [], "run `bevel-taichi article` and commit what it writes"
     page = files[art.PAGE]
     for claim in ("grazing", "jump", "period doubling P1 -> P2", "chaos onset", "back to period 1",

@@ -418,10 +418,10 @@ def test_shipped_studies_load_and_their_calibrations_fit_them(path):
 
 @pytest.mark.slow
 def test_state_files_are_claimed_and_a_foreign_one_is_never_replaced(tmp_path, capsys):
-    from bevel_taichi import store
+    from bevel_taichi import outdir
     path, _ = _grazing_study(tmp_path, maxiter=1, popsize=2)
     assert main(["calibrate", str(path), "-o", str(tmp_path / "cal")]) == 0
-    assert {search.STATE, "calibration.json"} <= store.owned(tmp_path / "cal")
+    assert {search.STATE, "calibration.json"} <= outdir.owned(tmp_path / "cal")
     mine = tmp_path / "mine"
     mine.mkdir()
     (mine / search.STATE).write_text("my notes\n")

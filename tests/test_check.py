@@ -15,7 +15,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-from bevel_taichi import store
+from bevel_taichi import outdir
 from bevel_taichi.cli import main
 from bevel_taichi.regression import CAPTURE, Expected, compare, exit_code, table
 from bevel_taichi.spec import load_study
@@ -296,8 +296,8 @@ def test_a_junit_file_inside_the_results_is_the_tools_on_the_next_run(base, tmp_
         rc = main(["check", str(spec), "--reference", str(base["ref"]), "-o", str(out),
                    "--junit", str(out / "junit.xml")])
         assert rc == 0, capsys.readouterr().err
-    assert "junit.xml" in store.owned(out) and "check.json" in store.owned(out)
-    assert store.foreign(out) == []
+    assert "junit.xml" in outdir.owned(out) and "check.json" in outdir.owned(out)
+    assert outdir.foreign(out) == []
 
 
 def test_a_difference_on_the_tolerance_prints_enough_digits_to_see_why():

@@ -17,15 +17,15 @@ import pytest
 import xarray as xr
 from conftest import cli
 
-from bevel_taichi import store
+from bevel_taichi import outdir, store
 from bevel_taichi.errors import FolderBusy
 
-pytestmark = pytest.mark.skipif(store.fcntl is None, reason="no fcntl: results folders are written unlocked")
+pytestmark = pytest.mark.skipif(outdir.fcntl is None, reason="no fcntl: results folders are written unlocked")
 
 CLI = [sys.executable, "-m", "bevel_taichi"]
 #: A child that takes the lock of argv[1] the way a command does, says so,
 #: and holds it until its stdin closes (or it is killed).
-HOLDER = ("import sys\nfrom bevel_taichi import store\nwith store.writing(sys.argv[1]):\n"
+HOLDER = ("import sys\nfrom bevel_taichi import outdir\nwith outdir.writing(sys.argv[1]):\n"
           "    print('held', flush=True)\n    sys.stdin.read()\n")
 
 
@@ -42,22 +42,22 @@ def _release(child: subprocess.Popen) -> None:
 
 
 def _record(out: Path) -> dict:
-    return json.loads((out / store.LOCK).read_text())
+    return json.loads((out / outdir.LOCK).read_text())
 
 
 def test_lock_held_by_another_process_refuses_and_touches_nothing(tmp_path):
     out = tmp_path / "out"
     child = _holder(out)
     try:
-        before = (out / store.LOCK).read_bytes()
+        before = (out / outdir.LOCK).read_bytes()
         record = _record(out)
         assert record["pid"] == child.pid and "T" in record["started"]
-        with pytest.raises(FolderBusy) as info, store.writing(out):
+        with pytest.raises(FolderBusy) as info, outdir.writing(out):
             pytest.fail("entered a folder another process holds")
         message = str(info.value)
         assert str(out) in message and f"pid {child.pid}" in message and record["started"] in message
         assert info.value.exit_code == 2
-        assert (out / store.LOCK).read_bytes() == before and os.listdir(out) == [store.LOCK]
+        assert (out / outdir.LOCK).read_bytes() == before and os.listdir(out) == [outdir.LOCK]
     finally:
         _release(child)
     assert not out.exists()           # the holder made the folder for its lock and wrote nothing else
@@ -70,20 +70,20 @@ def test_lock_of_a_killed_process_no_longer_refuses(tmp_path):
     child = _holder(out)
     child.send_signal(signal.SIGKILL)
     child.wait(timeout=30)
-    assert (out / store.LOCK).exists()                  # the file stays, its lock went with the process
-    assert store.foreign(out) == ["kept.txt"]                # and it is never a foreign file
-    with store.writing(out):
+    assert (out / outdir.LOCK).exists()                  # the file stays, its lock went with the process
+    assert outdir.foreign(out) == ["kept.txt"]                # and it is never a foreign file
+    with outdir.writing(out):
         assert _record(out)["pid"] == os.getpid()
-        with store.writing(out):                        # the same process takes it again
+        with outdir.writing(out):                        # the same process takes it again
             pass
-        assert (out / store.LOCK).exists()
+        assert (out / outdir.LOCK).exists()
     assert sorted(os.listdir(out)) == ["kept.txt"]       # released: the lock file is gone
 
 
 def test_lock_is_released_when_the_block_raises(tmp_path):
     out = tmp_path / "out"
     (out / "x").mkdir(parents=True)
-    with pytest.raises(RuntimeError), store.writing(out):
+    with pytest.raises(RuntimeError), outdir.writing(out):
         raise RuntimeError("boom")
     child = _holder(out)                                 # another process can take it at once
     _release(child)
@@ -114,7 +114,7 @@ def test_every_writing_command_is_refused_while_the_folder_is_held(tmp_path, cap
     out.mkdir()
     for name in (store.RESULTS, store.SUMMARY):        # what report needs to start
         (out / name).write_text("{}")
-    store.claim(out, store.RESULTS, store.SUMMARY)
+    outdir.claim(out, store.RESULTS, store.SUMMARY)
     before = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     child = _holder(out)
     try:
@@ -122,7 +122,7 @@ def test_every_writing_command_is_refused_while_the_folder_is_held(tmp_path, cap
         assert rc == 2 and "Traceback" not in err, err
         assert err.count("\n") == 1
         assert f"{out} is being written by another bevel-taichi process (pid {child.pid}" in err
-        assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != store.LOCK} == before
+        assert {p.name: p.read_bytes() for p in out.iterdir() if p.is_file() and p.name != outdir.LOCK} == before
     finally:
         _release(child)
 
@@ -145,7 +145,7 @@ def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tm
                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
-        while not ((out / store.LOCK).exists() and (out / store.LOCK).read_text()):
+        while not ((out / outdir.LOCK).exists() and (out / outdir.LOCK).read_text()):
             assert first.poll() is None and time.monotonic() < deadline, "the first run never took the lock"
             time.sleep(0.05)
         second = subprocess.run(CLI + ["run", str(spec), "-o", str(out), "--quiet"],
@@ -166,7 +166,7 @@ def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tm
         assert ds.attrs["spec_hash"] == summary["spec_hash"] and ds.sizes["omega"] == 16
         assert not ds.poincare_x_n.isnull().any()
     assert (out / "report.html").exists() and not (out / store.WORK).exists()
-    assert not (out / store.LOCK).exists() and store.foreign(out) == []
+    assert not (out / outdir.LOCK).exists() and outdir.foreign(out) == []
     rerun = subprocess.run(CLI + ["run", str(spec), "-o", str(out), "--quiet", "--resume"],
                            check=False, capture_output=True, text=True, timeout=300)
     assert rerun.returncode == 0 and "nothing was run" in rerun.stdout

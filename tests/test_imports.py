@@ -9,7 +9,7 @@ subpackage of bevel_taichi (``store``, ``analysis``, ``report``, ...).
   importer's own layer or one below it. Within a layer the unit graph has
   no cycle: together the two rules make the package a stack. Only the
   workflows call the report.
-* store, analysis, spec, regression and vocabulary import no Taichi:
+* outdir, store, analysis, spec, regression and vocabulary import no Taichi:
   neither ``taichi`` itself nor the units that drive it (engine, kernels),
   apart from the one listed exception, and importing them loads none.
 * No module imports another module's ``_private`` name.
@@ -27,7 +27,7 @@ PACKAGE = Path(__file__).resolve().parents[1] / "bevel_taichi"
 
 #: Units that must run without Taichi (results I/O, judgements, the spec,
 #: the comparison of results, the vocabulary).
-NO_TAICHI = ("store", "analysis", "spec", "regression", "vocabulary")
+NO_TAICHI = ("outdir", "store", "analysis", "spec", "regression", "vocabulary")
 #: The units that drive Taichi.
 TAICHI_UNITS = ("engine", "kernels")
 #: Imports of a Taichi unit that a no-Taichi unit may make: module -> why.
@@ -187,7 +187,7 @@ def upward_imports(imports) -> list[str]:
 
 def test_every_unit_has_a_layer():
     assert sorted({_unit(m) for m in MODULES} - set(RANK)) == []
-    assert sorted(set(RANK) - {_unit(m) for m in MODULES} - {"outdir"}) == []
+    assert sorted(set(RANK) - {_unit(m) for m in MODULES}) == []
 
 
 def test_every_import_runs_down_the_layers():

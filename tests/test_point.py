@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 import yaml
 
-from bevel_taichi import store
+from bevel_taichi import outdir
 from bevel_taichi.cli import main
 from bevel_taichi.analysis.spectra import amplitude_spectrum
 from bevel_taichi.point import PointResult
@@ -159,7 +159,7 @@ def two_axes(tmp_path_factory):
     with contextlib.redirect_stdout(buf):
         assert main(["point", str(path), "--omega", "0.9", "-o", str(out)]) == 0
     s = json.loads((out / "point_omega0.9_xi_p0.08.json").read_text())
-    return out, buf.getvalue(), s, store.owned(out, by="point")
+    return out, buf.getvalue(), s, outdir.owned(out, by="point")
 
 
 def test_point_prints_rounded_numbers_and_the_other_axes(two_axes):
@@ -201,7 +201,7 @@ def test_point_page_has_the_four_panels_and_the_exponent_table(two_axes):
                    "ξₚ = 0.08", "at their first values"):
         assert needle in p.plain, needle
     written = {f"{name}.npz", f"{name}.json", f"{name}.html", f"figures/{name}.png"}
-    assert claimed == written and written <= store.owned(out)
+    assert claimed == written and written <= outdir.owned(out)
 
 
 def test_point_figure_draws_four_panels_and_the_backlash():
@@ -232,7 +232,7 @@ def test_point_replaces_its_own_files(spec, tmp_path, monkeypatch):
     out = tmp_path / "out"
     assert main(["point", str(spec), "--omega", "0.3", "-o", str(out)]) == 0
     ours = {"point_omega0.3.npz", "point_omega0.3.json", "point_omega0.3.html", "figures/point_omega0.3.png"}
-    assert ours <= store.owned(out)
+    assert ours <= outdir.owned(out)
     (out / "point_omega0.3.html").write_text("stale")
     assert main(["point", str(spec), "--omega", "0.3", "-o", str(out)]) == 0
     assert (out / "point_omega0.3.html").read_text(encoding="utf-8").startswith("<!DOCTYPE html>")

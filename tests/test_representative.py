@@ -12,7 +12,7 @@ import pytest
 from conftest import cli, study_dict
 
 import bevel_taichi as bt
-from bevel_taichi import engine, model, representative as rp, store
+from bevel_taichi import engine, model, outdir, representative as rp, store
 from bevel_taichi.errors import InputError
 from bevel_taichi.grid import Grid
 
@@ -114,7 +114,7 @@ def test_run_stores_each_point_as_summary_points_read(stored):
     points = summary["points"]
     assert points and len({p["regime"] for p in points}) == len(points)
     assert summary["points_seconds"] > 0
-    owned = store.owned(stored, by="points")
+    owned = outdir.owned(stored, by="points")
     for p in points:
         i = int(np.argmin(np.abs(ds.omega.values - p["omega"])))
         assert ds.omega.values[i] == p["omega"]                 # a grid point

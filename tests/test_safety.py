@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 import xarray as xr
 
-from bevel_taichi import executors, store
+from bevel_taichi import executors, outdir, store
 from bevel_taichi.cli import main
 from bevel_taichi.errors import InputError, RunError
 from bevel_taichi.spec import load_study
@@ -48,7 +48,7 @@ def snapshot(folder: Path) -> dict[str, bytes]:
 
 
 def temporaries(folder: Path) -> list[str]:
-    return [str(p.relative_to(folder)) for p in folder.rglob("*") if store.is_temporary(p.name)]
+    return [str(p.relative_to(folder)) for p in folder.rglob("*") if outdir.is_temporary(p.name)]
 
 
 @pytest.fixture
@@ -103,13 +103,13 @@ def test_users_figure_survives_a_rerender(capsys, tiny, tmp_path):
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
     (out / "figures" / "my_plot.png").write_bytes(b"user's plot")
     (out / "figures" / "stale.png").write_bytes(b"an earlier report's figure")
-    store.claim(out, "figures/stale.png", by="report")
+    outdir.claim(out, "figures/stale.png", by="report")
     rc, _, err = run_cli(capsys, "report", out)
     assert rc == 0, err
     assert (out / "figures" / "my_plot.png").read_bytes() == b"user's plot"
     assert not (out / "figures" / "stale.png").exists()           # the tool's own, no longer drawn
-    assert "figures/stale.png" not in store.owned(out)
-    assert {f"figures/{p.name}" for p in (out / "figures").glob("*.png")} - store.owned(out) \
+    assert "figures/stale.png" not in outdir.owned(out)
+    assert {f"figures/{p.name}" for p in (out / "figures").glob("*.png")} - outdir.owned(out) \
         == {"figures/my_plot.png"}
 
 
@@ -217,7 +217,7 @@ def test_edited_study_replaces_its_results_and_keep_previous_keeps_them(capsys, 
     previous = tmp_path / f"out.previous-{old[:12]}"
     assert (previous / store.SUMMARY).read_bytes() == old_summary
     assert store.read(previous)[1]["spec_hash"] == old and (previous / "report.html").is_file()
-    assert json.loads((previous / store.MARKER).read_text())["spec_hash"] == old
+    assert json.loads((previous / outdir.MARKER).read_text())["spec_hash"] == old
     assert store.read(out)[1]["spec_hash"] == new
     # back to the first spec without --keep-previous: replaced in place, one line naming both
     rc, _, err = run_cli(capsys, "run", tiny, "-o", out, "--quiet")
@@ -235,7 +235,7 @@ def test_replaced_results_without_a_report_leave_no_stale_report(capsys, tiny, t
     assert rc == 0, err
     assert not (out / "report.html").exists() and list((out / "figures").glob("*.png")) == []
     points = {p["data"] for p in json.loads((out / "summary.json").read_text())["points"]}
-    assert store.owned(out) == {store.RESULTS, store.SUMMARY} | points   # the new run's own points only
+    assert outdir.owned(out) == {store.RESULTS, store.SUMMARY} | points   # the new run's own points only
 
 
 def test_scheduler_without_dask_is_refused(capsys, tiny, tmp_path):
@@ -263,8 +263,8 @@ def test_a_points_figure_survives_a_rerender_of_the_report(capsys, tiny, tmp_pat
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
     rc, _, err = run_cli(capsys, "point", tiny, "--omega", "0.9", "-o", out)
     assert rc == 0, err
-    figure = next(rel for rel in store.owned(out, by="point") if rel.startswith("figures/"))
+    figure = next(rel for rel in outdir.owned(out, by="point") if rel.startswith("figures/"))
     before = (out / figure).read_bytes()
     assert run_cli(capsys, "report", out)[0] == 0
-    assert (out / figure).read_bytes() == before and figure in store.owned(out)
+    assert (out / figure).read_bytes() == before and figure in outdir.owned(out)
     assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0   # the point's files are the tool's

@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 import bevel_taichi
-from bevel_taichi import store
+from bevel_taichi import outdir, store
 from bevel_taichi.errors import RunError
 from bevel_taichi.model import STATE_NAMES
 from bevel_taichi.spec import load_study
@@ -168,13 +168,13 @@ def test_results_of_another_spec_in_the_tools_directory_are_replaced(tmp_path, c
     xr.testing.assert_equal(back, ds2)
     assert leftovers(tmp_path) == []
     points = ["points"] if summary["points"] else []       # the representative points' files
-    assert sorted(os.listdir(tmp_path)) == sorted([store.MARKER, store.RESULTS, store.SUMMARY] + points)
-    assert json.loads((tmp_path / store.MARKER).read_text())["spec_hash"] == second.hash
+    assert sorted(os.listdir(tmp_path)) == sorted([outdir.MARKER, store.RESULTS, store.SUMMARY] + points)
+    assert json.loads((tmp_path / outdir.MARKER).read_text())["spec_hash"] == second.hash
 
 
 def test_results_without_a_marker_are_refused(tmp_path):
     bevel_taichi.run_study(make_study(name="first"), tmp_path, report=False)
-    (tmp_path / store.MARKER).unlink()                    # results the tool cannot prove it wrote
+    (tmp_path / outdir.MARKER).unlink()                    # results the tool cannot prove it wrote
     before = (tmp_path / store.SUMMARY).read_bytes()
     with pytest.raises(bevel_taichi.InputError, match="did not write"):
         bevel_taichi.run_study(make_study(name="second", sweep={"omega": [0.8]}), tmp_path)
@@ -184,19 +184,19 @@ def test_results_without_a_marker_are_refused(tmp_path):
 
 
 def test_claim_and_owned(tmp_path):
-    assert store.owned(tmp_path) == set() and not store.marked(tmp_path)
-    store.claim(tmp_path, "a.json", "figures/x.png")
-    store.claim(tmp_path, "a.json", "b.json")
-    assert store.owned(tmp_path) == {"a.json", "b.json", "figures/x.png"}
-    assert json.loads((tmp_path / store.MARKER).read_text())["spec_hash"] is None
+    assert outdir.owned(tmp_path) == set() and not outdir.marked(tmp_path)
+    outdir.claim(tmp_path, "a.json", "figures/x.png")
+    outdir.claim(tmp_path, "a.json", "b.json")
+    assert outdir.owned(tmp_path) == {"a.json", "b.json", "figures/x.png"}
+    assert json.loads((tmp_path / outdir.MARKER).read_text())["spec_hash"] is None
     (tmp_path / "a.json").write_text("{}")
     (tmp_path / "mine.txt").write_text("user")
     (tmp_path / "figures").mkdir()
     (tmp_path / "figures" / "x.png").write_bytes(b"png")
     (tmp_path / "figures" / "user.png").write_bytes(b"png")
     (tmp_path / ".results-abc").mkdir()
-    assert store.foreign(tmp_path) == ["figures/user.png", "mine.txt"]
-    assert store.sweep(tmp_path) == [".results-abc"]
+    assert outdir.foreign(tmp_path) == ["figures/user.png", "mine.txt"]
+    assert outdir.sweep(tmp_path) == [".results-abc"]
 
 
 def test_every_variable_and_coordinate_is_described(grid_run, tmp_path):

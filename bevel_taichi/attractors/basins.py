@@ -21,16 +21,13 @@ and claimed in the directory's marker, under the same rules as ``run``.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from .. import engine, model, store
+from .. import engine, model, outdir, store
 from ..errors import RunError, SpecError, SpecIssue
 from ..layout import stat
 from ..measure import classification
@@ -152,19 +149,17 @@ def _dataset(study, work, axes, row, out, got, runner, seconds) -> xr.Dataset:
 
 
 def write(out: Path, ds: xr.Dataset) -> Path:
-    """``out/basins.zarr``, atomically (temporary name, then rename over the
-    tool's previous one), claimed in the marker."""
-    store.check_writable(out)
-    tmp = Path(tempfile.mkdtemp(prefix=".results-", dir=out))
+    """``out/basins.zarr``, atomically (built under a temporary name, then
+    renamed over the tool's previous one, which is put back when the write
+    fails: :func:`bevel_taichi.outdir.replace_together`), claimed in the
+    marker."""
     target = out / BASINS
+
+    def basins_store(path: Path) -> None:
+        ds.to_zarr(path, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
+
     try:
-        ds.to_zarr(tmp / BASINS, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
-        store.claim(out, BASINS, by="basins")
-        if target.exists():
-            shutil.rmtree(target)
-        os.replace(tmp / BASINS, target)
+        outdir.replace_together(out, {BASINS: basins_store}, by="basins")
     except OSError as exc:
         raise RunError(f"writing {target} failed: {exc.strerror or exc}") from exc
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     return target

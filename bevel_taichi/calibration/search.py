@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import store
+from .. import outdir
 from ..errors import InputError
 from ..files import write_atomic
 from . import targets as tg
@@ -76,7 +76,7 @@ def identity(study, spec) -> dict:
 def read_owned(out: Path, name: str, ident: dict) -> dict | None:
     """The JSON file ``name`` in OUT when the tool wrote it for ``ident``, else None."""
     path = out / name
-    if not path.exists() or name not in store.owned(out):
+    if not path.exists() or name not in outdir.owned(out):
         return None
     try:
         data = json.loads(path.read_text())
@@ -89,10 +89,10 @@ def write_owned(out: Path, name: str, data: dict) -> None:
     """Write ``name`` atomically into OUT, claimed as the tool's; a file of
     that name the tool did not write is never replaced (InputError)."""
     out.mkdir(parents=True, exist_ok=True)
-    if (out / name).exists() and name not in store.owned(out):
+    if (out / name).exists() and name not in outdir.owned(out):
         raise InputError(f"{out / name} exists and bevel-taichi did not write it; move it away or choose "
                          f"another -o OUT")
-    store.claim(out, name, by="calibrate")
+    outdir.claim(out, name, by="calibrate")
     write_atomic(out / name, json.dumps(data, indent=1, allow_nan=False) + "\n")
 
 

@@ -19,17 +19,13 @@ the directory's marker (writer ``continue``) before they are written.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from .. import engine, model, store
-from ..errors import InputError, RunError
-from ..files import write_atomic
+from .. import engine, model, outdir, store
+from ..errors import RunError
 from ..layout import stat
 
 BRANCHES = "branches.zarr"
@@ -175,34 +171,25 @@ def dataset(study, result: dict, lines) -> xr.Dataset:
     return ds
 
 
-def check_out(out: Path) -> None:
-    """Refuse a file, or a directory holding files the tool did not write."""
-    if out.exists() and not out.is_dir():
-        raise InputError(f"output directory {out} is an existing file; give -o a directory")
-    theirs = store.foreign(out)
-    if theirs:
-        raise InputError(f"{out} holds files bevel-taichi did not write ({', '.join(theirs[:5])}); refusing "
-                         f"to touch them: choose another -o (or move them away)")
-
-
 def write(out, study, result: dict, lines) -> None:
-    """Write branches.zarr and continuation.json into ``out`` (module docs)."""
+    """Write branches.zarr and continuation.json into ``out`` (module docs)
+    together (:func:`bevel_taichi.outdir.replace_together`): a failed write
+    leaves the previous pair in place."""
     out = Path(out)
-    check_out(out)
-    store.check_writable(out)
+    outdir.check_out(out)
+    outdir.check_writable(out)
     ds = dataset(study, result, lines)
-    store.claim(out, BRANCHES, RECORD, by="continue")
-    tmp = Path(tempfile.mkdtemp(prefix=".results-", dir=out))
+
+    def branches(path: Path) -> None:
+        ds.to_zarr(path, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
+
+    def record_file(path: Path) -> None:
+        path.write_text(json.dumps(result, indent=1, allow_nan=False, default=float) + "\n", encoding="utf-8")
+
     try:
-        ds.to_zarr(tmp / BRANCHES, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
-        if (out / BRANCHES).exists():
-            os.replace(out / BRANCHES, tmp / "previous")
-        os.replace(tmp / BRANCHES, out / BRANCHES)
-        write_atomic(out / RECORD, json.dumps(result, indent=1, allow_nan=False, default=float) + "\n")
+        outdir.replace_together(out, {BRANCHES: branches, RECORD: record_file}, by="continue")
     except OSError as exc:
         raise RunError(f"writing the continuation to {out} failed: {exc.strerror or exc}") from exc
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
 
 
 def read(out) -> tuple[dict, xr.Dataset] | None:

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import engine, model, store
+from .. import engine, model, outdir
 from ..errors import InputError
 from ..analysis.resolution import resolve_period
 from ..spec import load_study
@@ -197,17 +197,15 @@ def continue_study(study, out=None, parameter: str | None = None, *, render=None
     mapping) with the Branch objects under ``"lines"``, and after ``render``
     the report's path under ``"report"`` (or its error under
     ``"report_error"``); these three are not written. ``out`` is locked for the whole
-    continuation (:func:`bevel_taichi.store.writing`)."""
-    from .output import check_out
-
+    continuation (:func:`bevel_taichi.outdir.writing`)."""
     t0 = time.perf_counter()
     parameter = parameter or study.continuation.parameter
     if parameter not in model.PARAM_INDEX:
         raise InputError(f"--parameter {parameter!r}: not a model parameter")
     low, high = resolve_range(study, parameter)
     if out is not None:
-        check_out(Path(out))            # refuse a folder of someone else's before hours of work
-    with store.writing(out):
+        outdir.check_out(Path(out))     # refuse a folder of someone else's before hours of work
+    with outdir.writing(out):
         return _continue_locked(study, out, parameter, low, high, render, t0)
 
 

@@ -11,7 +11,7 @@ import os
 from collections.abc import Sequence
 from pathlib import Path
 
-from .. import store
+from .. import outdir, store
 from ..errors import InputError, RunError, SpecError, SpecIssue
 from ..files import write_atomic
 from ..grid import Grid
@@ -85,7 +85,7 @@ def check_record(out: Path, *, study, reference: Path | None, rows: Sequence[Row
                   **({} if r.origin == "sweep" else {"source": r.origin})} for r in rows],
     }
     target = out / CHECK_RECORD
-    store.claim(out, CHECK_RECORD, by="check")
+    outdir.claim(out, CHECK_RECORD, by="check")
     try:
         write_atomic(target, json.dumps(body, indent=2, allow_nan=False) + "\n")
     except OSError as exc:
@@ -100,7 +100,7 @@ def write_junit(path, rows: Sequence[Row], suite: str, seconds: float, out: Path
     rel = Path(os.path.relpath(Path(path).resolve(), out.resolve()))
     try:
         if rel.parts[0] != "..":
-            store.claim(out, rel.as_posix(), by="check")
+            outdir.claim(out, rel.as_posix(), by="check")
         Path(path).parent.mkdir(parents=True, exist_ok=True)
         tree.write(path, encoding="utf-8", xml_declaration=True)
     except OSError as exc:

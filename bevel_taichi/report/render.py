@@ -60,7 +60,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import store
+from .. import outdir, store
 from ..errors import InputError, RunError
 from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS, PhysicalData, units as physical_units
@@ -310,12 +310,6 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     return ctx, figs.files
 
 
-def not_ours(out: Path, rels) -> list[str]:
-    """Those of ``rels`` that exist in ``out`` but its marker does not list."""
-    mine = store.owned(out)
-    return [rel for rel in rels if (out / rel).exists() and rel not in mine]
-
-
 def figure_paths(files) -> list[str]:
     """The paths, relative to OUT, of the figure files named in ``files``."""
     return [f"{FIGURES}/{name}" for name in files]
@@ -329,13 +323,13 @@ def write_figures(out: Path, files: dict[str, bytes]) -> None:
     folder = out / FIGURES
     folder.mkdir(exist_ok=True)
     new = dict(zip(figure_paths(files), files.values()))
-    stale = sorted(rel for rel in store.owned(out, by="report") if rel.startswith(f"{FIGURES}/") and rel not in new)
-    store.claim(out, *new, by="report")
+    stale = sorted(rel for rel in outdir.owned(out, by="report") if rel.startswith(f"{FIGURES}/") and rel not in new)
+    outdir.claim(out, *new, by="report")
     for rel, data in new.items():
         write_atomic(out / rel, data)
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
-    store.disown(out, *stale)
+    outdir.disown(out, *stale)
 
 
 #: Where the table of contents goes in the rendered page, and what it lists:
@@ -370,14 +364,14 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     holds no results, or when a report or figure to be written is there
     already and the directory's marker does not list it (a user's file is
     never replaced). ``out_dir`` is locked while the report is written
-    (:func:`bevel_taichi.store.writing`)."""
+    (:func:`bevel_taichi.outdir.writing`)."""
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
     alone = bool(missing) and branches.read(out) is not None    # a continuation without a sweep
     basins_alone = bool(missing) and not alone and (out / attractors.BASINS).is_dir()
     if missing and not alone and not basins_alone:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
-    with store.writing(out):
+    with outdir.writing(out):
         if basins_alone:
             return attractors.render_alone(out)
         return branches.render_alone(out) if alone else _render_locked(out)
@@ -397,13 +391,13 @@ def write_page(out: Path, html: str, files: dict[str, bytes]) -> Path:
     refusing (InputError) when one of those paths holds a file the tool did
     not write; every page of the tool (the report, the branches alone, the
     basins alone) is written here."""
-    theirs = not_ours(out, [REPORT] + figure_paths(files))
+    theirs = outdir.not_ours(out, [REPORT] + figure_paths(files))
     if theirs:
         raise InputError(f"{out}: {', '.join(theirs[:5])} not written by bevel-taichi; refusing to "
                          f"replace: move them away and render again")
     try:
         write_figures(out, files)
-        store.claim(out, REPORT, by="report")
+        outdir.claim(out, REPORT, by="report")
         write_atomic(out / REPORT, html.encode("utf-8"))
     except OSError as exc:
         raise RunError(f"writing the report to {out} failed: {exc.strerror or exc}") from exc

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import xarray as xr
 
-from .. import engine, store
+from .. import engine, outdir
 from ..attractors.basins import compute, no_block, write
 
 __all__ = ["basins"]
@@ -23,7 +23,7 @@ def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
     an xarray Dataset (module docs); with ``out``, also ``out/basins.zarr``
     (``out`` must be empty, missing or the tool's: nothing of a user's is
     overwritten; it is locked while the basins are computed and written,
-    :func:`bevel_taichi.store.writing`). ``quiet=False`` shows a progress
+    :func:`bevel_taichi.outdir.writing`). ``quiet=False`` shows a progress
     bar on stderr."""
     from ..spec import Study, load_study
 
@@ -33,8 +33,8 @@ def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
         raise no_block(study)
     if out is not None:
         out = Path(out)
-        store.check_out(out)
-    with store.writing(out):
+        outdir.check_out(out)
+    with outdir.writing(out):
         engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
         ds = compute(study, quiet=quiet)
         if out is not None:

@@ -10,7 +10,7 @@ from pathlib import Path
 from pydantic import ValidationError
 
 from .. import calibration as cal
-from .. import store
+from .. import outdir
 from ..calibration.search import write_owned
 from ..errors import InputError, RunError
 from ..spec import CalibrateSpec, load_study
@@ -26,7 +26,7 @@ def calibrate(path, out=None, *, screen: bool = False, progress=None, **override
     ``overrides`` replace fields of its calibrate: block (maxiter, popsize,
     seed). Writes ``out/calibration.json`` (``out`` default: as for run)
     and returns its mapping (screening: screening.json's); ``out`` is
-    locked while the calibration runs (:func:`bevel_taichi.store.writing`)."""
+    locked while the calibration runs (:func:`bevel_taichi.outdir.writing`)."""
     study = load_study(path)
     if study.calibrate is None:
         raise InputError(f"{path}: the study has no calibrate: block")
@@ -36,11 +36,11 @@ def calibrate(path, out=None, *, screen: bool = False, progress=None, **override
         raise InputError(validation_problems(exc)) from None
     out = Path(out) if out is not None else study.results_dir
     for name in (RESULT, cal.STATE, cal.SCREENING):     # refuse before hours of work, not after
-        if (out / name).exists() and name not in store.owned(out):
+        if (out / name).exists() and name not in outdir.owned(out):
             raise InputError(f"{out / name} exists and bevel-taichi did not write it; move it away or choose "
                              f"another -o OUT")
     try:
-        with store.writing(out):
+        with outdir.writing(out):
             result = cal.run(study, spec, out, screening=screen, progress=progress)
             name = cal.SCREENING if screen else RESULT
             if not screen:

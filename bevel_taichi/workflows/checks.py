@@ -12,7 +12,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from .. import store
+from .. import outdir
 from ..errors import BevelError, InputError
 from ..regression import (CHECK_RECORD, Expected, Row, check_record, compare, exit_code, expectations,
                           expected_points, line_keys, stored_summary, table, update_reference, write_junit)
@@ -84,7 +84,7 @@ def check(study, out, *, reference=None, results=None, junit_path=None, update: 
     expect: block, write check.json, the JUnit XML at ``junit_path`` and the
     report, and with ``update`` rewrite ``reference`` from the measured points.
     The results directory is locked for the whole check
-    (:func:`bevel_taichi.store.writing`)."""
+    (:func:`bevel_taichi.outdir.writing`)."""
     from ..spec import Study, load_study
 
     study = study if isinstance(study, Study) else load_study(study)
@@ -96,7 +96,7 @@ def check(study, out, *, reference=None, results=None, junit_path=None, update: 
     reference = None if reference is None else Path(reference)
     expected, notes = expected_points(study, reference, update)
     where = Path(results) if results is not None else Path(out)
-    with store.writing(where):
+    with outdir.writing(where):
         return _check_locked(study, where, expected, notes, reference, results, junit_path, update)
 
 

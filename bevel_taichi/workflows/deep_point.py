@@ -12,8 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import store
-from ..errors import InputError
+from .. import outdir
 from ..files import write_atomic
 from ..point import PointResult, analyze_point, point_files
 from ..spec import load_study
@@ -27,22 +26,13 @@ def point(path, omega: float, sets: dict | None = None, out=None, *, direction: 
     returns (PointResult, {kind: path}) (kinds: npz, json, html, png).
     ``direction`` and ``results`` choose the start of a continuation study's
     point (:func:`bevel_taichi.point.point_start`). The output directory is
-    locked for the whole command (:func:`bevel_taichi.store.writing`)."""
+    locked for the whole command (:func:`bevel_taichi.outdir.writing`)."""
     study = load_study(path)
     out = Path(out) if out is not None else study.results_dir
-    with store.writing(out):
+    with outdir.writing(out):
         result = analyze_point(study, omega, sets, direction=direction, results=results)
         paths = write_point(out, result, study)
     return result, paths
-
-
-def _refuse_foreign(out: Path, files: dict[str, str]) -> None:
-    """InputError when a file of ours would replace one this tool did not write."""
-    mine = store.owned(out)
-    foreign = [rel for rel in files.values() if (out / rel).exists() and rel not in mine]
-    if foreign:
-        raise InputError(f"{out}: {', '.join(foreign)} already exist{'s' if len(foreign) == 1 else ''} "
-                         "and bevel-taichi did not write them; move them away or choose another -o OUT")
 
 
 def write_point(out: str | os.PathLike, result: PointResult, study=None) -> dict[str, Path]:
@@ -51,10 +41,10 @@ def write_point(out: str | os.PathLike, result: PointResult, study=None) -> dict
     writing anything when one of those names holds a file this tool did not
     write. ``study`` gives the page its parameter table (None: the point's
     own values only). ``out`` is locked while they are written
-    (:func:`bevel_taichi.store.writing`)."""
+    (:func:`bevel_taichi.outdir.writing`)."""
     out = Path(out)
     files = point_files(result)
-    with store.writing(out):
+    with outdir.writing(out):
         return _write_point_locked(out, files, result, study)
 
 
@@ -63,8 +53,8 @@ def _write_point_locked(out: Path, files: dict[str, str], result: PointResult, s
     from ..report.point_page import render_point
 
     out.mkdir(parents=True, exist_ok=True)
-    _refuse_foreign(out, files)
-    store.claim(out, *files.values(), by="point")   # before writing: an interrupt leaves nothing unclaimed
+    outdir.refuse_foreign(out, files.values())
+    outdir.claim(out, *files.values(), by="point")   # before writing: an interrupt leaves nothing unclaimed
     paths = {k: out / rel for k, rel in files.items()}
     npz = io.BytesIO()
     np.savez_compressed(npz, **result.arrays)
@@ -77,6 +67,6 @@ def _write_point_locked(out: Path, files: dict[str, str], result: PointResult, s
         write_atomic(paths["png"], png)
     else:
         paths.pop("png")
-        store.disown(out, files["png"])
+        outdir.disown(out, files["png"])
     write_atomic(paths["html"], html)
     return paths

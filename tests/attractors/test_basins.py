@@ -17,7 +17,7 @@ import xarray as xr
 from conftest import cli
 
 import bevel_taichi as bt
-from bevel_taichi import model, store
+from bevel_taichi import model, outdir
 
 pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them
 
@@ -74,7 +74,7 @@ def test_basins_zarr_is_written_and_claimed(plane):
     ds, out = plane
     back = xr.open_zarr(out / "basins.zarr").load()
     assert np.array_equal(back.attractor.values, ds.attractor.values)
-    assert "basins.zarr" in store.owned(out, by="basins")
+    assert "basins.zarr" in outdir.owned(out, by="basins")
 
 
 def test_the_command_prints_the_attractors_and_refuses_a_foreign_directory(capsys, tmp_path):

@@ -11,7 +11,7 @@ from html.parser import HTMLParser
 import numpy as np
 import xarray as xr
 
-from bevel_taichi import store
+from bevel_taichi import outdir, store
 from bevel_taichi.cli import main
 
 ATTRACTORS = [
@@ -35,7 +35,7 @@ def basins_folder(out):
                      "attractors": json.dumps(ATTRACTORS), "failed_fraction": 1 / 48,
                      "transient_periods": 400, "record_periods": 64})
     ds.to_zarr(out / "basins.zarr", mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
-    store.claim(out, "basins.zarr")
+    outdir.claim(out, "basins.zarr")
     return out
 
 

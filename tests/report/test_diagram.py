@@ -22,7 +22,7 @@ from matplotlib.collections import PolyCollection, QuadMesh
 from matplotlib.colors import to_hex
 
 import bevel_taichi as bt
-from bevel_taichi import store
+from bevel_taichi import outdir, store
 from bevel_taichi.cli import main
 from bevel_taichi.errors import InputError
 from bevel_taichi.report import diagram, figures, render_report
@@ -311,14 +311,14 @@ def test_every_figure_is_also_an_svg_claimed_by_the_report(page):
     pngs = {f.stem for f in (out / "figures").glob("*.png")}
     svgs = {f.stem for f in (out / "figures").glob("*.svg")}
     assert pngs == svgs and "bifurcation_x_n" in svgs
-    assert {f"figures/{name}.svg" for name in svgs} <= store.owned(out, by="report")
+    assert {f"figures/{name}.svg" for name in svgs} <= outdir.owned(out, by="report")
 
 
 def test_a_users_svg_is_never_replaced(page, capsys):
     out, _ = page
     mine = out / "figures" / "amplitude.svg"
-    owned = store.owned(out)
-    store.disown(out, "figures/amplitude.svg")
+    owned = outdir.owned(out)
+    outdir.disown(out, "figures/amplitude.svg")
     mine.write_bytes(b"<svg>my drawing</svg>")
     try:
         with pytest.raises(InputError, match="figures/amplitude.svg"):
@@ -336,9 +336,9 @@ def test_a_stale_svg_of_the_report_is_removed(page):
     out, _ = page
     stale = out / "figures" / "gone.svg"
     stale.write_bytes(b"<svg/>")
-    store.claim(out, "figures/gone.svg", by="report")
+    outdir.claim(out, "figures/gone.svg", by="report")
     render_report(out)
-    assert not stale.exists() and "figures/gone.svg" not in store.owned(out)
+    assert not stale.exists() and "figures/gone.svg" not in outdir.owned(out)
 
 
 def test_a_small_runs_report_stays_small(page):

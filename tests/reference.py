@@ -1,7 +1,8 @@
 """Independent references for the kernels: the model written out again from
 the equations (docs/model.md) with numpy and scipy, sharing
 no code with bevel_taichi's kernels, plus the closed-form periodic response
-of the linear time-invariant case."""
+of the linear time-invariant case; and for the analysis, a plain period
+test of Poincaré samples with the motion label it implies."""
 
 from __future__ import annotations
 
@@ -155,3 +156,33 @@ def floquet_multipliers(p, s0, *, settle=50, h=1e-6):
         e[j] = h
         M[:, j] = (flow(s + e) - flow(s - e)) / (2 * h)
     return np.linalg.eigvals(M), float(np.abs(flow(s) - s).max())
+
+
+def detect_period(samples, *, max_period: int = 32, rtol: float = 1e-3, atol: float = 1e-9,
+                  var_axis: int | None = None, scale_floor: float = 1.0) -> np.ndarray:
+    """Smallest period p (1..max_period) of each point's samples (last axis;
+    ``var_axis``: an axis of variables that must all repeat); 0 if none.
+    p fits when max_k |x_{k+p} - x_k| <= atol + rtol max(ptp, |mean|,
+    scale_floor) for every variable over the whole window; only p <= n // 2
+    is tested, and a point with a non-finite sample gives 0."""
+    x = np.asarray(samples, dtype=float)
+    x = x[..., None, :] if var_axis is None else np.moveaxis(x, var_axis, -2)
+    lead, n = x.shape[:-2], x.shape[-1]
+    period = np.zeros(lead, dtype=np.int64)
+    finite = np.isfinite(x).all(axis=(-2, -1))
+    xs = np.where(finite[..., None, None], x, 0.0)
+    tol = atol + rtol * np.maximum(np.maximum(np.ptp(xs, axis=-1), np.abs(xs.mean(axis=-1))), scale_floor)
+    open_ = finite.copy()
+    for p in range(1, min(max_period, n // 2) + 1):
+        fits = open_ & (np.abs(xs[..., p:] - xs[..., :-p]).max(axis=-1) <= tol).all(axis=-1)
+        period[fits] = p
+        open_ &= ~fits
+    return period
+
+
+def classify(samples, lle, *, rtol: float = 1e-3, chaos_threshold: float = 1e-3) -> str:
+    """The motion label of one point's samples: P<p> from
+    :func:`detect_period`, else CH when ``lle`` > ``chaos_threshold``, else QP."""
+    p = int(detect_period(samples, rtol=rtol))
+    return f"P{p}" if p else ("CH" if lle > chaos_threshold else "QP")
+

@@ -14,7 +14,7 @@ import bevel_taichi as bt
 API = Path(__file__).resolve().parents[1] / "docs" / "api.md"
 BLOCKS = re.findall(r"^```python\n(.*?)^```", API.read_text(), flags=re.S | re.M)
 ENTRY_POINTS = ("bt.init(", "bt.load_study(", "bt.run_study(", 'ds.attrs["summary"]', "store.read(",
-                "analysis.detect_period(", "analysis.classify(", "analysis.impact_regime(",
+                "analysis.resolve_period(", "analysis.decide(", "analysis.impact_regime(",
                 "floquet.multipliers(", "lyapunov.kaplan_yorke(", "bt.basins(")
 
 

@@ -3,9 +3,8 @@
 The words it writes (labels P<n>, QP, CH, UN, DIV; the bifurcation kinds;
 the reasons of unresolved points) are defined once in ``bevel_taichi.vocabulary``.
 
-``periodicity``: motion classification from Poincaré samples (P1, P2, ...,
-QP, CH, DIV) by a tolerance-based period test and the largest Lyapunov
-exponent, with a sample-based chaos test as fallback. ``impacts``:
+``periodicity``: Poincaré samples as points (the shape the period test
+reads), the attractor's size and the report order of motion labels. ``impacts``:
 Kahraman & Singh (1990) impact regimes from the window minimum of the mesh
 deflection, and the signed margins that bracket grazing and the onset of
 back-side impacts. ``bifurcations``: label-change brackets along omega
@@ -42,17 +41,14 @@ from .impacts import (
 from .kinds import splitting_exponent, type_bifurcation
 from .locate import locate_bifurcation
 from .lyapunov import with_error
-from .periodicity import (
-    MOTION_ORDER, SAMPLE_CHAOS_THRESHOLD, attractor_size, classify, detect_period,
-    motion_sort_key, sample_lyapunov, sort_motions,
-)
+from .periodicity import MOTION_ORDER, attractor_size, motion_sort_key, sort_motions
 from .resolution import resolve_period
 from .zero_one import k01
 
 __all__ = [
-    "DOUBLE_SIDED", "IMPACT_REGIMES", "MOTION_ORDER", "NO_IMPACT", "SAMPLE_CHAOS_THRESHOLD",
-    "SINGLE_SIDED", "attractor_size", "chaotic_bands", "classify", "closed_curve", "decide",
-    "detect_period", "double_sided_margin", "grazing_margin", "impact_regime", "k01",
-    "locate_bifurcation", "motion_sort_key", "resolve_period", "sample_lyapunov", "sort_motions",
+    "DOUBLE_SIDED", "IMPACT_REGIMES", "MOTION_ORDER", "NO_IMPACT",
+    "SINGLE_SIDED", "attractor_size", "chaotic_bands", "closed_curve", "decide",
+    "double_sided_margin", "grazing_margin", "impact_regime", "k01",
+    "locate_bifurcation", "motion_sort_key", "resolve_period", "sort_motions",
     "splitting_exponent", "type_bifurcation", "with_error",
 ]

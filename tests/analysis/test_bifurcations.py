@@ -8,10 +8,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from conftest import study_dict
+from reference import classify
 
 import bevel_taichi as bt
 from bevel_taichi.analysis import bifurcations as bif
-from bevel_taichi.analysis import classify
 
 R2 = 1 + np.sqrt(6)
 R3 = 3.5440903596
@@ -28,7 +28,7 @@ def logistic_point(r: float) -> bif.Point:
         samples[k] = x
         x = r * x * (1 - x)
     lle = np.mean(np.log(np.abs(r * (1 - 2 * samples)) + 1e-300))
-    motion, _ = classify(samples, lle, False, rtol=1e-4)
+    motion = classify(samples, lle, rtol=1e-4)
     return bif.Point(r, str(motion), float(samples.min()), float(np.ptp(samples)), 10.0)
 
 

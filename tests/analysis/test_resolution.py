@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 from known_maps import GOLDEN, logistic, rotation
 
-from bevel_taichi.analysis import detect_period
 from bevel_taichi.analysis.resolution import resolve_period
 
 N = 64
@@ -22,8 +21,6 @@ def test_small_p2_splitting_around_mean_one_is_p2():
     got = resolve_period(x, atol=ATOL)
     assert got["period"] == 2 and not got["drifting"] and not got["undecided"]
     assert got["miss"] <= 1.0
-    # the reason for the new test: |mean| = 1 sets the old tolerance to 1e-3
-    assert detect_period(x) == 1
 
 
 def test_fixed_point_with_noise_at_the_floor_is_p1():

@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from attractor_oscillators import duffing_samples, logistic
+from reference import detect_period
 
-from bevel_taichi.analysis import detect_period
 from bevel_taichi.attractors import grouping
 
 pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: the full suite runs them

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from attractor_oscillators import W, dead_zone_samples, duffing_with_lle, logistic
+from reference import detect_period
 
-from bevel_taichi.analysis import detect_period
 from bevel_taichi.attractors import grouping, merging
 
 ATOL, RTOL = 2e-6, 1e-3

@@ -1,4 +1,6 @@
 """The package version, in a module of its own so that any module can
 import it without importing the package (and its submodules) first."""
 
+__all__ = ["__version__"]
+
 __version__ = "0.1.0"

@@ -33,6 +33,12 @@ import numpy as np
 
 from .errors import InputError
 
+__all__ = ["ARTICLE", "BASE_XI", "BEGIN", "CLAIM_HEAD", "END", "HEADERS", "PAGE", "POINT_TOL", "README",
+           "REDUCTION_TOL", "STUDIES", "DampingLine", "Line", "Runs", "Sequence5", "agree", "baseline_rows", "counts",
+           "damping_line", "damping_rows", "damping_table", "diff", "generate", "header_block", "line_of",
+           "lyapunov_rows", "page", "pct", "readme_block", "reduction", "sequence", "stale", "study_path", "two",
+           "verdict", "w4", "wrap", "write"]
+
 ARTICLE = "Nonlinear Dynamic Analysis of Bevel Gear Transmission Systems"
 #: Runs the page is written from: study name -> how it is measured.
 STUDIES = {"seed_baseline": "run", "seed_damping": "run", "seed_damping_literal": "run", "continuation": "continue"}

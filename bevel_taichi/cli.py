@@ -18,6 +18,8 @@ from ._version import __version__
 from .commands import COMMANDS
 from .errors import BevelError, SpecError
 
+__all__ = ["HELP", "build_parser", "main"]
+
 
 HELP = """\
 Find and explain the nonlinear dynamics of bevel-gear transmissions.

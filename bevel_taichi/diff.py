@@ -33,6 +33,9 @@ from .errors import InputError
 from .regression import on_line
 from .textable import aligned
 
+__all__ = ["CAPTURE_DISTANCE", "MAX_LISTED", "TEXT_WIDTH", "TOLERANCE", "RunDiff", "cut", "diff_runs", "line_text",
+           "motion_changes", "point_changes", "spec_changes", "status_text", "text"]
+
 #: Located points within this distance in omega count as the same point.
 TOLERANCE = 1e-3
 #: Located points of one kind and line this far apart in omega, or nearer, may be one point that moved.

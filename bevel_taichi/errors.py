@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+__all__ = ["BevelError", "FolderBusy", "InputError", "RunError", "SpecError", "SpecIssue"]
+
 
 class BevelError(Exception):
     """Base of every error this package raises on purpose."""

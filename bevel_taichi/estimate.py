@@ -31,6 +31,11 @@ from .grid import Grid
 from .kernels.tableaus import METHODS
 from .layout import STATS_FIELDS
 
+__all__ = ["ANALYSIS_SECONDS", "ANALYSIS_SHARE", "CACHED_COMPILE_SECONDS", "CLASSIFY_SHARE", "COMPILE_SECONDS",
+           "LYAPUNOV_COST", "MAX_MEMORY_SHARE", "MAX_SECONDS", "REPORT_SECONDS", "RK45_STEP_COST", "STARTUP_SECONDS",
+           "STEPS_PER_S_PER_CORE", "VALUES_PER_POINT", "cores", "estimate", "physical_memory", "size_problem", "stages",
+           "trajectories"]
+
 #: Trajectory RK4 steps per second and core (low, high) of the sweep kernel:
 #: 22-32 M per core for the 240-1443-point shipped studies with the tangent
 #: vector on 2 shared cores, up to 76 M without it for 10,000 trajectories

@@ -22,6 +22,8 @@ from typing import Iterator
 
 from .errors import InputError, RunError
 
+__all__ = ["RETRIES", "DaskExecutor", "LocalExecutor", "make_executor", "run_chunk"]
+
 #: How often Dask re-runs a chunk whose worker died or whose task failed.
 RETRIES = 3
 

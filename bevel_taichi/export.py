@@ -30,6 +30,8 @@ import numpy as np
 
 from .model import PhysicalData, units
 
+__all__ = ["COLUMNS", "FORMATS", "PARQUET_MISSING", "bifurcations_table", "paths", "points_table"]
+
 FORMATS = ("csv", "parquet")
 #: Per-point results variables exported when the run has them, in this order.
 COLUMNS = ("motion", "motion_reason", "period", "impact", "lle", "lle_se", "k01",

@@ -24,6 +24,8 @@ import numpy as np
 
 from .model import PARAM_INDEX, PARAM_NAMES
 
+__all__ = ["Grid", "Line", "auto_chunk"]
+
 
 @dataclass(frozen=True)
 class Line:

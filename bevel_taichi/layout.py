@@ -17,6 +17,9 @@ import numpy as np
 
 from .model import RECORDABLE
 
+__all__ = ["BEARING_COORDS", "IMPACT_FIELDS", "LYAP_BLOCKS", "RAW_FIELDS", "RECORD_CODES", "STATS_FIELDS",
+           "STATS_INDEX", "STATS_START", "STATUS", "RawResult", "init_outputs", "lyap_block_periods", "stat"]
+
 #: Status codes written by the kernels.
 STATUS = {0: "ok", 1: "diverged", 2: "step_budget", 3: "step_underflow"}
 #: Bearing coordinates whose clearance is watched (state indices 0..5).

@@ -24,6 +24,10 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+__all__ = ["DEFAULTS", "DERIVED_NAMES", "DESCRIPTIONS", "N_STATE", "PARAM_INDEX", "PARAM_NAMES", "PHYSICAL_FIELDS",
+           "PINION_TEETH", "RECORDABLE", "STATE_NAMES", "SYMBOLS", "PhysicalData", "Units", "gap", "mesh_normal_coords",
+           "parameters", "static_equilibrium", "units"]
+
 #: The 14 state variables, in storage order: 7 displacements, then 7 velocities.
 STATE_NAMES: tuple[str, ...] = (
     "x1", "y1", "z1", "x2", "y2", "z2", "th",

@@ -38,6 +38,8 @@ from .attractors.multistart import measure_starts
 from .measure import measure_run
 from .measure.hysteresis import hysteresis_of_run
 
+__all__ = ["RunInterrupted", "complete", "guard_size", "run_study"]
+
 def guard_size(study, force: bool) -> None:
     """Refuse an absurd grid before anything is allocated (unless ``force``)."""
     from .estimate import cores, size_problem

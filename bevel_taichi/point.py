@@ -46,6 +46,10 @@ from .errors import InputError
 from .layout import stat
 from .measure import spectrum_at
 
+__all__ = ["GRID_RTOL", "PointResult", "Start", "analyze_point", "attractors_at", "grid_omega", "impact_statistics",
+           "path_omegas", "path_start", "point_files", "point_parameters", "point_start", "results_start",
+           "sweep_direction", "tag"]
+
 
 #: An --omega this close to a grid omega (relative) is that grid point.
 GRID_RTOL = 1e-9

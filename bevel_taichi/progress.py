@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import sys
 
+__all__ = ["progress_bar"]
+
 
 def progress_bar(total: int | None, initial: int, quiet: bool, label: str):
     """A tqdm bar counting trajectory-periods (None when ``quiet``)."""

@@ -40,6 +40,10 @@ from .progress import progress_bar
 from .vocabulary import is_periodic, period_of
 from .windows import integrate_window
 
+__all__ = ["DENSE_PERIODS", "DENSE_SAMPLES", "HISTORY_PERIODS", "MAX_AUTO", "POINTS_DIR", "PRIORITY", "SECTION_CHAOTIC",
+           "SECTION_PERIODIC", "SPECTRUM_ALIGN", "choose", "choose_auto", "floquet_multipliers", "longest_runs",
+           "lyapunov_spectra", "measure_points", "regime_of", "requested", "write_points"]
+
 #: Regimes chosen automatically, at most.
 MAX_AUTO = 6
 #: Order in which regimes get one of the MAX_AUTO places.

@@ -14,6 +14,8 @@ import numpy as np
 
 from . import model
 
+__all__ = ["DEFAULT_BOX", "box", "offsets", "start_offsets", "start_states"]
+
 #: Default half-width of the start box: 3 length units (three half-backlashes
 #: at the default b = 1) for the seven displacements, 1 for the velocities.
 DEFAULT_BOX = {name: (3.0 if i < 7 else 1.0) for i, name in enumerate(model.STATE_NAMES)}

@@ -43,6 +43,10 @@ from .files import write_atomic
 from .layout import BEARING_COORDS, STATUS, stat
 from .model import DESCRIPTIONS, RECORDABLE, STATE_NAMES
 
+__all__ = ["MANIFEST", "RESULTS", "SUMMARY", "UNITS", "VARIABLES", "WORK", "ZARR_FORMAT", "ChunkStore", "describe",
+           "existing_hash", "impact_variables", "read", "summary", "summary_mapping", "summary_text", "to_dataset",
+           "write"]
+
 RESULTS = "results.zarr"
 SUMMARY = "summary.json"
 #: Zarr v2 on disk: its string and consolidated-metadata encodings are

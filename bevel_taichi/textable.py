@@ -6,6 +6,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+__all__ = ["aligned", "validation_problems"]
+
 
 def aligned(head: Sequence[str], body: Sequence[Sequence[str]], *, drop: Sequence[str] = ()) -> list[str]:
     """``head`` and the rows of ``body`` as left-aligned columns two spaces

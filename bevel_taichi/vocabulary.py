@@ -38,6 +38,10 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass
 
+__all__ = ["ATTRACTOR_KINDS", "BRACKET_KINDS", "CONTACT_KINDS", "CONTINUATION_KINDS", "KIND", "KINDS", "LABELS",
+           "MOTION_COLOURS", "MULTIPLIER_KINDS", "OKABE_ITO", "REASONS", "SOURCES", "SWEEP_KINDS", "Kind", "describe",
+           "is_periodic", "kinds", "period_of"]
+
 #: Okabe & Ito (2008): blue, vermillion, bluish green, reddish purple,
 #: orange, sky blue, yellow, black; distinguishable under colour-vision deficiency.
 OKABE_ITO = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")

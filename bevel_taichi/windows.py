@@ -23,6 +23,9 @@ from . import engine
 from .engine.runner import guarded, pad_rows
 from .analysis.spectra import amplitude_spectrum
 
+__all__ = ["BLOCK", "MIN_STEPS", "SPECTRUM_PERIODS", "SPECTRUM_SAMPLES", "Window", "attach_spectrum",
+           "integrate_window", "spectra_of", "spectrum_map", "summary_entry", "window_steps"]
+
 #: Periods and samples per period of the spectrum map's window: orders up
 #: to 16 (the Nyquist order) in steps of 1/16.
 SPECTRUM_PERIODS = 16

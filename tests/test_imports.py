@@ -12,7 +12,9 @@ subpackage of bevel_taichi (``store``, ``analysis``, ``report``, ...).
 * outdir, store, analysis, spec, regression and vocabulary import no Taichi:
   neither ``taichi`` itself nor the units that drive it (engine, kernels),
   apart from the one listed exception, and importing them loads none.
-* No module imports another module's ``_private`` name.
+* No module imports another module's ``_private`` name, and every module
+  names its public API in ``__all__``: a name imported from another module
+  is one that module lists there.
 """
 
 from __future__ import annotations
@@ -247,3 +249,63 @@ def test_no_private_name_is_imported_from_another_module():
 def test_the_scan_sees_imports_inside_functions():
     # the engine's start states are imported inside a function
     assert any(t == "bevel_taichi.starts" for t, _, _ in IMPORTS["bevel_taichi.engine.runner"])
+
+
+def _top_level_names(tree: ast.Module) -> set[str]:
+    """Names bound at a module's top level (inside top-level if/try too,
+    not inside functions or classes)."""
+    bound: set[str] = set()
+    pending = list(tree.body)
+    while pending:
+        node = pending.pop()
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            bound.add(node.name)
+        elif isinstance(node, (ast.Import, ast.ImportFrom)):
+            bound |= {(a.asname or a.name).split(".")[0] for a in node.names}
+        elif isinstance(node, (ast.Assign, ast.AnnAssign)):
+            targets = node.targets if isinstance(node, ast.Assign) else [node.target]
+            bound |= {n.id for t in targets for n in ast.walk(t) if isinstance(n, ast.Name)}
+        elif isinstance(node, (ast.If, ast.Try)):
+            pending += node.body + node.orelse + getattr(node, "finalbody", []) + \
+                [b for h in getattr(node, "handlers", []) for b in h.body]
+    return bound
+
+
+def _public_api(module: str) -> list[str] | None:
+    """The literal ``__all__`` of ``module``; None when it has none."""
+    tree = ast.parse(MODULES[module].read_text(encoding="utf-8"))
+    for node in tree.body:
+        targets = node.targets if isinstance(node, ast.Assign) else [node.target] \
+            if isinstance(node, ast.AnnAssign) else []
+        if any(isinstance(t, ast.Name) and t.id == "__all__" for t in targets):
+            return list(ast.literal_eval(node.value))
+    return None
+
+
+def test_every_module_names_its_public_api():
+    bad = []
+    for module in sorted(MODULES):
+        if module == "bevel_taichi.__main__":
+            continue
+        names = _public_api(module)
+        if names is None:
+            bad.append(f"{module}: no __all__")
+            continue
+        bound = _top_level_names(ast.parse(MODULES[module].read_text(encoding="utf-8")))
+        bad += [f"{module}: __all__ lists {n!r}, which it does not define" for n in names if n not in bound]
+        bad += [f"{module}: __all__ lists the private {n!r}" for n in names
+                if n.startswith("_") and not n.startswith("__")]
+    assert not bad, "\n".join(bad)
+
+
+def test_names_imported_from_another_module_are_its_public_api():
+    bad = []
+    for module, found in IMPORTS.items():
+        for target, name, line in found:
+            if name is None or target == module or target not in MODULES:
+                continue
+            api = _public_api(target) or []
+            if name != "*" and name not in api:
+                bad.append(f"{module}:{line} imports {target}.{name}, which {target}.__all__ does not list")
+    assert not bad, "\n".join(bad)
+

@@ -38,6 +38,8 @@ import numpy as np
 
 from ..vocabulary import is_periodic
 
+__all__ = ["MEMBERS", "chaotic_bands"]
+
 MEMBERS = ("CH", "UN")
 
 

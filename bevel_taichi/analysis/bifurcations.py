@@ -52,6 +52,9 @@ import numpy as np
 
 from ..vocabulary import BRACKET_KINDS, CONTACT_KINDS, period_of
 
+__all__ = ["KINDS", "LABEL_CHANGE", "Bracket", "Evaluate", "Point", "amplitude_step", "as_record", "detect", "evidence",
+           "join_readings", "label_kind", "refine"]
+
 #: The kinds a grid bracket of labels, contact margins or amplitudes is named by.
 KINDS = BRACKET_KINDS
 

@@ -67,6 +67,9 @@ from .. import vocabulary
 from .periodicity import as_points, diverged_mask
 from .resolution import MARGIN, resolve_period
 
+__all__ = ["CURVE_EMBED_DIM", "CURVE_MIN_SAMPLES", "ITERATE_MIN_SAMPLES", "REASONS", "SE_LIMIT", "Z", "closed_curve",
+           "decide", "invariant_curves"]
+
 REASONS = tuple(vocabulary.REASONS)
 CURVE_MIN_SAMPLES = 16
 CURVE_EMBED_DIM = 8

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["REAL_TOL", "multipliers", "summarize"]
+
 #: A multiplier counts as real when |Im mu| <= this times max(1, |mu|).
 REAL_TOL = 1e-8
 

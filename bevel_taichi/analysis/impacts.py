@@ -29,6 +29,9 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["DOUBLE_SIDED", "IMPACT_REGIMES", "NO_IMPACT", "SINGLE_SIDED", "double_sided_margin", "grazing_margin",
+           "impact_regime"]
+
 NO_IMPACT = "no_impact"
 SINGLE_SIDED = "single_sided"
 DOUBLE_SIDED = "double_sided"

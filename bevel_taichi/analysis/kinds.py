@@ -38,6 +38,9 @@ import numpy as np
 from ..vocabulary import MULTIPLIER_KINDS
 from .floquet import REAL_TOL
 
+__all__ = ["KINDS", "MIN_GROWTH_POINTS", "TOL", "as_pairs", "splitting", "splitting_exponent", "splitting_growth",
+           "type_bifurcation"]
+
 #: The kinds the multipliers tell apart.
 KINDS = MULTIPLIER_KINDS
 #: Distance of the critical multiplier to its crossing point that counts as "at" it.

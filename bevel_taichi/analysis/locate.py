@@ -27,6 +27,8 @@ import numpy as np
 
 from .kinds import TOL, type_bifurcation
 
+__all__ = ["Evaluate", "locate_bifurcation", "stable"]
+
 Evaluate = Callable[[np.ndarray], Sequence[object]]
 
 

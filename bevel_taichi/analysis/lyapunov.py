@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["kaplan_yorke", "with_error"]
+
 
 def kaplan_yorke(exponents) -> float:
     """Kaplan–Yorke (Lyapunov) dimension D = j + (l_1 + ... + l_j)/|l_{j+1}|,

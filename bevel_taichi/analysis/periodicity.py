@@ -17,6 +17,8 @@ import numpy as np
 
 from ..vocabulary import is_periodic, period_of
 
+__all__ = ["MOTION_ORDER", "as_points", "attractor_size", "diverged_mask", "motion_sort_key", "sort_motions"]
+
 MOTION_ORDER = ("P", "QP", "CH", "DIV")  # label families in report order
 
 

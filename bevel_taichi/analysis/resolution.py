@@ -84,6 +84,8 @@ import numpy as np
 
 from .periodicity import as_points
 
+__all__ = ["FLIP_DECAY", "MARGIN", "SHRINK", "resolve_period"]
+
 #: Miss factor below which a failed period test is "undecided".
 MARGIN = 10.0
 #: Quarter-to-quarter ratio of the largest returns that reads as a transient.

@@ -45,6 +45,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["N_C", "SEED", "frequencies", "k01"]
+
 #: Number of random frequencies c and the default seed.
 N_C = 100
 SEED = 0

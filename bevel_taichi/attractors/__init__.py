@@ -14,3 +14,5 @@ that integrates them.
 * :mod:`.basins` -- ``bevel-taichi basins``: a grid of initial states at
   one parameter point, each cell's attractor.
 """
+
+__all__: list[str] = []

@@ -36,6 +36,8 @@ from . import grouping
 from .multistart import attractor_table
 from ..starts import box
 
+__all__ = ["BASINS", "compute", "no_block", "plane_states", "point_row", "write"]
+
 BASINS = "basins.zarr"
 _B = model.PARAM_INDEX["b"]
 

@@ -32,6 +32,10 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["BLOCK", "COVER", "COVER_FRACTION", "COVER_QUANTILE", "FAILED", "MAX_CONTRACTION", "SCALE",
+           "canonical_order", "components", "cover_radius", "group_cells", "group_grid", "group_starts", "lies_on",
+           "n_attractors", "same_as_many", "same_attractor", "settling", "tolerance"]
+
 #: Attractor index of a start that diverged or failed.
 FAILED = -1
 #: Tolerance scale: samples this many period tolerances apart are on one orbit

@@ -51,6 +51,11 @@ import numpy as np
 
 from .grouping import canonical_order, settling
 
+__all__ = ["CLOUD_FACTOR", "CLOUD_MOTIONS", "CLOUD_OVERLAP", "CLOUD_SAMPLES", "KS_CRITICAL", "LLE_SE",
+           "MISS_PROBABILITY", "NEUTRAL_LOG", "NEUTRAL_SE", "Merge", "cloud_candidates", "cloud_distance",
+           "first_stage", "group_point", "is_rare", "ks_distance", "last_stage", "merge_orbits", "neutral",
+           "orbit_points", "representatives", "same_cloud", "same_orbit", "spread", "translates"]
+
 #: Largest |log multiplier| per forcing period (|lle| T) of a neutral orbit:
 #: a multiplier within 0.1 % of 1 in modulus.
 NEUTRAL_LOG = 1e-3

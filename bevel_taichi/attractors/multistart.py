@@ -47,6 +47,9 @@ from ..measure import classification
 from ..vocabulary import ATTRACTOR_KINDS
 from . import grouping, merging
 
+__all__ = ["attractor_table", "group_points", "measure_starts", "move_switches", "multistable_intervals",
+           "per_start_arrays", "persists_at"]
+
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
 #: Located kinds that are changes of attractor (not of contact).

@@ -33,6 +33,8 @@ from ..measure.hysteresis import hysteresis
 from ..model import PHYSICAL_FIELDS, PhysicalData
 from ..spec import load_study
 
+__all__ = ["Population", "cheap_study", "derived", "governed", "physical_of"]
+
 
 def physical_of(study) -> dict[str, float]:
     """The study's physical data, every field (its ``physical:`` block over the defaults)."""

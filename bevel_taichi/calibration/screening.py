@@ -23,6 +23,8 @@ import numpy as np
 from .population import cheap_study
 from .search import Scorer, identity, read_owned, write_owned
 
+__all__ = ["SCREENING", "axis", "candidates", "screen", "seeds"]
+
 SCREENING = "screening.json"
 
 

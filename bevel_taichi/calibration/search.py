@@ -29,6 +29,9 @@ from ..files import write_atomic
 from . import targets as tg
 from .population import Population, cheap_study
 
+__all__ = ["CROSSOVER", "MUTATION", "STATE", "Scorer", "converged", "identity", "initial_population", "read_owned",
+           "search", "start_value", "trials", "write_owned"]
+
 STATE = "calibration.state.json"
 MUTATION = (0.5, 1.0)
 CROSSOVER = 0.7

@@ -38,6 +38,9 @@ import numpy as np
 from ..regression import nearest, on_line
 from ..vocabulary import CONTACT_KINDS
 
+__all__ = ["CLAIM_PENALTY", "ONSET_PENALTY", "amplitude_distance", "claim_distance", "describe", "distance",
+           "reference_line", "score", "sequence_distance", "shift_distance", "target_line", "target_problems"]
+
 #: Cost per located point that breaks an interval claim (a chaos_onset inside
 #: a no_chaos interval, a change of motion or impact class inside a claim).
 CLAIM_PENALTY = 0.25

@@ -9,5 +9,7 @@ prints, and chooses the exit code. Nothing below the CLI imports this
 package.
 """
 
+__all__ = ["COMMANDS"]
+
 COMMANDS = ("validate", "run", "point", "report", "check", "calibrate", "continue", "diff", "basins", "article",
             "export")

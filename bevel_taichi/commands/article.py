@@ -13,6 +13,8 @@ import sys
 
 from ..workflows.article_page import article
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """\
 Write the article's claims beside the model's measured values.
 

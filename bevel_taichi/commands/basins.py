@@ -11,6 +11,8 @@ from ..attractors.basins import BASINS
 from ..spec import load_study
 from ..workflows.basin_maps import basins
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """Basins of attraction on a plane of initial states at one parameter point.
 
 Reads the spec's basins: block (at: omega and other parameters; plane: two

@@ -17,6 +17,8 @@ import sys
 from .. import calibration as cal
 from ..workflows.calibrations import calibrate
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """\
 Fit free model parameters so that located bifurcation points land on targets.
 

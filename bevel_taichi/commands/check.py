@@ -13,6 +13,8 @@ from .. import regression
 from ..spec import load_study
 from ..workflows.checks import check
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = f"""\
 Regression check of located bifurcation points.
 

@@ -8,6 +8,8 @@ import sys
 from ..spec import load_study
 from ..workflows.continuations import continue_study
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """\
 Continue the study's periodic orbits over a parameter range.
 

@@ -8,6 +8,8 @@ import sys
 from ..diff import CAPTURE_DISTANCE, TOLERANCE, text
 from ..workflows.comparisons import diff
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """Compare two results directories of a study: what changed?
 
 Prints the spec values that differ (long ones cut; whole in the HTML page),

@@ -5,6 +5,8 @@ from __future__ import annotations
 from ..export import FORMATS
 from ..workflows.exports import export
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """\
 Write a results directory as two flat tables, CSV or Parquet.
 

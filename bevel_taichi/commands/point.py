@@ -6,6 +6,8 @@ from __future__ import annotations
 from ..errors import InputError
 from ..workflows.deep_point import point
 
+__all__ = ["HELP", "add_arguments", "describe", "main", "parse_sets"]
+
 
 def parse_sets(items: list[str] | None) -> dict[str, float]:
     """``["xi_p=1.0", ...]`` -> {"xi_p": 1.0}; InputError on malformed items."""

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from ..workflows.report_pages import report
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """\
 Re-render the design report of a results directory without simulating.
 

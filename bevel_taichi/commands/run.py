@@ -9,6 +9,8 @@ from ..errors import InputError
 from ..store import SUMMARY
 from ..workflows.studies import run
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """Run a parameter study: integrate every grid point and analyse the results.
 
 Integrates one trajectory per grid point of the spec's sweep, classifies its

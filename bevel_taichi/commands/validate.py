@@ -10,6 +10,8 @@ from ..kernels.tableaus import METHODS
 from ..spec import Study
 from ..workflows.validation import validate
 
+__all__ = ["HELP", "add_arguments", "main"]
+
 HELP = """\
 Check a study spec without running it.
 

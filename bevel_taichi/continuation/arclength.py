@@ -30,6 +30,8 @@ import numpy as np
 
 from .shooting import multipliers, shoot, solve_batch
 
+__all__ = ["Branch", "Settings", "advance", "bordered", "correct", "evaluate", "param_rows", "start", "tangents"]
+
 
 @dataclass
 class Settings:

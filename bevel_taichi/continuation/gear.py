@@ -22,6 +22,8 @@ from ..layout import stat
 from ..spec import load_study
 from .problem import Problem
 
+__all__ = ["GearProblem"]
+
 
 class GearProblem(Problem):
     """Continuation of the gear model in ``parameter`` (any model parameter).

@@ -28,6 +28,8 @@ from .. import engine, model, outdir, store
 from ..errors import RunError
 from ..layout import stat
 
+__all__ = ["BRANCHES", "RECORD", "dataset", "read", "record", "stable_intervals", "write"]
+
 BRANCHES = "branches.zarr"
 RECORD = "continuation.json"
 

@@ -23,6 +23,8 @@ from typing import Callable
 import numpy as np
 from scipy.integrate import solve_ivp
 
+__all__ = ["ODEProblem", "Problem"]
+
 
 class Problem:
     """Batched stroboscopic map; subclasses implement :meth:`flow`.

@@ -31,6 +31,9 @@ from .arclength import Branch, Settings, start
 from .gear import GearProblem
 from .special import follow
 
+__all__ = ["PROBE_ATOL", "CountingProblem", "Line", "continue_line", "continue_study", "interpolated", "iterates",
+           "make_lines", "on_branch", "probe", "probe_study", "resolve_range", "settings_of"]
+
 
 class CountingProblem(GearProblem):
     """A GearProblem that counts its flow calls and their batch sizes

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+__all__ = ["RCOND_MIN", "STATUSES", "ShootingResult", "multipliers", "shoot", "solve_batch"]
+
 STATUSES = ("converged", "max_iter", "singular", "diverged")
 #: Reciprocal condition number below which a Newton matrix counts as singular.
 RCOND_MIN = 1e-13

@@ -43,6 +43,8 @@ import numpy as np
 from .arclength import Branch, Settings, advance, correct, tangents
 from .shooting import multipliers
 
+__all__ = ["SMOOTH_TOL", "SpecialPoint", "follow", "indicators", "locate", "switch"]
+
 #: A located fold, doubling or Neimark-Sacker point whose critical multiplier
 #: misses +1, -1 or the unit circle by more than this is a non-smooth crossing:
 #: the multiplier jumped over it (a switch of the piecewise-linear contact

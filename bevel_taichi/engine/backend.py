@@ -11,6 +11,9 @@ import os
 
 from ..errors import InputError
 
+__all__ = ["ARCHS", "LANES", "backend_info", "compile_options", "compile_options_set", "ensure", "init", "lanes",
+           "taichi_version"]
+
 ARCHS = ("cpu", "cuda", "vulkan", "auto")
 _state = {"arch": None, "asked": None, "threads": None, "source": None}
 

@@ -32,6 +32,10 @@ from ..grid import Grid
 from ..layout import RECORD_CODES, RawResult, init_outputs, lyap_block_periods
 from . import backend
 
+__all__ = ["FOLDED_ZEROS", "NEVER", "START_FIELDS", "Batch", "Integration", "Runner", "extend_rows", "finish_batch",
+           "guarded", "initial_states", "integrate", "integrate_line", "integrate_rows", "pad_rows", "reporting",
+           "run_continuation", "split_starts", "start_rows"]
+
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
 _STEPS_PER_LAUNCH = 1.0e7

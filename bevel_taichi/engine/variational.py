@@ -13,6 +13,8 @@ from .. import model
 from . import backend
 from .runner import NEVER, Runner, guarded, pad_rows
 
+__all__ = ["MONODROMY_BLOCK", "lyapunov_spectrum", "monodromy", "trace"]
+
 def _tangent_copies(study, params_rows: np.ndarray, states: np.ndarray, runner: Runner):
     """A batch of 14 copies of each trajectory, copy j carrying e_j."""
     k = model.N_STATE

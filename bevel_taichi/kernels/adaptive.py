@@ -25,6 +25,9 @@ from .lanes import (TWO_PI, above, arr1, arr2, arr3, at_least, at_most, below, f
 from .stages import end_of_period, recordables, record, rk_stages, stage_state
 from .tableaus import STEP_CONTROL, ButcherTableau, StepControl
 
+__all__ = ["ROOT_NEWTON_STEPS", "adaptive_kernel", "cos_sin_small", "error_norm", "error_weights", "inverse_root",
+           "series_terms"]
+
 #: Bit pattern of 1.0 as an integer (IEEE 754 binary64), for the first
 #: guess of :func:`inverse_root`.
 _ONE_BITS = float(0x3FF0000000000000)

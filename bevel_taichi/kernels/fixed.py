@@ -23,6 +23,8 @@ from .lanes import (TWO_PI, arr1, arr2, arr3, f64, gather, iarr1, live_lanes, lo
 from .stages import end_of_period, recordables, record, rk_stages, stage_state
 from .tableaus import ButcherTableau
 
+__all__ = ["WINDOW_COLUMNS", "fixed_step_kernel", "trace_kernel", "window_kernel"]
+
 
 def _table_pair(table, n, st):
     """(C, S) of stage st of step n, read from the forcing table."""

@@ -24,6 +24,11 @@ from ..model import N_STATE, PARAM_NAMES
 from . import rhs
 from .tableaus import ButcherTableau
 
+__all__ = ["BATCH_SCALARS", "TWO_PI", "above", "aligned_frame", "arr1", "arr2", "arr3", "at_least", "at_most", "below",
+           "f64", "filled", "forcing_table", "gather", "gather1", "iarr1", "impacts", "kept", "l1_norm", "l2_norm",
+           "lane_sum", "live_lanes", "load_group", "load_params", "observe", "observe_into", "pick", "quiet_compile",
+           "scatter", "scatter1", "store_group", "zeros"]
+
 f64 = ti.f64
 arr1 = ti.types.ndarray(dtype=f64, ndim=1)
 arr2 = ti.types.ndarray(dtype=f64, ndim=2)

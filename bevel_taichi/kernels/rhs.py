@@ -29,6 +29,8 @@ import taichi as ti
 from taichi.lang.expr import Expr
 from taichi.lang.impl import expr_init, subscript
 
+__all__ = ["bind", "coefficients", "derivative", "gap", "lane", "lanewise", "mesh", "n_lanes", "tangent"]
+
 
 def bind(value):
     """Bind ``value`` to a kernel-local variable. A plain Python function's

@@ -19,6 +19,8 @@ from . import rhs
 from .lanes import above, l1_norm, l2_norm, pick
 from .tableaus import ButcherTableau
 
+__all__ = ["end_of_period", "record", "recordables", "rk_stages", "stage_state"]
+
 
 def stage_state(s, ks, weights, h):
     """s + h * sum_j weights[j] k_j, skipping zero weights (a stage's input,

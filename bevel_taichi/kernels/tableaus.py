@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+__all__ = ["DOPRI5", "METHODS", "RK4", "STEP_CONTROL", "ButcherTableau", "StepControl"]
+
 
 @dataclass(frozen=True)
 class ButcherTableau:

@@ -25,6 +25,9 @@ from ..analysis.lyapunov import kaplan_yorke
 from ..grid import Grid, Line
 from ..layout import RAW_FIELDS, stat
 
+__all__ = ["Measurement", "decided", "floquet_of", "locate_bifurcations", "locate_transitions", "measure_run",
+           "refine_points", "spectra", "spectrum_at"]
+
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
 

@@ -24,6 +24,8 @@ import numpy as np
 from ..analysis import bifurcations as bif
 from ..analysis import chaotic_bands
 
+__all__ = ["MIN_CHAOTIC", "band_records", "inside", "line_bands", "with_bands"]
+
 #: Fewest chaotic grid points a band is reported with: one chaotic point
 #: among unresolved ones is evidence at one omega, which no neighbour
 #: confirms; it and the flicker around it locate nothing.

@@ -60,6 +60,9 @@ from ..analysis.lyapunov import with_error
 from ..analysis.resolution import MARGIN
 from ..layout import lyap_block_periods
 
+__all__ = ["AUTO_WINDOWS", "EXTENDABLE", "HOPELESS_AFTER", "K01_MIN_SAMPLES", "classify", "exponent",
+           "exponent_hopeless", "extendable", "extra_budget", "near_divisor", "sample_atol", "verdict"]
+
 EXTENDABLE = ("drifting", "period_margin", "exponent_uncertain")
 #: Windows of ``record_periods`` an undecided point may be extended by when
 #: the spec sets no ``max_extra_periods``: 4096 periods for the default

@@ -43,6 +43,8 @@ from ..analysis import bifurcations as bif
 from ..layout import stat
 from ..vocabulary import ATTRACTOR_KINDS
 
+__all__ = ["MARGIN", "differ", "entries", "hysteresis", "hysteresis_of_run", "loops", "type_folds"]
+
 #: Accuracies of the samples by which two periodic orbits' x_n ranges must
 #: differ to be different orbits (the period test's margin).
 MARGIN = 10.0

@@ -39,6 +39,8 @@ from ..analysis import bifurcations as bif
 from ..analysis import floquet
 from ..analysis.kinds import splitting_growth, type_bifurcation
 
+__all__ = ["FAR", "RESOLVED", "doubling_growth", "multipliers_at", "type_kinds", "typeable"]
+
 _OMEGA = model.PARAM_INDEX["omega"]
 #: Where the second point of each side lies, in bracket widths beyond its end.
 FAR = 10.0

@@ -36,6 +36,8 @@ from .. import engine, model
 from . import kinds
 from ..analysis import bifurcations as bif
 
+__all__ = ["FLIP_MARGIN", "candidates", "flips", "persists", "split_switches"]
+
 _OMEGA = model.PARAM_INDEX["omega"]
 #: Distance of a multiplier from -1 that marks a flip at a doubling bracket:
 #: the fixed-step map's kinks at contact crossings move an impacting orbit's

@@ -20,6 +20,9 @@ from .compare import Row, exit_code, line_keys
 from .output import junit
 from .reference import read_reference, reference_points, write_reference
 
+__all__ = ["CHECK_RECORD", "check_lines", "check_record", "expected_points", "stored_summary", "update_reference",
+           "write_junit"]
+
 #: What ``check`` writes next to the results it checked.
 CHECK_RECORD = "check.json"
 

@@ -10,6 +10,9 @@ from numbers import Real
 from ..grid import Grid
 from ..spec import ExpectSpec
 
+__all__ = ["CAPTURE", "LINE_ATOL", "Expected", "Row", "compare", "exit_code", "expectations", "line_keys", "nearest",
+           "on_line", "pairs", "summary_rows"]
+
 #: Two line values (other axes' values) are equal within this.
 LINE_ATOL = 1e-9
 #: A measured point can stand for an expected one within this many times the

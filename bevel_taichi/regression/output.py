@@ -10,6 +10,8 @@ from numbers import Real
 from ..textable import aligned
 from .compare import CAPTURE, Row, exit_code
 
+__all__ = ["junit", "line_label", "table"]
+
 
 def line_label(line: Mapping) -> str:
     """``xi_p=1, down`` for a line dict ('-' for the only line)."""

@@ -15,6 +15,8 @@ from ..spec import ExpectSpec
 from ..textable import validation_problems
 from .compare import Row
 
+__all__ = ["read_reference", "reference_points", "write_reference"]
+
 #: Keys of a reference file besides those of an expect: block.
 _REFERENCE_INFO = ("study", "spec_hash")
 

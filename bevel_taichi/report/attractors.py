@@ -28,6 +28,9 @@ from ..attractors.merging import MISS_PROBABILITY
 from ..model import SYMBOLS
 from . import figures
 
+__all__ = ["BASINS", "BASINS_TEMPLATE", "COLOURS", "FAILED_COLOUR", "MAX_TABLE_POINTS", "basin", "overlay",
+           "overlay_points", "render_alone", "section", "strip"]
+
 BASINS = "basins.zarr"
 #: Attractor colours (index 0, 1, ...), then grey for failed cells.
 COLOURS = figures.OKABE_ITO

@@ -26,6 +26,8 @@ from .. import vocabulary
 from ..model import SYMBOLS
 from . import figures
 
+__all__ = ["ALONE_TEMPLATE", "KIND_STYLE", "MAX_LINES", "diagram", "render_alone", "section"]
+
 MAX_LINES = 6
 ALONE_TEMPLATE = "continuation.html.j2"
 #: Marker and colour of each special-point kind (Okabe-Ito palette).

@@ -33,6 +33,9 @@ from .figures import (BAND_ALPHA, BAND_COLOUR, DEFAULT_KIND_MARKER, DIRECTION_ST
                       HYSTERESIS_COLOUR, HYSTERESIS_HATCH, IMPACT_PALETTE, KIND_MARKERS,
                       LABEL_GAP, MARK_LABEL_SIZE, MARK_STRIP, MOTION_PALETTE, OUTLIER_SPREADS, Line)
 
+__all__ = ["HEIGHTS", "IMPACT_LEGEND", "INK", "MARK_ROWS", "MARK_SIZE", "UNDECIDED_ALPHA", "band_spans", "bifurcation",
+           "strips"]
+
 #: Height of each panel of a line's block, in inches.
 HEIGHTS = {"samples": 2.5, "impact": 0.22, "lle": 0.95, "k01": 0.62}
 #: Colour of the clouds when the results hold no motion classes, and of the strips' curves.

@@ -17,6 +17,9 @@ import yaml
 from ..errors import RunError
 from ..model import SYMBOLS
 
+__all__ = ["MAP_THRESHOLD", "TEMPLATE", "axis_text", "data_uri", "environment", "num", "pct", "rate", "rpm", "seconds",
+           "template_dir", "to_yaml"]
+
 TEMPLATE = "report.html.j2"
 #: An axis with at most this many values is written out in full; the report
 #: draws two-parameter maps when the densest other axis has more.

@@ -34,6 +34,13 @@ from .. import vocabulary
 from ..model import SYMBOLS
 from ..vocabulary import OKABE_ITO, period_of
 
+__all__ = ["BAND_ALPHA", "BAND_COLOUR", "DEFAULT_KIND_MARKER", "DIRECTION_STYLES", "DIVERGED_COLOUR", "DPI",
+           "HYSTERESIS_COLOUR", "HYSTERESIS_HATCH", "IMPACT_LABELS", "IMPACT_PALETTE", "KIND_GLYPHS", "KIND_MARKERS",
+           "LABEL_GAP", "MARK_LABEL_SIZE", "MARK_STRIP", "MOTION_PALETTE", "OUTLIER_SPREADS", "POINT_MARGINS",
+           "SPEED_AXIS", "STYLE", "WIDTH", "Line", "amplitudes", "directions", "fitted_legend", "group_label", "label",
+           "mark_links", "motion_group", "motion_groups", "motion_handles", "new_figure", "parameter_maps", "png",
+           "point", "speed_axis", "styled", "svg"]
+
 #: The motion-class palette of every figure, in legend order: one colour per
 #: group of classes (:func:`motion_group`). Every periodic group, QP and CH
 #: take an Okabe-Ito colour; unresolved points are neutral grey and failed

@@ -31,6 +31,8 @@ import numpy as np
 from ..model import SYMBOLS, Units
 from .environment import num
 
+__all__ = ["JUMP_KINDS", "LABELS", "runs", "table"]
+
 #: Located kinds whose crossing is a jump of the response.
 JUMP_KINDS = ("fold", "jump")
 #: Row kinds in table order, each with its label on the page.

@@ -12,8 +12,11 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..model import SYMBOLS
-from .figures import OKABE_ITO, WIDTH, styled, label, speed_axis
+from ..vocabulary import OKABE_ITO
+from .figures import WIDTH, styled, label, speed_axis
 from .spectrum import spectrum_panels
+
+__all__ = ["MAX_LINES", "VARIABLES", "impacts", "section"]
 
 VARIABLES = ("impacts_front", "impacts_back", "back_contact_fraction", "impact_velocity_max",
              "impact_velocity_mean")

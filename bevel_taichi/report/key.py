@@ -19,6 +19,8 @@ import re
 
 from ..analysis import glossary
 
+__all__ = ["ANALYSIS_WORDS", "KEY_SLOT", "PAGE_TERMS", "terms", "with_key"]
+
 #: Where the key goes in the rendered page.
 KEY_SLOT = "<!-- key -->"
 

@@ -24,6 +24,8 @@ from . import figures
 from .environment import environment
 from .render import point_data
 
+__all__ = ["TEMPLATE", "render_point", "title_of"]
+
 TEMPLATE = "point.html.j2"
 
 

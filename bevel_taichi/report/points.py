@@ -13,6 +13,8 @@ from ..model import PARAM_NAMES
 from .environment import num
 from .tables import values_label
 
+__all__ = ["row", "section"]
+
 #: Keys of an entry that make it a representative point (bevel-taichi
 #: point's own pages carry no regime).
 _MARK = "regime"

@@ -70,6 +70,10 @@ from . import attractors, branches, diagram, figures, hazards, impacts, key, spe
 from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
+__all__ = ["CONTENTS_SLOT", "FIGURES", "MAX_MAPS", "MAX_STACKED", "MAX_STACKED_WITH_MAPS", "REPORT", "FigureSet",
+           "context", "figure_paths", "numbered", "point_data", "render_report", "with_contents", "write_figures",
+           "write_page"]
+
 REPORT = "report.html"
 FIGURES = "figures"
 #: At most this many lines are stacked in one diagram; more are thinned

@@ -16,6 +16,8 @@ from ..model import SYMBOLS
 from .figures import WIDTH, styled, label, speed_axis
 from .tables import values_label
 
+__all__ = ["DECADES", "MAX_ORDER", "MAX_PANELS", "section", "spectrum_map", "spectrum_panels"]
+
 MAX_PANELS = 3
 #: Orders shown (the stored spectrum reaches the Nyquist order 16).
 MAX_ORDER = 6.0

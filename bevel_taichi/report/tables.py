@@ -18,6 +18,10 @@ from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
 from . import figures
 from .environment import axis_text, num, pct, rate, seconds
 
+__all__ = ["CHECK", "MAX_LISTED_DIVERGED", "MAX_LOCATED_SHOWN", "axis_effects", "bands", "by_line",
+           "chaotic_band_entries", "check", "diverged", "evidence_text", "expect", "fold", "header", "overview",
+           "parameters", "set_aside", "spectra", "values_label"]
+
 #: At most this many failed points are listed one by one.
 MAX_LISTED_DIVERGED = 50
 #: Rows of the located-points table shown before the rest fold away.

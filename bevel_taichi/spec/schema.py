@@ -24,6 +24,14 @@ from .. import vocabulary
 from ..kernels.tableaus import METHODS
 from ..model import N_STATE, PARAM_NAMES, PHYSICAL_FIELDS, RECORDABLE, STATE_NAMES, PhysicalData
 
+__all__ = ["BIFURCATION_KINDS", "CLAIM_KINDS", "CONTINUATION_KINDS", "FLOAT", "IMPACT_CLASSES", "MAX_AXIS_POINTS",
+           "MAX_STARTS", "MINIMUM", "POINT_TARGET_KINDS", "RELATIVE_KINDS", "REPORT_VIEW_KEYS", "START_KEYS", "TAGS",
+           "AnalysisSpec", "Axis", "BasinsSpec", "BifurcationKind", "CalibrateSpec", "CalibrationTarget",
+           "CheapSettings", "ContinuationSpec", "ExecutorSpec", "ExpectSpec", "ExpectedPoint", "Float", "InitialState",
+           "Int", "IntegrationSpec", "Linspace", "Pair", "ParamName", "PhysicalSpec", "PointKinds", "Positive",
+           "RecordName", "ReportSpec", "ScreenSpec", "SequenceEvent", "StateName", "Study", "StudySpec", "axis_values",
+           "show_value", "unknown_message"]
+
 #: Largest number of points one linspace axis may ask for (a memory guard:
 #: the axis is materialised when the spec loads).
 MAX_AXIS_POINTS = 10_000_000

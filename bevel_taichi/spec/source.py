@@ -27,6 +27,8 @@ from .schema import (FLOAT, MINIMUM, TAGS, AnalysisSpec, BasinsSpec, CalibrateSp
                      ExecutorSpec, ExpectSpec, IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, show_value,
                      unknown_message, axis_values)
 
+__all__ = ["load_study", "located"]
+
 # --- YAML ---------------------------------------------------------------------
 
 class _Loader(yaml.SafeLoader):

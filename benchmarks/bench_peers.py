@@ -5,15 +5,15 @@ rk45 cost, and the fraction of the float64 ceiling.
 
     python benchmarks/bench_peers.py [--quick | --smoke] [--no-jax] [--skip-cold] [--json OUT.json]
 
-Default: about 6 minutes on the project's 2-core machine (results in
-benchmarks/results/peers.json); ``--quick`` about 1.5 minutes (2000
-trajectories, 3 rounds, no lanes 4 / fastmath / 1e5 extras; results in
-benchmarks/results/peers_quick.json); ``--smoke`` a few seconds of every
+Default: the full comparison (results in benchmarks/results/peers.json);
+``--quick`` a shorter one (2000 trajectories, 3 rounds, no lanes 4 /
+fastmath / 1e5 extras; results in benchmarks/results/peers_quick.json); ``--smoke`` a few seconds of every
 step on 64 trajectories, without numba and jax (the test that the benchmark
 runs; its figures mean nothing). Needs numba (``pip install -e
 .[bench]``); jax is optional (skipped with a note when it cannot be imported).
 
-Method (benchmarks/NOTES.md, "Peer comparison", has the results):
+Method (benchmarks/README.md has the current figures, benchmarks/NOTES.md
+the records):
 
 * Agreement first: every contender integrates the check points (omega in
   0.3, 0.55, 1.8, 2.0 of the default model: period-1 orbits) over

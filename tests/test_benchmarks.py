@@ -1,11 +1,14 @@
 """Every benchmark that README.md or benchmarks/NOTES.md quotes still runs:
 each script's smoke mode end to end, in this process (slow tests, so CI
 runs them; their figures are not checked, only that the script completes
-and says it did). Speed is measured by the benchmarks themselves, never here."""
+and says it did). Speed is measured by the benchmarks themselves, never here.
+The table of current figures (benchmarks/README.md) gives every figure its
+command, date, CPU and the NOTES.md section that records it."""
 
 from __future__ import annotations
 
 import importlib.util
+import re
 import sys
 from pathlib import Path
 
@@ -51,3 +54,37 @@ def test_benchmark_smoke_run_completes(case, tmp_path, capsys, monkeypatch):
         sys.path[:] = path
         bt.init("cpu")
     assert expected in capsys.readouterr().out
+
+
+def _records() -> list[list[str]]:
+    """The rows of benchmarks/README.md's table of current figures."""
+    lines = (BENCHMARKS / "README.md").read_text(encoding="utf-8").splitlines()
+    start = lines.index("| what | figure | command | date | CPU | record |")
+    rows = []
+    for line in lines[start + 2:]:
+        if not line.startswith("|"):
+            break
+        rows.append([cell.strip() for cell in line.strip().strip("|").split("|")])
+    return rows
+
+
+def test_every_current_figure_has_its_command_date_cpu_and_record():
+    notes = (BENCHMARKS / "NOTES.md").read_text(encoding="utf-8")
+    headings = re.findall(r"^## (\d+)\.|^## (.+)$", notes, flags=re.M)
+    sections = {a for a, _ in headings if a} | {b for _, b in headings if b}
+    rows = _records()
+    assert len(rows) >= 10
+    for what, figure, command, date, cpu, record in rows:
+        assert figure and cpu, what
+        assert re.fullmatch(r"`[^`]+`( \(.*\))?", command), what
+        script = re.search(r"benchmarks/(\w+)\.py", command)
+        assert script is None or (BENCHMARKS / f"{script.group(1)}.py").is_file(), what
+        assert re.fullmatch(r"\d{4}-\d\d-\d\d", date) or figure == "not measured yet", what
+        named = re.fullmatch(r'NOTES\.md (?:section (\d+)|"(.+)")', record)
+        assert named and (named.group(1) or named.group(2)) in sections, what
+
+
+def test_the_project_readme_keeps_no_second_table_of_figures():
+    readme = (BENCHMARKS.parent / "README.md").read_text(encoding="utf-8")
+    assert "| figure | measured | command | machine |" not in readme
+    assert "benchmarks/README.md" in readme

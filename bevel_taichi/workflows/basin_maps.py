@@ -20,11 +20,11 @@ def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
            arch: str | None = None) -> xr.Dataset:
     """The basins of attraction of ``study``'s ``basins:`` block (a
     :class:`~bevel_taichi.spec.Study` or anything ``load_study`` accepts) as
-    an xarray Dataset (module docs); with ``out``, also ``out/basins.zarr``
-    (``out`` must be empty, missing or the tool's: nothing of a user's is
-    overwritten; it is locked while the basins are computed and written,
-    :func:`bevel_taichi.outdir.writing`). ``quiet=False`` shows a progress
-    bar on stderr."""
+    an xarray Dataset (:mod:`bevel_taichi.attractors.basins`); with
+    ``out``, also ``out/basins.zarr`` (``out`` must be empty, missing or
+    the tool's: nothing of a user's is overwritten; it is locked while the
+    basins are computed and written, :func:`bevel_taichi.outdir.writing`).
+    ``quiet=False`` shows a progress bar on stderr."""
     from ..spec import Study, load_study
 
     if not isinstance(study, Study):

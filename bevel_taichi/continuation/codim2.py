@@ -7,11 +7,16 @@ evidence (Kuznetsov, Elements of Applied Bifurcation Theory, 9.1 and 10.2).
   along the null vector: both parameter components of the tangent vanish
   and change sign, so the curve's secant projected on the (omega, q) plane
   reverses (the cosine between consecutive projected secants drops below
-  0). The cusp is located on the quadratics through the last three points
-  (omega(s) and q(s), s the arclength): where the projected tangent
-  ``(omega'(s), q'(s))``, scaled by the step's extent in each parameter, is
-  shortest. The curve stops there (status ``cusp``): past it, it is the other
-  fold of the pair.
+  0). With the fixed-step gear map the located folds sit on kinks and the
+  curve zigzags on a small scale, so a turn counts as a cusp only once the
+  curve has retreated behind it, along the way it came from its start, by
+  :data:`CUSP_RETREAT` of that way and at least ``cusp_retreat`` of the
+  ranges' widths (a zigzag goes on past the turn first).
+  The cusp is located on the quadratics through the turn and its two
+  neighbours (omega(s) and q(s), s the arclength): where the projected
+  tangent ``(omega'(s), q'(s))``, scaled by the extent in each parameter, is
+  shortest. The curve stops once the cusp is confirmed (status ``cusp``):
+  past it, it is the other fold of the pair.
 * ``fold_flip``: a fold curve meets a doubling curve, a multiplier through -1
   on a fold curve (``det(M + I)`` changes sign), or through +1 on a doubling
   curve (``det(M - I)``).
@@ -77,26 +82,54 @@ def cusp_location(s, omega, q) -> tuple[float, float, float]:
     return star, float(np.polyval(a, star)), float(np.polyval(b, star))
 
 
-def _cusp(curve: Curve) -> Codim2Point | None:
-    if curve.kind != "fold" or len(curve) < 3:
+#: A turn of a fold curve's projection counts as a cusp once the curve has
+#: retreated behind it by this fraction of the way it came (module docs).
+CUSP_RETREAT = 0.2
+
+
+def _plane(curve: Curve, k: int, scale) -> np.ndarray:
+    return np.array([curve.omega[k], curve.q[k]]) / scale
+
+
+def _cusp(curve: Curve, settings) -> Codim2Point | None:
+    """The cusp confirmed by the curve's last point, if any (module docs);
+    keeps the candidate turn in ``curve.turn``. Plane distances are in
+    units of the ranges' widths (where finite)."""
+    k = len(curve) - 1
+    if curve.kind != "fold" or k < 2:
         return None
-    k = len(curve) - 3
-    omega, q = np.array(curve.omega[k:]), np.array(curve.q[k:])
+    widths = np.array([settings.p_max - settings.p_min, settings.q_max - settings.q_min])
+    scale = np.where(np.isfinite(widths) & (widths > 0), widths, 1.0)
+    j = curve.turn
+    if j is not None:
+        way = _plane(curve, j, scale) - _plane(curve, 0, scale)
+        length = float(np.linalg.norm(way))
+        ahead = float(np.dot(_plane(curve, k, scale) - _plane(curve, j, scale), way)) / max(length, 1e-300)
+        if ahead > 0:
+            curve.turn = j = None              # a zigzag: the curve went on past the turn
+        elif -ahead >= max(CUSP_RETREAT * length, settings.cusp_retreat):
+            return _cusp_point(curve, j)
+    if j is None:
+        d0 = _plane(curve, k - 1, scale) - _plane(curve, k - 2, scale)
+        d1 = _plane(curve, k, scale) - _plane(curve, k - 1, scale)
+        if np.dot(d0, d1) < 0 and np.dot(d0, _plane(curve, k - 1, scale) - _plane(curve, 0, scale)) > 0:
+            curve.turn = k - 1
+    return None
+
+
+def _cusp_point(curve: Curve, j: int) -> Codim2Point:
+    """The cusp at the turn ``j``, located on the quadratics through j - 1, j, j + 1."""
+    omega, q = np.array(curve.omega[j - 1:j + 2]), np.array(curve.q[j - 1:j + 2])
     d = np.stack([np.diff(omega), np.diff(q)], axis=1)
-    norms = np.linalg.norm(d, axis=1)
-    if not (norms > 0).all():
-        return None
-    cosine = float(np.dot(d[0], d[1]) / (norms[0] * norms[1]))
-    if cosine >= 0:
-        return None
-    s = arclength(curve, k, k + 2)
+    cosine = float(np.dot(d[0], d[1]) / max(np.linalg.norm(d[0]) * np.linalg.norm(d[1]), 1e-300))
+    s = arclength(curve, j - 1, j + 1)
     star, w, qq = cusp_location(s, omega, q)
-    near = k + int(np.argmin(np.abs(s - star)))
     evidence = {"projected_secant_cosine": cosine,
                 "projected_tangent_before": d[0].tolist(), "projected_tangent_after": d[1].tolist(),
-                "sigma": curve.sigma[near], "multipliers": _pairs(curve.multipliers[near]),
-                "bracket": [[curve.omega[k], curve.q[k]], [curve.omega[-1], curve.q[-1]]]}
-    return Codim2Point("cusp", curve, k + (1 if star >= s[1] else 0), w, qq, evidence)
+                "retreat": [curve.omega[-1] - curve.omega[j], curve.q[-1] - curve.q[j]],
+                "test_function": curve.sigma[j], "multipliers": _pairs(curve.multipliers[j]),
+                "bracket": [[curve.omega[j - 1], curve.q[j - 1]], [curve.omega[j + 1], curve.q[j + 1]]]}
+    return Codim2Point("cusp", curve, j if star < s[1] else j + 1, w, qq, evidence)
 
 
 def _crossing(curve: Curve, kind: str, values: np.ndarray, k: int, extra: dict) -> Codim2Point:
@@ -111,10 +144,10 @@ def _crossing(curve: Curve, kind: str, values: np.ndarray, k: int, extra: dict) 
     return Codim2Point(kind, curve, k, float(omega), float(q), evidence)
 
 
-def stop_reason(curve: Curve) -> str | None:
+def stop_reason(curve: Curve, settings) -> str | None:
     """``cusp`` or ``grazing`` when the curve's last step crossed one (the
     point is appended to ``curve.codim2``), else None."""
-    cusp = _cusp(curve)
+    cusp = _cusp(curve, settings)
     if cusp is not None:
         curve.codim2.append(cusp)
         return "cusp"

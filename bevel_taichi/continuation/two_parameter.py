@@ -76,6 +76,7 @@ class CurveSettings:
     min_cos: float = 0.8         # reject a step whose secant turned more than acos(min_cos)
     reach: float = 10.0          # the root search looks for sigma's zero within reach * ds of the predictor
     divergence_bound: float = 1e6
+    cusp_retreat: float = 0.05   # a cusp is confirmed this far behind its turn (fraction of the ranges' widths)
 
 
 @dataclass
@@ -106,6 +107,7 @@ class Curve:
     bordering: tuple = (None, None)
     tangent: np.ndarray | None = None   # unit secant of the last step (at the start: along q)
     dpar: np.ndarray | None = None      # (n, 2) parameter derivatives of the flow at the last point
+    turn: int | None = None             # a candidate cusp: the point where the projection turned
 
     def append(self, u, mono, dpar, sigma, evaluations, event):
         n = len(u) - 2
@@ -152,6 +154,36 @@ def sigma(mono: np.ndarray, kind, b: np.ndarray, c: np.ndarray) -> np.ndarray:
     rhs[:, n] = 1.0
     sol, _ = solve_batch(a, rhs)
     return sol[:, n]
+
+
+def turning(mono: np.ndarray, dpar: np.ndarray, c: np.ndarray) -> np.ndarray:
+    """The fold test of each row: the omega component of the unit tangent
+    ``t`` of the one-parameter branch at fixed q, the solution of
+    ``[[M - I, dPhi/domega], [c^T, 0]] t = e_last`` (so oriented by
+    ``c . t_x > 0``). By Cramer's rule it is ``det(M - I)`` over a positive
+    factor, so its zeros are sigma's; where the fixed-step map's monodromy
+    jumps at a kink it changes sign only if the branch turns there (a
+    non-smooth fold), not where a multiplier merely jumps over +1 on a
+    branch that goes on (which would change sigma's sign)."""
+    m, n = c.shape
+    a = np.zeros((m, n + 1, n + 1))
+    a[:, :n, :n] = mono - np.eye(n)
+    a[:, :n, n], a[:, n, :n] = dpar[:, :, 0], c
+    rhs = np.zeros((m, n + 1))
+    rhs[:, n] = 1.0
+    t, _ = solve_batch(a, rhs)
+    return t[:, n] / np.linalg.norm(t, axis=1)
+
+
+def test_value(kind, mono, dpar, b, c) -> np.ndarray:
+    """Per row the test function whose zero is continued: :func:`turning`
+    for a fold, :func:`sigma` of ``M + I`` for a period doubling."""
+    kinds = np.atleast_1d(kind)
+    out = sigma(mono, kinds, b, c)
+    fold = kinds == "fold"
+    if fold.any():
+        out[fold] = turning(mono[fold], dpar[fold], c[fold])
+    return out
 
 
 def parameter_derivatives(problem, x, rows, periods: int, columns) -> np.ndarray:
@@ -343,7 +375,7 @@ def correct(problem, curves: list[Curve], anchor, t, ds, settings, columns):
         guess = u[go] + (z - z_now[go])[:, None] * r[go]
         targets = offsets[go] + np.stack([np.zeros(len(go)), z], axis=1)
         ui, st, mo, dp = newton(problem, guess, constraints[go], targets, base[go], periods[go], columns, settings)
-        si = sigma(mo, [kinds[i] for i in go], b[go], cvec[go])
+        si = test_value(np.array([kinds[i] for i in go]), mo, dp, b[go], cvec[go])
         for j, i in enumerate(go):
             if st[j] != "converged":
                 searches[i].status = str(st[j])
@@ -389,7 +421,7 @@ def start(problem, points, q_index: int, settings: CurveSettings, directions=(1.
     events = events_at(problem, u, base, periods, columns)
     for i, c in enumerate(curves):
         c.bordering = null_vectors(mono[i:i + 1], c.kind)
-        value = sigma(mono[i:i + 1], c.kind, *c.bordering)[0]
+        value = test_value(c.kind, mono[i:i + 1], dpar[i:i + 1], *c.bordering)[0]
         c.append(u[i], mono[i], dpar[i], value, 0, events[i])
         c.tangent = np.zeros(len(u[i]))
         c.tangent[-1] = c.direction
@@ -427,7 +459,7 @@ def _step(problem, curves: list[Curve], settings: CurveSettings, columns) -> Non
         c.tangent = secant[i]
         if evals[i] <= settings.fast:
             c.ds = min(c.ds * settings.grow, settings.ds_max)
-        c.status = stop_reason(c) or ("max_points" if len(c) >= settings.max_points else "active")
+        c.status = stop_reason(c, settings) or ("max_points" if len(c) >= settings.max_points else "active")
 
 
 def advance(problem, curves: list[Curve], settings: CurveSettings) -> list[Curve]:

@@ -23,6 +23,14 @@ grazings and branch points) and re-renders OUT/report.html with the
 bifurcation diagram of the branches (over the sweep's Poincare cloud when a
 run of the same spec is in OUT).
 
+With --two-parameter NAME (or the block's continuation.two_parameter.parameter)
+it then continues every fold and period doubling found in the plane of omega
+and NAME: the fold and doubling curves, with their cusps (where a hysteresis
+loop closes), fold-flip and resonance points and grazing ends, into
+OUT/curves.zarr and continuation.json's curves and codim2_points; the report
+draws them as a design chart. The block's two_parameter: sub-block gives
+NAME's range and the curves' steps.
+
 Exit status: 0 ok; 1 when the range's first value has no periodic orbit on
 some line or no branch could be followed (the branches found are kept);
 2 on invalid input.
@@ -35,6 +43,9 @@ def add_arguments(parser) -> None:
                         help="results directory (default: the spec's output, else runs/<name>/)")
     parser.add_argument("--parameter", metavar="NAME",
                         help="continue in this model parameter instead of the block's (default omega)")
+    parser.add_argument("--two-parameter", metavar="NAME", nargs="?", const="",
+                        help="then continue the folds and doublings in (omega, NAME) (NAME omitted: the "
+                             "block's continuation.two_parameter.parameter)")
 
 
 def _line(values: dict) -> str:
@@ -44,9 +55,16 @@ def _line(values: dict) -> str:
 def main(args) -> int:
     from ..continuation.run import continue_study
 
+    from ..errors import InputError
+
     study = load_study(args.study)
     out = args.out if args.out is not None else study.results_dir
-    result = continue_study(study, out, parameter=args.parameter)
+    second = getattr(args, "two_parameter", None)
+    if second == "":
+        second = study.continuation.two_parameter.parameter
+        if second is None:
+            raise InputError("--two-parameter without NAME needs continuation.two_parameter.parameter in the spec")
+    result = continue_study(study, out, parameter=args.parameter, two_parameter=second)
     par = result["parameter"]
     for b in result["branches"]:
         lo, hi = b[f"{par}_min"], b[f"{par}_max"]
@@ -55,6 +73,7 @@ def main(args) -> int:
     for s in result["special_points"]:
         note = "" if s["smooth"] else " (non-smooth)"
         print(f"  {s['kind']} at {par} = {s[par]:.6g} on branch {s['branch']}{note}")
+    _print_curves(result)
     print(f"continuation: {out}/continuation.json, {out}/branches.zarr ({result['seconds']:.1f} s)")
     code = 0
     for values in result["missing_start"]:
@@ -70,3 +89,18 @@ def main(args) -> int:
     elif result.get("report"):
         print(f"report: {result['report']}")
     return code
+
+
+def _print_curves(result: dict) -> None:
+    """One line per two-parameter curve and per codimension-2 point."""
+    if "curves" not in result:
+        return
+    name = result["two_parameter"]["parameter"]
+    for c in result["curves"]:
+        pts = c["points"]
+        span = f"{name} {min(p[name] for p in pts):.5g} .. {max(p[name] for p in pts):.5g}"
+        print(f"curve {c['id']}: {c['kind']} of P{c['period']}, {c['n_points']} points, {span}, "
+              f"status {c['status']}")
+    for p in result["codim2_points"]:
+        print(f"  {p['kind']} at omega = {p['omega']:.6g}, {name} = {p[name]:.6g} on curve {p['curve']}")
+    print(f"curves: {result['two_parameter']['points']} points in {result['two_parameter']['seconds']:.1f} s")

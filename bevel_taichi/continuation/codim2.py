@@ -73,7 +73,7 @@ def cusp_location(s, omega, q) -> tuple[float, float, float]:
     the scaled projected tangent is shortest (module docs)."""
     a = np.polyfit(s, omega, 2)
     b = np.polyfit(s, q, 2)
-    wo, wq = max(np.ptp(omega), 1e-300), max(np.ptp(q), 1e-300)
+    wo, wq = np.ptp(omega) or 1.0, np.ptp(q) or 1.0
     a_s, b_s = a / wo, b / wq
     # derivative (2 a0 s + a1): minimise (2 a0 s + a1)^2 + (2 b0 s + b1)^2
     denom = 2 * (a_s[0] ** 2 + b_s[0] ** 2)

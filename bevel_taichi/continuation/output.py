@@ -34,6 +34,9 @@ from ..layout import stat
 
 BRANCHES = "branches.zarr"
 RECORD = "continuation.json"
+CURVES = "curves.zarr"
+#: Entries of the continuation record that hold objects, not results.
+NOT_WRITTEN = ("lines", "report", "report_error", "followed_curves")
 
 
 def stable_intervals(branch) -> list[list[float]]:
@@ -185,20 +188,26 @@ def check_out(out: Path) -> None:
                          f"to touch them: choose another -o (or move them away)")
 
 
-def write(out, study, result: dict, lines) -> None:
-    """Write branches.zarr and continuation.json into ``out`` (module docs)."""
+def write(out, study, result: dict, lines, curves: xr.Dataset | None = None) -> None:
+    """Write branches.zarr and continuation.json into ``out`` (module
+    docs), and curves.zarr when ``curves`` is given
+    (:mod:`bevel_taichi.continuation.curves`)."""
     out = Path(out)
     check_out(out)
     store.check_writable(out)
     ds = dataset(study, result, lines)
-    store.claim(out, BRANCHES, RECORD, by="continue")
+    store.claim(out, BRANCHES, RECORD, *([CURVES] if curves is not None else []), by="continue")
     tmp = Path(tempfile.mkdtemp(prefix=".results-", dir=out))
     try:
-        ds.to_zarr(tmp / BRANCHES, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
-        if (out / BRANCHES).exists():
-            os.replace(out / BRANCHES, tmp / "previous")
-        os.replace(tmp / BRANCHES, out / BRANCHES)
-        write_atomic(out / RECORD, json.dumps(result, indent=1, allow_nan=False, default=float) + "\n")
+        for name, data in ((BRANCHES, ds), (CURVES, curves)):
+            if data is None:
+                continue
+            data.to_zarr(tmp / name, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
+            if (out / name).exists():
+                os.replace(out / name, tmp / f"previous-{name}")
+            os.replace(tmp / name, out / name)
+        body = {k: v for k, v in result.items() if k not in NOT_WRITTEN}
+        write_atomic(out / RECORD, json.dumps(body, indent=1, allow_nan=False, default=float) + "\n")
     except OSError as exc:
         raise RunError(f"writing the continuation to {out} failed: {exc.strerror or exc}") from exc
     finally:

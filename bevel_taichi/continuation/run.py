@@ -11,7 +11,10 @@ attractor lies on no branch yet (its state, or one of its n iterates, within
 ``match_tol`` of a branch's state interpolated at that value) starts a new
 branch in both directions, and the check repeats until every periodic probe
 is on a branch. Results: ``OUT/branches.zarr`` and ``OUT/continuation.json``
-(:mod:`.output`), and the report's continuation section.
+(:mod:`.output`), and the report's continuation section. With
+``two_parameter`` NAME the folds and doublings found are then continued in
+(omega, NAME) (:mod:`.curves`: ``OUT/curves.zarr`` and continuation.json's
+``curves`` and ``codim2_points``).
 """
 
 from __future__ import annotations
@@ -200,14 +203,18 @@ def _render(out) -> tuple[str | None, str | None]:
         return None, str(exc)
 
 
-def continue_study(study, out=None, parameter: str | None = None, *, report: bool = True) -> dict:
+def continue_study(study, out=None, parameter: str | None = None, *, report: bool = True,
+                   two_parameter: str | None = None) -> dict:
     """Continue the periodic orbits of ``study`` over its continuation range
     (module docs); with ``out`` write branches.zarr, continuation.json and
     (unless ``report`` is False) the report there. Returns the continuation record (continuation.json's
     mapping) with the Branch objects under ``"lines"``, and with ``out`` the
     report's path under ``"report"`` (or its error under ``"report_error"``);
     these three are not written. ``out`` is locked for the whole
-    continuation (:func:`bevel_taichi.store.writing`)."""
+    continuation (:func:`bevel_taichi.store.writing`). With
+    ``two_parameter`` (module docs) the one-parameter results are written
+    before the curves are followed, so an InputError there (no special
+    point to continue) leaves them in ``out``."""
     from .output import check_out
 
     t0 = time.perf_counter()
@@ -215,13 +222,20 @@ def continue_study(study, out=None, parameter: str | None = None, *, report: boo
     if parameter not in model.PARAM_INDEX:
         raise InputError(f"--parameter {parameter!r}: not a model parameter")
     low, high = resolve_range(study, parameter)
+    if two_parameter is not None:
+        from .curves import check_parameter
+
+        if parameter != "omega":
+            raise InputError(f"--two-parameter needs the continuation in omega (got --parameter {parameter})")
+        check_parameter(study, two_parameter)
     if out is not None:
         check_out(Path(out))            # refuse a folder of someone else's before hours of work
     with store.writing(out):
-        return _continue_locked(study, out, parameter, low, high, report, t0)
+        return _continue_locked(study, out, parameter, low, high, report, t0, two_parameter)
 
 
-def _continue_locked(study, out, parameter: str, low: float, high: float, report: bool, t0: float) -> dict:
+def _continue_locked(study, out, parameter: str, low: float, high: float, report: bool, t0: float,
+                     two_parameter: str | None = None) -> dict:
     """:func:`continue_study` once its inputs are checked and ``out`` (if
     any) is locked."""
     from .output import record, write
@@ -234,9 +248,28 @@ def _continue_locked(study, out, parameter: str, low: float, high: float, report
         continue_line(line, {k: v[i] for k, v in found.items() if k != "trajectories"}, values,
                       settings, study.continuation.match_tol)
     result = record(study, parameter, (low, high), lines, found["trajectories"], time.perf_counter() - t0)
+    curves = None
+    if two_parameter is not None:
+        if out is not None:
+            write(out, study, result, lines)            # kept should the curves find nothing to continue
+        curves = _curves(study, lines, two_parameter, (low, high), result)
     if out is not None:
-        write(out, study, result, lines)
+        write(out, study, result, lines, curves)
         if report:
             result["report"], result["report_error"] = _render(out)
     result["lines"] = lines
     return result
+
+
+def _curves(study, lines, name: str, span, result: dict):
+    """Follow the fold and doubling curves in (omega, ``name``), add their
+    entries to ``result`` and return curves.zarr's Dataset."""
+    from . import curves
+
+    t0 = time.perf_counter()
+    settings = curves.curve_settings(study, name, span)
+    followed = curves.follow_curves(lines, name, settings)
+    ids = {id(s): k for k, s in enumerate(s for line in lines for b in line.branches for s in b.special)}
+    result.update(curves.record(name, settings, followed, ids, time.perf_counter() - t0))
+    result["followed_curves"] = followed
+    return curves.dataset(study, name, followed)

@@ -73,7 +73,7 @@ class CurveSettings:
     locate_iter: int = 40
     grow: float = 1.5
     fast: int = 8                # grow ds when the root search took at most this many evaluations
-    min_cos: float = 0.8         # reject a step whose secant turned more than acos(min_cos)
+    min_cos: float = 0.0         # reject a step whose secant turned more than acos(min_cos): kinked folds zigzag
     reach: float = 10.0          # the root search looks for sigma's zero within reach * ds of the predictor
     divergence_bound: float = 1e6
     cusp_retreat: float = 0.05   # a cusp is confirmed this far behind its turn (fraction of the ranges' widths)

@@ -383,6 +383,24 @@ class CalibrateSpec(_Strict):
     switches: bool = False                   # attractor switches count among the located points
 
 
+class TwoParameterSpec(_Strict):
+    """bevel-taichi continue --two-parameter: the fold and period-doubling
+    curves of the continuation's special points in (omega, ``parameter``)
+    (bevel_taichi.continuation.two_parameter). ``range`` bounds the second
+    parameter (default: unbounded, above 0 for a parameter that must be
+    positive) and must contain its start value; omega stays in the
+    continuation's range. ``ds``... are the curves' step controls in the
+    (state, omega, parameter) space."""
+
+    parameter: ParamName | None = None       # the default of --two-parameter
+    range: Annotated[list[Float], Field(min_length=2, max_length=2)] | None = None
+    ds: Positive = 0.01
+    ds_min: Positive = 1e-5
+    ds_max: Positive = 0.05
+    max_points: Annotated[Int, Field(ge=2)] = 200
+    locate_tol: Positive = 1e-9
+
+
 class ContinuationSpec(_Strict):
     """bevel-taichi continue: periodic orbits followed in one parameter by
     shooting and pseudo-arclength continuation (bevel_taichi.continuation).
@@ -406,6 +424,7 @@ class ContinuationSpec(_Strict):
     max_iter: Annotated[Int, Field(ge=1)] = 8
     max_period: Annotated[Int, Field(ge=1)] = 4
     locate_tol: Positive = 1e-10
+    two_parameter: TwoParameterSpec = Field(default_factory=TwoParameterSpec)
 
 
 class ExecutorSpec(_Strict):

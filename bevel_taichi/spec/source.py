@@ -24,8 +24,8 @@ from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 from ..errors import SpecError, SpecIssue
 from ..model import PhysicalData, parameters
 from .schema import (FLOAT, MINIMUM, TAGS, AnalysisSpec, BasinsSpec, CalibrateSpec, ContinuationSpec,
-                     ExecutorSpec, ExpectSpec, IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, show_value,
-                     unknown_message, axis_values)
+                     ExecutorSpec, ExpectSpec, IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec,
+                     TwoParameterSpec, show_value, unknown_message, axis_values)
 
 # --- YAML ---------------------------------------------------------------------
 
@@ -223,7 +223,7 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
             problems.append((("sweep", name), problem, False))
 
     if isinstance(data.get("continuation"), Mapping):
-        problems += _continuation_checks(data["continuation"], sweep)
+        problems += _continuation_checks(data["continuation"], sweep, data.get("model"))
     analysis = data.get("analysis")
     if (isinstance(integration, Mapping) and integration.get("mode") == "continuation"
             and isinstance(analysis, Mapping) and isinstance(analysis.get("starts"), int)
@@ -291,7 +291,8 @@ def _repeated_values(axis: Any) -> str | None:
     return None
 
 
-def _continuation_checks(block: Mapping, sweep: Mapping | None) -> list[tuple[tuple, str, bool]]:
+def _continuation_checks(block: Mapping, sweep: Mapping | None,
+                         model: Mapping | None = None) -> list[tuple[tuple, str, bool]]:
     """The continuation block's cross-key rules: ds_min <= ds <= ds_max, a
     range low < high, and a range given unless the parameter is a sweep axis."""
     valid = {}
@@ -316,6 +317,34 @@ def _continuation_checks(block: Mapping, sweep: Mapping | None) -> list[tuple[tu
                                 f"range: [low, high]", False))
     if c.range is not None and c.parameter in MINIMUM and c.range[0] <= 0 and MINIMUM[c.parameter] == ">":
         problems.append((("continuation", "range"), f"{c.parameter} must be > 0 (got {c.range[0]:g})", False))
+    if isinstance(block.get("two_parameter"), Mapping):
+        problems += _two_parameter_checks(block["two_parameter"], model if isinstance(model, Mapping) else {})
+    return problems
+
+
+def _two_parameter_checks(block: Mapping, model: Mapping) -> list[tuple[tuple, str, bool]]:
+    """The two_parameter sub-block's cross-key rules: ds_min <= ds <= ds_max,
+    a range low < high that holds the parameter's start value when the
+    model block gives it (otherwise bevel_taichi.continuation.curves checks
+    it once the study is resolved)."""
+    valid = {}
+    for key, value in block.items():
+        try:
+            TwoParameterSpec.model_validate({key: value})
+            valid[key] = value
+        except ValidationError:
+            pass
+    t, problems, where = TwoParameterSpec.model_validate(valid), [], ("continuation", "two_parameter")
+    if not t.ds_min <= t.ds <= t.ds_max:
+        problems.append(((*where, "ds"), f"must lie in [ds_min, ds_max] = [{t.ds_min:g}, {t.ds_max:g}] "
+                                         f"(got {t.ds:g})", False))
+    if t.range is not None and not t.range[0] < t.range[1]:
+        problems.append(((*where, "range"), f"must be [low, high] with low < high (got "
+                                            f"[{t.range[0]:g}, {t.range[1]:g}])", False))
+    start = model.get(t.parameter) if t.parameter is not None else None
+    if t.range is not None and isinstance(start, (int, float)) and not t.range[0] <= start <= t.range[1]:
+        problems.append(((*where, "range"), f"[{t.range[0]:g}, {t.range[1]:g}] excludes {t.parameter}'s start "
+                                            f"value {start:g} (model.{t.parameter})", False))
     return problems
 
 

@@ -24,7 +24,7 @@ from ..continuation.output import read
 from ..errors import InputError
 from .. import vocabulary
 from ..model import SYMBOLS
-from . import figures
+from . import design_chart, figures
 
 MAX_LINES = 6
 ALONE_TEMPLATE = "continuation.html.j2"
@@ -139,7 +139,7 @@ def section(out: Path, add_figure, sweep=None) -> dict | None:
     return {"figure": fig, "parameter": par, "range": body["range"], "branches": body["branches"],
             "special": body["special_points"], "line_keys": body["line_keys"],
             "missing_start": body["missing_start"], "seconds": body["seconds"], "points": body["points"],
-            "over_sweep": sweep is not None}
+            "over_sweep": sweep is not None, "design_chart": design_chart.section(out, add_figure)}
 
 
 def render_alone(out: Path) -> Path:

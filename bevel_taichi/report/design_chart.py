@@ -1,0 +1,120 @@
+"""The design chart of ``bevel-taichi continue --two-parameter NAME``: the
+(omega, NAME) plane with the fold and period-doubling curves, the grazing
+ends, the codimension-2 points (cusp, fold-flip, resonances) marked, and the
+hysteresis region shaded: at each NAME, between the outermost folds of the
+orbit's fold curves, where two coexisting orbits of that period make the
+response jump. A second omega axis gives the pinion speed in rpm
+(:func:`.figures.speed_axis`, the study's physical units).
+
+:func:`section` reads continuation.json's ``curves`` and ``codim2_points``
+(:mod:`bevel_taichi.continuation.curves`) and returns the chart's context
+(figure, curves, points), or None when OUT holds no two-parameter results.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+
+from ..continuation.output import RECORD
+from ..model import SYMBOLS, PhysicalData, units as physical_units
+from . import figures
+
+#: Colour of each curve kind, and marker and colour of each codimension-2 kind.
+CURVE_COLOUR = {"fold": figures.OKABE_ITO[5], "period_doubling": figures.OKABE_ITO[6]}
+POINT_STYLE = {"cusp": ("*", "#000000"), "fold_flip": ("D", figures.OKABE_ITO[1]),
+               "resonance_1_1": ("s", figures.OKABE_ITO[3]), "resonance_1_2": ("s", figures.OKABE_ITO[2]),
+               "grazing": ("v", figures.OKABE_ITO[4])}
+HYSTERESIS_COLOUR = "#d9e8f5"
+
+
+def fold_band(curves: list[dict], name: str, samples: int = 400):
+    """(q, omega_low, omega_high) of the region between the outermost fold
+    curve crossings at each of ``samples`` values of q; NaN where fewer
+    than two fold points lie at that q."""
+    folds = [c for c in curves if c["kind"] == "fold" and c["n_points"] > 1]
+    if not folds:
+        return None
+    q_all = np.concatenate([[p[name] for p in c["points"]] for c in folds])
+    grid = np.linspace(q_all.min(), q_all.max(), samples)
+    low, high = np.full(samples, np.nan), np.full(samples, np.nan)
+    hits: list[list[float]] = [[] for _ in grid]
+    for c in folds:
+        q = np.array([p[name] for p in c["points"]])
+        w = np.array([p["omega"] for p in c["points"]])
+        for a in range(len(q) - 1):
+            lo, hi = sorted((q[a], q[a + 1]))
+            inside = np.flatnonzero((grid >= lo) & (grid <= hi))
+            for i in inside:
+                t = 0.0 if hi == lo else (grid[i] - q[a]) / (q[a + 1] - q[a])
+                hits[i].append(w[a] + t * (w[a + 1] - w[a]))
+    for i, h in enumerate(hits):
+        if len(h) >= 2 and max(h) > min(h):
+            low[i], high[i] = min(h), max(h)
+    return grid, low, high
+
+
+@figures.styled
+def chart(body: dict, units=None):
+    """The design chart (module docs) of continuation.json's ``body``."""
+    from matplotlib.figure import Figure
+
+    name = body["two_parameter"]["parameter"]
+    fig = Figure(figsize=(figures.WIDTH, 5.2), layout="constrained")
+    ax = fig.subplots()
+    band = fold_band(body["curves"], name)
+    if band is not None and np.isfinite(band[1]).any():
+        ax.fill_betweenx(band[0], band[1], band[2], where=np.isfinite(band[1]), color=HYSTERESIS_COLOUR,
+                         label="hysteresis (two coexisting orbits)", zorder=0)
+    seen = set()
+    for c in body["curves"]:
+        w = [p["omega"] for p in c["points"]]
+        q = [p[name] for p in c["points"]]
+        label = f"{c['kind'].replace('_', ' ')} curve"
+        ax.plot(w, q, "-", color=CURVE_COLOUR.get(c["kind"], "#333333"), lw=1.4,
+                label=None if label in seen else label)
+        seen.add(label)
+    for p in body["codim2_points"]:
+        marker, colour = POINT_STYLE.get(p["kind"], ("o", "#000000"))
+        label = p["kind"].replace("_", " ")
+        ax.plot([p["omega"]], [p[name]], marker, color=colour, ms=11 if marker == "*" else 7, mec="white",
+                mew=0.6, zorder=5, ls="none", label=None if label in seen else label)
+        seen.add(label)
+    ax.set_xlabel(figures.label("omega"))
+    ax.set_ylabel(figures.label(name))
+    ax.legend(loc="best")
+    figures.speed_axis(ax, units)
+    return fig
+
+
+def _units(out: Path, body: dict):
+    """The study's physical units, from the spec stored in branches.zarr (None when unreadable)."""
+    try:
+        import xarray as xr
+
+        spec = json.loads(xr.open_zarr(out / "branches.zarr", consolidated=True).attrs["spec"])
+        return physical_units(PhysicalData(**spec.get("physical", {})))
+    except (OSError, KeyError, ValueError, TypeError):
+        return None
+
+
+def section(out: Path, add_figure) -> dict | None:
+    """The design chart's context (None without two-parameter results in
+    OUT); ``add_figure(name, fig, caption, alt)`` embeds the figure."""
+    path = Path(out) / RECORD
+    if not path.is_file():
+        return None
+    body = json.loads(path.read_text(encoding="utf-8"))
+    if not body.get("curves"):
+        return None
+    name = body["two_parameter"]["parameter"]
+    sym = SYMBOLS.get(name, name)
+    fig = add_figure("design-chart", chart(body, _units(Path(out), body)),
+                     f"Design chart in ({SYMBOLS['omega']}, {sym}): fold and period-doubling curves of the "
+                     f"continuation's special points, codimension-2 points marked, the hysteresis region shaded "
+                     f"between the outermost folds; pinion speed in rpm below",
+                     f"design chart: fold and doubling curves in omega and {name}")
+    return {"figure": fig, "parameter": name, "curves": body["curves"], "points": body["codim2_points"],
+            "seconds": body["two_parameter"]["seconds"], "n_points": body["two_parameter"]["points"]}

@@ -1,9 +1,9 @@
 """The design chart of ``bevel-taichi continue --two-parameter NAME``: the
 (omega, NAME) plane with the fold and period-doubling curves, the grazing
 ends, the codimension-2 points (cusp, fold-flip, resonances) marked, and the
-hysteresis region shaded: at each NAME, between the outermost folds of the
-orbit's fold curves, where two coexisting orbits of that period make the
-response jump. A second omega axis gives the pinion speed in rpm
+hysteresis region of each loop shaded: between the two fold curves that
+meet at its cusp (and their continuations the other way from the same two
+folds), where two coexisting orbits make the response jump. A second omega axis gives the pinion speed in rpm
 (:func:`.figures.speed_axis`, the study's physical units).
 
 :func:`section` reads continuation.json's ``curves`` and ``codim2_points``
@@ -23,37 +23,68 @@ from ..model import SYMBOLS, PhysicalData, units as physical_units
 from . import figures
 
 #: Colour of each curve kind, and marker and colour of each codimension-2 kind.
-CURVE_COLOUR = {"fold": figures.OKABE_ITO[5], "period_doubling": figures.OKABE_ITO[6]}
-POINT_STYLE = {"cusp": ("*", "#000000"), "fold_flip": ("D", figures.OKABE_ITO[1]),
+CURVE_COLOUR = {"fold": figures.OKABE_ITO[0], "period_doubling": figures.OKABE_ITO[1]}
+POINT_STYLE = {"cusp": ("*", "#000000"), "fold_flip": ("D", figures.OKABE_ITO[4]),
                "resonance_1_1": ("s", figures.OKABE_ITO[3]), "resonance_1_2": ("s", figures.OKABE_ITO[2]),
                "grazing": ("v", figures.OKABE_ITO[4])}
 HYSTERESIS_COLOUR = "#d9e8f5"
 
 
+#: Two cusps closer than this in both parameters are one: where a pair of fold curves meets.
+SAME_CUSP = 2e-3
+
+
+def cusp_pairs(body: dict) -> list[set]:
+    """The pairs of one-parameter folds (their special-point ids) whose fold
+    curves meet at one cusp: the two ends of one hysteresis loop."""
+    cusps = [p for p in body["codim2_points"] if p["kind"] == "cusp"]
+    name = body["two_parameter"]["parameter"]
+    origin = {c["id"]: c["from_special"] for c in body["curves"]}
+    pairs: list[set] = []
+    for i, a in enumerate(cusps):
+        for b in cusps[i + 1:]:
+            near = abs(a["omega"] - b["omega"]) < SAME_CUSP and abs(a[name] - b[name]) < SAME_CUSP
+            pair = {origin[a["curve"]], origin[b["curve"]]}
+            if near and len(pair) == 2 and pair not in pairs:
+                pairs.append(pair)
+    return pairs
+
+
 def fold_band(curves: list[dict], name: str, samples: int = 400):
-    """(q, omega_low, omega_high) of the region between the outermost fold
-    curve crossings at each of ``samples`` values of q; NaN where fewer
-    than two fold points lie at that q."""
-    folds = [c for c in curves if c["kind"] == "fold" and c["n_points"] > 1]
-    if not folds:
+    """(q, omega_low, omega_high) of the region between the outermost
+    crossings of ``curves`` at each of ``samples`` values of q; NaN where
+    fewer than two curve points lie at that q; None without curves."""
+    curves = [c for c in curves if c["n_points"] > 1]
+    if not curves:
         return None
-    q_all = np.concatenate([[p[name] for p in c["points"]] for c in folds])
+    q_all = np.concatenate([[p[name] for p in c["points"]] for c in curves])
     grid = np.linspace(q_all.min(), q_all.max(), samples)
     low, high = np.full(samples, np.nan), np.full(samples, np.nan)
     hits: list[list[float]] = [[] for _ in grid]
-    for c in folds:
+    for c in curves:
         q = np.array([p[name] for p in c["points"]])
         w = np.array([p["omega"] for p in c["points"]])
         for a in range(len(q) - 1):
             lo, hi = sorted((q[a], q[a + 1]))
-            inside = np.flatnonzero((grid >= lo) & (grid <= hi))
-            for i in inside:
+            for i in np.flatnonzero((grid >= lo) & (grid <= hi)):
                 t = 0.0 if hi == lo else (grid[i] - q[a]) / (q[a + 1] - q[a])
                 hits[i].append(w[a] + t * (w[a + 1] - w[a]))
     for i, h in enumerate(hits):
         if len(h) >= 2 and max(h) > min(h):
             low[i], high[i] = min(h), max(h)
     return grid, low, high
+
+
+def hysteresis_bands(body: dict) -> list:
+    """One :func:`fold_band` per loop: the fold curves (both directions) of
+    each pair of folds that meet at a cusp (:func:`cusp_pairs`)."""
+    name = body["two_parameter"]["parameter"]
+    bands = []
+    for pair in cusp_pairs(body):
+        band = fold_band([c for c in body["curves"] if c["kind"] == "fold" and c["from_special"] in pair], name)
+        if band is not None:
+            bands.append(band)
+    return bands
 
 
 @figures.styled
@@ -64,11 +95,12 @@ def chart(body: dict, units=None):
     name = body["two_parameter"]["parameter"]
     fig = Figure(figsize=(figures.WIDTH, 5.2), layout="constrained")
     ax = fig.subplots()
-    band = fold_band(body["curves"], name)
-    if band is not None and np.isfinite(band[1]).any():
-        ax.fill_betweenx(band[0], band[1], band[2], where=np.isfinite(band[1]), color=HYSTERESIS_COLOUR,
-                         label="hysteresis (two coexisting orbits)", zorder=0)
     seen = set()
+    for q, low, high in hysteresis_bands(body):
+        label = "hysteresis loop (two coexisting orbits)"
+        ax.fill_betweenx(q, low, high, where=np.isfinite(low), color=HYSTERESIS_COLOUR, zorder=0,
+                         label=None if label in seen else label)
+        seen.add(label)
     for c in body["curves"]:
         w = [p["omega"] for p in c["points"]]
         q = [p[name] for p in c["points"]]
@@ -113,8 +145,8 @@ def section(out: Path, add_figure) -> dict | None:
     sym = SYMBOLS.get(name, name)
     fig = add_figure("design-chart", chart(body, _units(Path(out), body)),
                      f"Design chart in ({SYMBOLS['omega']}, {sym}): fold and period-doubling curves of the "
-                     f"continuation's special points, codimension-2 points marked, the hysteresis region shaded "
-                     f"between the outermost folds; pinion speed in rpm below",
+                     f"continuation's special points, codimension-2 points marked, each hysteresis loop shaded "
+                     f"between the two fold curves that meet at its cusp; pinion speed in rpm below",
                      f"design chart: fold and doubling curves in omega and {name}")
     return {"figure": fig, "parameter": name, "curves": body["curves"], "points": body["codim2_points"],
             "seconds": body["two_parameter"]["seconds"], "n_points": body["two_parameter"]["points"]}

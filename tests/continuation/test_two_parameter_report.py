@@ -85,7 +85,8 @@ def test_the_chart_sits_in_the_continuation_section_with_its_tables(page):
 
 def test_the_hysteresis_band_lies_between_the_fold_curves(page):
     body = json.loads((page[0] / "continuation.json").read_text())
-    q, low, high = design_chart.fold_band(body["curves"], "xi_p")
+    (band,) = design_chart.hysteresis_bands(body)             # one loop: the two folds' curves meet at a cusp
+    q, low, high = band
     inside = np.isfinite(low)
     assert inside.any() and (high[inside] > low[inside]).all()
     at_start = np.argmin(np.abs(q - 0.08))               # the one-parameter folds at the start value

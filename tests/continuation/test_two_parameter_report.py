@@ -33,7 +33,7 @@ SPEC = {
     "integration": {"method": "rk4", "steps_per_period": 128, "transient_periods": 100, "record_periods": 8},
     "record": ["x_n"],
     "continuation": {"transient_periods": 200, "probes": 4, "ds": 0.02, "ds_max": 0.04, "max_period": 1,
-                     "two_parameter": {"parameter": "xi_p", "range": [0.04, 0.3], "max_points": 40}},
+                     "two_parameter": {"parameter": "xi_p", "range": [0.04, 0.3], "max_points": 80}},
 }
 
 

@@ -11,7 +11,10 @@ evidence (Kuznetsov, Elements of Applied Bifurcation Theory, 9.1 and 10.2).
   curve zigzags on a small scale, so a turn counts as a cusp only once the
   curve has retreated behind it, along the way it came from its start, by
   :data:`CUSP_RETREAT` of that way and at least ``cusp_retreat`` of the
-  ranges' widths (a zigzag goes on past the turn first).
+  ranges' widths, without coming back within half the way of its start
+  (a zigzag goes on past the turn first; a curve that turned on a kink and
+  retraces itself comes back over its start, while past a true cusp it runs
+  along the other fold of the pair).
   The cusp is located on the quadratics through the turn and its two
   neighbours (omega(s) and q(s), s the arclength): where the projected
   tangent ``(omega'(s), q'(s))``, scaled by the extent in each parameter, is
@@ -105,8 +108,9 @@ def _cusp(curve: Curve, settings) -> Codim2Point | None:
         way = _plane(curve, j, scale) - _plane(curve, 0, scale)
         length = float(np.linalg.norm(way))
         ahead = float(np.dot(_plane(curve, k, scale) - _plane(curve, j, scale), way)) / max(length, 1e-300)
-        if ahead > 0:
-            curve.turn = j = None              # a zigzag: the curve went on past the turn
+        back = float(np.linalg.norm(_plane(curve, k, scale) - _plane(curve, 0, scale)))
+        if ahead > 0 or back < 0.5 * length:
+            curve.turn = j = None              # a zigzag past the turn, or back over its own start
         elif -ahead >= max(CUSP_RETREAT * length, settings.cusp_retreat):
             return _cusp_point(curve, j)
     if j is None:

@@ -7,6 +7,9 @@
 # where the jump's fold curves meet at a cusp the loop closes; the doubling
 # curves show how the P1 -> P2 doubling and the cascade move with xi_p between
 # the article's 0.08, 0.10 and 0.12 (docs/analysis.md, "Design charts").
+# Measured (2026-12-24): the jump's loop closes at a cusp at xi_p 0.170,
+# omega 0.659; the P1 -> P2 doubling lies at omega 0.876, 0.930, 0.964 and
+# the P2 -> P4 doubling at 1.259, 1.308, 1.357 for xi_p 0.08, 0.10, 0.12.
 # `bevel-taichi validate studies/design_chart.yaml` prints its size and an estimate of its run time.
 name: design_chart
 description: Fold and period-doubling curves of the calibrated seed baseline in (omega, xi_p).
@@ -49,3 +52,4 @@ continuation:
     ds: 0.01
     ds_max: 0.04
     max_points: 150
+    at: [0.08, 0.10, 0.12]   # the article's damping values: the report tabulates each curve's omega there

@@ -81,7 +81,7 @@ def _pairs(mu) -> list[list[float]]:
     return [[float(np.real(m)), float(np.imag(m))] for m in mu]
 
 
-def record(name: str, settings, followed, special_ids: dict, seconds: float) -> dict:
+def record(name: str, settings, followed, special_ids: dict, seconds: float, at=()) -> dict:
     """The ``two_parameter``, ``curves`` and ``codim2_points`` entries of continuation.json."""
     curves, points = [], []
     for line, cs in followed:
@@ -99,7 +99,7 @@ def record(name: str, settings, followed, special_ids: dict, seconds: float) -> 
                                "period": c.period, **line.values, "evidence": p.evidence})
     span = [settings.q_min if np.isfinite(settings.q_min) else None,
             settings.q_max if np.isfinite(settings.q_max) else None]
-    return {"two_parameter": {"parameter": name, "range": span, "seconds": seconds,
+    return {"two_parameter": {"parameter": name, "range": span, "seconds": seconds, "at": list(at),
                               "points": sum(c["n_points"] for c in curves)},
             "curves": curves, "codim2_points": points}
 

@@ -270,6 +270,7 @@ def _curves(study, lines, name: str, span, result: dict):
     settings = curves.curve_settings(study, name, span)
     followed = curves.follow_curves(lines, name, settings)
     ids = {id(s): k for k, s in enumerate(s for line in lines for b in line.branches for s in b.special)}
-    result.update(curves.record(name, settings, followed, ids, time.perf_counter() - t0))
+    result.update(curves.record(name, settings, followed, ids, time.perf_counter() - t0,
+                                study.continuation.two_parameter.at))
     result["followed_curves"] = followed
     return curves.dataset(study, name, followed)

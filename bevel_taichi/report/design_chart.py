@@ -121,6 +121,17 @@ def chart(body: dict, units=None):
     return fig
 
 
+def crossings(curve: dict, name: str, value: float) -> list[float]:
+    """The omega values where ``curve`` passes ``name`` = ``value`` (linear between its points)."""
+    q = np.array([p[name] for p in curve["points"]])
+    w = np.array([p["omega"] for p in curve["points"]])
+    out = []
+    for a in range(len(q) - 1):
+        if q[a] != q[a + 1] and min(q[a], q[a + 1]) <= value <= max(q[a], q[a + 1]):
+            out.append(float(w[a] + (value - q[a]) / (q[a + 1] - q[a]) * (w[a + 1] - w[a])))
+    return out
+
+
 def _units(out: Path, body: dict):
     """The study's physical units, from the spec stored in branches.zarr (None when unreadable)."""
     try:
@@ -148,5 +159,9 @@ def section(out: Path, add_figure) -> dict | None:
                      f"continuation's special points, codimension-2 points marked, each hysteresis loop shaded "
                      f"between the two fold curves that meet at its cusp; pinion speed in rpm below",
                      f"design chart: fold and doubling curves in omega and {name}")
+    at = body["two_parameter"].get("at", [])
+    where = [{"id": c["id"], "kind": c["kind"], "period": c["period"],
+              "omega": [crossings(c, name, v) for v in at]} for c in body["curves"]]
     return {"figure": fig, "parameter": name, "curves": body["curves"], "points": body["codim2_points"],
+            "at": at, "where": [w for w in where if any(w["omega"])],
             "seconds": body["two_parameter"]["seconds"], "n_points": body["two_parameter"]["points"]}

@@ -390,7 +390,8 @@ class TwoParameterSpec(_Strict):
     parameter (default: unbounded, above 0 for a parameter that must be
     positive) and must contain its start value; omega stays in the
     continuation's range. ``ds``... are the curves' step controls in the
-    (state, omega, parameter) space."""
+    (state, omega, parameter) space; ``at`` lists values of the parameter
+    at which the report tabulates where each curve lies in omega."""
 
     parameter: ParamName | None = None       # the default of --two-parameter
     range: Annotated[list[Float], Field(min_length=2, max_length=2)] | None = None
@@ -399,6 +400,7 @@ class TwoParameterSpec(_Strict):
     ds_max: Positive = 0.05
     max_points: Annotated[Int, Field(ge=2)] = 200
     locate_tol: Positive = 1e-9
+    at: list[Float] = Field(default_factory=list)   # report: each curve's omega at these values of the parameter
 
 
 class ContinuationSpec(_Strict):

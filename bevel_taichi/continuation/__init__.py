@@ -4,6 +4,10 @@
 :mod:`.special` (folds, period doublings, Neimark-Sacker, grazing; branch
 switching) and :mod:`.gear` (the bevel-gear model through the engine,
 imported on its own: ``from bevel_taichi.continuation.gear import GearProblem``).
+Two parameters: :mod:`.two_parameter` (fold and period-doubling curves in
+(omega, q) by minimally augmented shooting), :mod:`.codim2` (cusps,
+fold-flips, resonances, grazing ends on them), :mod:`.curve` (a curve's
+record) and :mod:`.curves` (``continue --two-parameter``'s results).
 
 Typical use::
 

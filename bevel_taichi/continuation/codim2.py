@@ -1,5 +1,5 @@
 """Codimension-2 points on fold and period-doubling curves
-(:mod:`.two_parameter`), each with its test functions and multipliers as
+(:mod:`.two_parameter`, :class:`.curve.Curve`), each with its test functions and multipliers as
 evidence (Kuznetsov, Elements of Applied Bifurcation Theory, 9.1 and 10.2).
 
 * ``cusp`` (fold curves): two folds meet and the hysteresis loop closes.
@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .shooting import multipliers
-from .two_parameter import TARGETS, Curve
+from .curve import TARGETS, Curve
 
 
 @dataclass

@@ -16,7 +16,12 @@ of the bordered solve
 
 with ``M`` the monodromy and ``b``, ``c`` the adjoint and direct null vectors
 of ``A`` at the previous point of the curve (they keep the bordered matrix
-regular, and ``sigma`` vanishes exactly where ``A`` is singular).
+regular, and ``sigma`` vanishes exactly where ``A`` is singular). That is
+the doubling curves' test function. For folds the test function is
+:func:`turning`, the omega component of the fixed-q branch's tangent oriented
+by ``c``: ``det(M - I)`` over a positive factor, so with the same zeros as
+``sigma`` on a smooth map, and on a kinked one changing sign only where the
+branch turns (below). Call either one "the test function".
 
 Pseudo-arclength: from point ``u_k`` with unit secant ``t_k`` the predictor
 is ``u_k + ds t_k`` and the corrector solves the system on the hyperplane
@@ -25,13 +30,17 @@ is ``u_k + ds t_k`` and the corrector solves the system on the hyperplane
 at a cusp, where the fold curve's tangent lies along the null vector). The
 corrector is Newton on ``G = 0`` with the hyperplane and the constraint
 ``r . (u - u_pred) = z`` (``r`` the unit tangent of ``C``), and a scalar root
-search on ``sigma(z)``: secant steps, and once a sign change is found the
-Illinois variant of regula falsi with bisection where it stalls. Derivatives
-of ``sigma`` are not needed: the gear model's fixed-step map has small kinks
-where a Runge-Kutta stage crosses the backlash (its monodromy, hence
-``sigma``, jumps there), so a fold may lie at a kink where ``sigma`` jumps
-over zero; the root search then converges to that sign change (to within
-``locate_tol`` in ``z``) where Newton on ``sigma`` would not converge. The
+search on the test function of ``z`` (:class:`RootSearch`): secant steps, a
+scan when they aim far, and once a sign change is found the Illinois variant
+of regula falsi with bisection where it stalls. No derivative of the test
+function is needed: the gear model's fixed-step map has small kinks where a
+Runge-Kutta stage crosses the backlash (its monodromy, hence the test
+function, jumps there), so a fold may lie at a kink where the test function
+jumps over zero; the root search then converges to that sign change (to
+within ``locate_tol`` in ``z``) where Newton would not converge. A kink
+where a multiplier jumps over +1 without the branch turning changes the sign
+of ``sigma`` of ``M - I`` but not of :func:`turning`: so fold curves follow
+turns, not kinks. The
 parameter derivatives of the flow are central differences (one flow call of
 4 rows per row). Every curve of a batch advances in the same flow calls.
 
@@ -39,8 +48,9 @@ A curve stops at ``max_points``, when it leaves the omega or q range
 (``range``), at a cusp (``cusp``: :mod:`.codim2`), where its orbit grazes
 (``grazing``: the problem's event function changes sign), or when the step
 fell below ``ds_min`` (the corrector's last failure: ``max_iter``,
-``singular``, ``diverged``, ``no_zero`` when sigma had no zero near the
-predictor, ``turned`` when the secant kept turning too fast).
+``singular``, ``diverged``, ``no_zero`` when the test function changed sign
+nowhere within ``reach * ds`` of the predictor, ``turned`` when the secant
+kept turning by more than ``acos(min_cos)``).
 Neimark-Sacker curves are not continued.
 """
 

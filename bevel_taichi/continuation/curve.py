@@ -34,7 +34,7 @@ class Curve:
     q: list = field(default_factory=list)
     monodromy: list = field(default_factory=list)
     multipliers: list = field(default_factory=list)
-    sigma: list = field(default_factory=list)
+    sigma: list = field(default_factory=list)          # the test function's value (two_parameter.test_value)
     evaluations: list = field(default_factory=list)
     events: list = field(default_factory=list)
     status: str = "active"

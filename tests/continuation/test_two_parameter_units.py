@@ -111,3 +111,24 @@ def test_fold_curve_of_the_cusp_normal_form_and_its_cusp():
     assert (omega[:3] < 0).all() and omega[-1] > 0              # from one fold, through the cusp, onto the other
     (cusp,) = curve.codim2
     assert cusp.kind == "cusp" and abs(cusp.q) < 5e-3 and abs(cusp.omega) < 1e-4
+
+
+class GrazingCubicMap(CubicMap):
+    """The cusp normal form with an event function ``x - 0.3``: on the fold
+    branch x = sqrt(q / 3) it vanishes at q = 0.27."""
+
+    def event(self, states, params, periods):
+        return states[:, 0] - 0.3
+
+
+def test_a_fold_curve_stops_where_its_event_changes_sign():
+    q0 = 0.3
+    x0 = np.sqrt(q0 / 3)
+    problem = GrazingCubicMap()
+    settings = tp.CurveSettings(ds=0.005, ds_max=0.01, q_min=-0.5, q_max=1.0, p_min=-1, p_max=1, max_points=80)
+    (curve,) = tp.start(problem, [Start(x0, x0 ** 3 - q0 * x0, q0)], 1, settings, directions=(-1.0,))
+    tp.advance(problem, [curve], settings)
+    assert curve.status == "grazing"
+    (graze,) = curve.codim2
+    assert graze.kind == "grazing" and graze.q == pytest.approx(0.27, abs=2e-4)
+    assert curve.events[-2] > 0 > curve.events[-1]

@@ -19,7 +19,7 @@ class Curve:
     """A fold or period-doubling curve of a ``period``-period orbit: its base
     parameter row, the column of the second parameter, and per point the
     state, omega, q, monodromy, multipliers, sigma, evaluations of the root
-    search and event value; its status, the special point it started from,
+    search, how closely it located the zero, and event value; its status, the special point it started from,
     the direction it left it (+1: increasing q) and its codimension-2 points."""
 
     kind: str
@@ -37,6 +37,7 @@ class Curve:
     sigma: list = field(default_factory=list)          # the test function's value (two_parameter.test_value)
     evaluations: list = field(default_factory=list)
     events: list = field(default_factory=list)
+    located: list = field(default_factory=list)        # the root search's final width in z (NaN at the start)
     status: str = "active"
     codim2: list = field(default_factory=list)
     bordering: tuple = (None, None)
@@ -44,7 +45,7 @@ class Curve:
     dpar: np.ndarray | None = None      # (n, 2) parameter derivatives of the flow at the last point
     turn: int | None = None             # a candidate cusp: the point where the projection turned
 
-    def append(self, u, mono, dpar, sigma, evaluations, event):
+    def append(self, u, mono, dpar, sigma, evaluations, event, located=np.nan):
         n = len(u) - 2
         self.states.append(np.array(u[:n]))
         self.omega.append(float(u[n]))
@@ -54,6 +55,7 @@ class Curve:
         self.sigma.append(float(sigma))
         self.evaluations.append(int(evaluations))
         self.events.append(float(event))
+        self.located.append(float(located))
         self.bordering = null_vectors(np.asarray(mono)[None], self.kind)
         self.dpar = np.array(dpar)
 

@@ -11,11 +11,15 @@ continuation.json gains ``two_parameter`` (the parameter, its range and the
 curves' timing), ``curves`` (per curve its kind, the parameter names, the
 special point it came from, status and points: both parameter values, the
 orbit's period in time units, the number of forcing periods, the
-multipliers, the test function and the corrector's evaluations) and
+multipliers, the test function, the corrector's evaluations of it and
+``located_to``, the width in z to which its zero was located, null at the
+start point, which the omega continuation located; every point is a
+converged corrector: Newton on G to ``tol`` and the zero to
+``locate_tol``) and
 ``codim2_points`` (kind, both parameter values, the curve, the evidence).
 ``OUT/curves.zarr`` holds the points as arrays on dimension
 ``curve_point`` (``curve_index``, omega, NAME, ``state``, multipliers,
-``test_function``, ``event``) with per-curve ``curve_kind``,
+``test_function``, ``located_to``, ``event``) with per-curve ``curve_kind``,
 ``curve_period`` and ``curve_status`` and the codimension-2 points on
 ``codim2``; every variable carries ``long_name`` and ``units``.
 """
@@ -77,6 +81,10 @@ def follow_curves(lines, name: str, settings: tp.CurveSettings) -> list:
     return out
 
 
+def _finite(x: float) -> float | None:
+    return float(x) if np.isfinite(x) else None
+
+
 def _pairs(mu) -> list[list[float]]:
     return [[float(np.real(m)), float(np.imag(m))] for m in mu]
 
@@ -93,7 +101,8 @@ def record(name: str, settings, followed, special_ids: dict, seconds: float, at=
                 "n_points": len(c),
                 "points": [{"omega": c.omega[k], name: c.q[k], "period_time": 2 * np.pi * c.period / c.omega[k],
                             "multipliers": _pairs(c.multipliers[k]), "test_function": c.sigma[k],
-                            "evaluations": c.evaluations[k], "converged": True} for k in range(len(c))]})
+                            "evaluations": c.evaluations[k], "located_to": _finite(c.located[k])}
+                           for k in range(len(c))]})
             for p in c.codim2:
                 points.append({"kind": p.kind, "omega": p.omega, name: p.q, "curve": cid, "curve_kind": c.kind,
                                "period": c.period, **line.values, "evidence": p.evidence})
@@ -130,6 +139,8 @@ def dataset(study, name: str, followed) -> xr.Dataset:
                                                                              "1")),
         "test_function": ("curve_point", np.array([c.sigma[k] for _, c, k in rows], float),
                           _attrs("the curve's test function (fold: turning; doubling: sigma of M + I)", "1")),
+        "located_to": ("curve_point", np.array([c.located[k] for _, c, k in rows], float),
+                       _attrs("width to which the root search located the test function's zero", "1")),
         "event": ("curve_point", np.array([c.events[k] for _, c, k in rows], float),
                   _attrs("contact minimum min x_n - b over the orbit", "1")),
         "curve_kind": ("curve", np.array([c.kind for c in every], dtype=str), _attrs("curve kind", "")),

@@ -277,6 +277,15 @@ class RootSearch:
         if self.bracket is not None and self.bracket[2] - self.bracket[0] <= self.tol:
             self.status = "converged"
 
+    @property
+    def width(self) -> float:
+        """How closely the zero is located in z: the bracket's width, else the last secant step (0 at an exact zero)."""
+        if self.points and self.points[-1][1] == 0.0:
+            return 0.0
+        if self.bracket is not None:
+            return self.bracket[2] - self.bracket[0]
+        return abs(self.points[-1][0] - self.points[-2][0]) if len(self.points) > 1 else np.inf
+
     def _shrink(self, z, f):
         lo, f_lo, hi, f_hi = self.bracket
         width = hi - lo
@@ -294,8 +303,9 @@ class RootSearch:
 
 def correct(problem, curves: list[Curve], anchor, t, ds, settings, columns):
     """The corrector of every curve (module docs). Returns per curve the
-    point ``u``, its status, monodromy, dpar, sigma and the number of sigma
-    evaluations."""
+    point ``u``, its status, monodromy, dpar, the test function's value, the
+    number of its evaluations and how closely its zero is located in z
+    (:attr:`RootSearch.width`)."""
     m, n2 = anchor.shape
     n = n2 - 2
     base = np.array([c.params for c in curves])
@@ -329,7 +339,8 @@ def correct(problem, curves: list[Curve], anchor, t, ds, settings, columns):
             searches[i].add(float(z[j]), float(si[j]))
     for i, s in enumerate(searches):
         status[i] = s.status if s.status != "active" else "max_iter"
-    return u, status.astype(str), mono, dpar, sig, np.array([len(s.points) for s in searches])
+    return (u, status.astype(str), mono, dpar, sig, np.array([len(s.points) for s in searches]),
+            np.array([s.width for s in searches]))
 
 
 def events_at(problem, u, base, periods, columns) -> np.ndarray:
@@ -367,7 +378,7 @@ def start(problem, points, q_index: int, settings: CurveSettings, directions=(1.
     for i, c in enumerate(curves):
         c.bordering = null_vectors(mono[i:i + 1], c.kind)
         value = test_value(c.kind, mono[i:i + 1], dpar[i:i + 1], *c.bordering)[0]
-        c.append(u[i], mono[i], dpar[i], value, 0, events[i])
+        c.append(u[i], mono[i], dpar[i], value, 0, events[i], np.nan)   # located by the omega continuation
         c.tangent = np.zeros(len(u[i]))
         c.tangent[-1] = c.direction
     return curves
@@ -379,7 +390,7 @@ def _step(problem, curves: list[Curve], settings: CurveSettings, columns) -> Non
     anchor = np.array([c.u(-1) for c in curves])
     t = np.array([c.tangent for c in curves])
     ds = np.array([c.ds for c in curves])
-    u, status, mono, dpar, sig, evals = correct(problem, curves, anchor, t, ds, settings, columns)
+    u, status, mono, dpar, sig, evals, widths = correct(problem, curves, anchor, t, ds, settings, columns)
     secant = u - anchor
     secant /= np.linalg.norm(secant, axis=1, keepdims=True)
     turned = np.array([len(c) > 1 and not np.dot(secant[i], t[i]) >= settings.min_cos
@@ -398,7 +409,7 @@ def _step(problem, curves: list[Curve], settings: CurveSettings, columns) -> Non
         if not (settings.p_min <= u[i, -2] <= settings.p_max and settings.q_min <= u[i, -1] <= settings.q_max):
             c.status = "range"
             continue
-        c.append(u[i], mono[i], dpar[i], sig[i], evals[i], events[i])
+        c.append(u[i], mono[i], dpar[i], sig[i], evals[i], events[i], widths[i])
         c.tangent = secant[i]
         if evals[i] <= settings.fast:
             c.ds = min(c.ds * settings.grow, settings.ds_max)

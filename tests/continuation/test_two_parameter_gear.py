@@ -73,6 +73,9 @@ def test_the_command_finds_the_cusp_where_the_loop_closes(done):
     rc, _, body = done
     assert rc == 0
     assert {c["kind"] for c in body["curves"]} == {"fold"}
+    for c in body["curves"]:
+        assert c["points"][0]["located_to"] is None                  # located by the omega continuation
+        assert all(p["located_to"] <= 1e-9 for p in c["points"][1:])  # the test function's zero, to locate_tol
     found = cusps(body)
     assert found, [c["status"] for c in body["curves"]]
     for cusp in found:
@@ -108,7 +111,8 @@ def test_curves_zarr_carries_names_and_units(done):
     ds = xr.open_zarr(out / "curves.zarr", consolidated=True)
     assert ds.sizes["curve_point"] == sum(c["n_points"] for c in body["curves"])
     assert ds.sizes["codim2"] == len(body["codim2_points"])
-    for name in ("omega", "xi_p", "state", "multipliers_real", "test_function", "curve_kind", "codim2_xi_p"):
+    for name in ("omega", "xi_p", "state", "multipliers_real", "test_function", "located_to", "curve_kind",
+                 "codim2_xi_p"):
         assert {"long_name", "units"} <= set(ds[name].attrs)
 
 

@@ -28,10 +28,13 @@ from .. import engine, model, outdir, store
 from ..errors import RunError
 from ..layout import stat
 
-__all__ = ["BRANCHES", "RECORD", "dataset", "read", "record", "stable_intervals", "write"]
+__all__ = ["BRANCHES", "CURVES", "NOT_WRITTEN", "RECORD", "dataset", "read", "record", "stable_intervals", "write"]
 
 BRANCHES = "branches.zarr"
 RECORD = "continuation.json"
+CURVES = "curves.zarr"
+#: Entries of the continuation record that hold objects, not results.
+NOT_WRITTEN = ("lines", "report", "report_error", "followed_curves")
 
 
 def stable_intervals(branch) -> list[list[float]]:
@@ -173,23 +176,31 @@ def dataset(study, result: dict, lines) -> xr.Dataset:
     return ds
 
 
-def write(out, study, result: dict, lines) -> None:
-    """Write branches.zarr and continuation.json into ``out`` (module docs)
-    together (:func:`bevel_taichi.outdir.replace_together`): a failed write
-    leaves the previous pair in place."""
+def write(out, study, result: dict, lines, curves: xr.Dataset | None = None) -> None:
+    """Write branches.zarr and continuation.json into ``out`` (module docs),
+    and curves.zarr when ``curves`` is given
+    (:mod:`bevel_taichi.continuation.curves`), all together
+    (:func:`bevel_taichi.outdir.replace_together`): a failed write leaves the
+    previous set in place."""
     out = Path(out)
     outdir.check_out(out)
     outdir.check_writable(out)
     ds = dataset(study, result, lines)
 
-    def branches(path: Path) -> None:
-        ds.to_zarr(path, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
+    def zarr_entry(data: xr.Dataset):
+        def write_zarr(path: Path) -> None:
+            data.to_zarr(path, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
+        return write_zarr
 
     def record_file(path: Path) -> None:
-        path.write_text(json.dumps(result, indent=1, allow_nan=False, default=float) + "\n", encoding="utf-8")
+        body = {k: v for k, v in result.items() if k not in NOT_WRITTEN}
+        path.write_text(json.dumps(body, indent=1, allow_nan=False, default=float) + "\n", encoding="utf-8")
 
+    entries = {BRANCHES: zarr_entry(ds), RECORD: record_file}
+    if curves is not None:
+        entries[CURVES] = zarr_entry(curves)
     try:
-        outdir.replace_together(out, {BRANCHES: branches, RECORD: record_file}, by="continue")
+        outdir.replace_together(out, entries, by="continue")
     except OSError as exc:
         raise RunError(f"writing the continuation to {out} failed: {exc.strerror or exc}") from exc
 

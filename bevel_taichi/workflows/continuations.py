@@ -21,9 +21,13 @@ def render_report(out) -> tuple[str | None, str | None]:
         return None, str(exc)
 
 
-def continue_study(study, out=None, parameter: str | None = None, *, report: bool = True) -> dict:
+def continue_study(study, out=None, parameter: str | None = None, *, report: bool = True,
+                   two_parameter: str | None = None) -> dict:
     """:func:`bevel_taichi.continuation.run.continue_study`, and with ``out``
     the report re-rendered there unless ``report`` is false (its path under
     ``"report"``, or its error under ``"report_error"``, in the returned
-    record). The report is rendered inside the continuation's lock."""
-    return follow_branches(study, out, parameter, render=render_report if report and out is not None else None)
+    record). The report is rendered inside the continuation's lock. With
+    ``two_parameter`` the folds and doublings are then continued in (omega,
+    that parameter) (:mod:`bevel_taichi.continuation.curves`)."""
+    return follow_branches(study, out, parameter, render=render_report if report and out is not None else None,
+                           two_parameter=two_parameter)

@@ -8,7 +8,7 @@ interruption loses at most the chunks in flight; a partial run of another
 spec is discarded rather than mixed. OUT is touched only when it is empty,
 missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs,
 then the dense windows (the spectrum map of every point and the
-representative points, :mod:`.windows`, :mod:`.representative`), and
+representative points, :mod:`.dense_windows`, :mod:`.representative`), and
 results.zarr + summary.json are written atomically. Results are
 bitwise identical whatever the chunking, resume history or executor (every
 trajectory is integrated independently of the others, or, in continuation,
@@ -28,7 +28,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import engine, executors, regression, representative, store, windows
+from . import dense_windows, engine, executors, regression, representative, store
 from .errors import InputError
 from .progress import progress_bar
 from .grid import Grid
@@ -314,14 +314,14 @@ def _dense_windows(study, grid, run, ds, variables: dict, extra: dict, out, quie
     ``ds`` and summary ``spectrum_map``) and the representative points
     (summary ``points``), each integrated in one batch; their npz files are
     written only with an output directory."""
-    bar = progress_bar(grid.size * windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
+    bar = progress_bar(grid.size * dense_windows.SPECTRUM_PERIODS, 0, quiet, "spectrum map")
     try:
-        data = windows.spectrum_map(study, grid.parameters(), run.final_state, run.status, bar)
+        data = dense_windows.spectrum_map(study, grid.parameters(), run.final_state, run.status, bar)
     finally:
         if bar is not None:
             bar.close()
-    windows.attach_spectrum(ds, grid, data)
-    extra["spectrum_map"] = windows.summary_entry(data)
+    dense_windows.attach_spectrum(ds, grid, data)
+    extra["spectrum_map"] = dense_windows.summary_entry(data)
     facts = {**variables, **({"lle": run.lle} if run.lle is not None else {}),
              **store.impact_variables(run.stats)}
     extra.update(representative.write_points(out, study, grid, run, facts, quiet))

@@ -3,10 +3,13 @@
 :func:`analyze_point` integrates the study's transient at one point, then
 records over ``record_periods`` periods: the dense time history of x_n,
 dx_n/dt and F, the Poincaré samples, the amplitude spectrum of x_n
-(:func:`amplitude_spectrum`, the convention the report uses too), the full
-Lyapunov spectrum over ``spectrum_periods`` periods with its Kaplan–Yorke
-dimension, and the motion and impact class (the motion from the largest
-exponent over the recorded window, as in a sweep). :func:`write_point`
+(:func:`~bevel_taichi.measure.deep_point.amplitude_spectrum`, the
+convention the report uses too), the full Lyapunov spectrum over
+``spectrum_periods`` periods with its Kaplan–Yorke dimension, and the
+motion and impact class (the motion from the largest exponent over the
+recorded window, as in a sweep). The window, its class and the spectrum are
+measured as the representative points of a run are
+(:func:`bevel_taichi.measure.deep_point.in_depth`). :func:`write_point`
 stores it as ``point_<tag>.npz`` (arrays), ``point_<tag>.json`` (scalars)
 and its own page ``point_<tag>.html`` with ``figures/point_<tag>.png``;
 the design report shows every point_*.json it finds as well.
@@ -44,7 +47,7 @@ from .analysis import impact_regime
 from .errors import InputError
 from .files import write_atomic
 from .layout import stat
-from .measure import spectrum_at
+from .measure.deep_point import amplitude_spectrum, impact_statistics, in_depth
 
 
 #: An --omega this close to a grid omega (relative) is that grid point.
@@ -78,43 +81,6 @@ class PointResult:
     start: Start | None = None
 
 
-def amplitude_spectrum(x: np.ndarray, dt: float, omega: float) -> tuple[np.ndarray, np.ndarray]:
-    """(order, amplitude): the single-sided amplitude spectrum of ``x``
-    (uniform samples ``dt`` apart, mean removed) under a periodic Hann window
-    w_n = (1 - cos(2πn/N))/2, scaled by 2/sum(w) so that a sinusoid on a bin
-    reads its amplitude; frequency as order, in multiples of the mesh
-    frequency ω/2π. Over a window of whole periods a harmonic of ω falls on a
-    bin and spreads to its two neighbours only; the window keeps the leakage
-    of subharmonic, quasi-periodic and chaotic content from hiding the floor.
-    The report uses this same function for a trajectory without a spectrum.
-    A 2-d ``x`` holds one series per row (the spectrum map): the spectrum
-    of each row."""
-    x = np.asarray(x, float)
-    n = x.shape[-1]
-    window = 0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)
-    amplitude = 2.0 * np.abs(np.fft.rfft((x - x.mean(axis=-1, keepdims=True)) * window, axis=-1)) / window.sum()
-    order = np.fft.rfftfreq(n, dt) / (omega / (2 * np.pi))
-    return order, amplitude
-
-
-def impact_statistics(x_n: np.ndarray, v_n: np.ndarray, b: float, periods: float) -> dict:
-    """The sweep kernels' impact statistics of a dense record (uniform
-    samples over ``periods`` whole periods): entries into contact between
-    consecutive samples per period, front (x_n rising through b) and back
-    (falling through -b), the share of samples with x_n < -b, and the
-    largest and mean |v_n| at an entry, interpolated linearly to the
-    crossing (None without an entry)."""
-    x0, x1, v0, v1 = x_n[:-1], x_n[1:], v_n[:-1], v_n[1:]
-    front, back = (x0 <= b) & (x1 > b), (x0 >= -b) & (x1 < -b)
-    hit = front | back
-    edge = np.where(front, b, -b)
-    speed = np.abs(v0 + (edge - x0) / np.where(hit, x1 - x0, 1.0) * (v1 - v0))[hit]
-    return {"impacts_front": float(front.sum() / periods), "impacts_back": float(back.sum() / periods),
-            "back_contact_fraction": float(np.mean(x_n < -b)),
-            "impact_velocity_max": float(speed.max()) if speed.size else None,
-            "impact_velocity_mean": float(speed.mean()) if speed.size else None}
-
-
 def point_parameters(study, omega: float, overrides: dict | None = None) -> dict[str, float]:
     """The point's parameters: the study's base values, the first value of
     every sweep axis, then omega and ``overrides``."""
@@ -142,9 +108,11 @@ def analyze_point(study, omega: float, overrides: dict | None = None, *, directi
     row = np.array([p[n] for n in model.PARAM_NAMES])
     start = point_start(study, row, direction=direction, results=results)
     a = study.analysis
-    point = spectrum_at(study, row, a.spectrum_periods, start.state, carry_tangent=False)
+    point = in_depth(study, row[None, :], a.spectrum_periods, None if start.state is None else start.state[None, :],
+                     carry_tangent=False)
     run = point["run"]
-    summary = {"parameters": values, "motion": point["motion"], "period": point["period"],
+    summary = {"parameters": values, "motion": str(point["classes"]["motion"][0]),
+               "period": int(point["classes"]["period"][0]),
                "diverged": bool(run["status"][0] != 0), "start": start.as_dict(),
                "record_periods": study.integration.record_periods, "spectrum_periods": a.spectrum_periods}
     if a.starts > 1:
@@ -166,8 +134,8 @@ def analyze_point(study, omega: float, overrides: dict | None = None, *, directi
     freq, spectrum = amplitude_spectrum(x_n, T / n_steps, p["omega"])
     summary.update({
         "lle": float(run["lle"][0]),
-        "exponents": point["exponents"],
-        "kaplan_yorke": point["kaplan_yorke"],
+        "exponents": point["exponents"][0],
+        "kaplan_yorke": point["kaplan_yorke"][0],
         "impact": str(impact_regime(x_n.min(), p["b"])),
         "separation_fraction": float(np.mean(np.abs(x_n) <= p["b"])),
         "x_n_min": float(x_n.min()), "x_n_max": float(x_n.max()),

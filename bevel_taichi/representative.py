@@ -12,12 +12,13 @@ of :data:`PRIORITY`. ``report.points`` adds the grid points nearest to the
 values it names; ``report.auto_points: false`` keeps those alone.
 
 The chosen points are integrated on from their final states in one batch
-(:func:`bevel_taichi.windows.integrate_window`): a dense time history, a
+(:func:`bevel_taichi.dense_windows.integrate_window`): a dense time history, a
 long Poincaré section for QP and CH (:data:`SECTION_CHAOTIC` samples,
 :data:`SECTION_PERIODIC` for the rest) and the amplitude spectrum of x_n;
-their full Lyapunov spectra run in one batch of 14 tangent copies each
-(:func:`lyapunov_spectra`), their Floquet multipliers in one monodromy
-batch per period. Each point is written as ``OUT/points/<tag>.npz`` (the
+they are measured in depth as ``bevel-taichi point`` measures a point
+(:mod:`bevel_taichi.measure.deep_point`): their full Lyapunov spectra in
+one batch of 14 tangent copies each, their Floquet multipliers in one
+monodromy batch per period. Each point is written as ``OUT/points/<tag>.npz`` (the
 npz keys of :mod:`bevel_taichi.point`) and described by one entry of
 summary ``points``.
 """
@@ -30,14 +31,13 @@ from pathlib import Path
 
 import numpy as np
 
-from . import engine, model, store
-from .analysis import floquet
-from .analysis.lyapunov import kaplan_yorke
+from . import model, store
+from .dense_windows import integrate_window
 from .files import write_atomic
-from .point import amplitude_spectrum, tag
+from .measure.deep_point import SPECTRUM_ALIGN, amplitude_spectrum, exponents, floquet_pairs
+from .point import tag
 from .progress import progress_bar
 from .vocabulary import is_periodic, period_of
-from .windows import integrate_window
 
 #: Regimes chosen automatically, at most.
 MAX_AUTO = 6
@@ -50,8 +50,6 @@ SECTION_PERIODIC = 64
 #: of the part of it stored as the time history.
 DENSE_PERIODS = 16
 HISTORY_PERIODS = 8
-#: Periods aligning the tangent vectors before the spectrum is summed.
-SPECTRUM_ALIGN = 20
 POINTS_DIR = "points"
 
 
@@ -138,51 +136,6 @@ def choose(study, grid, motion: np.ndarray, impact: np.ndarray) -> list[dict]:
     return chosen
 
 
-def lyapunov_spectra(study, rows: np.ndarray, states: np.ndarray, periods: int,
-                     align: int = SPECTRUM_ALIGN, progress=None) -> np.ndarray:
-    """(m, 14) Lyapunov spectra (descending, per unit t) of m trajectories
-    in one batch: 14 tangent copies of each, advanced one period at a time
-    and re-orthonormalised by a stacked QR on the host (the method of
-    :func:`bevel_taichi.engine.lyapunov_spectrum`, for many points at once);
-    NaN rows for trajectories that fail."""
-    from .engine.runner import NEVER, guarded
-
-    engine.ensure(study.arch)
-    runner = engine.Runner(study, progress)
-    m, k = len(rows), model.N_STATE
-    b = runner.batch(np.repeat(rows, k, axis=0), np.repeat(states, k, axis=0))
-    b.tangent[:m * k] = np.tile(np.eye(k), (m, 1))
-    sums, failed = np.zeros((m, k)), np.zeros(m, bool)
-    for q in range(align + periods):
-        guarded(runner.advance, b, q, 1, NEVER, tangent=True, renormalize=False)
-        failed |= b.status[:m * k].reshape(m, k).any(axis=1)
-        cols = np.transpose(b.tangent[:m * k].reshape(m, k, k), (0, 2, 1))   # column j: copy j
-        cols[failed] = np.eye(k)
-        qm, r = np.linalg.qr(cols)
-        if q >= align:
-            sums += np.log(np.abs(np.diagonal(r, axis1=1, axis2=2)))
-        b.tangent[:m * k] = np.transpose(qm, (0, 2, 1)).reshape(m * k, k)
-    T = 2 * np.pi / rows[:, model.PARAM_INDEX["omega"]]
-    out = -np.sort(-sums / (periods * T[:, None]), axis=1)
-    out[failed] = np.nan
-    return out
-
-
-def floquet_multipliers(study, rows: np.ndarray, states: np.ndarray, periods: np.ndarray) -> list:
-    """Per trajectory: its 14 Floquet multipliers as [re, im] pairs by
-    descending modulus for a period > 0 (one monodromy batch per period),
-    else None."""
-    out: list = [None] * len(rows)
-    for p in np.unique(periods[periods > 0]):
-        idx = np.flatnonzero(periods == p)
-        mu = floquet.multipliers(engine.monodromy(study, rows[idx], states[idx], int(p)))
-        for i, values in zip(idx, mu):
-            if np.isfinite(values).all():
-                values = values[np.argsort(-np.abs(values), kind="stable")]
-                out[i] = [[float(v.real), float(v.imag)] for v in values]
-    return out
-
-
 #: Dense samples per period of a representative point's window.
 DENSE_SAMPLES = 256
 #: Per-point results variables copied into its summary entry.
@@ -227,8 +180,8 @@ def measure_points(study, grid, run, facts: dict, chosen: list[dict], progress=N
     window = integrate_window(study, rows, states, dense_periods=DENSE_PERIODS, samples=DENSE_SAMPLES,
                               section_periods=SECTION_CHAOTIC if long else SECTION_PERIODIC,
                               progress=progress)
-    exponents = lyapunov_spectra(study, rows, states, study.analysis.spectrum_periods, progress=progress)
-    multipliers = floquet_multipliers(study, rows, states, periods)
+    spectra = exponents(study, rows, states, study.analysis.spectrum_periods, progress=progress)
+    multipliers = floquet_pairs(study, rows, states, periods)
     integ = study.integration
     extra = np.asarray(facts.get("extra_periods", np.zeros(grid.size)))[idx]
     out = []
@@ -241,9 +194,8 @@ def measure_points(study, grid, run, facts: dict, chosen: list[dict], progress=N
             entry["direction"] = str(grid.direction_of()[c["index"]])
         entry.update({k: _json(v) for k, v in c.items() if k != "index"})
         entry.update({k: _json(np.asarray(facts[k])[c["index"]]) for k in _FACTS if k in facts})
-        finite = np.isfinite(exponents[i]).all()
-        entry["exponents"] = [float(x) for x in exponents[i]] if finite else None
-        entry["kaplan_yorke"] = _json(kaplan_yorke(exponents[i])) if finite else None
+        entry["exponents"], dimension = spectra[i]
+        entry["kaplan_yorke"] = _json(dimension)
         entry["floquet"] = multipliers[i]
         out.append((entry, _arrays(window, i, t0, omega, section)))
     return out

@@ -94,7 +94,7 @@ def test_batched_spectra_equal_the_one_point_spectrum():
     study = bt.load_study(study_dict(integration={"steps_per_period": 64, "transient_periods": 30}))
     rows = np.array([[{**study.base_parameters, "omega": w}[k] for k in model.PARAM_NAMES] for w in (0.5, 0.95)])
     states = engine.integrate_rows(study, rows)["final_state"]
-    batch = rp.lyapunov_spectra(study, rows, states, 12, align=4)
+    batch = engine.lyapunov_spectra(study, rows, states, 12, align=4)
     for i in range(2):
         np.testing.assert_array_equal(batch[i], engine.lyapunov_spectrum(study, rows[i], states[i], 12, align=4))
 
@@ -173,3 +173,19 @@ def test_points_without_the_largest_exponent(tmp_path):
     for p in summary["points"]:
         assert "lle" not in p and len(p["exponents"]) == 14
     assert (tmp_path / "points").is_dir()
+
+
+def test_spectra_in_blocks_agree_with_one_period_blocks(monkeypatch):
+    """Re-orthonormalising after blocks of periods (as long as the
+    exponents' spread allows) gives the spectrum of re-orthonormalising
+    after every period, to the finite-time estimate's last digits."""
+    from bevel_taichi.engine import variational
+
+    study = bt.load_study(study_dict(integration={"steps_per_period": 64, "transient_periods": 60}))
+    rows = np.array([[{**study.base_parameters, "omega": w}[k] for k in model.PARAM_NAMES] for w in (0.5, 1.35)])
+    states = engine.integrate_rows(study, rows)["final_state"]
+    blocks = engine.lyapunov_spectra(study, rows, states, 40, align=8)
+    monkeypatch.setattr(variational, "QR_BLOCK_MAX", 1)
+    every = engine.lyapunov_spectra(study, rows, states, 40, align=8)
+    assert not np.array_equal(blocks, every)           # the blocks were longer than one period
+    np.testing.assert_allclose(blocks, every, rtol=0, atol=1e-6 * np.abs(every).max())

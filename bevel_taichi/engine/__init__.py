@@ -5,8 +5,8 @@
 * :mod:`.runner` -- :class:`Batch`, :class:`Runner`, :func:`integrate`,
   :func:`integrate_rows`, :func:`extend_rows` and continuation runs
   (:func:`integrate_line`: one line of them);
-* :mod:`.variational` -- :func:`monodromy`, :func:`lyapunov_spectrum` and
-  :func:`trace`.
+* :mod:`.variational` -- :func:`monodromy`, :func:`lyapunov_spectra` (and
+  :func:`lyapunov_spectrum` of one trajectory) and :func:`trace`.
 
 ``from bevel_taichi import engine; engine.integrate_rows(...)`` reaches them
 all from here.
@@ -16,9 +16,10 @@ from .backend import (ARCHS, LANES, backend_info, compile_options, compile_optio
                       taichi_version)
 from .runner import (Batch, Integration, Runner, extend_rows, finish_batch, initial_states, integrate, integrate_line,
                      integrate_rows, reporting)
-from .variational import MONODROMY_BLOCK, lyapunov_spectrum, monodromy, trace
+from .variational import MONODROMY_BLOCK, lyapunov_spectra, lyapunov_spectrum, monodromy, trace
 
 __all__ = ["ARCHS", "LANES", "MONODROMY_BLOCK", "Batch", "Integration", "Runner", "backend_info",
            "compile_options", "compile_options_set", "ensure", "extend_rows", "finish_batch", "init",
-           "initial_states", "integrate", "integrate_line", "integrate_rows", "lanes", "lyapunov_spectrum",
+           "initial_states", "integrate", "integrate_line", "integrate_rows", "lanes", "lyapunov_spectra",
+           "lyapunov_spectrum",
            "monodromy", "reporting", "taichi_version", "trace"]

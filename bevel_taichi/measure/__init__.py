@@ -17,11 +17,10 @@ from collections.abc import Callable, Hashable, Sequence
 import numpy as np
 
 from .. import engine, model
-from . import bands, classification, kinds, switching
+from . import bands, classification, deep_point, kinds, switching
 from ..analysis import bifurcations as bif
 from ..analysis import floquet, impact_regime
 from ..analysis.kinds import splitting
-from ..analysis.lyapunov import kaplan_yorke
 from ..grid import Grid, Line
 from ..layout import RAW_FIELDS, stat
 
@@ -248,46 +247,25 @@ def locate_bifurcations(study, lines: list[Line], params,
             {name: [r for _, r in group_] for name, group_ in aside.items()})
 
 
-def spectrum_at(study, row: np.ndarray, periods: int, state: np.ndarray | None = None, *,
-                carry_tangent: bool = True) -> dict:
-    """One point in depth: its window (with the largest exponent), motion
-    class, final state, and the full Lyapunov spectrum over ``periods``
-    periods with its Kaplan–Yorke dimension (None where it failed). The
-    point starts from ``state`` (default the study's initial state): a
-    continuation sweep's point starts from its predecessor's final state.
-    ``carry_tangent`` False classifies the window as a run classifies its
-    grid points, whose stored windows keep no tangent vector: an extension
-    aligns a new one first."""
-    run = engine.integrate_rows(study, row[None, :], None if state is None else np.asarray(state, float)[None, :],
-                                lyapunov=True)
-    if not carry_tangent:
-        run["final_tangent"] = None
-    got = Measurement(study).classify(row[None, :], run)
-    out = {"run": run, "motion": str(got["motion"][0]), "period": int(got["period"][0]),
-           "reason": str(got["reason"][0]), "lle_se": float(got["lle_se"][0]),
-           "exponents": None, "kaplan_yorke": None}
-    if run["status"][0] == 0:
-        exps = engine.lyapunov_spectrum(study, row, run["final_state"][0], periods)
-        if np.isfinite(exps).all():
-            out.update(exponents=[float(x) for x in exps], kaplan_yorke=kaplan_yorke(exps))
-    return out
-
-
 def spectra(study) -> list[dict]:
-    """Full Lyapunov spectra at the points of ``analysis.spectrum_at``: the
-    named values, the first value of every other sweep axis, the study's base
-    parameters for the rest; each with its motion class and the largest
-    exponent over the recorded window (``lle``) that class comes from."""
-    out = []
+    """Full Lyapunov spectra at the points of ``analysis.spectrum_at``, in
+    one batch (:func:`.deep_point.in_depth`): the named values, the first
+    value of every other sweep axis, the study's base parameters for the
+    rest; each with its motion class and the largest exponent over the
+    recorded window (``lle``) that class comes from."""
+    wanted = []
     for where in study.analysis.spectrum_at:
         values = {k: float(v[0]) for k, v in study.axes.items()}
         values.update({k: float(v) for k, v in where.items()})
-        row = np.array([{**study.base_parameters, **values}[n] for n in model.PARAM_NAMES])
-        point = spectrum_at(study, row, study.analysis.spectrum_periods)
-        lle = float(point["run"]["lle"][0])
-        out.append({**values, "exponents": point["exponents"], "kaplan_yorke": point["kaplan_yorke"],
-                    "motion": point["motion"], "lle": lle if np.isfinite(lle) else None})
-    return out
+        wanted.append(values)
+    if not wanted:
+        return []
+    rows = np.array([[{**study.base_parameters, **values}[n] for n in model.PARAM_NAMES] for values in wanted])
+    found = deep_point.in_depth(study, rows, study.analysis.spectrum_periods)
+    lle = found["run"]["lle"]
+    return [{**values, "exponents": found["exponents"][i], "kaplan_yorke": found["kaplan_yorke"][i],
+             "motion": str(found["classes"]["motion"][i]), "lle": float(lle[i]) if np.isfinite(lle[i]) else None}
+            for i, values in enumerate(wanted)]
 
 
 def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:

@@ -1,5 +1,5 @@
 """The spectrum map: the amplitude spectrum of x_n (results variable
-``spectrum_x_n``, stored by :mod:`bevel_taichi.windows`) against ω and the
+``spectrum_x_n``, stored by :mod:`bevel_taichi.dense_windows`) against ω and the
 frequency order, a Campbell-style colour map in log amplitude, one panel per
 line (at most :data:`MAX_PANELS`, evenly chosen). A harmonic of the mesh
 frequency is a horizontal band at an integer order, a period-n motion adds

@@ -136,7 +136,7 @@ def test_spectrum_map_reads_the_closed_form_amplitude_of_the_linear_case():
     exact periodic response: x_n is one sinusoid, so the spectrum map's
     window reads its amplitude at order 1 and nothing at the other
     harmonics (a bin on a harmonic spreads to its two neighbours only)."""
-    from bevel_taichi import windows
+    from bevel_taichi import dense_windows as windows
 
     w = 0.7
     p = dict(model.DEFAULTS, b=0.0, b_j=0.0, eps=0.0, omega=w)

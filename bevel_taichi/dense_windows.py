@@ -21,7 +21,7 @@ import numpy as np
 
 from . import engine
 from .engine.runner import guarded, pad_rows
-from .point import amplitude_spectrum
+from .measure.deep_point import amplitude_spectrum
 
 #: Periods and samples per period of the spectrum map's window: orders up
 #: to 16 (the Nyquist order) in steps of 1/16.
@@ -95,7 +95,7 @@ def integrate_window(study, params: np.ndarray, states: np.ndarray, *, dense_per
 def spectra_of(x: np.ndarray, samples: int) -> tuple[np.ndarray, np.ndarray]:
     """(order, amplitude (n, orders)): the amplitude spectrum of each row of
     ``x`` (``samples`` per period over whole periods) by
-    :func:`bevel_taichi.point.amplitude_spectrum`; in orders of the mesh
+    :func:`bevel_taichi.measure.deep_point.amplitude_spectrum`; in orders of the mesh
     frequency the bins depend on the sampling only, not on omega. A row
     with a NaN is NaN throughout."""
     order = np.fft.rfftfreq(x.shape[1], 1.0 / samples)

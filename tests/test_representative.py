@@ -1,7 +1,8 @@
 """Representative points (bevel_taichi.representative): the automatic choice
 on synthetic classes, report.points and report.auto_points, the batched
-Lyapunov spectra against the one-point spectrum, and a run that stores them
-as summary points with their npz files."""
+Lyapunov spectra against the one-point spectrum and against one-period
+re-orthonormalisation, a run that stores them as summary points with their
+npz files, and ``point`` measuring a grid point as the run did."""
 
 from __future__ import annotations
 
@@ -137,6 +138,23 @@ def test_run_stores_each_point_as_summary_points_read(stored):
                   - p_["e_m"] * np.cos(p_["psi1"]))
             assert z["poincare_x_n"][0] == pytest.approx(x0, abs=1e-12)
     json.dumps(summary, allow_nan=False)
+
+
+def test_point_measures_a_grid_point_as_the_run_measured_it(stored):
+    """One in-depth path: ``bevel-taichi point`` at a representative point's
+    omega (an independent study: the point starts where the grid point
+    did) gives the run's class and, for a point decided by its first window,
+    the very exponents of its summary entry."""
+    from bevel_taichi.point import analyze_point
+
+    ds, summary = store.read(stored)
+    study = bt.load_study(json.loads(ds.attrs["spec"]))
+    p = next(q for q in summary["points"] if q["regime"].startswith("P1"))
+    i = int(np.argmin(np.abs(ds.omega.values - p["omega"])))
+    assert int(ds.extra_periods.values[i]) == 0
+    got = analyze_point(study, p["omega"])
+    assert got.summary["motion"] == p["motion"] and got.summary["exponents"] == p["exponents"]
+    assert got.summary["kaplan_yorke"] == p["kaplan_yorke"]
 
 
 def test_spectrum_map_is_stored_with_the_results(stored):

@@ -40,6 +40,44 @@ class Measurement:
         #: (line key, omega, motion, splitting) of every point the refinement
         #: integrated: the evidence of doublings (:func:`.kinds.doubling_growth`).
         self.refined_points: list[tuple[Hashable, float, str, float]] = []
+        #: (final state, finished) of the study's window from the initial
+        #: state, before any extension, by parameter row (its bytes): what
+        #: :meth:`settled` hands back instead of integrating it again.
+        self.first_windows: dict[bytes, tuple[np.ndarray, bool]] = {}
+
+    def remember(self, rows: np.ndarray, out: dict, starts: Sequence | None = None) -> None:
+        """Keep the final states of ``out`` (an integration of ``rows``, not
+        yet extended) of the rows started from the initial state (``starts``
+        None, or its entry None); a continuation's points start elsewhere."""
+        if self.keep_states:
+            return
+        for k, row in enumerate(rows):
+            if starts is None or starts[k] is None:
+                self.first_windows[row.tobytes()] = (out["final_state"][k].copy(), bool(out["status"][k] == 0))
+
+    def settled(self, rows: np.ndarray, starts: Sequence) -> tuple[np.ndarray, np.ndarray]:
+        """(states, finished) of ``rows`` after the study's transient and
+        window, at a period start: on the attractor, where multipliers and
+        continued points start. Each row is integrated through them from
+        its entry of ``starts`` (the initial state where None), in one
+        batch, unless the measurement integrated it from the initial state
+        already (:meth:`remember`): the same trajectory, not integrated again."""
+        states, ok = np.empty((len(rows), model.N_STATE)), np.ones(len(rows), dtype=bool)
+        todo = []
+        for k, row in enumerate(rows):
+            kept = self.first_windows.get(row.tobytes()) if starts[k] is None else None
+            if kept is None:
+                todo.append(k)
+            else:
+                states[k], ok[k] = kept
+        if todo:
+            start = engine.initial_states(self.study, rows[todo])
+            for j, k in enumerate(todo):
+                if starts[k] is not None:
+                    start[j] = starts[k]
+            run = engine.integrate_rows(self.study, rows[todo], start)
+            states[todo], ok[todo] = run["final_state"], run["status"] == 0
+        return states, ok
 
     def classify(self, params: np.ndarray, out: dict) -> dict[str, np.ndarray]:
         """Motion, period, reason, lle_se, converged, extra_periods and k01
@@ -81,6 +119,7 @@ class Measurement:
                 states[k] = start
         out = engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
         self.trajectories += len(rows)
+        self.remember(rows, out, starts)
         points = self.points(rows, out, self.judge(rows, out))   # out holds the deciding windows now
         split = np.array([splitting(out["poincare"][k, 0], bif.period_of(p.motion))
                           for k, p in enumerate(points)])
@@ -159,25 +198,16 @@ def floquet_of(study, params, states, periods) -> dict[str, np.ndarray]:
     return out
 
 
-def _attractor_states(study, rows, starts) -> np.ndarray:
-    """States on the attractor at a period start: re-integrate each row (from
-    its continuation start when given) through the study's window."""
-    states = engine.initial_states(study, rows)
-    for k, s in enumerate(starts):
-        if s is not None:
-            states[k] = s
-    return engine.integrate_rows(study, rows, states)["final_state"]
-
-
-def _floquet_before(study, brackets: list[bif.Bracket], base_row, records: list[dict]) -> None:
+def _floquet_before(study, m: Measurement, brackets: list[bif.Bracket], base_row, records: list[dict]) -> None:
     """Add the Floquet multipliers just before each refined transition (the
-    from side) to its record, as ``floquet_*_from``."""
+    from side, on its attractor: :meth:`Measurement.settled`) to its record,
+    as ``floquet_*_from``."""
     idx = [k for k, br in enumerate(brackets) if br.refined and bif.period_of(br.a.motion)]
     if not idx:
         return
     rows = np.array([base_row(brackets[k].line) for k in idx])
     rows[:, _OMEGA] = [brackets[k].a.omega for k in idx]
-    states = _attractor_states(study, rows, [brackets[k].a.state for k in idx])
+    states = m.settled(rows, [brackets[k].a.state for k in idx])[0]
     periods = np.array([bif.period_of(brackets[k].a.motion) for k in idx])
     for key, values in floquet_of(study, rows, states, periods).items():
         for pos, k in enumerate(idx):
@@ -222,8 +252,8 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     brackets, switches = switching.split_switches(study, m, located, base_row)
     records = [bif.as_record(br, names[br.line]) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:
-        _floquet_before(study, brackets, base_row, records)
-        kinds.type_kinds(study, brackets, base_row, records)
+        _floquet_before(study, m, brackets, base_row, records)
+        kinds.type_kinds(study, brackets, base_row, records, m.settled)
         _keep_jump_evidence(brackets, records)
     kinds.doubling_growth(brackets, records, detected, m.refined_points,
                           atol=study.analysis.period_atol, rtol=study.analysis.period_rtol)
@@ -236,12 +266,13 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
     return [(br.line, r) for br, r in zip(brackets, records)], band_list, aside
 
 
-def locate_bifurcations(study, lines: list[Line], params,
-                        points: list[bif.Point]) -> tuple[list[dict], list[dict], dict]:
+def locate_bifurcations(study, lines: list[Line], params, points: list[bif.Point],
+                        m: Measurement | None = None) -> tuple[list[dict], list[dict], dict]:
     """(bifurcation records, chaotic band records, records set aside) of a
-    run's omega lines (:func:`locate_transitions`, one group)."""
+    run's omega lines (:func:`locate_transitions`, one group), measured by
+    ``m`` (the one that classified the run's points) or a new one."""
     located, band_list, aside = locate_transitions(
-        study, Measurement(study), [(line.index, line.key, [points[i] for i in line.rows]) for line in lines],
+        study, m or Measurement(study), [(line.index, line.key, [points[i] for i in line.rows]) for line in lines],
         lambda j: params[lines[j].rows[0]])
     return ([r for _, r in located], [{k: v for k, v in b.items() if k != "_key"} for b in band_list],
             {name: [r for _, r in group_] for name, group_ in aside.items()})
@@ -274,6 +305,7 @@ def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
     m = Measurement(study)
     params = grid.parameters()
     raw = {name: getattr(run, name) for name in RAW_FIELDS}   # the run's arrays: extended in place
+    m.remember(params, raw)
     got = m.classify(params, raw)
     judged = m.judge(params, raw, got)
     points = m.points(params, raw, judged)
@@ -286,7 +318,7 @@ def measure_run(study, grid: Grid, run) -> tuple[dict[str, np.ndarray], dict]:
     if study.analysis.floquet:
         variables.update(floquet_of(study, params, run.final_state, period))
     lines = grid.lines() if len(grid.axes.get("omega", ())) >= 2 else []
-    located, band_list, aside = locate_bifurcations(study, lines, params, points)
+    located, band_list, aside = locate_bifurcations(study, lines, params, points, m)
     summary = {
         "motion_counts": {str(k): int(v) for k, v in zip(*np.unique(motion, return_counts=True))},
         "bifurcations": located,

@@ -58,19 +58,29 @@ def _side_requests(br: bif.Bracket) -> list[tuple[float, object, int]]:
             (br.b.omega, br.b.state, pb), (br.b.omega + FAR * step, br.b.state, pb)]
 
 
-def multipliers_at(study, rows: np.ndarray, starts: list, periods: np.ndarray) -> np.ndarray:
-    """(n, 14) multipliers of the attractor of each row (its period given),
-    the rows integrated through the study's window first; NaN where failed."""
+def settle(study, rows: np.ndarray, starts: list) -> tuple[np.ndarray, np.ndarray]:
+    """(states, finished) of ``rows`` integrated through the study's
+    transient and window, each from its entry of ``starts`` (the initial
+    state where None), in one batch."""
     states = engine.initial_states(study, rows)
     for k, s in enumerate(starts):
         if s is not None:
             states[k] = s
     run = engine.integrate_rows(study, rows, states)
+    return run["final_state"], run["status"] == 0
+
+
+def multipliers_at(study, rows: np.ndarray, starts: list, periods: np.ndarray, settled=None) -> np.ndarray:
+    """(n, 14) multipliers of the attractor of each row (its period given),
+    the rows brought onto it first by ``settled(rows, starts)`` (default
+    :func:`settle`; a :meth:`~bevel_taichi.measure.Measurement.settled` hands
+    back the states it integrated already); NaN where failed."""
+    states, ok = settled(rows, starts) if settled is not None else settle(study, rows, starts)
     out = np.full((len(rows), model.N_STATE), np.nan + 0j)
     for p in np.unique(periods):
-        idx = np.nonzero((periods == p) & (run["status"] == 0))[0]
+        idx = np.nonzero((periods == p) & ok)[0]
         if idx.size:
-            out[idx] = floquet.multipliers(engine.monodromy(study, rows[idx], run["final_state"][idx], int(p)))
+            out[idx] = floquet.multipliers(engine.monodromy(study, rows[idx], states[idx], int(p)))
     return out
 
 
@@ -86,9 +96,9 @@ def _typed(br: bif.Bracket, mu: np.ndarray) -> dict:
                             fallback=br.kind)
 
 
-def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict]) -> None:
+def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict], settled=None) -> None:
     """Type every :func:`typeable` bracket's record in place (module docs):
-    its ``kind`` and ``evidence``."""
+    its ``kind`` and ``evidence``; ``settled`` as in :func:`multipliers_at`."""
     idx = [k for k, br in enumerate(brackets) if typeable(br)]
     if not idx:
         return
@@ -96,7 +106,7 @@ def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict]
     rows = np.array([base_row(brackets[k].line) for k, *_ in requests])
     rows[:, _OMEGA] = [omega for _, omega, _, _ in requests]
     mu = multipliers_at(study, rows, [s for _, _, s, _ in requests],
-                        np.array([p for *_, p in requests]))
+                        np.array([p for *_, p in requests]), settled)
     for pos, k in enumerate(idx):
         br, sides = brackets[k], mu[4 * pos: 4 * pos + 4]
         if not np.isfinite(sides[1:3]).all():

@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import engine, model
+from .. import model
 from . import kinds
 from ..analysis import bifurcations as bif
 
@@ -62,9 +62,10 @@ def persists(left: bif.Point, right: bif.Point, continued: bif.Point, criterion:
     return True
 
 
-def flips(study, brackets: list[bif.Bracket], idx: list[int], base_row) -> set[int]:
+def flips(study, brackets: list[bif.Bracket], idx: list[int], base_row, settled=None) -> set[int]:
     """The doubling brackets among ``idx`` whose lower-period end has a
-    multiplier within :data:`FLIP_MARGIN` of -1 (module docs)."""
+    multiplier within :data:`FLIP_MARGIN` of -1 (module docs); ``settled``
+    as in :func:`.kinds.multipliers_at`."""
     dbl = [k for k in idx if brackets[k].kind in ("period_doubling", "inverse_period_doubling")]
     if not dbl:
         return set()
@@ -72,7 +73,8 @@ def flips(study, brackets: list[bif.Bracket], idx: list[int], base_row) -> set[i
             for br in (brackets[k] for k in dbl)]
     rows = np.array([base_row(brackets[k].line) for k in dbl])
     rows[:, _OMEGA] = [p.omega for p in ends]
-    mu = kinds.multipliers_at(study, rows, [None] * len(dbl), np.array([bif.period_of(p.motion) for p in ends]))
+    mu = kinds.multipliers_at(study, rows, [None] * len(dbl), np.array([bif.period_of(p.motion) for p in ends]),
+                              settled)
     with np.errstate(invalid="ignore"):
         near = (np.abs(mu + 1.0) < FLIP_MARGIN).any(axis=1)
     return {k for k, hit in zip(dbl, near) if hit}
@@ -84,13 +86,13 @@ def split_switches(study, measurement, brackets: list[bif.Bracket],
     ``measurement`` integrates and judges the continued points."""
     idx = candidates(study, brackets)
     if idx:
-        flip = flips(study, brackets, idx, base_row)
+        flip = flips(study, brackets, idx, base_row, measurement.settled)
         idx = [k for k in idx if k not in flip]
     if not idx:
         return brackets, []
     rows = np.array([base_row(brackets[k].line) for k in idx])
     rows[:, _OMEGA] = [brackets[k].a.omega for k in idx]
-    settled = engine.integrate_rows(study, rows)["final_state"]
+    settled = measurement.settled(rows, [None] * len(idx))[0]
     rows[:, _OMEGA] = [brackets[k].b.omega for k in idx]
     continued = measurement.integrate(rows, list(settled))
     alive = [pos for pos, (k, c) in enumerate(zip(idx, continued))

@@ -42,7 +42,8 @@ class Measurement:
         self.refined_points: list[tuple[Hashable, float, str, float]] = []
         #: (final state, finished) of the study's window from the initial
         #: state, before any extension, by parameter row (its bytes): what
-        #: :meth:`settled` hands back instead of integrating it again.
+        #: :meth:`settled` hands back instead of integrating it again, until
+        #: :func:`locate_transitions` has located the points of those rows.
         self.first_windows: dict[bytes, tuple[np.ndarray, bool]] = {}
 
     def remember(self, rows: np.ndarray, out: dict, starts: Sequence | None = None) -> None:
@@ -263,6 +264,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
         band_list += [{**b, "_key": key} for b in bands.band_records(line_bands[key], mine, line_key)]
     aside = {name: [(br.line, bif.as_record(br, names[br.line])) for br in group_]
              for name, group_ in (("attractor_switches", switches),)}
+    m.first_windows.clear()      # kept for this location only: a calibration measures many grids
     return [(br.line, r) for br, r in zip(brackets, records)], band_list, aside
 
 

@@ -21,6 +21,7 @@ SMOKE = {
     "bench_engine": (["--quick"], "M steps/s"),
     "bench_engine --parameters": (["--quick", "--parameters", "all", "shared"], "shared/all"),
     "bench_analysis": (["--quick"], "full analysis"),
+    "bench_analysis --modelled": (["--quick", "--modelled"], "modelled on 2 quiet cores"),
     "bench_attractors": (["--quick"], "basin plane"),
     "bench_executor": (["--quick"], "executor overhead"),
     "bench_report": (["--quick"], "render: median"),

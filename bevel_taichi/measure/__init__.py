@@ -61,8 +61,9 @@ class Measurement:
         window, at a period start: on the attractor, where multipliers and
         continued points start. Each row is integrated through them from
         its entry of ``starts`` (the initial state where None), in one
-        batch, unless the measurement integrated it from the initial state
-        already (:meth:`remember`): the same trajectory, not integrated again."""
+        batch (:func:`.kinds.settle`), unless the measurement integrated it
+        from the initial state already (:meth:`remember`): the same
+        trajectory, not integrated again."""
         states, ok = np.empty((len(rows), model.N_STATE)), np.ones(len(rows), dtype=bool)
         todo = []
         for k, row in enumerate(rows):
@@ -72,12 +73,7 @@ class Measurement:
             else:
                 states[k], ok[k] = kept
         if todo:
-            start = engine.initial_states(self.study, rows[todo])
-            for j, k in enumerate(todo):
-                if starts[k] is not None:
-                    start[j] = starts[k]
-            run = engine.integrate_rows(self.study, rows[todo], start)
-            states[todo], ok[todo] = run["final_state"], run["status"] == 0
+            states[todo], ok[todo] = kinds.settle(self.study, rows[todo], [starts[k] for k in todo])
         return states, ok
 
     def classify(self, params: np.ndarray, out: dict) -> dict[str, np.ndarray]:

@@ -3,11 +3,13 @@
 :func:`analyze_point` integrates the study's transient at one point, then
 records over ``record_periods`` periods: the dense time history of x_n,
 dx_n/dt and F, the Poincaré samples, the amplitude spectrum of x_n
-(:func:`bevel_taichi.analysis.spectra.amplitude_spectrum`, the convention the
-report uses too), the full
-Lyapunov spectrum over ``spectrum_periods`` periods with its Kaplan–Yorke
-dimension, and the motion and impact class (the motion from the largest
-exponent over the recorded window, as in a sweep). The point workflow
+(:func:`bevel_taichi.analysis.spectra.amplitude_spectrum`, the
+convention the report uses too), the full Lyapunov spectrum over
+``spectrum_periods`` periods with its Kaplan–Yorke dimension, and the
+motion and impact class (the motion from the largest exponent over the
+recorded window, as in a sweep). The window, its class and the spectrum are
+measured as the representative points of a run are
+(:func:`bevel_taichi.measure.deep_point.in_depth`). The point workflow
 (:func:`bevel_taichi.workflows.deep_point.write_point`)
 stores it as ``point_<tag>.npz`` (arrays), ``point_<tag>.json`` (scalars)
 and its own page ``point_<tag>.html`` with ``figures/point_<tag>.png``;
@@ -44,11 +46,13 @@ from .analysis import impact_regime
 from .analysis.spectra import amplitude_spectrum
 from .errors import InputError
 from .layout import stat
-from .measure import spectrum_at
+from .measure.deep_point import impact_statistics, in_depth
 
-__all__ = ["GRID_RTOL", "PointResult", "Start", "analyze_point", "attractors_at", "grid_omega", "impact_statistics",
-           "path_omegas", "path_start", "point_files", "point_parameters", "point_start", "results_start",
-           "sweep_direction", "tag"]
+__all__ = [
+    "GRID_RTOL", "PointResult", "Start", "analyze_point", "attractors_at", "grid_omega", "path_omegas",
+    "path_start", "point_files", "point_parameters", "point_start", "results_start", "sweep_direction", "tag",
+]
+
 
 
 #: An --omega this close to a grid omega (relative) is that grid point.
@@ -82,24 +86,6 @@ class PointResult:
     start: Start | None = None
 
 
-def impact_statistics(x_n: np.ndarray, v_n: np.ndarray, b: float, periods: float) -> dict:
-    """The sweep kernels' impact statistics of a dense record (uniform
-    samples over ``periods`` whole periods): entries into contact between
-    consecutive samples per period, front (x_n rising through b) and back
-    (falling through -b), the share of samples with x_n < -b, and the
-    largest and mean |v_n| at an entry, interpolated linearly to the
-    crossing (None without an entry)."""
-    x0, x1, v0, v1 = x_n[:-1], x_n[1:], v_n[:-1], v_n[1:]
-    front, back = (x0 <= b) & (x1 > b), (x0 >= -b) & (x1 < -b)
-    hit = front | back
-    edge = np.where(front, b, -b)
-    speed = np.abs(v0 + (edge - x0) / np.where(hit, x1 - x0, 1.0) * (v1 - v0))[hit]
-    return {"impacts_front": float(front.sum() / periods), "impacts_back": float(back.sum() / periods),
-            "back_contact_fraction": float(np.mean(x_n < -b)),
-            "impact_velocity_max": float(speed.max()) if speed.size else None,
-            "impact_velocity_mean": float(speed.mean()) if speed.size else None}
-
-
 def point_parameters(study, omega: float, overrides: dict | None = None) -> dict[str, float]:
     """The point's parameters: the study's base values, the first value of
     every sweep axis, then omega and ``overrides``."""
@@ -127,9 +113,11 @@ def analyze_point(study, omega: float, overrides: dict | None = None, *, directi
     row = np.array([p[n] for n in model.PARAM_NAMES])
     start = point_start(study, row, direction=direction, results=results)
     a = study.analysis
-    point = spectrum_at(study, row, a.spectrum_periods, start.state, carry_tangent=False)
+    point = in_depth(study, row[None, :], a.spectrum_periods, None if start.state is None else start.state[None, :],
+                     carry_tangent=False)
     run = point["run"]
-    summary = {"parameters": values, "motion": point["motion"], "period": point["period"],
+    summary = {"parameters": values, "motion": str(point["classes"]["motion"][0]),
+               "period": int(point["classes"]["period"][0]),
                "diverged": bool(run["status"][0] != 0), "start": start.as_dict(),
                "record_periods": study.integration.record_periods, "spectrum_periods": a.spectrum_periods}
     if a.starts > 1:
@@ -151,8 +139,8 @@ def analyze_point(study, omega: float, overrides: dict | None = None, *, directi
     freq, spectrum = amplitude_spectrum(x_n, T / n_steps, p["omega"])
     summary.update({
         "lle": float(run["lle"][0]),
-        "exponents": point["exponents"],
-        "kaplan_yorke": point["kaplan_yorke"],
+        "exponents": point["exponents"][0],
+        "kaplan_yorke": point["kaplan_yorke"][0],
         "impact": str(impact_regime(x_n.min(), p["b"])),
         "separation_fraction": float(np.mean(np.abs(x_n) <= p["b"])),
         "x_n_min": float(x_n.min()), "x_n_max": float(x_n.max()),

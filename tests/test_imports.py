@@ -45,7 +45,7 @@ LAYERS = (
     ("workflows",),                           # one module per question; the only callers of the report
     ("report", "article"),                    # pages and figures from stored results
     ("pipeline",),                            # the run: chunks -> executor -> store -> measurement
-    ("calibration", "representative", "windows", "point", "attractors", "continuation", "measure"),
+    ("calibration", "representative", "dense_windows", "point", "attractors", "continuation", "measure"),
     ("regression", "diff", "export"),         # readers and comparers of stored results; they run nothing
     ("outdir", "store", "executors", "estimate"),
     ("engine",),

@@ -1,7 +1,8 @@
 """Representative points (bevel_taichi.representative): the automatic choice
 on synthetic classes, report.points and report.auto_points, the batched
-Lyapunov spectra against the one-point spectrum, and a run that stores them
-as summary points with their npz files."""
+Lyapunov spectra against the one-point spectrum and against one-period
+re-orthonormalisation, a run that stores them as summary points with their
+npz files, and ``point`` measuring a grid point as the run did."""
 
 from __future__ import annotations
 
@@ -94,7 +95,7 @@ def test_batched_spectra_equal_the_one_point_spectrum():
     study = bt.load_study(study_dict(integration={"steps_per_period": 64, "transient_periods": 30}))
     rows = np.array([[{**study.base_parameters, "omega": w}[k] for k in model.PARAM_NAMES] for w in (0.5, 0.95)])
     states = engine.integrate_rows(study, rows)["final_state"]
-    batch = rp.lyapunov_spectra(study, rows, states, 12, align=4)
+    batch = engine.lyapunov_spectra(study, rows, states, 12, align=4)
     for i in range(2):
         np.testing.assert_array_equal(batch[i], engine.lyapunov_spectrum(study, rows[i], states[i], 12, align=4))
 
@@ -139,6 +140,23 @@ def test_run_stores_each_point_as_summary_points_read(stored):
     json.dumps(summary, allow_nan=False)
 
 
+def test_point_measures_a_grid_point_as_the_run_measured_it(stored):
+    """One in-depth path: ``bevel-taichi point`` at a representative point's
+    omega (an independent study: the point starts where the grid point
+    did) gives the run's class and, for a point decided by its first window,
+    the very exponents of its summary entry."""
+    from bevel_taichi.point import analyze_point
+
+    ds, summary = store.read(stored)
+    study = bt.load_study(json.loads(ds.attrs["spec"]))
+    p = next(q for q in summary["points"] if q["regime"].startswith("P1"))
+    i = int(np.argmin(np.abs(ds.omega.values - p["omega"])))
+    assert int(ds.extra_periods.values[i]) == 0
+    got = analyze_point(study, p["omega"])
+    assert got.summary["motion"] == p["motion"] and got.summary["exponents"] == p["exponents"]
+    assert got.summary["kaplan_yorke"] == p["kaplan_yorke"]
+
+
 def test_spectrum_map_is_stored_with_the_results(stored):
     ds, summary = store.read(stored)
     spec = ds["spectrum_x_n"]
@@ -173,3 +191,19 @@ def test_points_without_the_largest_exponent(tmp_path):
     for p in summary["points"]:
         assert "lle" not in p and len(p["exponents"]) == 14
     assert (tmp_path / "points").is_dir()
+
+
+def test_spectra_in_blocks_agree_with_one_period_blocks(monkeypatch):
+    """Re-orthonormalising after blocks of periods (as long as the
+    exponents' spread allows) gives the spectrum of re-orthonormalising
+    after every period, to the finite-time estimate's last digits."""
+    from bevel_taichi.engine import variational
+
+    study = bt.load_study(study_dict(integration={"steps_per_period": 64, "transient_periods": 60}))
+    rows = np.array([[{**study.base_parameters, "omega": w}[k] for k in model.PARAM_NAMES] for w in (0.5, 1.35)])
+    states = engine.integrate_rows(study, rows)["final_state"]
+    blocks = engine.lyapunov_spectra(study, rows, states, 40, align=8)
+    monkeypatch.setattr(variational, "QR_BLOCK_MAX", 1)
+    every = engine.lyapunov_spectra(study, rows, states, 40, align=8)
+    assert not np.array_equal(blocks, every)           # the blocks were longer than one period
+    np.testing.assert_allclose(blocks, every, rtol=0, atol=1e-6 * np.abs(every).max())

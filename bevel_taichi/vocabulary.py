@@ -52,12 +52,25 @@ LABELS = {
     "FAIL": "the integration stopped early: step budget or step underflow",
 }
 
-#: The colour of each group of motion labels in every figure: every periodic
-#: group, QP and CH take an Okabe-Ito colour; unresolved points are neutral
-#: grey and failed ones black, so the eye reads them as "no answer" rather
-#: than as a regime. P4+ stands for every period from 4 up.
-MOTION_COLOURS = {"P1": OKABE_ITO[0], "P2": OKABE_ITO[5], "P3": OKABE_ITO[2], "P4+": OKABE_ITO[4],
-                  "QP": OKABE_ITO[3], "CH": OKABE_ITO[1], "UN": "#9a9a9a", "DIV/FAIL": OKABE_ITO[7]}
+#: Paul Tol's colour-blind-safe schemes (bright, muted, vibrant: personal.sron.nl/~pault), the
+#: colours the motion palette takes beside Okabe-Ito's.
+TOL = {"sand": "#DDCC77", "wine": "#882255", "indigo": "#332288", "red": "#CC3311", "orange": "#EE7733"}
+
+#: The colour of each group of motion labels in every figure: each period up
+#: to P8 its own colour (the P4 -> P8 cascade shows), every longer period one
+#: group (P9+), QP and CH. Chaos is black, told apart from every period by
+#: lightness alone. Picked from Okabe-Ito and Tol so that, under simulated
+#: protanopia, deuteranopia and tritanopia (Machado et al. 2009) as in normal
+#: vision, any two colours (and white) differ by at least 15 CIELAB units
+#: (12 for the DIV/FAIL grey, whose points the diagram also marks by a
+#: cross). Unresolved points are light grey and failed ones mid grey: the
+#: eye reads them as "no answer", not as a regime.
+MOTION_COLOURS = {"P1": OKABE_ITO[0], "P2": OKABE_ITO[5], "P3": OKABE_ITO[2], "P4": OKABE_ITO[4],
+                  "P5": TOL["sand"], "P6": TOL["orange"], "P7": TOL["indigo"], "P8": TOL["red"],
+                  "P9+": TOL["wine"], "QP": OKABE_ITO[3], "CH": OKABE_ITO[7], "UN": "#c8c8c8",
+                  "DIV/FAIL": "#707070"}
+#: The longest period with a colour of its own; longer ones share "P9+".
+MAX_COLOURED_PERIOD = 8
 
 #: Why a point is unresolved (the ``reason`` of a "UN" label), in the order
 #: the decision tests them.

@@ -132,4 +132,4 @@ def test_period_of_reads_only_period_labels(label, n):
 
 def test_motion_groups_read_periods_through_the_one_parser():
     assert [figures.motion_group(c) for c in ("P1", "P3", "P4", "P16", "P0", "QP", "DIV", "", "odd")] == \
-        ["P1", "P3", "P4+", "P4+", "UN", "QP", "DIV/FAIL", "DIV/FAIL", "UN"]
+        ["P1", "P3", "P4", "P9+", "UN", "QP", "DIV/FAIL", "DIV/FAIL", "UN"]

@@ -14,6 +14,7 @@ from the same spec and the parameter is omega. :func:`render_alone` writes
 from __future__ import annotations
 
 import datetime as dt
+import json
 from pathlib import Path
 
 import numpy as np
@@ -22,8 +23,9 @@ from .. import store
 from .._version import __version__
 from ..continuation.output import read
 from ..errors import InputError
-from .. import vocabulary
+from .. import model, vocabulary
 from ..model import SYMBOLS
+from ..spec import load_study
 from . import figures
 
 MAX_LINES = 6
@@ -77,9 +79,12 @@ def _draw_line(ax, bds, body: dict, ids: list[int]) -> None:
 
 
 @figures.styled
-def diagram(bds, body: dict, sweep=None):
+def diagram(bds, body: dict, sweep=None, units=None):
     """The branches' bifurcation diagram (module docs); ``sweep``: the
-    sweep's results Dataset to draw underneath, or None."""
+    sweep's results Dataset to draw underneath, or None; ``units``
+    (:class:`bevel_taichi.model.Units`): a pinion-speed axis under the last
+    panel when the parameter is omega. Every panel spans the continuation's
+    range."""
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
 
@@ -103,8 +108,20 @@ def diagram(bds, body: dict, sweep=None):
         handles += [Line2D([], [], color="#333", ls="-"), Line2D([], [], color="#333", ls="--")]
         labels += ["stable", "unstable"]
         ax.legend(handles, labels, loc="best", ncol=4)
+        ax.set_xlim(figures.span(body["range"]))
     axes[-1].set_xlabel(figures.label(par))
+    figures.speed_axis(axes[-1], units if par == "omega" else None)
     return fig
+
+
+def _units_of(bds):
+    """The physical scales of the spec the branches were computed from (the
+    defaults when it cannot be read)."""
+    try:
+        study = load_study(json.loads(bds.attrs["spec"]))
+    except (KeyError, ValueError, TypeError, InputError):
+        return model.units()
+    return model.units(model.PhysicalData(**study.spec.physical.model_dump()))
 
 
 def _sweep_of(out: Path, body: dict):
@@ -119,9 +136,11 @@ def _sweep_of(out: Path, body: dict):
     return ds if "poincare_x_n" in ds and "omega" in ds.dims else None
 
 
-def section(out: Path, add_figure, sweep=None) -> dict | None:
+def section(out: Path, add_figure, sweep=None, units=None) -> dict | None:
     """The continuation section's context (None without a continuation in
-    OUT); ``add_figure(name, fig, caption, alt)`` embeds the figure."""
+    OUT); ``add_figure(name, fig, caption, alt)`` embeds the figure; ``units``
+    (:class:`bevel_taichi.model.Units`, default: those of the continuation's
+    own spec) gives its pinion-speed axis."""
     found = read(out)
     if found is None:
         return None
@@ -131,7 +150,9 @@ def section(out: Path, add_figure, sweep=None) -> dict | None:
     elif sweep.attrs.get("spec_hash") != body["spec_hash"] or body["parameter"] != "omega":
         sweep = None
     par = body["parameter"]
-    fig = add_figure("continuation", diagram(bds, body, sweep),
+    if units is None:
+        units = _units_of(bds)
+    fig = add_figure("continuation", diagram(bds, body, sweep, units),
                      f"Branches of periodic orbits against {SYMBOLS.get(par, par)}: {SYMBOLS['x_n']} at the "
                      f"orbit's period starts, stable solid, unstable dashed, special points marked by kind"
                      + ("; the sweep's Poincaré samples in grey" if sweep is not None else ""),

@@ -26,6 +26,7 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
+from matplotlib.transforms import offset_copy
 
 from ..model import SYMBOLS
 from . import figures
@@ -33,15 +34,19 @@ from .figures import (BAND_ALPHA, BAND_COLOUR, DEFAULT_KIND_MARKER, DIRECTION_ST
                       HYSTERESIS_COLOUR, HYSTERESIS_HATCH, IMPACT_PALETTE, KIND_MARKERS,
                       LABEL_GAP, MARK_LABEL_SIZE, MARK_STRIP, MOTION_PALETTE, OUTLIER_SPREADS, Line)
 
-#: Height of each panel of a line's block, in inches.
-HEIGHTS = {"samples": 2.5, "impact": 0.22, "lle": 0.95, "k01": 0.62}
+#: Height of each panel of a line's block, in inches, and of the empty row
+#: between two blocks (so a line's title sits with its own panels).
+HEIGHTS = {"samples": 2.5, "impact": 0.22, "lle": 0.95, "k01": 0.62, "gap": 0.3}
 #: Colour of the clouds when the results hold no motion classes, and of the strips' curves.
 INK = "#1a1a1a"
+#: Colour of the window's peak and trough lines over the samples.
+ENVELOPE_COLOUR = "#6e6e6e"
 MARK_SIZE = 5.5
-#: Rows of located-point numbers above a panel.
-MARK_ROWS = 2
-#: Unresolved samples are drawn this faint, so the decided classes beside them lead the eye.
-UNDECIDED_ALPHA = 0.35
+#: Height, in points, of the leader line from a located point's omega on the
+#: axis up to its symbol.
+LEADER = 5.0
+#: Unresolved samples are drawn this faint (and in light grey), so the decided classes beside them lead the eye.
+UNDECIDED_ALPHA = 0.5
 #: Legend text of the impact band's regimes ("impacts: ..." tells them from the motion greys).
 IMPACT_LEGEND = {"no_impact": "none", "single_sided": "single-sided", "double_sided": "double-sided"}
 
@@ -141,43 +146,83 @@ def _robust_ylim(ax, xs, y) -> bool:
     return True
 
 
+def _envelope(ax, xs, sub, var: str, dirs, legend: dict) -> list[np.ndarray]:
+    """The largest and smallest ``var`` over each point's recorded window
+    (results ``<var>_max``, ``<var>_min``) as thin lines beside the
+    Poincaré samples, solid up and dashed down: a jump onto a larger orbit
+    widens them even where the samples fall. Returns their values (rows:
+    xs), for the panel's range."""
+    if f"{var}_max" not in sub or f"{var}_min" not in sub:
+        return []
+    out = []
+    for name, sel in dirs:
+        for end in ("max", "min"):
+            y = np.asarray(sub[f"{var}_{end}"].isel(sel).values, float)
+            ax.plot(xs, y, color=ENVELOPE_COLOUR, lw=0.8, ls=DIRECTION_STYLES[name]["ls"], zorder=1)
+            out.append(y[:, None])
+    legend.setdefault("envelope", Line2D([], [], color=ENVELOPE_COLOUR, lw=0.8,
+                                         label=f"{SYMBOLS.get(var, var)} peak and trough over the window"))
+    return out
+
+
 def _kind_style(m: dict) -> dict:
     filled = DIRECTION_STYLES.get(m.get("direction") or "", DIRECTION_STYLES[""])["filled"]
     return {"marker": KIND_MARKERS.get(m.get("kind"), DEFAULT_KIND_MARKER), "ms": MARK_SIZE,
             "mfc": INK if filled else "white", "mec": INK, "mew": 0.8, "ls": "none"}
 
 
-def _marks(ax, marks, xs, legend: dict) -> int:
-    """Each located point as a symbol of its kind on the top axis and its
-    number (as in the table) above it, as tick labels of a secondary x axis
-    (MARK_STRIP). A number too close to the previous one of its row goes to
-    the next row up (MARK_ROWS rows); when every row is taken there it
-    joins the nearest number as "4,5", so every number is shown. Returns
-    the number of rows used."""
-    gap = LABEL_GAP * float(np.ptp(xs) or 1.0)
-    last, rows = [-np.inf] * MARK_ROWS, [([], []) for _ in range(MARK_ROWS)]
-    for m in sorted(marks, key=lambda m: m["omega"]):
+def spread(xs, gap: float, lo: float, hi: float) -> list[float]:
+    """Places for labels belonging at the sorted positions ``xs``: at least
+    ``gap`` apart (less only when [lo, hi] cannot hold them so), each group
+    that would crowd centred on its members' mean, all inside [lo, hi]
+    (1-D label placement: merge crowding clusters, then clamp)."""
+    if not xs:
+        return []
+    gap = min(gap, (hi - lo) / max(len(xs) - 1, 1))
+    clusters: list[list[float]] = []          # [sum of members, count]
+    for x in xs:
+        clusters.append([x, 1])
+        while len(clusters) > 1:
+            (s1, n1), (s2, n2) = clusters[-2], clusters[-1]
+            end1 = s1 / n1 + (n1 - 1) * gap / 2
+            if s2 / n2 - (n2 - 1) * gap / 2 - end1 >= gap:
+                break
+            clusters[-2:] = [[s1 + s2, n1 + n2]]
+    places = [s / n + (k - (n - 1) / 2) * gap for s, n in clusters for k in range(int(n))]
+    for i in range(len(places)):               # clamp into [lo, hi], keeping the gaps
+        places[i] = max(places[i], lo, places[i - 1] + gap if i else lo)
+    for i in reversed(range(len(places))):
+        places[i] = min(places[i], hi, places[i + 1] - gap if i + 1 < len(places) else hi)
+    return places
+
+
+def _marks(ax, marks, xs, legend: dict) -> bool:
+    """Each located point as a symbol of its kind above the panel with its
+    number (as in the table) over it, as a tick label of a secondary x axis
+    (MARK_STRIP); close points are spread apart (:func:`spread`) and a
+    leader line ties each symbol to its omega on the axis, so every number
+    is shown and none overlaps. Returns whether there were any."""
+    marks = sorted(marks, key=lambda m: m["omega"])
+    if not marks:
+        return False
+    lo, hi = ax.get_xlim()
+    places = spread([m["omega"] for m in marks], LABEL_GAP * (hi - lo), lo, hi)
+    base = ax.get_xaxis_transform()
+    lifted = offset_copy(base, fig=ax.figure, y=LEADER + MARK_SIZE / 2, units="points")
+    foot = offset_copy(base, fig=ax.figure, y=LEADER, units="points")
+    for m, at in zip(marks, places):
         style = _kind_style(m)
-        ax.plot([m["omega"]], [1.0], transform=ax.get_xaxis_transform(), clip_on=False, zorder=6, **style)
+        ax.plot([at], [1.0], transform=lifted, clip_on=False, zorder=6, **style)
+        ax.annotate("", xy=(m["omega"], 1.0), xycoords=base, xytext=(at, 1.0), textcoords=foot,
+                    annotation_clip=False, arrowprops={"arrowstyle": "-", "lw": 0.6, "color": INK,
+                                                       "shrinkA": 0, "shrinkB": 0})
         kind = m.get("kind") or "located point"
         legend.setdefault(f"kind:{kind}", Line2D([], [], **{**style, "mfc": INK}, label=kind.replace("_", " ")))
-        row = next((r for r in range(MARK_ROWS) if m["omega"] - last[r] >= gap), None)
-        if row is not None:
-            last[row] = m["omega"]
-            rows[row][0].append(m["omega"]), rows[row][1].append(str(m["n"]))
-        else:       # every row is taken here: the number joins the nearest one ("4,5")
-            near = min((r for r in range(MARK_ROWS) if rows[r][1]), key=lambda r: m["omega"] - last[r])
-            rows[near][1][-1] += f",{m['n']}"
-    used = 0
-    for r, (ticks, texts) in enumerate(rows):
-        if ticks:
-            strip = ax.secondary_xaxis("top")
-            strip.set_gid(MARK_STRIP)
-            strip.set_xticks(ticks, texts)
-            strip.tick_params(axis="x", length=0, pad=MARK_SIZE + r * (MARK_LABEL_SIZE + 2),
-                              labelsize=MARK_LABEL_SIZE)
-            used = r + 1
-    return used
+    strip = ax.secondary_xaxis("top")
+    strip.set_gid(MARK_STRIP)
+    strip.set_xticks(places, [str(m["n"]) for m in marks])
+    strip.tick_params(axis="x", length=0, pad=LEADER + MARK_SIZE + 1, labelsize=MARK_LABEL_SIZE)
+    return True
 
 
 def _impact_strip(ax, xs, sub, dirs) -> set[str]:
@@ -239,17 +284,18 @@ def _block(axes: dict, ds, var: str, x: str, line: Line, legend: dict, classes: 
                                                     label=f"{name} sweep"))
         if _mark_diverged(ax, xs, sub["failed"].isel(sel).values):
             legend["failed"] = Line2D([], [], ls="none", marker="x", color=DIVERGED_COLOUR, label="failed")
+    clouds += _envelope(ax, xs, sub, var, dirs, legend)
     if _robust_ylim(ax, xs, np.concatenate(clouds, axis=1)):
         legend["clipped"] = Line2D([], [], ls="none", marker="^", ms=4, color="#666666",
                                    label="samples beyond the range shown")
     for name in ("samples", "lle", "k01"):
         if name in axes:
             _shade(axes[name], line, legend)
-    rows = _marks(ax, line.marks, xs, legend)
+    marked = _marks(ax, line.marks, xs, legend)
     ax.set_ylabel(f"{SYMBOLS.get(var, var)}(kT)")
     if line.label:
         ax.set_title(line.label, loc="left", fontweight="bold",
-                     pad=6 + rows * (MARK_LABEL_SIZE + 2) + MARK_SIZE * (rows > 0))
+                     pad=6 + marked * (MARK_LABEL_SIZE + 2 + LEADER + MARK_SIZE))
     if "impact" in axes:
         for regime in sorted(_impact_strip(axes["impact"], xs, sub, dirs), key=list(IMPACT_PALETTE).index):
             legend.setdefault(f"impact:{regime}", Patch(facecolor=IMPACT_PALETTE[regime], edgecolor="#777777",
@@ -263,7 +309,7 @@ def _block(axes: dict, ds, var: str, x: str, line: Line, legend: dict, classes: 
 def _legend_order(legend: dict, classes: set) -> list:
     """Motion groups first (palette order), then directions, impact regimes,
     shadings, point kinds, then the rest."""
-    order = ("dir:", "impact:", "band", "hysteresis", "kind:")
+    order = ("dir:", "envelope", "impact:", "band", "hysteresis", "kind:")
     rank = lambda key: next((i for i, p in enumerate(order) if key.startswith(p)), len(order))  # noqa: E731
     return figures.motion_handles(classes) + [legend[k] for k in sorted(legend, key=rank)]
 
@@ -275,12 +321,17 @@ def bifurcation(ds, var: str, x: str, lines: list[Line], units=None) -> Figure:
     axis in pinion rpm when ``units`` (:class:`bevel_taichi.model.Units`)
     is given and ``x`` is omega."""
     names = ["samples"] + strips(ds)
-    heights = [HEIGHTS[n] for n in names] * len(lines)
+    rows = [n for i in range(len(lines)) for n in (["gap"] if i else []) + names]
+    heights = [HEIGHTS[n] for n in rows]
     fig = Figure(figsize=(figures.WIDTH, 0.9 + sum(heights) + 0.25 * len(lines)), layout="constrained")
     axes = fig.subplots(len(heights), 1, sharex=True, squeeze=False, gridspec_kw={"height_ratios": heights})[:, 0]
+    axes[0].set_xlim(figures.span(ds[x].values))
+    for ax in (ax for ax, n in zip(axes, rows) if n == "gap"):
+        ax.set_axis_off()
+    panels = [ax for ax, n in zip(axes, rows) if n != "gap"]
     legend, classes = {}, set()
     for i, line in enumerate(lines):
-        block = dict(zip(names, axes[i * len(names):(i + 1) * len(names)]))
+        block = dict(zip(names, panels[i * len(names):(i + 1) * len(names)]))
         _block(block, ds, var, x, line, legend, classes)
     axes[-1].set_xlabel(figures.label(x))
     figures.speed_axis(axes[-1], units if x == "omega" else None)

@@ -32,12 +32,11 @@ from matplotlib.ticker import LogFormatter
 
 from .. import vocabulary
 from ..model import SYMBOLS
-from ..vocabulary import OKABE_ITO, period_of
+from ..vocabulary import MAX_COLOURED_PERIOD, OKABE_ITO, period_of
 
 #: The motion-class palette of every figure, in legend order: one colour per
-#: group of classes (:func:`motion_group`). Every periodic group, QP and CH
-#: take an Okabe-Ito colour; unresolved points are neutral grey and failed
-#: ones black, so the eye reads them as "no answer" rather than as a regime.
+#: group of classes (:func:`motion_group`), colour-vision-deficiency safe
+#: (:data:`bevel_taichi.vocabulary.MOTION_COLOURS`).
 MOTION_PALETTE = vocabulary.MOTION_COLOURS
 #: Impact regimes (results variable ``impact``): three grey levels, told apart
 #: by lightness alone, so the band under a diagram never competes with the
@@ -56,13 +55,13 @@ DEFAULT_KIND_MARKER = "P"
 #: The same symbols as text, for the located-points table beside the figures.
 KIND_GLYPHS = {k: vocabulary.KIND[k].glyph for k in vocabulary.SWEEP_KINDS}
 #: Shading of chaotic bands (the CH colour, faint) and of hysteresis intervals (hatched).
-BAND_COLOUR, BAND_ALPHA = MOTION_PALETTE["CH"], 0.12
+BAND_COLOUR, BAND_ALPHA = OKABE_ITO[1], 0.12
 HYSTERESIS_HATCH, HYSTERESIS_COLOUR = "////", "#8a8a8a"
 DIVERGED_COLOUR = OKABE_ITO[7]
 #: Bifurcation marks: their numbers sit in a strip above the panel (ticks of
-#: a secondary x axis at the top), one style on every panel; a number closer
-#: than LABEL_GAP (fraction of the x range) to the previous one is left out
-#: (the table lists every mark).
+#: a secondary x axis at the top), one style on every panel, at least
+#: LABEL_GAP (fraction of the x range) apart: close ones are spread apart
+#: and a leader line ties each to its place on the axis.
 LABEL_GAP = 0.02
 MARK_LABEL_SIZE = 6.5
 #: gid of the secondary axis that carries the mark numbers.
@@ -123,6 +122,14 @@ def speed_axis(ax, units) -> None:
     sec.set_gid(SPEED_AXIS)
     sec.tick_params(labelsize=7.5)
     sec.set_xlabel(f"pinion speed (rpm); mesh frequency (Hz) = rpm × {units.pinion_teeth}/60", fontsize=8.5)
+
+
+def span(xs) -> tuple[float, float]:
+    """The x range of a figure over the grid values ``xs``: from the first
+    to the last, so every figure against omega shows the same range."""
+    lo, hi = float(np.nanmin(xs)), float(np.nanmax(xs))
+    pad = 0.0 if hi > lo else 0.05 * abs(lo) or 0.5     # one value: a small range around it
+    return lo - pad, hi + pad
 
 
 def styled(fn):
@@ -216,13 +223,13 @@ def new_figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, share
 
 
 def motion_group(cls) -> str:
-    """The palette group of a motion class: P1, P2, P3, P4+ (every longer
-    period), QP, CH, UN; DIV, FAIL and an empty label (a failed point) are
-    DIV/FAIL; any other label counts as unresolved."""
+    """The palette group of a motion class: P1 .. P8 (each its own), P9+
+    (every longer period), QP, CH, UN; DIV, FAIL and an empty label (a
+    failed point) are DIV/FAIL; any other label counts as unresolved."""
     cls = str(cls)
     n = period_of(cls)
     if n >= 1:
-        return f"P{n}" if n <= 3 else "P4+"
+        return f"P{n}" if n <= MAX_COLOURED_PERIOD else f"P{MAX_COLOURED_PERIOD + 1}+"
     if cls in ("QP", "CH", "UN"):
         return cls
     return "DIV/FAIL" if cls in ("DIV", "FAIL", "") else "UN"
@@ -240,8 +247,8 @@ def motion_groups(classes) -> dict[str, tuple[str, list[str]]]:
 
 
 def group_label(group: str, classes: list[str]) -> str:
-    """Legend text of a palette group: ``P4+ (P4, P8)`` names the periods it holds."""
-    return f"{group} ({', '.join(classes)})" if group in ("P4+", "DIV/FAIL") else group
+    """Legend text of a palette group: ``P9+ (P14, P16)`` names the periods it holds."""
+    return f"{group} ({', '.join(classes)})" if group.endswith("+") or group == "DIV/FAIL" else group
 
 
 def motion_handles(classes) -> list[Patch]:
@@ -306,6 +313,7 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> F
     rows = [("x_n_rms", "x_n_max", SYMBOLS["x_n"]), ("F_rms", "F_max", SYMBOLS["F"])]
     fig, axes = new_figure(len(rows) + with_dlf, len(dirs), height=2.0, sharey="row")
     xs = ds[x].values
+    axes[0, 0].set_xlim(span(xs))
     for c, (name, sel) in enumerate(dirs):
         for i, line in enumerate(lines):
             sub = ds.isel({**line.isel, **sel})
@@ -331,11 +339,49 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> F
     return fig
 
 
+#: Room around a trajectory's data in its panels, as a share of the data's range.
+DATA_PAD = 0.06
+
+
+def padded(*arrays) -> tuple[float, float]:
+    """Axis limits around the finite values of ``arrays`` (DATA_PAD of their
+    range each side; a small range around a single value): a panel scales to
+    its data, so a small orbit fills it."""
+    values = np.concatenate([np.ravel(np.asarray(a, float)) for a in arrays])
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return -1.0, 1.0
+    lo, hi = float(values.min()), float(values.max())
+    pad = DATA_PAD * (hi - lo) or 0.05 * max(abs(lo), 1e-9)
+    return lo - pad, hi + pad
+
+
+def _backlash_lines(ax, b: float) -> None:
+    """The backlash edges x_n = ±b where they fall inside the panel's x
+    range; the edges outside are named at the side they lie beyond."""
+    lo, hi = ax.get_xlim()
+    beyond: dict[bool, list[str]] = {True: [], False: []}      # left of the panel?
+    for edge, sign in ((-b, "−"), (b, "+")):
+        if lo <= edge <= hi:
+            ax.axvline(edge, color=OKABE_ITO[7], ls=":", lw=0.8)
+            ax.annotate(f"{sign}{SYMBOLS['b']}", (edge, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
+                        textcoords="offset points", ha="left", va="top", fontsize=7)
+        else:
+            beyond[edge < lo].append(f"{sign}{SYMBOLS['b']} = {sign}{b:g}")
+    for left, names in beyond.items():
+        if names:
+            ax.annotate(("← " if left else "") + ", ".join(names) + ("" if left else " →"),
+                        (0.0 if left else 1.0, 1.0), xycoords="axes fraction", xytext=(3 if left else -3, -2),
+                        textcoords="offset points", ha="left" if left else "right", va="top", fontsize=7,
+                        color="#555555")
+
+
 @styled
 def point(data: dict, title: str, b: float | None = None) -> Figure:
     """One trajectory in a 2x2 grid: time history (x_n, and F on a second
     axis when given), phase portrait (x_n, dx_n/dt) with the backlash lines
-    x_n = ±b when ``b`` is given, Poincaré map and the amplitude spectrum of
+    x_n = ±b when ``b`` is given (both scaled to the orbit; an edge outside
+    it named at the side), Poincaré map and the amplitude spectrum of
     x_n against frequency in multiples of the mesh frequency (orders).
     ``data`` as prepared by render.point_data."""
     fig = Figure(figsize=(WIDTH, 5.6))
@@ -354,12 +400,10 @@ def point(data: dict, title: str, b: float | None = None) -> Figure:
         tf.grid(False)
         tf.spines["right"].set_visible(True)
     ph.plot(data["x_n"], data["v_n"], color=OKABE_ITO[0], lw=0.5)
-    ph.set(xlabel=xn, ylabel=vn, title="phase portrait")
+    ph.set(xlabel=xn, ylabel=vn, title="phase portrait", xlim=padded(data["x_n"], data["poincare_x_n"]),
+           ylim=padded(data["v_n"], data["poincare_v_n"]))
     if b is not None:
-        for edge in (-b, b):
-            ph.axvline(edge, color=OKABE_ITO[7], ls=":", lw=0.8)
-        ph.annotate(f"±{SYMBOLS['b']}", (b, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
-                    textcoords="offset points", ha="left", va="top", fontsize=7)
+        _backlash_lines(ph, b)
     pm.plot(data["x_n"], data["v_n"], color="#cccccc", lw=0.4)
     pm.plot(data["poincare_x_n"], data["poincare_v_n"], ls="none", marker="o", ms=3,
             color=OKABE_ITO[1], rasterized=True)

@@ -12,7 +12,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from ..model import SYMBOLS
-from .figures import OKABE_ITO, WIDTH, styled, label, speed_axis
+from .figures import OKABE_ITO, WIDTH, label, span, speed_axis, styled
 from .spectrum import spectrum_panels
 
 VARIABLES = ("impacts_front", "impacts_back", "back_contact_fraction", "impact_velocity_max",
@@ -32,7 +32,7 @@ def impacts(ds, x: str, units=None) -> Figure:
     count, speed = panels[0], panels[-1]
     share = panels[1] if back else None
     xs = ds[x].values
-    count.set_xlim(float(np.min(xs)), float(np.max(xs)))
+    count.set_xlim(span(xs))
     handles = []
     for k, (text, isel) in enumerate(spectrum_panels(ds, x, "impacts_front", MAX_LINES)):
         colour = OKABE_ITO[k]

@@ -298,7 +298,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "bands": tables.bands(summary, others), "set_aside": tables.set_aside(summary, others),
         "expect": tables.expect(summary, line_keys),
         "check": tables.check(out, ds.attrs.get("spec_hash")),
-        "continuation": branches.section(out, figs.add, ds),
+        "continuation": branches.section(out, figs.add, ds, scale),
         "attractors": attractors.section(out, figs.add, ds, summary, scale if x == "omega" else None),
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),

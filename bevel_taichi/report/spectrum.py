@@ -13,7 +13,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..model import SYMBOLS
-from .figures import WIDTH, styled, label, speed_axis
+from .figures import WIDTH, label, span, speed_axis, styled
 from .tables import values_label
 
 MAX_PANELS = 3
@@ -60,6 +60,7 @@ def spectrum_map(ds, x: str, units=None) -> Figure:
                              vmin=top - DECADES, vmax=top, rasterized=True)
         ax.set(ylabel="order (frequency / mesh frequency)", title=text or None)
         ax.grid(False)
+    axes[-1].set_xlim(span(ds[x].values))
     axes[-1].set_xlabel(label(x))
     speed_axis(axes[-1], units if x == "omega" else None)
     if mesh is not None:

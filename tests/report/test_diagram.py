@@ -93,14 +93,14 @@ def sample_artists(ax):
 # --- the palette ------------------------------------------------------------------
 
 def test_one_palette_groups_every_class():
-    expected = {"P1": "P1", "P2": "P2", "P3": "P3", "P4": "P4+", "P24": "P4+", "QP": "QP", "CH": "CH",
-                "UN": "UN", "DIV": "DIV/FAIL", "FAIL": "DIV/FAIL", "": "DIV/FAIL", "odd": "UN"}
+    expected = {"P1": "P1", "P2": "P2", "P3": "P3", "P4": "P4", "P8": "P8", "P9": "P9+", "P24": "P9+", "QP": "QP",
+                "CH": "CH", "UN": "UN", "DIV": "DIV/FAIL", "FAIL": "DIV/FAIL", "": "DIV/FAIL", "odd": "UN"}
     assert {c: figures.motion_group(c) for c in expected} == expected
     colours = list(figures.MOTION_PALETTE.values())
-    assert len(set(colours)) == len(colours) == 8
-    assert set(colours) - set(figures.OKABE_ITO) == {figures.MOTION_PALETTE["UN"]}   # grey: no answer
-    assert list(figures.motion_groups(["CH", "P8", "P1", "P4"])) == ["P1", "P4+", "CH"]
-    assert figures.motion_groups(["P8", "P4"])["P4+"][1] == ["P4", "P8"]
+    assert len(set(colours)) == len(colours) == 13       # P1 .. P8, P9+, QP, CH, UN, DIV/FAIL
+    assert list(figures.motion_groups(["CH", "P8", "P1", "P4"])) == ["P1", "P4", "P8", "CH"]
+    assert figures.motion_groups(["P16", "P12"])["P9+"][1] == ["P12", "P16"]
+    assert figures.group_label("P9+", ["P12", "P16"]) == "P9+ (P12, P16)"
 
 
 def test_maps_use_the_same_palette(out):
@@ -110,7 +110,7 @@ def test_maps_use_the_same_palette(out):
     legend = fig.axes[0].get_legend()
     shown = {t.get_text(): to_hex(p.get_facecolor()) for t, p in zip(legend.get_texts(), legend.get_patches())}
     assert shown["P1"] == figures.MOTION_PALETTE["P1"].lower() and shown["CH"] == figures.MOTION_PALETTE["CH"].lower()
-    assert shown["P4+ (P4, P8)"] == figures.MOTION_PALETTE["P4+"].lower()
+    assert shown["P4"] == figures.MOTION_PALETTE["P4"].lower() and shown["P8"] == figures.MOTION_PALETTE["P8"].lower()
 
 
 # --- the diagram -----------------------------------------------------------------------
@@ -127,9 +127,9 @@ def test_samples_take_the_colour_of_their_class(out):
         (group,) = groups
         assert to_hex(a.get_markerfacecolor()) == figures.MOTION_PALETTE[group].lower()
         seen.add(group)
-    assert seen == {"P1", "P2", "P3", "P4+", "QP", "CH", "UN", "DIV/FAIL"}
+    assert seen == {"P1", "P2", "P3", "P4", "P8", "QP", "CH", "UN", "DIV/FAIL"}
     texts = [t.get_text() for t in fig.legends[0].get_texts()]
-    assert texts[:8] == ["P1", "P2", "P3", "P4+ (P4, P8)", "QP", "CH", "UN", "DIV/FAIL (DIV)"]
+    assert texts[:9] == ["P1", "P2", "P3", "P4", "P8", "QP", "CH", "UN", "DIV/FAIL (DIV)"]
 
 
 def test_up_and_down_are_overlaid_filled_and_ringed(out):
@@ -138,8 +138,9 @@ def test_up_and_down_are_overlaid_filled_and_ringed(out):
     artists = sample_artists(panels(fig)["samples"])
     filled = [a for a in artists if a.get_markerfacecolor() != "none"]
     rings = [a for a in artists if a.get_markerfacecolor() == "none"]
-    assert len(filled) == len(rings) == 8       # every class, once per direction, in one panel
-    assert {to_hex(a.get_markeredgecolor()) for a in rings} == {c.lower() for c in figures.MOTION_PALETTE.values()}
+    assert len(filled) == len(rings) == 9       # every class group, once per direction, in one panel
+    groups = {figures.motion_group(c) for c in CLASSES}
+    assert {to_hex(a.get_markeredgecolor()) for a in rings} == {figures.MOTION_PALETTE[g].lower() for g in groups}
     texts = [t.get_text() for t in fig.legends[0].get_texts()]
     assert "up sweep" in texts and "down sweep" in texts
     (mesh,) = [c for c in panels(fig)["impact"].collections if isinstance(c, QuadMesh)]
@@ -192,7 +193,8 @@ def test_located_points_are_symbols_on_the_top_axis_not_lines(out):
     symbols = [a for a in ax.lines if a.get_marker() in figures.KIND_MARKERS.values() and not a.get_rasterized()]
     assert [(a.get_marker(), float(a.get_xdata()[0]), float(a.get_ydata()[0])) for a in symbols] == [
         (figures.KIND_MARKERS[m["kind"]], m["omega"], 1.0) for m in MARKS]   # y = 1: the top edge, in axes units
-    assert not [a for a in ax.lines if a.get_linestyle() not in ("None", "none", "")]   # no full-height line
+    assert not [a for a in ax.lines if a.get_linestyle() not in ("None", "none", "")      # no full-height line
+                and a.get_color() != diagram.ENVELOPE_COLOUR]
     figures.png(fig)
     links = figures.mark_links(fig)
     assert [link["n"] for link in links] == [1, 2, 3]
@@ -277,7 +279,7 @@ def test_summary_box_says_what_the_run_found(page):
     _, p = page
     box = p.box
     assert "At a glance" in box
-    assert "9 motion classes" in box and "P1 (4)" in box and "P4 (2), P8 (2)" in box and "DIV (2)" in box
+    assert "9 motion classes" in box and "P1 (4)" in box and "P4 (2)" in box and "P8 (2)" in box and "DIV (2)" in box
     assert "3 impact regimes" in box and "no impact (5)" in box and "single-sided impacts (10)" in box
     assert "ω 0.5 – 1.5 (1 periodic window)" in box
     assert re.search(r"located points 3 : ▲ grazing × 1 ◆ period doubling × 1 ■ fold × 1", box), box
@@ -346,19 +348,31 @@ def test_a_small_runs_report_stays_small(page):
     assert (out / "report.html").stat().st_size < 400_000     # two figures as PNG; the SVGs stay out of the page
 
 
-def test_close_numbers_take_a_second_row_and_none_overlap(out):
+def test_close_numbers_are_spread_apart_with_leaders_to_their_places(out):
     ds = handmade(store.read(out)[0])
     gap = figures.LABEL_GAP * float(np.ptp(ds["omega"].values))
-    close = tuple({"kind": "jump", "omega": 1.0 + k * 0.6 * gap, "n": k + 1} for k in range(3))
+    close = tuple({"kind": "jump", "omega": 1.0 + k * 0.3 * gap, "n": k + 1} for k in range(3))
     fig = draw(ds, Line("", {}, {}, marks=close))
     figures.png(fig)
-    strips = [c for ax in fig.axes for c in ax.child_axes if c.get_gid() == figures.MARK_STRIP]
-    rows = [[t.get_text() for t in s.get_xticklabels() if t.get_text()] for s in strips]
-    assert rows == [["1", "3"], ["2"]]               # 2 is too close to 1: one row up; 3 is clear of 1
-    links = figures.mark_links(fig)
-    assert sorted(link["n"] for link in links) == [1, 2, 3]
-    boxes = {link["n"]: link for link in links}
-    assert boxes[2]["top"] + boxes[2]["height"] <= boxes[1]["top"] + 0.5   # above, not over, its neighbour
+    (strip,) = [c for ax in fig.axes for c in ax.child_axes if c.get_gid() == figures.MARK_STRIP]
+    assert [t.get_text() for t in strip.get_xticklabels() if t.get_text()] == ["1", "2", "3"]
+    places = strip.get_xticks()
+    np.testing.assert_allclose(np.diff(places), gap)                 # spread to the gap, in order
+    assert np.mean(places) == pytest.approx(np.mean([m["omega"] for m in close]))   # centred on the group
+    leaders = [t for t in panels(fig)["samples"].texts if t.arrow_patch is not None]
+    assert sorted(t.xy[0] for t in leaders) == pytest.approx([m["omega"] for m in close])   # each to its omega
+    boxes = {link["n"]: link for link in figures.mark_links(fig)}
+    assert sorted(boxes) == [1, 2, 3]
+    for a, b in ((1, 2), (2, 3)):
+        assert boxes[a]["left"] + boxes[a]["width"] - 1.0 <= boxes[b]["left"]    # side by side, not over
+
+
+def test_spread_keeps_labels_apart_inside_the_range():
+    assert diagram.spread([0.5, 1.0], 0.1, 0.0, 2.0) == [0.5, 1.0]                  # clear: where they belong
+    assert diagram.spread([1.0, 1.0, 1.0], 0.1, 0.0, 2.0) == pytest.approx([0.9, 1.0, 1.1])
+    assert diagram.spread([0.0, 0.01], 0.1, 0.0, 2.0) == pytest.approx([0.0, 0.1])  # pushed inside the range
+    assert diagram.spread([1.95, 2.0, 2.0], 0.1, 0.0, 2.0) == pytest.approx([1.8, 1.9, 2.0])
+    assert diagram.spread([], 0.1, 0.0, 1.0) == []
 
 
 def test_print_stylesheet_keeps_figures_whole_and_opens_folded_tables(page):

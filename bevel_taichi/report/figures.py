@@ -17,6 +17,7 @@ dimensionless.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import io
 from dataclasses import dataclass, field
@@ -28,10 +29,10 @@ from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import LogFormatter
+from matplotlib.ticker import FuncFormatter, Locator, LogFormatter, MaxNLocator
 
 from .. import vocabulary
-from ..model import SYMBOLS
+from ..model import SYMBOLS, Units
 from ..vocabulary import MAX_COLOURED_PERIOD, OKABE_ITO, period_of
 
 #: The motion-class palette of every figure, in legend order: one colour per
@@ -107,21 +108,62 @@ def label(name: str, unit: str = " (dimensionless)") -> str:
     return f"{SYMBOLS.get(name, name)}{unit}"
 
 
-#: gid of the second omega axis, in pinion rpm (:func:`speed_axis`).
+#: gid of the second omega axis (:func:`speed_axis`).
 SPEED_AXIS = "pinion-speed"
 
 
+@dataclass(frozen=True)
+class PhysicalFirst(Units):
+    """Units whose pinion speed leads the omega figures (``report.units:
+    physical``): the main axis in rpm, omega on the second one."""
+
+
+def physical_first(units: Units) -> PhysicalFirst:
+    """``units`` as :class:`PhysicalFirst`."""
+    return PhysicalFirst(**dataclasses.asdict(units))
+
+
+def _speed_label(units: Units) -> str:
+    return f"pinion speed (rpm); mesh frequency (Hz) = rpm × {units.pinion_teeth}/60"
+
+
 def speed_axis(ax, units) -> None:
-    """A second omega axis under ``ax``, in pinion rpm (``units``: a
-    :class:`bevel_taichi.model.Units`; nothing when None), its label giving
-    the mesh frequency in Hz as a multiple of the speed."""
+    """A second omega axis under ``ax`` (``units``: a
+    :class:`bevel_taichi.model.Units`; nothing when None): in pinion rpm,
+    its label giving the mesh frequency in Hz as a multiple of the speed;
+    with :class:`PhysicalFirst` the main axis (and every axis sharing it)
+    is labelled in rpm at round speeds instead, and the second one in omega."""
     if units is None:
         return
-    sec = ax.secondary_xaxis("bottom", functions=(units.rpm, units.omega))
+    first = isinstance(units, PhysicalFirst)
+    if first:
+        omega_label = ax.get_xlabel() or label("omega")
+        ax.xaxis.set_major_locator(_RpmLocator(units))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda w, _: f"{float(units.rpm(w)):.0f}"))
+        ax.set_xlabel(_speed_label(units))
+        sec = ax.secondary_xaxis("bottom", functions=(lambda w: w, lambda w: w))
+        sec.set_xlabel(omega_label, fontsize=8.5)
+    else:
+        sec = ax.secondary_xaxis("bottom", functions=(units.rpm, units.omega))
+        sec.set_xlabel(_speed_label(units), fontsize=8.5)
     sec.spines["bottom"].set_position(("outward", 30))
     sec.set_gid(SPEED_AXIS)
     sec.tick_params(labelsize=7.5)
-    sec.set_xlabel(f"pinion speed (rpm); mesh frequency (Hz) = rpm × {units.pinion_teeth}/60", fontsize=8.5)
+
+
+class _RpmLocator(Locator):
+    """Ticks of an omega axis at round pinion speeds (rpm)."""
+
+    def __init__(self, units: Units):
+        self.units, self.rounded = units, MaxNLocator(nbins=8, steps=[1, 2, 2.5, 5, 10])
+
+    def __call__(self):
+        lo, hi = self.axis.get_view_interval()
+        return self.tick_values(lo, hi)
+
+    def tick_values(self, vmin, vmax):
+        speeds = self.rounded.tick_values(float(self.units.rpm(vmin)), float(self.units.rpm(vmax)))
+        return np.asarray(self.units.omega(speeds), float)
 
 
 def span(xs) -> tuple[float, float]:

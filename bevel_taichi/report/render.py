@@ -265,6 +265,8 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
     scale = physical_units(PhysicalData(**study.spec.physical.model_dump()))
+    if study.spec.report.units == "physical":
+        scale = figures.physical_first(scale)
     for m in marks:
         m["rpm"] = float(scale.rpm(m["omega"])) if m.get("omega") is not None else None
     figs = FigureSet()
@@ -283,6 +285,8 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "header": tables.header(out, ds, summary, study),
         "overview": tables.overview(ds, summary, line_keys, peak_dlf),
         "hazards": hazard,
+        "physical_first": isinstance(scale, figures.PhysicalFirst),
+        "has_envelope": "x_n" in study.record and "x_n_max" in ds and "x_n_min" in ds,
         "scale": {"omega_n": scale.omega_n, "teeth": scale.pinion_teeth, "hz_per_rpm": scale.pinion_teeth / 60.0,
                   "um": scale.b_c * 1e6, "newtons": scale.force_scale},
         "spec": json.loads(ds.attrs["spec"]),

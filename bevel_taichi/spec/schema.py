@@ -418,17 +418,20 @@ class ExecutorSpec(_Strict):
 
 class ReportSpec(_Strict):
     """Trajectories the report shows in depth (bevel_taichi.representative),
-    and the dynamic load factor above which the report's hazards table names
+    the dynamic load factor above which the report's hazards table names
     a speed range to avoid (max F / f_g; 2.0: the dynamic mesh force twice
-    the static one)."""
+    the static one), and which omega axis leads the figures and the hazards
+    table: ``dimensionless`` (omega, the article's axis, with pinion rpm
+    beneath) or ``physical`` (pinion rpm, with omega beneath)."""
 
     points: list[dict[ParamName, Float]] = Field(default_factory=list)   # nearest grid points, shown too
     auto_points: bool = True                     # one representative point per regime of the sweep
     load_factor_limit: Annotated[Float, Field(gt=1.0)] = 2.0   # presentation only: not in the hash
+    units: Literal["physical", "dimensionless"] = "dimensionless"   # presentation only: not in the hash
 
 
 #: ReportSpec keys that change only how results are shown: left out of the hash.
-REPORT_VIEW_KEYS = ("load_factor_limit",)
+REPORT_VIEW_KEYS = ("load_factor_limit", "units")
 
 
 class StudySpec(_Strict):

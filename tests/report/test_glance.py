@@ -258,3 +258,48 @@ def test_a_study_without_an_omega_axis_has_no_speed_ranges():
     ds = sweep().rename({"omega": "xi_p"})
     t = hazards.table(ds, {}, 0.05, None, 2.0, [])
     assert t["rows"] == [] and not t["along"]
+
+
+UNITS_SPEC = """\
+name: units
+sweep:
+  omega: {{start: 0.5, stop: 1.0, num: 3}}
+report:
+  auto_points: false
+  units: {units}
+"""
+
+
+def test_report_units_are_validated_with_their_place_and_leave_the_hash(tmp_path, capsys):
+    path = tmp_path / "units.yaml"
+    path.write_text(UNITS_SPEC.format(units="rpm"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert re.search(r"units\.yaml:6:\d+: report\.units", err) and "Traceback" not in err, err
+    hashes = set()
+    for choice in ("physical", "dimensionless"):
+        path.write_text(UNITS_SPEC.format(units=choice))
+        study = bt.load_study(path)
+        assert study.spec.report.units == choice
+        hashes.add(study.hash)
+    path.write_text(UNITS_SPEC.format(units="x").replace("  units: x\n", ""))
+    assert bt.load_study(path).spec.report.units == "dimensionless"       # the article's axis by default
+    assert len(hashes) == 1
+
+
+def test_physical_units_put_the_pinion_speed_on_the_main_axis():
+    from bevel_taichi.report import diagram
+    from bevel_taichi.report.figures import Line
+
+    u = units()
+    fig = diagram.bifurcation(diagram_data(), "x_n", "omega", [Line("", {}, {})], figures.physical_first(u))
+    fig.draw_without_rendering()
+    main_ax = [ax for ax in fig.axes if ax.get_xlabel()][-1]
+    assert "rpm" in main_ax.get_xlabel()
+    ticks = [w for w in main_ax.get_xticks() if 0.1 <= w <= 2.5]
+    speeds = np.asarray(u.rpm(ticks))
+    np.testing.assert_allclose(speeds, np.round(speeds / 1000) * 1000, atol=1e-6)     # round speeds
+    labels = [t.get_text() for t in main_ax.get_xticklabels() if t.get_text()]
+    assert f"{float(speeds[1]):.0f}" in labels
+    (sec,) = [c for ax in fig.axes for c in ax.child_axes if c.get_gid() == figures.SPEED_AXIS]
+    assert sec.get_xlabel().startswith("ω") and sec.get_xlim() == pytest.approx(main_ax.get_xlim())

@@ -10,10 +10,18 @@ The time is the sum of ranges for each stage of a run on a cold kernel cache:
   (Taichi caches them, so a later run loads them in ``CACHED_COMPILE_SECONDS``);
 * the sweep's kernel time: RK steps over ``STEPS_PER_S_PER_CORE`` times the
   cores, an rk45 period costing ``RK45_STEP_COST`` rk4 periods at the same
-  steps per period and the tangent vector ``LYAPUNOV_COST`` times;
-* the analysis: ``ANALYSIS_SHARE`` of the kernel time when refinement or
-  Floquet multipliers are on (they integrate more trajectories), else
-  ``CLASSIFY_SHARE``, plus ``ANALYSIS_SECONDS`` of fixed work;
+  steps per period and the tangent vector ``LYAPUNOV_COST`` times. A
+  continuation sweep instead launches once per omega step (every line
+  together, :func:`bevel_taichi.engine.runner.run_continuation`): its time
+  is the number of launches (:func:`launches_per_step`) times a launch's
+  fixed cost ``LAUNCH_SECONDS``, plus each step's groups of ``LANES``
+  trajectories (a group runs on one thread, full or not) at
+  ``LANE_GROUP_STEPS_PER_S``, the groups shared among the cores
+  (:func:`continuation_kernel`);
+* the analysis: ``ANALYSIS_SHARE`` of the kernel time the points would take
+  side by side (the batch estimate: refinement and Floquet multipliers run
+  their trajectories in batches, whatever the sweep's mode) when either is
+  on, else ``CLASSIFY_SHARE``, plus ``ANALYSIS_SECONDS`` of fixed work;
 * the report (``REPORT_SECONDS``).
 
 :func:`size_problem` is the test behind the size guard of ``run`` (and the
@@ -29,13 +37,25 @@ import os
 from . import model
 from .grid import Grid
 from .kernels.tableaus import METHODS
-from .layout import STATS_FIELDS
+from .layout import STATS_FIELDS, lyap_block_periods
 
 #: Trajectory RK4 steps per second and core (low, high) of the sweep kernel:
 #: 22-32 M per core for the 240-1443-point shipped studies with the tangent
 #: vector on 2 shared cores, up to 76 M without it for 10,000 trajectories
 #: (benchmarks/NOTES.md).
 STEPS_PER_S_PER_CORE = (2.0e7, 7.6e7)
+#: Continuation sweeps (benchmarks/NOTES.md): the fixed cost of one kernel
+#: launch (copying the batch in and out), and the RK steps per second of one
+#: group of LANES trajectories on one core (the plain kernel; the tangent
+#: vector costs LYAPUNOV_COST more), fitted to 60-point sweeps of 7k-178k
+#: steps per point on 2 shared cores.
+LAUNCH_SECONDS = (0.08e-3, 0.25e-3)
+LANE_GROUP_STEPS_PER_S = (9.0e6, 2.0e7)
+#: Trajectories a CPU kernel thread integrates together (engine.backend.LANES["cpu"]).
+LANES = 8
+#: Trajectory-steps the runner aims for in one launch (engine.runner): a
+#: stage of more periods than that allows is split into several launches.
+STEPS_PER_LAUNCH = 1.0e7
 #: A period of the adaptive method (rk45 at rtol 1e-9) costs about this many
 #: periods of rk4 at 256 steps (benchmarks/NOTES.md).
 RK45_STEP_COST = 2.6
@@ -82,24 +102,78 @@ def trajectories(study) -> int:
     return Grid.from_study(study).size * study.analysis.starts
 
 
+def _with_tangent(study, kernel):
+    if not study.analysis.lyapunov:
+        return kernel
+    return (kernel[0] * LYAPUNOV_COST[0], kernel[1] * LYAPUNOV_COST[1])
+
+
+def _steps_per_trajectory(study) -> float:
+    """RK steps of one trajectory (rk4-equivalent for rk45)."""
+    integ = study.integration
+    steps = float(integ.transient_periods + integ.record_periods) * integ.steps_per_period
+    return steps * (RK45_STEP_COST if METHODS[integ.method].adaptive else 1.0)
+
+
+def batch_kernel(study, cores: int = 1) -> tuple[float, float]:
+    """(low, high) kernel seconds of the study's trajectories run side by
+    side (independent points): their RK steps over the cores' rate."""
+    cost = trajectories(study) * _steps_per_trajectory(study)
+    rate = _scale(STEPS_PER_S_PER_CORE, max(cores, 1))
+    return _with_tangent(study, (cost / rate[1], cost / rate[0]))
+
+
+def _launches(periods: int, chunk: int) -> int:
+    return -(-periods // chunk) if periods > 0 else 0
+
+
+def launches_per_step(study, rows: int) -> int:
+    """Kernel launches of one continuation step of ``rows`` trajectories
+    (padded to full lane groups), as the runner makes them
+    (``Runner.run_window``): the transient and window in launches of at
+    most STEPS_PER_LAUNCH trajectory-steps (or
+    ``integration.periods_per_launch`` periods); with the Lyapunov exponent,
+    the transient before the tangent's alignment, the alignment (at most the
+    window's length) and each of the window's blocks launched apart."""
+    integ = study.integration
+    padded = -(-max(rows, 1) // LANES) * LANES
+    work = padded * integ.steps_per_period * (3 if METHODS[integ.method].adaptive else 1)
+    chunk = integ.periods_per_launch or max(1, int(STEPS_PER_LAUNCH / work))
+    transient, record = integ.transient_periods, integ.record_periods
+    if not study.analysis.lyapunov:
+        return _launches(transient + record, chunk)
+    align = min(transient, record)
+    return (_launches(transient - align, chunk) + _launches(align, chunk)
+            + sum(_launches(int(m), chunk) for m in lyap_block_periods(record)))
+
+
+def continuation_kernel(study, cores: int = 1) -> tuple[float, float]:
+    """(low, high) kernel seconds of a continuation sweep (module docs): per
+    omega step, its launches at LAUNCH_SECONDS each, plus its lane groups'
+    steps at LANE_GROUP_STEPS_PER_S, min(groups, cores) groups at a time."""
+    grid = Grid.from_study(study)
+    n_omega = grid.line_order().shape[0]
+    lines = grid.size // n_omega
+    groups = -(-lines // LANES)
+    launches = n_omega * launches_per_step(study, lines)
+    work = n_omega * groups * _steps_per_trajectory(study) / min(groups, max(cores, 1))
+    steps = _with_tangent(study, (work / LANE_GROUP_STEPS_PER_S[1], work / LANE_GROUP_STEPS_PER_S[0]))
+    return (launches * LAUNCH_SECONDS[0] + steps[0], launches * LAUNCH_SECONDS[1] + steps[1])
+
+
 def stages(study, cores: int = 1) -> dict:
     """(low, high) seconds of each stage of a run of ``study`` (see module docs)."""
     integ, analysis = study.integration, study.analysis
-    steps = float(trajectories(study)) * (integ.transient_periods + integ.record_periods) \
-        * integ.steps_per_period
     adaptive = METHODS[integ.method].adaptive
-    cost = steps * (RK45_STEP_COST if adaptive else 1.0)
-    rate = _scale(STEPS_PER_S_PER_CORE, max(cores, 1))
-    kernel = (cost / rate[1], cost / rate[0])
-    if analysis.lyapunov:
-        kernel = (kernel[0] * LYAPUNOV_COST[0], kernel[1] * LYAPUNOV_COST[1])
+    side_by_side = batch_kernel(study, cores)
+    kernel = continuation_kernel(study, cores) if integ.mode == "continuation" else side_by_side
     plain, tangent = COMPILE_SECONDS["adaptive" if adaptive else "fixed"]
     share = ANALYSIS_SHARE if analysis.refine or analysis.floquet else CLASSIFY_SHARE
     return {
         "startup": STARTUP_SECONDS,
         "compile": _add(plain, tangent) if analysis.lyapunov else plain,
         "kernel": kernel,
-        "analysis": _add((kernel[0] * share[0], kernel[1] * share[1]), ANALYSIS_SECONDS),
+        "analysis": _add((side_by_side[0] * share[0], side_by_side[1] * share[1]), ANALYSIS_SECONDS),
         "report": REPORT_SECONDS,
     }
 

@@ -8,7 +8,7 @@ from collections.abc import Mapping, Sequence
 from numbers import Real
 
 from ..textable import aligned
-from .compare import CAPTURE, Row, exit_code
+from .compare import CAPTURE, Row, exit_code, telling_digits
 
 
 def line_label(line: Mapping) -> str:
@@ -22,18 +22,6 @@ def _num(x: float | None, fmt: str) -> str:
     return "-" if x is None or (isinstance(x, float) and math.isnan(x)) else format(x, fmt)
 
 
-def _digits(difference: float | None, tolerance: float | None, most: int = 10) -> int:
-    """Digits after the point of the difference's mantissa (2 at least):
-    enough that |difference| and the tolerance print differently, so a row
-    on the edge shows which side of it the point fell."""
-    if difference is None or tolerance is None or not (math.isfinite(difference) and math.isfinite(tolerance)):
-        return 2
-    for d in range(2, most + 1):
-        if format(abs(difference), f".{d}e") != format(tolerance, f".{d}e"):
-            return d
-    return most
-
-
 def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
     """The rows as an aligned text table, with a one-line tally; the line
     column is left out when ``show_line`` is false (default: when no row has
@@ -43,7 +31,7 @@ def table(rows: Sequence[Row], *, show_line: bool | None = None) -> str:
     head = ("kind", "line", "expected", "measured", "difference", "tolerance", "status")
     body = []
     for r in rows:
-        d = _digits(r.difference, r.tolerance)
+        d = telling_digits(r.difference, r.tolerance)
         body.append((r.label, line_label(r.line), _num(r.expected, f".{3 + d}f"), _num(r.measured, f".{3 + d}f"),
                      _num(r.difference, f"+.{d}e"), _num(r.tolerance, f".{d if d > 2 else 1}e"),
                      r.status.upper() if r.status != "ok" else "ok"))
@@ -78,7 +66,7 @@ def junit(rows: Sequence[Row], *, suite: str, seconds: float = 0.0) -> ET.Elemen
             message = (f"expected {r.kind} at omega {r.expected:.6g}, none measured within "
                        f"{CAPTURE * r.tolerance:.3g} on this line")
         else:
-            d = _digits(r.difference, r.tolerance)
+            d = telling_digits(r.difference, r.tolerance)
             message = (f"expected {r.expected:.{4 + d}g}, measured {r.measured:.{4 + d}g}, "
                        f"difference {r.difference:+.{d}e} exceeds tolerance {r.tolerance:.{d}e}")
         ET.SubElement(case, "failure", message=message, type=r.status).text = message

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ from .. import store
 from .._version import __version__
 from ..analysis.bifurcations import LABEL_CHANGE, join_readings
 from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
+from ..regression.compare import telling_digits
 from . import figures
 from .environment import axis_text, num, pct, rate, seconds
 
@@ -290,4 +292,16 @@ def check(out: Path, spec_hash: str | None) -> dict | None:
             "rows": [{"kind": r.get("kind"),
                       "line": _line_label(r["line"] if isinstance(r.get("line"), dict) else {}),
                       **{k: r.get(k) for k in ("expected", "measured", "difference", "tolerance")},
+                      **_check_numbers(r.get("difference"), r.get("tolerance")),
                       "status": r.get("status") or "—"} for r in rows]}
+
+
+def _check_numbers(difference, tolerance) -> dict:
+    """A check row's difference and tolerance as text, with the digits that
+    tell them apart (:func:`bevel_taichi.regression.compare.telling_digits`)."""
+    def real(x):
+        return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
+
+    d = telling_digits(difference if real(difference) else None, tolerance if real(tolerance) else None)
+    return {"difference_text": f"{difference:+.{d}e}" if real(difference) else "—",
+            "tolerance_text": f"{tolerance:.{d if d > 2 else 1}e}" if real(tolerance) else "—"}

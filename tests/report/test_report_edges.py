@@ -197,8 +197,17 @@ def test_check_section_renders_check_json(two_d):
     assert [r["cells"][-1]["text"] for r in rows] == ["moved", "ok", "missing"]
     assert [r["class"] for r in rows] == ["flag", None, "flag"]            # failing rows highlighted
     assert [r["cells"][-1]["class"] for r in rows] == ["status fail", "status pass", "status fail"]
-    assert [c["text"] for c in rows[0]["cells"][2:6]] == ["0.5089", "0.5426", "0.0337", "0.001"]
-    assert rows[2]["cells"][3]["text"] == "—"                           # not measured
+    assert [c["text"] for c in rows[0]["cells"][2:6]] == ["0.5089", "0.5426", "+3.37e-02", "1.0e-03"]
+    assert rows[2]["cells"][3]["text"] == "—" and rows[2]["cells"][4]["text"] == "—"    # not measured
+
+
+def test_a_difference_on_the_tolerance_shows_the_digits_that_moved_it(one_d):
+    ds, _ = store.read(one_d)
+    body = check_json(ds.attrs["spec_hash"], {})
+    body["rows"] = [{**body["rows"][0], "measured": 0.5078999960, "difference": -1.000004e-3}]
+    (table,) = rerender(one_d, check=body).of("check")
+    (row,) = body_rows = body(table)
+    assert [c["text"] for c in row["cells"][3:5]] == ["-1.000004e-03", "1.000000e-03"], body_rows
 
 
 def test_check_section_passes_and_flags_a_stale_check(one_d):

@@ -49,7 +49,7 @@ STEPS_PER_S_PER_CORE = (2.0e7, 7.6e7)
 #: group of LANES trajectories on one core (the plain kernel; the tangent
 #: vector costs LYAPUNOV_COST more), fitted to 60-point sweeps of 7k-178k
 #: steps per point on 2 shared cores.
-LAUNCH_SECONDS = (0.08e-3, 0.25e-3)
+LAUNCH_SECONDS = (0.08e-3, 0.35e-3)
 LANE_GROUP_STEPS_PER_S = (9.0e6, 2.0e7)
 #: Trajectories a CPU kernel thread integrates together (engine.backend.LANES["cpu"]).
 LANES = 8

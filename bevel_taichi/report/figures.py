@@ -24,6 +24,7 @@ from dataclasses import dataclass, field
 
 import matplotlib as mpl
 import numpy as np
+from matplotlib import image as mpl_image
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
@@ -184,16 +185,22 @@ def styled(fn):
 
 
 def png(fig: Figure) -> bytes:
-    """PNG bytes of ``fig`` (no software tag, so no URL hides in the image).
+    """PNG bytes of ``fig`` (no software tag, so no URL hides in the image),
+    from one draw of the Agg canvas.
 
-    The draw solves the figure's constrained layout, which is most of its
+    That draw solves the figure's constrained layout, which is most of its
     drawing time; the solved layout is then kept (the layout engine is
-    switched off), so the SVG saved after it has exactly the PNG's layout
-    and does not solve it again."""
-    FigureCanvasAgg(fig)
+    removed), so the SVG saved after it has exactly the PNG's layout and is
+    drawn once, without solving it again. (``savefig`` would draw a figure
+    with a layout engine twice per format: once to solve the layout, once
+    to paint.)"""
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", metadata={"Software": None})
-    fig.set_layout_engine("none")
+    mpl_image.imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=fig.dpi,
+                     metadata={"Software": None})
     return buf.getvalue()
 
 

@@ -50,3 +50,27 @@ def test_svg_keeps_the_layout_the_png_drew(monkeypatch):
     figures.svg(fig)
     assert len(solves) == 1                      # solved once, at the PNG's draw, not again for the SVG
     assert ax.get_position().bounds == solved
+
+
+def test_each_format_draws_a_figure_once(monkeypatch):
+    """The PNG's one draw solves the constrained layout and keeps it: the
+    SVG after it is one draw more, not a layout draw and a paint each."""
+    from matplotlib.figure import Figure
+
+    from bevel_taichi.model import units
+    from bevel_taichi.report import impacts
+    import xarray as xr
+
+    omega = np.linspace(0.1, 2.5, 30)
+    names = ("impacts_front", "impacts_back", "back_contact_fraction", "impact_velocity_max",
+             "impact_velocity_mean")
+    ds = xr.Dataset({k: ("omega", np.linspace(0, 1, 30)) for k in names}, coords={"omega": omega})
+    fig = impacts.impacts(ds, "omega", units())
+    assert fig.get_layout_engine() is not None
+    draws = []
+    real = Figure.draw
+    monkeypatch.setattr(Figure, "draw", lambda self, renderer: (draws.append(type(renderer).__name__),
+                                                                 real(self, renderer))[1])
+    assert figures.png(fig)[:8] == b"\x89PNG\r\n\x1a\n"
+    assert figures.svg(fig).lstrip().startswith(b"<?xml")
+    assert len(draws) == 2

@@ -352,11 +352,22 @@ def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     return fig
 
 
+def _physical_scale(ax, to_physical, per_unit: float, unit: str) -> None:
+    """A right-hand axis on ``ax`` reading its dimensionless values in
+    ``unit`` (``to_physical``: the conversion of :class:`Units`, ``per_unit``
+    its factor, for the inverse)."""
+    side = ax.secondary_yaxis("right", functions=(to_physical, lambda v: np.asarray(v, float) / per_unit))
+    side.set_ylabel(unit, fontsize=8)
+    side.tick_params(labelsize=7.5)
+
+
 @styled
 def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> Figure:
     """RMS (solid) and peak (dashed) of x_n and F against ``x``, one colour per
     line, and the dynamic load factor max(F)/f_g (``f_g`` per line; the row
-    is left out when any f_g is 0); one column per continuation direction."""
+    is left out when any f_g is 0); one column per continuation direction.
+    With ``units`` (:class:`bevel_taichi.model.Units`): x_n also in µm and F
+    in N on the right, and a pinion-speed axis under the omega one."""
     with_dlf = all(g != 0 for g in f_g)
     dirs = directions(ds)
     rows = [("x_n_rms", "x_n_max", SYMBOLS["x_n"]), ("F_rms", "F_max", SYMBOLS["F"])]
@@ -378,6 +389,9 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> F
         speed_axis(axes[-1, c], units if x == "omega" else None)
     for r, (_, _, sym) in enumerate(rows):
         axes[r, 0].set_ylabel(f"{sym}: RMS, peak")
+    if units is not None:
+        _physical_scale(axes[0, -1], units.micrometres, units.b_c * 1e6, "µm")
+        _physical_scale(axes[1, -1], units.newtons, units.force_scale, "N")
     if with_dlf:
         axes[-1, 0].set_ylabel(f"max {SYMBOLS['F']} / {SYMBOLS['f_g']}")
     handles = [Line2D([], [], color="#1a1a1a", label="RMS"),

@@ -275,7 +275,8 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     loads = [line.values.get("f_g", base_fg) for line in shown]
     amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, loads, scale),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
-                         f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}", "amplitudes against omega")
+                         f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}; {SYMBOLS['x_n']} also in µm and "
+                         f"{SYMBOLS['F']} in N on the right", "amplitudes against omega")
     peak_dlf = _peak_dlf(ds, axes, f_g)
     sweep = study.integration.direction if study.integration.mode == "continuation" else "up"
     hazard = hazards.table(ds, summary, base_fg, scale if x == "omega" else None,

@@ -196,3 +196,15 @@ def test_the_phase_portrait_scales_to_a_small_orbit(drawn):
     lo, hi = phase.get_xlim()
     assert 1.05 < lo < 1.06 and 1.08 < hi < 1.09            # the orbit's 1.06 .. 1.08, not -1 .. 1.5
     assert any("+b = +1" in t.get_text() and "−b = −1" in t.get_text() for t in phase.texts)   # named, beside
+
+
+def test_amplitudes_read_in_micrometres_and_newtons(drawn):
+    fig, u = drawn["amplitudes"], units()
+    sides = {c.get_ylabel(): c for ax in fig.axes for c in ax.child_axes if c.get_ylabel() in ("µm", "N")}
+    assert set(sides) == {"µm", "N"}
+    lo, hi = sides["µm"].get_ylim()
+    parent = next(ax for ax in fig.axes if sides["µm"] in ax.child_axes)
+    assert (lo, hi) == pytest.approx(tuple(float(u.micrometres(v)) for v in parent.get_ylim()))
+    lo, hi = sides["N"].get_ylim()
+    parent = next(ax for ax in fig.axes if sides["N"] in ax.child_axes)
+    assert (lo, hi) == pytest.approx(tuple(float(u.newtons(v)) for v in parent.get_ylim()))

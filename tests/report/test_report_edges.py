@@ -203,11 +203,11 @@ def test_check_section_renders_check_json(two_d):
 
 def test_a_difference_on_the_tolerance_shows_the_digits_that_moved_it(one_d):
     ds, _ = store.read(one_d)
-    body = check_json(ds.attrs["spec_hash"], {})
-    body["rows"] = [{**body["rows"][0], "measured": 0.5078999960, "difference": -1.000004e-3}]
-    (table,) = rerender(one_d, check=body).of("check")
-    (row,) = body_rows = body(table)
-    assert [c["text"] for c in row["cells"][3:5]] == ["-1.000004e-03", "1.000000e-03"], body_rows
+    checked = check_json(ds.attrs["spec_hash"], {})
+    checked["rows"] = [{**checked["rows"][0], "measured": 0.5078999960, "difference": -1.000004e-3}]
+    (table,) = rerender(one_d, check=checked).of("check")
+    (row,) = body(table)
+    assert [c["text"] for c in row["cells"][3:5]] == ["-1.000004e-03", "1.000000e-03"], row
 
 
 def test_check_section_passes_and_flags_a_stale_check(one_d):

@@ -3,7 +3,6 @@ package docs for the rules."""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from numbers import Real
@@ -147,16 +146,3 @@ def summary_rows(study, measured: Sequence[Mapping]) -> list[dict]:
 def exit_code(rows: Sequence[Row]) -> int:
     """0 when every row is ok, else 1."""
     return 0 if all(r.status == "ok" for r in rows) else 1
-
-
-def telling_digits(difference: float | None, tolerance: float | None, most: int = 10) -> int:
-    """Digits after the point of the difference's mantissa (2 at least):
-    enough that |difference| and the tolerance print differently, so a row
-    on the edge shows which side of it the point fell ("-1.000004e-03"
-    against "1.000000e-03", not "-1.00e-03" against "1.00e-03")."""
-    if difference is None or tolerance is None or not (math.isfinite(difference) and math.isfinite(tolerance)):
-        return 2
-    for d in range(2, most + 1):
-        if format(abs(difference), f".{d}e") != format(tolerance, f".{d}e"):
-            return d
-    return most

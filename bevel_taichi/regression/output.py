@@ -7,8 +7,8 @@ import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from numbers import Real
 
-from ..textable import aligned
-from .compare import CAPTURE, Row, exit_code, telling_digits
+from ..textable import aligned, telling_digits
+from .compare import CAPTURE, Row, exit_code
 
 
 def line_label(line: Mapping) -> str:

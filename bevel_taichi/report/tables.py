@@ -16,7 +16,7 @@ from .. import store
 from .._version import __version__
 from ..analysis.bifurcations import LABEL_CHANGE, join_readings
 from ..model import DEFAULTS, DESCRIPTIONS, PARAM_NAMES, SYMBOLS
-from ..regression.compare import telling_digits
+from ..textable import telling_digits
 from . import figures
 from .environment import axis_text, num, pct, rate, seconds
 
@@ -298,7 +298,7 @@ def check(out: Path, spec_hash: str | None) -> dict | None:
 
 def _check_numbers(difference, tolerance) -> dict:
     """A check row's difference and tolerance as text, with the digits that
-    tell them apart (:func:`bevel_taichi.regression.compare.telling_digits`)."""
+    tell them apart (:func:`bevel_taichi.textable.telling_digits`)."""
     def real(x):
         return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
 

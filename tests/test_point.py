@@ -211,7 +211,11 @@ def test_point_figure_draws_four_panels_and_the_backlash():
     assert {"time history", "phase portrait", "Poincaré map (t = kT)", "amplitude spectrum"} <= set(titles)
     phase = fig.axes[titles.index("phase portrait")]
     vertical = sorted(ln.get_xdata()[0] for ln in phase.get_lines() if len(set(ln.get_xdata())) == 1)
-    assert vertical == [-1.0, 1.0]
+    assert vertical == [1.0]                 # the panel spans the orbit, 0.8 .. 1.2: +b inside it
+    assert any("−b = −1" in text.get_text() for text in phase.texts)     # -b named at the side it lies beyond
+    wide = point_data({"t": t, "x_n": 1.5 * np.cos(t), "v_n": -1.5 * np.sin(t), "F": np.cos(t)}, w)
+    phase = next(ax for ax in figures.point(wide, "title", b=1.0).axes if ax.get_title() == "phase portrait")
+    assert sorted(ln.get_xdata()[0] for ln in phase.get_lines() if len(set(ln.get_xdata())) == 1) == [-1.0, 1.0]
 
 
 def test_point_refuses_to_overwrite_a_users_file(spec, tmp_path, capsys):

@@ -6,7 +6,7 @@ each finished chunk goes into ``OUT/.work`` at once (:class:`store.ChunkStore`),
 so a rerun into the same OUT (or ``--resume``) skips finished chunks and an
 interruption loses at most the chunks in flight; a partial run of another
 spec is discarded rather than mixed. OUT is touched only when it is empty,
-missing or marked as the tool's (:func:`bevel_taichi.store.owned`). Once every chunk is in, the analysis runs,
+missing or marked as the tool's (:func:`bevel_taichi.outdir.owned`). Once every chunk is in, the analysis runs,
 then the dense windows (the spectrum map of every point and the
 representative points, :mod:`.windows`, :mod:`.representative`), and
 results.zarr + summary.json are written atomically. Results are
@@ -21,6 +21,7 @@ after the grid-level measurement.
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
 import sys
 import time
 from pathlib import Path
@@ -28,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import engine, executors, regression, representative, store, windows
+from . import engine, executors, outdir, regression, representative, store, windows
 from .errors import InputError
 from .progress import progress_bar
 from .grid import Grid
@@ -36,6 +37,8 @@ from .layout import STATS_FIELDS, lyap_block_periods
 from .attractors.multistart import measure_starts
 from .measure import measure_run
 from .measure.hysteresis import hysteresis_of_run
+
+__all__ = ["RunInterrupted", "complete", "guard_size", "run_study"]
 
 def guard_size(study, force: bool) -> None:
     """Refuse an absurd grid before anything is allocated (unless ``force``)."""
@@ -73,13 +76,13 @@ def _keep_previous(out: Path, old: str) -> Path:
     """Move the tool's files of the previous results (all but .work) from
     ``out`` to a marked sibling directory; return it."""
     target = _previous_dir(out, old)
-    moving = [rel for rel in sorted(store.owned(out) - {store.WORK}) if (out / rel).exists()]
+    moving = [rel for rel in sorted(outdir.owned(out) - {store.WORK}) if (out / rel).exists()]
     target.mkdir()
-    store.claim(target, *moving, spec_hash=old)   # marked before anything lands there
+    outdir.claim(target, *moving, spec_hash=old)   # marked before anything lands there
     for rel in moving:
         (target / rel).parent.mkdir(parents=True, exist_ok=True)
         os.replace(out / rel, target / rel)
-    store.disown(out, *moving)
+    outdir.disown(out, *moving)
     return target
 
 
@@ -88,8 +91,8 @@ def _take_over(out: Path, study, keep_previous: bool) -> bool:
     replace results of another spec (saying so on stderr, moving them aside
     with ``keep_previous``) and discard a partial run of another spec.
     True when results of another spec are being replaced."""
-    store.check_writable(out)
-    store.sweep(out)
+    outdir.check_writable(out)
+    outdir.sweep(out)
     old = store.existing_hash(out)
     manifest = store.ChunkStore(out).manifest()
     said = []
@@ -103,7 +106,7 @@ def _take_over(out: Path, study, keep_previous: bool) -> bool:
         store.ChunkStore(out).remove()
     if said:
         print("bevel-taichi: " + "; ".join(said), file=sys.stderr)
-    store.claim(out)
+    outdir.claim(out)
     return old is not None and old != study.hash
 
 
@@ -152,17 +155,19 @@ def _make_executor(executor, kind: str, scheduler):
 def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None = None,
               quiet: bool = True, analysis: bool = True, resume: bool = False, force: bool = False,
               executor=None, scheduler: str | None = None, chunk_trajectories: int | None = None,
-              report: bool = True, keep_previous: bool = False) -> xr.Dataset:
+              render: Callable[[Path], object] | None = None,
+              keep_previous: bool = False) -> xr.Dataset:
     """Integrate every grid point of ``study`` (a :class:`~bevel_taichi.spec.Study`,
     or anything :func:`~bevel_taichi.spec.load_study` accepts) and return the
     results as an xarray Dataset (layout in :mod:`bevel_taichi.store`) whose
     ``attrs["summary"]`` is the summary mapping (summary.json's content).
 
     With ``out``, also write ``out/results.zarr``, ``out/summary.json``
-    (atomically) and, unless ``report`` is false, ``out/report.html``,
-    resuming a partial run of the same spec in ``out``. ``out`` must be
-    empty, missing or a results directory the tool made (its marker lists
-    everything in it); there, results of another spec are replaced (moved to
+    (atomically), then call ``render(out)`` (the report, which the run
+    workflow passes in: the run does not import the report), resuming a
+    partial run of the same spec in ``out``. ``out`` must be empty, missing
+    or a results directory the tool made (its marker lists everything in
+    it); there, results of another spec are replaced (moved to
     ``OUT.previous-<hash>`` first with ``keep_previous``) and a partial run
     of another spec is discarded, each said in one line on stderr.
     ``resume`` with complete results of this spec in ``out`` returns them
@@ -175,7 +180,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     (:mod:`bevel_taichi.measure`). ``quiet=False`` shows a progress bar on
     stderr. ``force`` lifts the size guard. An interrupt raises
     :class:`RunInterrupted` (a KeyboardInterrupt saying what was kept).
-    ``out`` is locked for the whole run (:func:`bevel_taichi.store.writing`):
+    ``out`` is locked for the whole run (:func:`bevel_taichi.outdir.writing`):
     while another process writes it, FolderBusy, and nothing is touched.
     """
     from .spec import Study, load_study
@@ -184,21 +189,21 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
         study = load_study(study)
     out = Path(out) if out is not None else None
     if out is not None:
-        store.check_out(out)
-    with store.writing(out):
+        outdir.check_out(out)
+    with outdir.writing(out):
         if out is not None and resume and complete(out, study):
-            if report and not (out / "report.html").exists():
-                _render(out)
+            if render is not None and not (out / "report.html").exists():
+                render(out)
             return store.read(out)[0]
         kind = _executor_kind(executor, study, scheduler)
         guard_size(study, force)
         return _run_locked(study, out, arch, kind, quiet=quiet, analysis=analysis, executor=executor,
-                           scheduler=scheduler, chunk_trajectories=chunk_trajectories, report=report,
+                           scheduler=scheduler, chunk_trajectories=chunk_trajectories, render=render,
                            keep_previous=keep_previous)
 
 
 def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler, chunk_trajectories,
-                report, keep_previous) -> xr.Dataset:
+                render, keep_previous) -> xr.Dataset:
     """:func:`run_study` once its inputs are checked and ``out`` is locked:
     the executor's life, the report, and what an interrupt kept."""
     used = engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
@@ -207,8 +212,8 @@ def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler,
     try:
         ds = _run(study, out, used, ex, kind, state, quiet=quiet, analysis=analysis,
                   keep_previous=keep_previous, chunk_trajectories=chunk_trajectories)
-        if out is not None and report:
-            _render(out)
+        if out is not None and render is not None:
+            render(out)
         elif state.get("replaced"):
             _drop_report(out)
         return ds
@@ -227,16 +232,10 @@ def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler,
 def _drop_report(out: Path) -> None:
     """Remove the tool's report and figures of replaced results (they
     describe another spec)."""
-    stale = [rel for rel in store.owned(out, by="report") if rel == "report.html" or rel.startswith("figures/")]
+    stale = [rel for rel in outdir.owned(out, by="report") if rel == "report.html" or rel.startswith("figures/")]
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
-    store.disown(out, *stale)
-
-
-def _render(out: Path) -> None:
-    from .report import render_report   # matplotlib and jinja2 load only when a report is made
-
-    render_report(out)
+    outdir.disown(out, *stale)
 
 
 def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,

@@ -30,14 +30,19 @@ from pathlib import Path
 
 import numpy as np
 
-from . import engine, model, store
+from . import engine, model, outdir
 from .analysis import floquet
 from .analysis.lyapunov import kaplan_yorke
 from .files import write_atomic
-from .point import amplitude_spectrum, tag
+from .analysis.spectra import amplitude_spectrum
+from .point import tag
 from .progress import progress_bar
 from .vocabulary import is_periodic, period_of
 from .windows import integrate_window
+
+__all__ = ["DENSE_PERIODS", "DENSE_SAMPLES", "HISTORY_PERIODS", "MAX_AUTO", "POINTS_DIR", "PRIORITY", "SECTION_CHAOTIC",
+           "SECTION_PERIODIC", "SPECTRUM_ALIGN", "choose", "choose_auto", "floquet_multipliers", "longest_runs",
+           "lyapunov_spectra", "measure_points", "regime_of", "requested", "write_points"]
 
 #: Regimes chosen automatically, at most.
 MAX_AUTO = 6
@@ -294,14 +299,14 @@ def _store(out: Path, measured: list[tuple[dict, dict]], grid) -> None:
         buffer = io.BytesIO()
         np.savez_compressed(buffer, **arrays)
         files[entry["data"]] = buffer.getvalue()
-    stale = [rel for rel in store.owned(out, by="points") if rel not in files]
-    store.claim(out, *files, by="points")     # before writing: an interrupt leaves nothing unclaimed
+    stale = [rel for rel in outdir.owned(out, by="points") if rel not in files]
+    outdir.claim(out, *files, by="points")     # before writing: an interrupt leaves nothing unclaimed
     if files:
         (out / POINTS_DIR).mkdir(exist_ok=True)
     for rel, data in files.items():
         write_atomic(out / rel, data)
     for rel in stale:
         (out / rel).unlink(missing_ok=True)
-    store.disown(out, *stale)
+    outdir.disown(out, *stale)
     if (out / POINTS_DIR).is_dir() and not any((out / POINTS_DIR).iterdir()):
         (out / POINTS_DIR).rmdir()            # emptied of this tool's files: nothing else was there

@@ -8,6 +8,8 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 
+__all__ = ["aligned", "telling_digits", "validation_problems"]
+
 
 def aligned(head: Sequence[str], body: Sequence[Sequence[str]], *, drop: Sequence[str] = ()) -> list[str]:
     """``head`` and the rows of ``body`` as left-aligned columns two spaces

@@ -21,29 +21,28 @@ and claimed in the directory's marker, under the same rules as ``run``.
 from __future__ import annotations
 
 import json
-import os
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 import xarray as xr
 
-from .. import engine, model, store
+from .. import engine, model, outdir, store
 from ..errors import RunError, SpecError, SpecIssue
 from ..layout import stat
 from ..measure import classification
 from ..progress import progress_bar
 from . import grouping
 from .multistart import attractor_table
-from .starts import box
+from ..starts import box
+
+__all__ = ["BASINS", "compute", "no_block", "plane_states", "point_row", "write"]
 
 BASINS = "basins.zarr"
 _B = model.PARAM_INDEX["b"]
 
 
-def _no_block(study) -> SpecError:
+def no_block(study) -> SpecError:
     file = str(study.source) if study.source is not None else "<dict>"
     return SpecError([SpecIssue("basins", "the study has no basins: block; add one, e.g. "
                                 "'basins: {at: {omega: 1.7}, plane: [th, vth], resolution: [200, 200]}'",
@@ -97,7 +96,7 @@ def _window_study(study):
 def compute(study, *, quiet: bool = True) -> xr.Dataset:
     """The basins Dataset of ``study`` (module docs); integrates one batch."""
     if study.basins is None:
-        raise _no_block(study)
+        raise no_block(study)
     work = _window_study(study)
     row = point_row(study)
     axes, states = plane_states(study, row)
@@ -152,45 +151,17 @@ def _dataset(study, work, axes, row, out, got, runner, seconds) -> xr.Dataset:
 
 
 def write(out: Path, ds: xr.Dataset) -> Path:
-    """``out/basins.zarr``, atomically (temporary name, then rename over the
-    tool's previous one), claimed in the marker."""
-    store.check_writable(out)
-    tmp = Path(tempfile.mkdtemp(prefix=".results-", dir=out))
+    """``out/basins.zarr``, atomically (built under a temporary name, then
+    renamed over the tool's previous one, which is put back when the write
+    fails: :func:`bevel_taichi.outdir.replace_together`), claimed in the
+    marker."""
     target = out / BASINS
+
+    def basins_store(path: Path) -> None:
+        ds.to_zarr(path, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
+
     try:
-        ds.to_zarr(tmp / BASINS, mode="w", consolidated=True, zarr_format=store.ZARR_FORMAT)
-        store.claim(out, BASINS, by="basins")
-        if target.exists():
-            shutil.rmtree(target)
-        os.replace(tmp / BASINS, target)
+        outdir.replace_together(out, {BASINS: basins_store}, by="basins")
     except OSError as exc:
         raise RunError(f"writing {target} failed: {exc.strerror or exc}") from exc
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
     return target
-
-
-def basins(study, out: str | os.PathLike | None = None, *, quiet: bool = True,
-           arch: str | None = None) -> xr.Dataset:
-    """The basins of attraction of ``study``'s ``basins:`` block (a
-    :class:`~bevel_taichi.spec.Study` or anything ``load_study`` accepts) as
-    an xarray Dataset (module docs); with ``out``, also ``out/basins.zarr``
-    (``out`` must be empty, missing or the tool's: nothing of a user's is
-    overwritten; it is locked while the basins are computed and written,
-    :func:`bevel_taichi.store.writing`). ``quiet=False`` shows a progress
-    bar on stderr."""
-    from ..spec import Study, load_study
-
-    if not isinstance(study, Study):
-        study = load_study(study)
-    if study.basins is None:
-        raise _no_block(study)
-    if out is not None:
-        out = Path(out)
-        store.check_out(out)
-    with store.writing(out):
-        engine.init(arch or study.arch, source="--arch" if arch else "spec key arch")
-        ds = compute(study, quiet=quiet)
-        if out is not None:
-            write(out, ds)
-    return ds

@@ -47,6 +47,9 @@ from ..measure import classification
 from ..vocabulary import ATTRACTOR_KINDS
 from . import grouping, merging
 
+__all__ = ["attractor_table", "group_points", "measure_starts", "move_switches", "multistable_intervals",
+           "per_start_arrays", "persists_at"]
+
 _B = model.PARAM_INDEX["b"]
 _OMEGA = model.PARAM_INDEX["omega"]
 #: Located kinds that are changes of attractor (not of contact).
@@ -190,7 +193,7 @@ def measure_starts(study, grid: Grid, run, variables: dict, summary: dict) -> tu
     """(per-start variables for the store, summary additions) of a finished
     multi-start run; moves attractor switches in ``summary`` (module docs).
     Store entries are ``name: (dims after the grid's, array)``."""
-    from .starts import start_offsets
+    from ..starts import start_offsets
 
     t0 = time.perf_counter()
     a = study.analysis

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from ..export import FORMATS, export
+from ..export import FORMATS
+from ..workflows.exports import export
+
+__all__ = ["HELP", "add_arguments", "main"]
 
 HELP = """\
 Write a results directory as two flat tables, CSV or Parquet.

@@ -11,7 +11,10 @@ attractor lies on no branch yet (its state, or one of its n iterates, within
 ``match_tol`` of a branch's state interpolated at that value) starts a new
 branch in both directions, and the check repeats until every periodic probe
 is on a branch. Results: ``OUT/branches.zarr`` and ``OUT/continuation.json``
-(:mod:`.output`), and the report's continuation section.
+(:mod:`.output`), and the report's continuation section. With
+``two_parameter`` NAME the folds and doublings found are then continued in
+(omega, NAME) (:mod:`.curves`: ``OUT/curves.zarr`` and continuation.json's
+``curves`` and ``codim2_points``).
 """
 
 from __future__ import annotations
@@ -23,13 +26,16 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import engine, model, store
+from .. import engine, model, outdir
 from ..errors import InputError
 from ..analysis.resolution import resolve_period
 from ..spec import load_study
 from .arclength import Branch, Settings, start
 from .gear import GearProblem
 from .special import follow
+
+__all__ = ["PROBE_ATOL", "CountingProblem", "Line", "continue_line", "continue_study", "interpolated", "iterates",
+           "make_lines", "on_branch", "probe", "probe_study", "resolve_range", "settings_of"]
 
 
 class CountingProblem(GearProblem):
@@ -188,40 +194,39 @@ def continue_line(line: Line, found: dict, values: np.ndarray, settings: Setting
             return
 
 
-def _render(out) -> tuple[str | None, str | None]:
-    """Re-render OUT's report with the continuation: (its path, None) or
-    (None, the error's message); the continuation files stay either way."""
-    from ..errors import BevelError
-    from ..report import render_report   # matplotlib and jinja2 load only when a report is made
-
-    try:
-        return str(render_report(out)), None
-    except BevelError as exc:
-        return None, str(exc)
-
-
-def continue_study(study, out=None, parameter: str | None = None, *, report: bool = True) -> dict:
+def continue_study(study, out=None, parameter: str | None = None, *, render=None,
+                   two_parameter: str | None = None) -> dict:
     """Continue the periodic orbits of ``study`` over its continuation range
-    (module docs); with ``out`` write branches.zarr, continuation.json and
-    (unless ``report`` is False) the report there. Returns the continuation record (continuation.json's
-    mapping) with the Branch objects under ``"lines"``, and with ``out`` the
-    report's path under ``"report"`` (or its error under ``"report_error"``);
-    these three are not written. ``out`` is locked for the whole
-    continuation (:func:`bevel_taichi.store.writing`)."""
-    from .output import check_out
-
+    (module docs); with ``out`` write branches.zarr and continuation.json
+    there, then call ``render(out)`` when given (the report, passed in by the
+    continue workflow: it returns the report's path and the error message,
+    one of them None). Returns the continuation record (continuation.json's
+    mapping) with the Branch objects under ``"lines"``, and after ``render``
+    the report's path under ``"report"`` (or its error under
+    ``"report_error"``); these three are not written. ``out`` is locked for the whole
+    continuation (:func:`bevel_taichi.outdir.writing`). With
+    ``two_parameter`` (module docs) the one-parameter results are written
+    before the curves are followed, so an InputError there (no special
+    point to continue) leaves them in ``out``."""
     t0 = time.perf_counter()
     parameter = parameter or study.continuation.parameter
     if parameter not in model.PARAM_INDEX:
         raise InputError(f"--parameter {parameter!r}: not a model parameter")
     low, high = resolve_range(study, parameter)
+    if two_parameter is not None:
+        from .curves import check_parameter
+
+        if parameter != "omega":
+            raise InputError(f"--two-parameter needs the continuation in omega (got --parameter {parameter})")
+        check_parameter(study, two_parameter)
     if out is not None:
-        check_out(Path(out))            # refuse a folder of someone else's before hours of work
-    with store.writing(out):
-        return _continue_locked(study, out, parameter, low, high, report, t0)
+        outdir.check_out(Path(out))     # refuse a folder of someone else's before hours of work
+    with outdir.writing(out):
+        return _continue_locked(study, out, parameter, low, high, render, t0, two_parameter)
 
 
-def _continue_locked(study, out, parameter: str, low: float, high: float, report: bool, t0: float) -> dict:
+def _continue_locked(study, out, parameter: str, low: float, high: float, render, t0: float,
+                     two_parameter: str | None = None) -> dict:
     """:func:`continue_study` once its inputs are checked and ``out`` (if
     any) is locked."""
     from .output import record, write
@@ -234,9 +239,29 @@ def _continue_locked(study, out, parameter: str, low: float, high: float, report
         continue_line(line, {k: v[i] for k, v in found.items() if k != "trajectories"}, values,
                       settings, study.continuation.match_tol)
     result = record(study, parameter, (low, high), lines, found["trajectories"], time.perf_counter() - t0)
+    curves = None
+    if two_parameter is not None:
+        if out is not None:
+            write(out, study, result, lines)            # kept should the curves find nothing to continue
+        curves = _curves(study, lines, two_parameter, (low, high), result)
     if out is not None:
-        write(out, study, result, lines)
-        if report:
-            result["report"], result["report_error"] = _render(out)
+        write(out, study, result, lines, curves)
+        if render is not None:
+            result["report"], result["report_error"] = render(out)
     result["lines"] = lines
     return result
+
+
+def _curves(study, lines, name: str, span, result: dict):
+    """Follow the fold and doubling curves in (omega, ``name``), add their
+    entries to ``result`` and return curves.zarr's Dataset."""
+    from . import curves
+
+    t0 = time.perf_counter()
+    settings = curves.curve_settings(study, name, span)
+    followed = curves.follow_curves(lines, name, settings)
+    ids = {id(s): k for k, s in enumerate(s for line in lines for b in line.branches for s in b.special)}
+    result.update(curves.record(name, settings, followed, ids, time.perf_counter() - t0,
+                                study.continuation.two_parameter.at))
+    result["followed_curves"] = followed
+    return curves.dataset(study, name, followed)

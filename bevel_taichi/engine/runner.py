@@ -32,6 +32,10 @@ from ..grid import Grid
 from ..layout import RECORD_CODES, RawResult, init_outputs, lyap_block_periods
 from . import backend
 
+__all__ = ["FOLDED_ZEROS", "NEVER", "START_FIELDS", "Batch", "Integration", "Runner", "extend_rows", "finish_batch",
+           "guarded", "initial_states", "integrate", "integrate_line", "integrate_rows", "pad_rows", "reporting",
+           "run_continuation", "split_starts", "start_rows"]
+
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
 _STEPS_PER_LAUNCH = 1.0e7
@@ -284,8 +288,8 @@ def start_rows(study, params: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(rows, states) of a multi-start run over ``params``: each row
     repeated ``analysis.starts`` times (point-major: row i's start s is
     i S + s), start 0 from the study's initial state, the others from the
-    static state plus the seeded offsets (:mod:`bevel_taichi.attractors.starts`)."""
-    from ..attractors.starts import start_offsets, start_states
+    static state plus the seeded offsets (:mod:`bevel_taichi.starts`)."""
+    from ..starts import start_offsets, start_states
 
     n_starts = study.analysis.starts
     states = start_states(params, initial_states(study, params), start_offsets(study))

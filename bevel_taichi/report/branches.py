@@ -26,7 +26,9 @@ from ..errors import InputError
 from .. import model, vocabulary
 from ..model import SYMBOLS
 from ..spec import load_study
-from . import figures
+from . import design_chart, figures
+
+__all__ = ["ALONE_TEMPLATE", "KIND_STYLE", "MAX_LINES", "diagram", "render_alone", "section"]
 
 MAX_LINES = 6
 ALONE_TEMPLATE = "continuation.html.j2"
@@ -160,7 +162,7 @@ def section(out: Path, add_figure, sweep=None, units=None) -> dict | None:
     return {"figure": fig, "parameter": par, "range": body["range"], "branches": body["branches"],
             "special": body["special_points"], "line_keys": body["line_keys"],
             "missing_start": body["missing_start"], "seconds": body["seconds"], "points": body["points"],
-            "over_sweep": sweep is not None}
+            "over_sweep": sweep is not None, "design_chart": design_chart.section(out, add_figure)}
 
 
 def render_alone(out: Path) -> Path:

@@ -34,6 +34,9 @@ from .figures import (BAND_ALPHA, BAND_COLOUR, DEFAULT_KIND_MARKER, DIRECTION_ST
                       HYSTERESIS_COLOUR, HYSTERESIS_HATCH, IMPACT_PALETTE, KIND_MARKERS,
                       LABEL_GAP, MARK_LABEL_SIZE, MARK_STRIP, MOTION_PALETTE, OUTLIER_SPREADS, Line)
 
+__all__ = ["ENVELOPE_COLOUR", "HEIGHTS", "IMPACT_LEGEND", "INK", "LEADER", "MARK_SIZE", "UNDECIDED_ALPHA",
+           "band_spans", "bifurcation", "spread", "strips"]
+
 #: Height of each panel of a line's block, in inches, and of the empty row
 #: between two blocks (so a line's title sits with its own panels).
 HEIGHTS = {"samples": 2.5, "impact": 0.22, "lle": 0.95, "k01": 0.62, "gap": 0.3}

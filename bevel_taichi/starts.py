@@ -12,7 +12,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .. import model
+from . import model
+
+__all__ = ["DEFAULT_BOX", "box", "offsets", "start_offsets", "start_states"]
 
 #: Default half-width of the start box: 3 length units (three half-backlashes
 #: at the default b = 1) for the seven displacements, 1 for the velocities.

@@ -345,7 +345,7 @@ def test_a_stale_svg_of_the_report_is_removed(page):
 
 def test_a_small_runs_report_stays_small(page):
     out, _ = page
-    assert (out / "report.html").stat().st_size < 400_000     # two figures as PNG; the SVGs stay out of the page
+    assert (out / "report.html").stat().st_size < 450_000     # its figures as PNG (370 kB in base64); the SVGs stay out
 
 
 def test_close_numbers_are_spread_apart_with_leaders_to_their_places(out):

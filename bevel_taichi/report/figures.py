@@ -17,34 +17,35 @@ dimensionless.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import io
 from dataclasses import dataclass, field
 
 import matplotlib as mpl
 import numpy as np
+from matplotlib import image as mpl_image
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
-from matplotlib.ticker import LogFormatter
+from matplotlib.ticker import FuncFormatter, Locator, LogFormatter, MaxNLocator
 
 from .. import vocabulary
-from ..model import SYMBOLS
-from ..vocabulary import OKABE_ITO, period_of
+from ..model import SYMBOLS, Units
+from ..vocabulary import MAX_COLOURED_PERIOD, OKABE_ITO, period_of
 
 __all__ = ["BAND_ALPHA", "BAND_COLOUR", "DEFAULT_KIND_MARKER", "DIRECTION_STYLES", "DIVERGED_COLOUR", "DPI",
            "HYSTERESIS_COLOUR", "HYSTERESIS_HATCH", "IMPACT_LABELS", "IMPACT_PALETTE", "KIND_GLYPHS", "KIND_MARKERS",
            "LABEL_GAP", "MARK_LABEL_SIZE", "MARK_STRIP", "MOTION_PALETTE", "OUTLIER_SPREADS", "POINT_MARGINS",
            "SPEED_AXIS", "STYLE", "WIDTH", "Line", "amplitudes", "directions", "fitted_legend", "group_label", "label",
            "mark_links", "motion_group", "motion_groups", "motion_handles", "new_figure", "parameter_maps", "png",
-           "point", "speed_axis", "styled", "svg"]
+           "padded", "PhysicalFirst", "physical_first", "point", "span", "speed_axis", "styled", "svg"]
 
 #: The motion-class palette of every figure, in legend order: one colour per
-#: group of classes (:func:`motion_group`). Every periodic group, QP and CH
-#: take an Okabe-Ito colour; unresolved points are neutral grey and failed
-#: ones black, so the eye reads them as "no answer" rather than as a regime.
+#: group of classes (:func:`motion_group`), colour-vision-deficiency safe
+#: (:data:`bevel_taichi.vocabulary.MOTION_COLOURS`).
 MOTION_PALETTE = vocabulary.MOTION_COLOURS
 #: Impact regimes (results variable ``impact``): three grey levels, told apart
 #: by lightness alone, so the band under a diagram never competes with the
@@ -63,13 +64,13 @@ DEFAULT_KIND_MARKER = "P"
 #: The same symbols as text, for the located-points table beside the figures.
 KIND_GLYPHS = {k: vocabulary.KIND[k].glyph for k in vocabulary.SWEEP_KINDS}
 #: Shading of chaotic bands (the CH colour, faint) and of hysteresis intervals (hatched).
-BAND_COLOUR, BAND_ALPHA = MOTION_PALETTE["CH"], 0.12
+BAND_COLOUR, BAND_ALPHA = OKABE_ITO[1], 0.12
 HYSTERESIS_HATCH, HYSTERESIS_COLOUR = "////", "#8a8a8a"
 DIVERGED_COLOUR = OKABE_ITO[7]
 #: Bifurcation marks: their numbers sit in a strip above the panel (ticks of
-#: a secondary x axis at the top), one style on every panel; a number closer
-#: than LABEL_GAP (fraction of the x range) to the previous one is left out
-#: (the table lists every mark).
+#: a secondary x axis at the top), one style on every panel, at least
+#: LABEL_GAP (fraction of the x range) apart: close ones are spread apart
+#: and a leader line ties each to its place on the axis.
 LABEL_GAP = 0.02
 MARK_LABEL_SIZE = 6.5
 #: gid of the secondary axis that carries the mark numbers.
@@ -115,21 +116,70 @@ def label(name: str, unit: str = " (dimensionless)") -> str:
     return f"{SYMBOLS.get(name, name)}{unit}"
 
 
-#: gid of the second omega axis, in pinion rpm (:func:`speed_axis`).
+#: gid of the second omega axis (:func:`speed_axis`).
 SPEED_AXIS = "pinion-speed"
 
 
+@dataclass(frozen=True)
+class PhysicalFirst(Units):
+    """Units whose pinion speed leads the omega figures (``report.units:
+    physical``): the main axis in rpm, omega on the second one."""
+
+
+def physical_first(units: Units) -> PhysicalFirst:
+    """``units`` as :class:`PhysicalFirst`."""
+    return PhysicalFirst(**dataclasses.asdict(units))
+
+
+def _speed_label(units: Units) -> str:
+    return f"pinion speed (rpm); mesh frequency (Hz) = rpm × {units.pinion_teeth}/60"
+
+
 def speed_axis(ax, units) -> None:
-    """A second omega axis under ``ax``, in pinion rpm (``units``: a
-    :class:`bevel_taichi.model.Units`; nothing when None), its label giving
-    the mesh frequency in Hz as a multiple of the speed."""
+    """A second omega axis under ``ax`` (``units``: a
+    :class:`bevel_taichi.model.Units`; nothing when None): in pinion rpm,
+    its label giving the mesh frequency in Hz as a multiple of the speed;
+    with :class:`PhysicalFirst` the main axis (and every axis sharing it)
+    is labelled in rpm at round speeds instead, and the second one in omega."""
     if units is None:
         return
-    sec = ax.secondary_xaxis("bottom", functions=(units.rpm, units.omega))
+    first = isinstance(units, PhysicalFirst)
+    if first:
+        omega_label = ax.get_xlabel() or label("omega")
+        ax.xaxis.set_major_locator(_RpmLocator(units))
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda w, _: f"{float(units.rpm(w)):.0f}"))
+        ax.set_xlabel(_speed_label(units))
+        sec = ax.secondary_xaxis("bottom", functions=(lambda w: w, lambda w: w))
+        sec.set_xlabel(omega_label, fontsize=8.5)
+    else:
+        sec = ax.secondary_xaxis("bottom", functions=(units.rpm, units.omega))
+        sec.set_xlabel(_speed_label(units), fontsize=8.5)
     sec.spines["bottom"].set_position(("outward", 30))
     sec.set_gid(SPEED_AXIS)
     sec.tick_params(labelsize=7.5)
-    sec.set_xlabel(f"pinion speed (rpm); mesh frequency (Hz) = rpm × {units.pinion_teeth}/60", fontsize=8.5)
+
+
+class _RpmLocator(Locator):
+    """Ticks of an omega axis at round pinion speeds (rpm)."""
+
+    def __init__(self, units: Units):
+        self.units, self.rounded = units, MaxNLocator(nbins=8, steps=[1, 2, 2.5, 5, 10])
+
+    def __call__(self):
+        lo, hi = self.axis.get_view_interval()
+        return self.tick_values(lo, hi)
+
+    def tick_values(self, vmin, vmax):
+        speeds = self.rounded.tick_values(float(self.units.rpm(vmin)), float(self.units.rpm(vmax)))
+        return np.asarray(self.units.omega(speeds), float)
+
+
+def span(xs) -> tuple[float, float]:
+    """The x range of a figure over the grid values ``xs``: from the first
+    to the last, so every figure against omega shows the same range."""
+    lo, hi = float(np.nanmin(xs)), float(np.nanmax(xs))
+    pad = 0.0 if hi > lo else 0.05 * abs(lo) or 0.5     # one value: a small range around it
+    return lo - pad, hi + pad
 
 
 def styled(fn):
@@ -142,16 +192,22 @@ def styled(fn):
 
 
 def png(fig: Figure) -> bytes:
-    """PNG bytes of ``fig`` (no software tag, so no URL hides in the image).
+    """PNG bytes of ``fig`` (no software tag, so no URL hides in the image),
+    from one draw of the Agg canvas.
 
-    The draw solves the figure's constrained layout, which is most of its
+    That draw solves the figure's constrained layout, which is most of its
     drawing time; the solved layout is then kept (the layout engine is
-    switched off), so the SVG saved after it has exactly the PNG's layout
-    and does not solve it again."""
-    FigureCanvasAgg(fig)
+    removed), so the SVG saved after it has exactly the PNG's layout and is
+    drawn once, without solving it again. (``savefig`` would draw a figure
+    with a layout engine twice per format: once to solve the layout, once
+    to paint.)"""
+    canvas = FigureCanvasAgg(fig)
+    canvas.draw()
+    with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", metadata={"Software": None})
-    fig.set_layout_engine("none")
+    mpl_image.imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=fig.dpi,
+                     metadata={"Software": None})
     return buf.getvalue()
 
 
@@ -223,13 +279,13 @@ def new_figure(rows: int, cols: int = 1, height: float = 2.4, ratios=None, share
 
 
 def motion_group(cls) -> str:
-    """The palette group of a motion class: P1, P2, P3, P4+ (every longer
-    period), QP, CH, UN; DIV, FAIL and an empty label (a failed point) are
-    DIV/FAIL; any other label counts as unresolved."""
+    """The palette group of a motion class: P1 .. P8 (each its own), P9+
+    (every longer period), QP, CH, UN; DIV, FAIL and an empty label (a
+    failed point) are DIV/FAIL; any other label counts as unresolved."""
     cls = str(cls)
     n = period_of(cls)
     if n >= 1:
-        return f"P{n}" if n <= 3 else "P4+"
+        return f"P{n}" if n <= MAX_COLOURED_PERIOD else f"P{MAX_COLOURED_PERIOD + 1}+"
     if cls in ("QP", "CH", "UN"):
         return cls
     return "DIV/FAIL" if cls in ("DIV", "FAIL", "") else "UN"
@@ -247,8 +303,8 @@ def motion_groups(classes) -> dict[str, tuple[str, list[str]]]:
 
 
 def group_label(group: str, classes: list[str]) -> str:
-    """Legend text of a palette group: ``P4+ (P4, P8)`` names the periods it holds."""
-    return f"{group} ({', '.join(classes)})" if group in ("P4+", "DIV/FAIL") else group
+    """Legend text of a palette group: ``P9+ (P14, P16)`` names the periods it holds."""
+    return f"{group} ({', '.join(classes)})" if group.endswith("+") or group == "DIV/FAIL" else group
 
 
 def motion_handles(classes) -> list[Patch]:
@@ -303,16 +359,28 @@ def parameter_maps(ds, x: str, y: str, fixed: dict, title: str) -> Figure:
     return fig
 
 
+def _physical_scale(ax, to_physical, per_unit: float, unit: str) -> None:
+    """A right-hand axis on ``ax`` reading its dimensionless values in
+    ``unit`` (``to_physical``: the conversion of :class:`Units`, ``per_unit``
+    its factor, for the inverse)."""
+    side = ax.secondary_yaxis("right", functions=(to_physical, lambda v: np.asarray(v, float) / per_unit))
+    side.set_ylabel(unit, fontsize=8)
+    side.tick_params(labelsize=7.5)
+
+
 @styled
 def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> Figure:
     """RMS (solid) and peak (dashed) of x_n and F against ``x``, one colour per
     line, and the dynamic load factor max(F)/f_g (``f_g`` per line; the row
-    is left out when any f_g is 0); one column per continuation direction."""
+    is left out when any f_g is 0); one column per continuation direction.
+    With ``units`` (:class:`bevel_taichi.model.Units`): x_n also in µm and F
+    in N on the right, and a pinion-speed axis under the omega one."""
     with_dlf = all(g != 0 for g in f_g)
     dirs = directions(ds)
     rows = [("x_n_rms", "x_n_max", SYMBOLS["x_n"]), ("F_rms", "F_max", SYMBOLS["F"])]
     fig, axes = new_figure(len(rows) + with_dlf, len(dirs), height=2.0, sharey="row")
     xs = ds[x].values
+    axes[0, 0].set_xlim(span(xs))
     for c, (name, sel) in enumerate(dirs):
         for i, line in enumerate(lines):
             sub = ds.isel({**line.isel, **sel})
@@ -328,6 +396,9 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> F
         speed_axis(axes[-1, c], units if x == "omega" else None)
     for r, (_, _, sym) in enumerate(rows):
         axes[r, 0].set_ylabel(f"{sym}: RMS, peak")
+    if units is not None:
+        _physical_scale(axes[0, -1], units.micrometres, units.b_c * 1e6, "µm")
+        _physical_scale(axes[1, -1], units.newtons, units.force_scale, "N")
     if with_dlf:
         axes[-1, 0].set_ylabel(f"max {SYMBOLS['F']} / {SYMBOLS['f_g']}")
     handles = [Line2D([], [], color="#1a1a1a", label="RMS"),
@@ -338,11 +409,49 @@ def amplitudes(ds, x: str, lines: list[Line], f_g: list[float], units=None) -> F
     return fig
 
 
+#: Room around a trajectory's data in its panels, as a share of the data's range.
+DATA_PAD = 0.06
+
+
+def padded(*arrays) -> tuple[float, float]:
+    """Axis limits around the finite values of ``arrays`` (DATA_PAD of their
+    range each side; a small range around a single value): a panel scales to
+    its data, so a small orbit fills it."""
+    values = np.concatenate([np.ravel(np.asarray(a, float)) for a in arrays])
+    values = values[np.isfinite(values)]
+    if values.size == 0:
+        return -1.0, 1.0
+    lo, hi = float(values.min()), float(values.max())
+    pad = DATA_PAD * (hi - lo) or 0.05 * max(abs(lo), 1e-9)
+    return lo - pad, hi + pad
+
+
+def _backlash_lines(ax, b: float) -> None:
+    """The backlash edges x_n = ±b where they fall inside the panel's x
+    range; the edges outside are named at the side they lie beyond."""
+    lo, hi = ax.get_xlim()
+    beyond: dict[bool, list[str]] = {True: [], False: []}      # left of the panel?
+    for edge, sign in ((-b, "−"), (b, "+")):
+        if lo <= edge <= hi:
+            ax.axvline(edge, color=OKABE_ITO[7], ls=":", lw=0.8)
+            ax.annotate(f"{sign}{SYMBOLS['b']}", (edge, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
+                        textcoords="offset points", ha="left", va="top", fontsize=7)
+        else:
+            beyond[edge < lo].append(f"{sign}{SYMBOLS['b']} = {sign}{b:g}")
+    for left, names in beyond.items():
+        if names:
+            ax.annotate(("← " if left else "") + ", ".join(names) + ("" if left else " →"),
+                        (0.0 if left else 1.0, 1.0), xycoords="axes fraction", xytext=(3 if left else -3, -2),
+                        textcoords="offset points", ha="left" if left else "right", va="top", fontsize=7,
+                        color="#555555")
+
+
 @styled
 def point(data: dict, title: str, b: float | None = None) -> Figure:
     """One trajectory in a 2x2 grid: time history (x_n, and F on a second
     axis when given), phase portrait (x_n, dx_n/dt) with the backlash lines
-    x_n = ±b when ``b`` is given, Poincaré map and the amplitude spectrum of
+    x_n = ±b when ``b`` is given (both scaled to the orbit; an edge outside
+    it named at the side), Poincaré map and the amplitude spectrum of
     x_n against frequency in multiples of the mesh frequency (orders).
     ``data`` as prepared by render.point_data."""
     fig = Figure(figsize=(WIDTH, 5.6))
@@ -361,12 +470,10 @@ def point(data: dict, title: str, b: float | None = None) -> Figure:
         tf.grid(False)
         tf.spines["right"].set_visible(True)
     ph.plot(data["x_n"], data["v_n"], color=OKABE_ITO[0], lw=0.5)
-    ph.set(xlabel=xn, ylabel=vn, title="phase portrait")
+    ph.set(xlabel=xn, ylabel=vn, title="phase portrait", xlim=padded(data["x_n"], data["poincare_x_n"]),
+           ylim=padded(data["v_n"], data["poincare_v_n"]))
     if b is not None:
-        for edge in (-b, b):
-            ph.axvline(edge, color=OKABE_ITO[7], ls=":", lw=0.8)
-        ph.annotate(f"±{SYMBOLS['b']}", (b, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
-                    textcoords="offset points", ha="left", va="top", fontsize=7)
+        _backlash_lines(ph, b)
     pm.plot(data["x_n"], data["v_n"], color="#cccccc", lw=0.4)
     pm.plot(data["poincare_x_n"], data["poincare_v_n"], ls="none", marker="o", ms=3,
             color=OKABE_ITO[1], rasterized=True)

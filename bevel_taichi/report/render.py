@@ -269,6 +269,8 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     f_g = ds["f_g"] if "f_g" in ds.dims else base_fg
 
     scale = physical_units(PhysicalData(**study.spec.physical.model_dump()))
+    if study.spec.report.units == "physical":
+        scale = figures.physical_first(scale)
     for m in marks:
         m["rpm"] = float(scale.rpm(m["omega"])) if m.get("omega") is not None else None
     figs = FigureSet()
@@ -277,7 +279,8 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     loads = [line.values.get("f_g", base_fg) for line in shown]
     amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, loads, scale),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
-                         f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}", "amplitudes against omega")
+                         f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}; {SYMBOLS['x_n']} also in µm and "
+                         f"{SYMBOLS['F']} in N on the right", "amplitudes against omega")
     peak_dlf = _peak_dlf(ds, axes, f_g)
     sweep = study.integration.direction if study.integration.mode == "continuation" else "up"
     hazard = hazards.table(ds, summary, base_fg, scale if x == "omega" else None,
@@ -287,6 +290,8 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "header": tables.header(out, ds, summary, study),
         "overview": tables.overview(ds, summary, line_keys, peak_dlf),
         "hazards": hazard,
+        "physical_first": isinstance(scale, figures.PhysicalFirst),
+        "has_envelope": "x_n" in study.record and "x_n_max" in ds and "x_n_min" in ds,
         "scale": {"omega_n": scale.omega_n, "teeth": scale.pinion_teeth, "hz_per_rpm": scale.pinion_teeth / 60.0,
                   "um": scale.b_c * 1e6, "newtons": scale.force_scale},
         "spec": json.loads(ds.attrs["spec"]),
@@ -302,7 +307,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         "bands": tables.bands(summary, others), "set_aside": tables.set_aside(summary, others),
         "expect": tables.expect(summary, line_keys),
         "check": tables.check(out, ds.attrs.get("spec_hash")),
-        "continuation": branches.section(out, figs.add, ds),
+        "continuation": branches.section(out, figs.add, ds, scale),
         "attractors": attractors.section(out, figs.add, ds, summary, scale if x == "omega" else None),
         "spectra": tables.spectra(summary, study),
         "diverged": tables.diverged(ds),

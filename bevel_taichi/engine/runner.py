@@ -133,6 +133,7 @@ class Runner:
         self.lanes = backend.lanes()
         self._compile = backend.compile_options()
         self._factory = sweep.kernel_family(self.tableau)
+        self.located = self.integ.switching == "located"   # fixed steps only (the spec refuses rk45)
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
         # parameters a batch may share: off the sweep axes (omega sets the
@@ -210,7 +211,8 @@ class Runner:
         key = (tangent, constants, shared)
         kernel = self._kernels.get(key)
         if kernel is None:  # a zero-period launch compiles without doing work
-            kernel = self._factory(self.tableau, self.lanes, tangent, constants, shared)
+            options = {"located": True} if self.located else {}
+            kernel = self._factory(self.tableau, self.lanes, tangent, constants, shared, **options)
             t0 = time.perf_counter()
             with backend.compile_options_set(self._compile):
                 self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)

@@ -17,6 +17,7 @@ import taichi as ti
 from taichi.lang.impl import subscript
 
 from ..model import N_STATE, PARAM_NAMES, RECORDABLE
+from . import located as located_steps
 from . import rhs
 from .lanes import (TWO_PI, arr1, arr2, arr3, f64, gather, iarr1, live_lanes, load_group, load_params,
                     observe_into, quiet_compile, scatter, store_group)
@@ -48,7 +49,7 @@ def _advance(tableau: ButcherTableau, s, d, c, h, table, n, tangent: bool):
 
 @functools.cache
 def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False,
-                      constants: tuple = (), shared: tuple = (), impacts: bool = True):
+                      constants: tuple = (), shared: tuple = (), impacts: bool = True, located: bool = False):
     """Build (once per process and arch) the fixed-step sweep kernel;
     ``constants``: (name, value) pairs of parameters built into it as
     numbers (the columns of ``params`` for them are not read); ``shared``:
@@ -57,6 +58,8 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     on which parameters are shared, never on their values. ``impacts`` off
     leaves the impact columns of ``stats`` untouched (the peer comparison
     times the window statistics the peers compute, with and without them).
+    ``located`` splits every step at the crossings of the switching
+    surfaces (:mod:`.located`; ``integration.switching: located``).
 
     Arguments: state (n, 14), params (n, len(PARAM_NAMES)), table (N, stages, 2),
     period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
@@ -95,7 +98,10 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                         observe_into(acc, weight, x_n, force, c, s, v_n=impact_speed(v_n))
                         if n == 0:
                             record(poincare, rec_codes, base, q - transient, recordables(s, c, C0, S0))
-                    _advance(tableau, s, d, c, h, table, n, tangent)
+                    if ti.static(located):
+                        located_steps.advance(tableau, s, d, c, h, table, n, n_steps, tangent)
+                    else:
+                        _advance(tableau, s, d, c, h, table, n, tangent)
                 live = end_of_period(s, d, live, q, period, bound, base, status, fail_time, lyap,
                                      lyap_from, renormalize, L, tangent, True)
             store_group(state, tangent_vec, stats, base, s, d, acc, tangent)

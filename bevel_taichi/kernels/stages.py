@@ -37,13 +37,15 @@ def _bound(values):
     return [rhs.bind(v) for v in values]
 
 
-def rk_stages(tableau: ButcherTableau, s, c, h, angle, d, tangent: bool, k1=None):
+def rk_stages(tableau: ButcherTableau, s, c, h, angle, d, tangent: bool, k1=None, sides=None):
     """The stages of one step of ``tableau`` from state s with step h.
 
     ``angle(st)`` gives the forcing pair (C, S) at stage st; ``k1``, when
     given, is the first stage's derivative carried over from the step before
     (FSAL). With ``tangent`` set, every stage also applies the exact
-    Jacobian at that stage's input to the tangent vector ``d``. Returns the stage inputs, derivatives,
+    Jacobian at that stage's input to the tangent vector ``d``. ``sides``,
+    when given, freezes the regions of the switching coordinates over the
+    step (:func:`.rhs.region_gap`: the located steps of :mod:`.located`). Returns the stage inputs, derivatives,
     forcing pairs and tangent derivatives (empty without ``tangent``), each bound
     to kernel variables (referenced, not copied, by the stages after)."""
     ys, ks, angles, kds = [], [], [], []
@@ -53,13 +55,13 @@ def rk_stages(tableau: ButcherTableau, s, c, h, angle, d, tangent: bool, k1=None
             y, k = s, k1
         else:
             y = _bound(stage_state(s, ks, tableau.a[st], h))
-            k = _bound(rhs.derivative(y, c, C, S))
+            k = _bound(rhs.derivative(y, c, C, S, sides))
         ys.append(y)
         ks.append(k)
         angles.append((C, S))
         if tangent:
             yd = _bound(stage_state(d, kds, tableau.a[st], h))
-            kds.append(_bound(rhs.tangent(y, yd, c, C, S)))
+            kds.append(_bound(rhs.tangent(y, yd, c, C, S, sides)))
     return ys, ks, angles, kds
 
 

@@ -173,6 +173,9 @@ class IntegrationSpec(_Strict):
     max_steps: Annotated[Int, Field(ge=1)] = 10_000_000   # rk45 step budget per trajectory
     divergence_bound: Positive = 1e6
     periods_per_launch: Annotated[Int, Field(ge=1)] | None = None  # None: automatic
+    # stepped: plain fixed steps; located: each step split at the crossings of the switching
+    # surfaces x_n = +-b, q = +-b_j (fixed-step methods only; docs/model.md, "Switching surfaces")
+    switching: Literal["stepped", "located"] = "stepped"
 
 
 class AnalysisSpec(_Strict):
@@ -492,8 +495,9 @@ class Study:
         """The full spec with defaults filled in, axes as explicit lists and
         model overrides in PARAM_NAMES order; JSON-serialisable and accepted
         back by :func:`load_study`. The multi-start keys appear only when
-        ``analysis.starts`` > 1 and ``basins`` only when given, so a spec
-        that uses neither keeps its hash."""
+        ``analysis.starts`` > 1, ``basins`` only when given and
+        ``integration.switching`` only when located, so a spec that uses
+        none of them keeps its hash."""
         out = self.spec.model_dump(mode="json")
         out["model"] = {k: out["model"][k] for k in PARAM_NAMES if k in out["model"]}
         out["sweep"] = {k: v.tolist() for k, v in self.axes.items()}
@@ -503,6 +507,8 @@ class Study:
                 del out["analysis"][key]
         if out["basins"] is None:
             del out["basins"]
+        if out["integration"]["switching"] == "stepped":   # the default: the spec as it always was
+            del out["integration"]["switching"]
         return out
 
     @cached_property

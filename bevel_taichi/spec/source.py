@@ -22,6 +22,7 @@ from pydantic import ValidationError
 from yaml.nodes import MappingNode, Node, ScalarNode, SequenceNode
 
 from ..errors import SpecError, SpecIssue
+from ..kernels.tableaus import METHODS
 from ..model import PhysicalData, parameters
 from .schema import (FLOAT, MINIMUM, TAGS, AnalysisSpec, BasinsSpec, CalibrateSpec, ContinuationSpec,
                      ExecutorSpec, ExpectSpec, IntegrationSpec, Linspace, PhysicalSpec, Study, StudySpec, show_value,
@@ -191,6 +192,10 @@ def _cross_checks(data: dict) -> list[tuple[tuple, str, bool]]:
     if (isinstance(integration, Mapping) and integration.get("mode") == "continuation"
             and sweep is not None and "omega" not in sweep):
         problems.append((("integration", "mode"), "continuation mode needs 'omega' as a sweep axis", False))
+    if (isinstance(integration, Mapping) and integration.get("switching") == "located"
+            and integration.get("method") in METHODS and METHODS[integration["method"]].adaptive):
+        problems.append((("integration", "switching"), f"located switching needs a fixed-step method "
+                                                       f"(rk4); {integration['method']} adapts its steps", False))
     if isinstance(record, list):
         problems += [(("record", i), f"'{r}' is listed twice", False)
                      for i, r in enumerate(record) if isinstance(r, str) and r in record[:i]]

@@ -1,0 +1,309 @@
+"""Located crossings: fixed Runge–Kutta steps split where the trajectory
+crosses a switching surface.
+
+The switching surfaces are where a gap function f(X; B) = X - clamp(X, -B, B)
+has its kinks: x_n = +b and x_n = -b (front and back mesh flanks) and
+q = +b_j, q = -b_j for each of the six bearing coordinates q (x1 .. z2).
+The field is continuous across them; only its Jacobian jumps. A plain RK
+step whose stage points straddle a surface sees that jump part-way through
+the step: its map is then only piecewise smooth, with kinks of O(h) in its
+derivative, and its error falls like h^2 to h^3 instead of h^4.
+
+A located step (``integration.switching: located``):
+
+1. The *sides* of the seven switching coordinates (X = x_n and the six q;
+   side -1: X < -B, 0: inside, +1: X > B) are read at the step start and
+   frozen: every stage evaluates the affine field of those regions
+   (:func:`.rhs.region_gap`), so the step is RK on a smooth field whatever
+   its stage points do near an edge.
+2. A lane whose end state lies in the same regions keeps that step: the
+   plain step, cos/sin read from the forcing table.
+3. Otherwise the step is split at the first crossing. Its time is first
+   estimated from the cubic Hermite interpolant of the crossing coordinate
+   (values and rates at both ends: the state carries the rates, dx_n/dt =
+   v_n and dq/dt = q'), then refined by Newton's method on the sub-step
+   length tau, G(tau) = X(RK_tau(s)) - B with dG/dtau = X'(RK_tau(s)) to
+   truncation order, :data:`NEWTON_STEPS` corrections, each an RK sub-step
+   (the residual ends at round-off). That sub-step is taken, the crossed
+   coordinate changes side, and the rest of the step is a trial step again
+   (split again at a further crossing), at most :data:`MAX_PASSES` sub-steps
+   per step. A sub-step's stage angles are the step start's (C, S) rotated
+   by omega t (:func:`.adaptive.cos_sin_small`, no trig call).
+
+Between crossings RK then integrates a smooth field, so the map is
+fourth-order accurate (RK4) and as smooth as the exact map, which is C^1
+where the orbit crosses the surfaces transversally.
+
+The tangent is the product of the sub-steps' Jacobians (frozen regions).
+The split step is Phi_B(h - tau(x)) o Phi_A(tau(x)); its derivative has in
+addition the term (f_A - f_B)(y(tau)) dtau/dx, and f_A = f_B on the surface
+(the field is continuous there), so for the RK sub-steps that term is of
+the order of their local truncation error: no saltation matrix is needed.
+
+Lanes stay SIMD: a lane group enters the split path only when one of its
+lanes crosses in the step, and there the lanes that do not cross are masked
+(sub-steps of length 0).
+"""
+
+# no "from __future__ import annotations": Taichi reads ti.func annotations as objects
+
+import math
+
+import taichi as ti
+from taichi.lang.impl import subscript
+
+from . import rhs
+from .adaptive import cos_sin_small
+from .lanes import at_least, filled, lane_sum, pick
+from .stages import rk_stages, stage_state
+from .tableaus import ButcherTableau
+
+#: Newton corrections of a crossing's sub-step length after the Hermite estimate.
+NEWTON_STEPS = 2
+#: Newton corrections of the Hermite interpolant's root (no RK steps).
+HERMITE_STEPS = 3
+#: Most RK sub-steps (trials, refinements, crossings) of one step; the last
+#: one takes the rest of the step without splitting it further.
+MAX_PASSES = 16
+#: A coordinate has left its region when it is beyond the edge by more than
+#: this times (1 + |X|): an end state on the edge to round-off (a crossing
+#: at the very end of the step) is no crossing.
+EDGE_TOL = 1e-13
+#: Switching coordinates: x_n and the six bearing coordinates.
+N_SWITCHING = 7
+#: The largest omega t of a sub-step inside one step: omega h = 2 pi / N with
+#: N >= 8 steps per period (the schema's minimum).
+_MAX_ANGLE = 2.0 * math.pi / 8
+
+
+def coordinates(s, c, C, S):
+    """(X, X', B) of the switching coordinates at state ``s`` and forcing
+    angle (C, S): x_n (edge b) and the six bearing coordinates (edge b_j)."""
+    x_n, v_n = rhs.mesh_coordinates(s, c, C, S)
+    return [x_n] + list(s[:6]), [v_n] + list(s[7:13]), [c["b"]] + [c["b_j"]] * 6
+
+
+def _side1(x, b):
+    return ti.select(x > b, 1.0, ti.select(x < -b, -1.0, 0.0))
+
+
+def sides_of(values, bounds):
+    """The region of each coordinate: +1 above +B, -1 below -B, 0 inside."""
+    return [rhs.bind(rhs.lanewise(_side1, x, b)) for x, b in zip(values, bounds)]
+
+
+def _first_fraction(g0, g1, x1, left):
+    """The linear estimate g0 / (g0 - g1) of where g crosses 0 in the step,
+    for a coordinate that ``left`` its region and ends beyond the edge by
+    more than the round-off tolerance; 2.0 (never first) otherwise."""
+    out = ti.select(left != 0.0, ti.select(ti.abs(g1) > EDGE_TOL * (1.0 + ti.abs(x1)), 1.0, 0.0), 0.0)
+    return ti.select(out != 0.0, g0 / ti.select(g0 != g1, g0 - g1, 1.0), 2.0)
+
+
+def _differs(a, b):
+    return ti.select(a != b, 1.0, 0.0)
+
+
+def _equals(a, value):
+    return ti.select(a == value, 1.0, 0.0)
+
+
+def _below(a, b):
+    return ti.select(a < b, 1.0, 0.0)
+
+
+def _clamp(x, lo, hi):
+    return ti.min(ti.max(x, lo), hi)
+
+
+def _safe_quotient(num, den):
+    """num / den, 0 where den is 0 (a lane with nothing to correct)."""
+    return ti.select(den != 0.0, num / ti.select(den != 0.0, den, 1.0), 0.0)
+
+
+def _hermite_root(theta, g0, m0, g1, m1):
+    """Root in [0, 1] of the cubic Hermite interpolant with values g0, g1 and
+    slopes m0, m1 (per unit theta) at 0 and 1: Newton from ``theta``."""
+    lw = rhs.lanewise
+    for _ in range(HERMITE_STEPS):
+        t2 = theta * theta
+        t3 = t2 * theta
+        p = ((2.0 * t3 - 3.0 * t2 + 1.0) * g0 + (t3 - 2.0 * t2 + theta) * m0
+             + (3.0 * t2 - 2.0 * t3) * g1 + (t3 - t2) * m1)
+        dp = ((6.0 * t2 - 6.0 * theta) * g0 + (3.0 * t2 - 4.0 * theta + 1.0) * m0
+              + (6.0 * theta - 6.0 * t2) * g1 + (3.0 * t2 - 2.0 * theta) * m1)
+        theta = rhs.bind(lw(_clamp, theta - lw(_safe_quotient, p, dp), 0.0, 1.0))
+    return theta
+
+
+def _weighted(weights, values):
+    """sum_k weights[k] values[k] (a one-hot pick of lane vectors)."""
+    total = weights[0] * values[0]
+    for w, v in zip(weights[1:], values[1:]):
+        total = total + w * v
+    return rhs.bind(total)
+
+
+def crossing(start, end, sides, hh):
+    """The first crossing in a (sub-)step of length ``hh`` from ``start`` to
+    ``end`` ((X, X', B) of :func:`coordinates`), regions ``sides`` frozen.
+
+    Returns a dict of lane vectors: ``crossed`` (1.0 where a coordinate left
+    its region), ``tau`` (the Hermite estimate of the first crossing's time
+    from the sub-step start), ``pick`` (one-hot masks of the coordinate that
+    crosses first), ``edge`` (its surface, +-B) and ``beyond`` (its side past
+    the surface)."""
+    lw = rhs.lanewise
+    (x0, v0, bounds), (x1, v1, _) = start, end
+    ends = sides_of(x1, bounds)
+    edges, fractions, beyond = [], [], []
+    for k in range(N_SWITCHING):
+        side = sides[k]
+        inside = 1.0 - side * side
+        edge = rhs.bind((side + inside * ends[k]) * bounds[k])   # +-B: the edge the coordinate left by
+        edges.append(edge)
+        beyond.append(rhs.bind(inside * ends[k]))               # out of the gap, or back into it
+        fractions.append(rhs.bind(lw(_first_fraction, x0[k] - edge, x1[k] - edge, x1[k],
+                                     lw(_differs, ends[k], side))))
+    first, index = fractions[0], filled(rhs.n_lanes(hh) or 1, 0.0)
+    for k in range(1, N_SWITCHING):
+        earlier = rhs.bind(lw(_below, fractions[k], first))
+        first = rhs.bind(lw(pick, earlier, fractions[k], first))
+        index = rhs.bind(lw(pick, earlier, float(k), index))
+    crossed = rhs.bind(lw(_below, first, 1.5))
+    picks = [rhs.bind(crossed * lw(_equals, index, float(k))) for k in range(N_SWITCHING)]
+    edge = _weighted(picks, edges)
+    g0, g1 = _weighted(picks, x0) - edge, _weighted(picks, x1) - edge
+    theta = rhs.bind(lw(pick, crossed, lw(_clamp, first, 0.0, 1.0), 1.0))
+    theta = _hermite_root(theta, g0, hh * _weighted(picks, v0), g1, hh * _weighted(picks, v1))
+    return {"crossed": crossed, "tau": rhs.bind(theta * hh), "pick": picks, "edge": edge,
+            "beyond": _weighted(picks, beyond)}
+
+
+def substep(tableau: ButcherTableau, s, d, c, t, hh, C0, S0, sides, tangent: bool):
+    """One RK step of length ``hh`` from time ``t`` after the step start
+    (whose forcing angle is (C0, S0)), regions ``sides`` frozen. Returns the
+    end state, end tangent, and the (C, S) at t and at t + hh."""
+    omega, cache = c["omega"], {}
+
+    def angle_at(node):
+        if node not in cache:
+            cos_d, sin_d = cos_sin_small(omega * (t + node * hh), _MAX_ANGLE)
+            cache[node] = (rhs.bind(C0 * cos_d - S0 * sin_d), rhs.bind(S0 * cos_d + C0 * sin_d))
+        return cache[node]
+
+    _, ks, _, kds = rk_stages(tableau, s, c, hh, lambda st: angle_at(tableau.c[st]), d, tangent,
+                              sides=sides)
+    end = [rhs.bind(v) for v in stage_state(s, ks, tableau.b, hh)]
+    end_d = [rhs.bind(v) for v in stage_state(d, kds, tableau.b, hh)] if tangent else d
+    return end, end_d, angle_at(0.0), angle_at(1.0)
+
+
+def _assign(targets, values):
+    for target, value in zip(targets, values):
+        target._assign(value)
+
+
+def plain_step(tableau: ButcherTableau, s, d, c, h, table, n, n_steps, tangent: bool):
+    """Step n (of ``n_steps`` per period) of a lane group with its regions
+    frozen at the step start (forcing from the table), and where it
+    crosses: the plan that :func:`advance` finishes. The state is not
+    changed here."""
+    C0, S0 = rhs.bind(subscript(None, table, n, 0, 0)), rhs.bind(subscript(None, table, n, 0, 1))
+    n1 = rhs.bind((n + 1) % n_steps)
+    C1, S1 = rhs.bind(subscript(None, table, n1, 0, 0)), rhs.bind(subscript(None, table, n1, 0, 1))
+    start = coordinates(s, c, C0, S0)
+    sides = sides_of(start[0], start[2])
+
+    def table_angle(st):
+        return rhs.bind(subscript(None, table, n, st, 0)), rhs.bind(subscript(None, table, n, st, 1))
+
+    _, ks, _, kds = rk_stages(tableau, s, c, h, table_angle, d, tangent, sides=sides)
+    end = [rhs.bind(v) for v in stage_state(s, ks, tableau.b, h)]
+    end_d = [rhs.bind(v) for v in stage_state(d, kds, tableau.b, h)] if tangent else []
+    found = crossing(start, coordinates(end, c, C1, S1), sides, h)
+    return {"C0": C0, "S0": S0, "sides": sides, "end": end, "end_d": end_d, **found}
+
+
+def _is(mode, value: float):
+    return rhs.bind(rhs.lanewise(_equals, mode, value))
+
+
+def split_state(plan, h):
+    """The loop variables of a split step, from its plan: lanes that cross
+    start refining their first crossing (mode 2), the others are done (0)."""
+    crossed = plan["crossed"]
+    return {"t": rhs.bind(0.0 * h), "mode": rhs.bind(2.0 * crossed), "hh": rhs.bind(crossed * plan["tau"]),
+            "it": rhs.bind(0.0 * h), "pick": [rhs.bind(p) for p in plan["pick"]],
+            "edge": rhs.bind(plan["edge"] * 1.0), "beyond": rhs.bind(plan["beyond"] * 1.0),
+            "active": rhs.bind(crossed * 1.0), "passes": rhs.bind(0.0)}
+
+
+def split_pass(tableau: ButcherTableau, s, d, c, h, plan, loop, tangent: bool):
+    """One sub-step of every lane of a split step (module docs): a trial of
+    the rest of the step (mode 1: kept when it crosses nothing, else its
+    first crossing is estimated), a refinement of a crossing's length (mode
+    2: Newton on it, taken after NEWTON_STEPS corrections, the coordinate
+    then changing side) or nothing (mode 0, length 0). On the last pass every
+    unfinished lane takes the rest of its step whole."""
+    lw, sides = rhs.lanewise, plan["sides"]
+    force = ti.select(loop["passes"] >= MAX_PASSES - 1, 1.0, 0.0)
+    left = h - loop["t"]
+    loop["mode"]._assign(force * loop["active"] + (1.0 - force) * loop["mode"])
+    loop["hh"]._assign(force * loop["active"] * left + (1.0 - force) * loop["hh"])
+    hh = loop["hh"]
+    end, end_d, (Ct, St), (C1, S1) = substep(tableau, s, d, c, loop["t"], hh, plan["C0"], plan["S0"],
+                                            sides, tangent)
+    at_end = coordinates(end, c, C1, S1)
+    found = crossing(coordinates(s, c, Ct, St), at_end, sides, hh)
+    trial, refine = _is(loop["mode"], 1.0), _is(loop["mode"], 2.0)
+    starts = rhs.bind(trial * found["crossed"])
+    kept = rhs.bind(trial - starts)
+    located = rhs.bind(refine * lw(at_least, loop["it"], float(NEWTON_STEPS)))
+    taken = rhs.bind(kept + located)
+    residual = _weighted(loop["pick"], at_end[0]) - loop["edge"]
+    corrected = lw(_clamp, hh - lw(_safe_quotient, residual, _weighted(loop["pick"], at_end[1])), 0.0, left)
+    _assign(s, [lw(pick, taken, e, x) for e, x in zip(end, s)])
+    if tangent:
+        _assign(d, [lw(pick, taken, e, x) for e, x in zip(end_d, d)])
+    _assign(sides, [lw(pick, located * p, loop["beyond"], x) for p, x in zip(loop["pick"], sides)])
+    t_new = rhs.bind(loop["t"] + taken * hh)
+    refining = rhs.bind(refine - located)
+    loop["t"]._assign(t_new)
+    loop["mode"]._assign(located + 2.0 * (starts + refining))
+    loop["hh"]._assign(located * (h - t_new) + starts * found["tau"] + refining * corrected)
+    loop["it"]._assign(refining * (loop["it"] + 1.0))
+    _assign(loop["pick"], [lw(pick, starts, q, p) for q, p in zip(found["pick"], loop["pick"])])
+    loop["edge"]._assign(lw(pick, starts, found["edge"], loop["edge"]))
+    loop["beyond"]._assign(lw(pick, starts, found["beyond"], loop["beyond"]))
+    loop["active"]._assign(located + starts + refining)
+    loop["passes"]._assign(loop["passes"] + 1.0)
+
+
+@ti.func
+def _split_loop(tableau: ti.template(), s: ti.template(), d: ti.template(), c: ti.template(),
+                h: ti.template(), plan: ti.template(), tangent: ti.template()):
+    """The sub-steps of a split step until every lane has reached its end."""
+    loop = split_state(plan, h)
+    while lane_sum(loop["active"]) > 0.0:
+        split_pass(tableau, s, d, c, h, plan, loop, tangent)
+
+
+@ti.func
+def advance(tableau: ti.template(), s: ti.template(), d: ti.template(), c: ti.template(), h: ti.template(),
+            table: ti.template(), n: ti.template(), n_steps: ti.template(), tangent: ti.template()):
+    """s (and the tangent d) <- step n of the located scheme, in place: the
+    plain step with frozen regions, split where a lane crosses a surface."""
+    plan = plain_step(tableau, s, d, c, h, table, n, n_steps, tangent)
+    if lane_sum(plan["crossed"]) > 0.0:
+        _split_loop(tableau, s, d, c, h, plan, tangent)
+    _finish(s, d, plan, tangent)
+
+
+def _finish(s, d, plan, tangent: bool):
+    """The lanes that did not cross take the plain step (the others have
+    taken their split step in place)."""
+    lw, crossed = rhs.lanewise, plan["crossed"]
+    _assign(s, [lw(pick, crossed, x, e) for x, e in zip(s, plan["end"])])
+    if tangent:
+        _assign(d, [lw(pick, crossed, x, e) for x, e in zip(d, plan["end_d"])])

@@ -53,7 +53,7 @@ def main(args) -> int:
         span = "no points" if lo is None else f"{par} {lo:.5g} .. {hi:.5g}"
         print(f"branch {b['id']}: P{b['period']}, {b['n_points']} points, {span}, status {b['status']}")
     for s in result["special_points"]:
-        note = "" if s["smooth"] else " (non-smooth)"
+        note = "" if s["smooth"] else f" ({s.get('evidence', {}).get('reading', 'non-smooth')})"
         print(f"  {s['kind']} at {par} = {s[par]:.6g} on branch {s['branch']}{note}")
     print(f"continuation: {out}/continuation.json, {out}/branches.zarr ({result['seconds']:.1f} s)")
     code = 0

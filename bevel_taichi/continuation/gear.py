@@ -60,7 +60,9 @@ class GearProblem(Problem):
             spec["model"] = {k: v for k, v in self.base.items() if k != self.parameter}
             spec["physical"] = {}
             spec["sweep"] = {self.parameter: [self.base[self.parameter]]}
-            spec["integration"].update(transient_periods=0, record_periods=periods, mode="independent")
+            spec["integration"].update(transient_periods=0, record_periods=periods, mode="independent",
+                                       **({} if self.study.integration.method != "rk4" else
+                                          {"switching": "located"}))
             spec["record"] = ["x_n"]
             for key in ("expect", "calibrate", "output", "continuation"):
                 spec.pop(key, None)
@@ -82,6 +84,20 @@ class GearProblem(Problem):
         mono = engine.monodromy(self.study_for(periods), np.asarray(params, float),
                                 np.asarray(states, float), periods)
         return end, mono
+
+    def switching_distance(self, states, params, periods):
+        """The orbit's distance to the nearest switching surface over the
+        ``periods`` periods from each state: of its x_n extremes to x_n = +-b
+        and of its bearing coordinates' smallest |q| to b_j (the kernels'
+        statistics, taken at the RK step starts). Zero where the orbit grazes
+        a surface; a transversal crossing keeps its extremes away from it."""
+        out = self._run(states, params, periods)
+        p = np.asarray(params, float)
+        b = p[:, model.PARAM_INDEX["b"]][:, None]
+        x_n = np.stack([stat(out["stats"], "x_n_min"), stat(out["stats"], "x_n_max")], axis=1)
+        mesh = np.abs(np.concatenate([x_n - b, x_n + b], axis=1)).min(axis=1)
+        bearings = np.abs(stat(out["stats"], "bearing_gap_min")).min(axis=1)
+        return np.where(out["status"] == 0, np.minimum(mesh, bearings), np.nan)
 
     def event(self, states, params, periods):
         """``min x_n - b`` over the ``periods`` periods from each state."""

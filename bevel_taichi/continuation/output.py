@@ -73,7 +73,7 @@ def record(study, parameter: str, span, lines, trajectories: int, seconds: float
                 specials.append({"kind": s.kind, parameter: s.p, "branch": ids[id(b)], "period": b.period,
                                  **line.values, "multipliers": _pairs(s.multipliers),
                                  "critical": _pairs([s.critical])[0], "smooth": s.smooth,
-                                 "converged": s.converged})
+                                 "converged": s.converged, "evidence": s.evidence})
                 for nb in line.branches:
                     if nb.origin is s:
                         branches[ids[id(nb)]]["from_special"] = len(specials) - 1

@@ -36,18 +36,29 @@ continues, locates and switches in turn up to ``max_period``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from .arclength import Branch, Settings, advance, correct, tangents
 from .shooting import multipliers
 
-#: A located fold, doubling or Neimark-Sacker point whose critical multiplier
-#: misses +1, -1 or the unit circle by more than this is a non-smooth crossing:
-#: the multiplier jumped over it (a switch of the piecewise-linear contact
-#: inside an RK step), and the point is reported with ``smooth`` False.
-SMOOTH_TOL = 1e-6
+#: A located fold, doubling or Neimark-Sacker point is a smooth crossing when
+#: its critical multiplier is within this of +1, -1 or the unit circle
+#: (``smooth`` True). On the located RK4 map (the gear problem's flow) the
+#: calibrated baseline's folds miss +1 by 1e-13 or less; the stepped map's
+#: kinks made them miss by up to 8e-2 (docs/analysis.md, "Which folds are
+#: smooth").
+SMOOTH_TOL = 1e-3
+#: An orbit whose distance to a switching surface (the problem's
+#: ``switching_distance``) is below this at a located point grazes there: the
+#: witness a ``non-smooth`` reading needs. Extrema sampled at the step
+#: starts are accurate to about (omega h)^2 / 8 of the amplitude, 3e-4 at 128
+#: steps per period.
+GRAZING_TOL = 1e-3
+#: Arclength offsets from a fold (in units of the continuation's ds) of the
+#: orbits its square-root law is fitted to, on each side.
+SQRT_LAW_STEPS = (1 / 128, 1 / 64, 1 / 32)
 
 @dataclass
 class SpecialPoint:
@@ -71,6 +82,7 @@ class SpecialPoint:
     converged: bool
     event: float = np.nan
     smooth: bool = True
+    evidence: dict = field(default_factory=dict)
 
 
 def indicators(mono: np.ndarray) -> dict[str, np.ndarray]:
@@ -84,6 +96,8 @@ def indicators(mono: np.ndarray) -> dict[str, np.ndarray]:
 
 def _brackets(branch: Branch, skip_first: bool) -> list[tuple[str, int]]:
     """(test, k) for every sign change of a test function between k and k+1."""
+    if len(branch.monodromy) < 2:                    # no interval to test
+        return []
     mono = np.array(branch.monodromy)
     values = indicators(mono)
     values["grazing"] = np.array(branch.events)
@@ -124,11 +138,12 @@ def _solve_at(problem, items, s, settings):
     return u, status, mono, dp
 
 
-def _events(problem, u, items):
-    """The problem's event function at points ``u`` of the items' branches
-    (NaN without one), one call per period."""
+def _events(problem, u, items, function=None):
+    """The problem's event function (or ``function``) at points ``u`` of the
+    items' branches (NaN without one), one call per period."""
     out = np.full(len(items), np.nan)
-    if problem.event is None:
+    function = problem.event if function is None else function
+    if function is None:
         return out
     n, j = u.shape[1] - 1, problem.parameter_index
     rows = np.array([b.params for b, _, _ in items])
@@ -136,7 +151,7 @@ def _events(problem, u, items):
     periods = np.array([b.period for b, _, _ in items])
     for q in np.unique(periods):
         sel = periods == q
-        out[sel] = problem.event(u[sel, :n], rows[sel], int(q))
+        out[sel] = function(u[sel, :n], rows[sel], int(q))
     return out
 
 
@@ -187,8 +202,14 @@ def locate(problem, branches: list[Branch], settings: Settings) -> list[SpecialP
     t = tangents(mono, dp, np.array([b.tangents[k] for b, k, _ in items]))
     done = (status == "converged") & ((width <= settings.locate_tol) | (f == 0))
     events = _events(problem, u, items)
+    distances = _events(problem, u, items, getattr(problem, "switching_distance", None))
     points = [_point(items[i], u[i], mono[i], t[i], f[i], done[i], events[i]) for i in range(len(items))]
-    points = [p for p in points if p is not None]
+    kept = [(p, d) for p, d in zip(points, distances) if p is not None]
+    folds = [p for p, _ in kept if p.kind == "fold" and p.converged]
+    laws = dict(zip(map(id, folds), sqrt_law(problem, folds, settings)))
+    for p, d in kept:
+        p.evidence = evidence(p, d, laws.get(id(p)))
+    points = [p for p, _ in kept]
     for p in points:
         p.branch.special.append(p)
     return points
@@ -225,6 +246,66 @@ def _point(item, u, mono, t, value, converged, event) -> SpecialPoint | None:
     return SpecialPoint(name, branch, k, float(u[-1]), u[:-1].copy(), mu, mono.copy(), t,
                         complex(critical), vec, float(value), bool(converged), float(event),
                         bool(miss <= SMOOTH_TOL))
+
+
+def sqrt_law(problem, folds: list[SpecialPoint], settings: Settings) -> list[dict]:
+    """The square-root law of each located fold: orbits corrected at
+    arclength +-s from the fold along its tangent (s = ds times
+    :data:`SQRT_LAW_STEPS`, both sides) have a real multiplier with
+    1 - mu = +-c sqrt|p - p_fold|, so (1 - mu)^2 is linear in |p - p_fold|
+    with no intercept. Per fold: the [distance, (1 - mu)^2] pairs, the
+    least-squares slope and intercept and r^2 (one corrector call for all)."""
+    if not folds:
+        return []
+    steps = settings.ds * np.concatenate([-np.array(SQRT_LAW_STEPS), SQRT_LAW_STEPS])
+    m = len(steps)
+    anchor = np.repeat([np.append(f.state, f.p) for f in folds], m, axis=0)
+    t = np.repeat([f.tangent for f in folds], m, axis=0)
+    s = np.tile(steps, len(folds))
+    base = np.repeat([f.branch.params for f in folds], m, axis=0)
+    periods = np.repeat([f.branch.period for f in folds], m)
+    u, status, _, mono, _ = correct(problem, anchor + s[:, None] * t, anchor, t, s, base,
+                                    problem.parameter_index, periods, settings)
+    mu = multipliers(mono)
+    out = []
+    for i, f in enumerate(folds):
+        pairs = []
+        for j in range(i * m, (i + 1) * m):
+            real = mu[j][np.abs(mu[j].imag) <= 1e-8 * np.maximum(1.0, np.abs(mu[j]))].real
+            if status[j] == "converged" and real.size:
+                pairs.append((abs(u[j, -1] - f.p), float((1 - real[np.argmin(np.abs(real - 1))]) ** 2)))
+        out.append(_linear_fit(pairs))
+    return out
+
+
+def _linear_fit(pairs) -> dict:
+    """Least-squares line through (x, y) pairs: slope, intercept, r^2."""
+    out = {"points": [[float(a), float(b)] for a, b in pairs]}
+    if len(pairs) < 3:
+        return out
+    x, y = np.array(pairs).T
+    slope, icept = np.polyfit(x, y, 1)
+    resid = y - (slope * x + icept)
+    r2 = 1 - float(resid @ resid) / max(float(((y - y.mean()) ** 2).sum()), 1e-300)
+    return {**out, "slope": float(slope), "intercept": float(icept), "r2": float(r2)}
+
+
+def evidence(point: SpecialPoint, distance: float, law: dict | None = None) -> dict:
+    """Why a located point is typed as it is: the critical multiplier's miss
+    of its target, the orbit's distance to a switching surface and, for a
+    fold, the square-root law; ``reading`` smooth (miss within
+    :data:`SMOOTH_TOL`), non-smooth (a larger miss with a grazing witness:
+    distance below :data:`GRAZING_TOL`) or unresolved (a larger miss
+    without one). ``law``: the fold's :func:`sqrt_law`."""
+    target = {"fold": 1.0, "branch_point": 1.0, "period_doubling": -1.0}.get(point.kind)
+    miss = (abs(point.critical - target) if target is not None
+            else abs(abs(point.critical) - 1) if point.kind == "neimark_sacker" else 0.0)
+    grazes = bool(np.isfinite(distance) and distance < GRAZING_TOL)
+    reading = "smooth" if miss <= SMOOTH_TOL else "non-smooth" if grazes else "unresolved"
+    out = {"reading": reading, "miss": float(miss), "switching_distance": float(distance), "grazing": grazes}
+    if law is not None:
+        out["sqrt_law"] = law
+    return out
 
 
 def switch(problem, points: list[SpecialPoint], settings: Settings) -> list[Branch]:

@@ -69,6 +69,10 @@ MAX_PASSES = 16
 #: this times (1 + |X|): an end state on the edge to round-off (a crossing
 #: at the very end of the step) is no crossing.
 EDGE_TOL = 1e-13
+#: A sub-step starts on an edge (right after a crossing) when its coordinate
+#: is within this times (1 + |X|) of it: the next crossing is then the other
+#: root, not the start.
+START_TOL = 1e-10
 #: Switching coordinates: x_n and the six bearing coordinates.
 N_SWITCHING = 7
 #: The largest omega t of a sub-step inside one step: omega h = 2 pi / N with
@@ -92,12 +96,72 @@ def sides_of(values, bounds):
     return [rhs.bind(rhs.lanewise(_side1, x, b)) for x, b in zip(values, bounds)]
 
 
-def _first_fraction(g0, g1, x1, left):
-    """The linear estimate g0 / (g0 - g1) of where g crosses 0 in the step,
-    for a coordinate that ``left`` its region and ends beyond the edge by
-    more than the round-off tolerance; 2.0 (never first) otherwise."""
-    out = ti.select(left != 0.0, ti.select(ti.abs(g1) > EDGE_TOL * (1.0 + ti.abs(x1)), 1.0, 0.0), 0.0)
-    return ti.select(out != 0.0, g0 / ti.select(g0 != g1, g0 - g1, 1.0), 2.0)
+def _turn1(v0, v1):
+    """Fraction of the step where a linear rate v0 -> v1 changes sign; 2.0 where it does not."""
+    return ti.select(v0 * v1 < 0.0, v0 / ti.select(v0 != v1, v0 - v1, 1.0), 2.0)
+
+
+def _leaves1(turn, turn_side, side, at_end, gp, probe_x):
+    """1.0 where the coordinate ends in another region, or has an extremum
+    inside the step that does, beyond the edge by more than round-off."""
+    out = ti.select(at_end != 0.0, 1.0, ti.select(turn < 1.0, ti.select(turn_side != side, 1.0, 0.0), 0.0))
+    return ti.select(ti.abs(gp) > EDGE_TOL * (1.0 + ti.abs(probe_x)), out, 0.0)
+
+
+def _fraction1(at_end, turn, g0, gp, x0, leaves):
+    """The linear estimate of the first crossing's fraction of the step: the
+    zero of g between the start and the probe (the end, or the extremum);
+    after a crossing at the start, the other root of the parabola (twice
+    the extremum's fraction); 2.0 where the coordinate does not leave."""
+    linear = ti.select(at_end != 0.0, 1.0, turn) * g0 / ti.select(g0 != gp, g0 - gp, 1.0)
+    again = ti.select(turn < 1.0, ti.min(2.0 * turn, 1.0), 1.0)
+    fraction = ti.select(ti.abs(g0) <= START_TOL * (1.0 + ti.abs(x0)), again, linear)
+    return ti.select(leaves != 0.0, fraction, 2.0)
+
+
+def _end_probes(x0, x1, side, b):
+    """:func:`_probes` for a coordinate whose extremum inside a step is not
+    examined (a bearing coordinate): it leaves where its end does."""
+    lw, bind = rhs.lanewise, rhs.bind
+    end_side = lw(_side1, x1, b)
+    inside = bind(1.0 - side * side)
+    edge = bind((side + inside * end_side) * b)
+    g0, g1 = bind(x0 - edge), bind(x1 - edge)
+    leaves = lw(_leaves1, 2.0, end_side, side, lw(_differs, end_side, side), g1, x1)
+    return leaves, lw(_fraction1, 1.0, 2.0, g0, g1, x0, leaves), edge, bind(inside * end_side)
+
+
+def _probes(x0, v0, x1, v1, side, b, hh):
+    """Where one switching coordinate (value x, rate v at both ends of a
+    step of length hh, region ``side`` of the edges +-b) leaves its region:
+    lane vectors ``(leaves, fraction, edge, beyond)``. It leaves when its end
+    lies in another region, or when its rate changes sign inside the step
+    and the extremum, estimated from the linear rate (at fraction v0 / (v0 -
+    v1), value x0 + v0 hh fraction / 2), does: a double crossing inside one
+    step, as near a grazing. ``fraction``: :func:`_fraction1`; ``edge``: the
+    surface it leaves by; ``beyond``: its side past it."""
+    lw, bind = rhs.lanewise, rhs.bind
+    turn = lw(_turn1, v0, v1)
+    x_m = bind(x0 + 0.5 * v0 * hh * turn)
+    end_side, turn_side = lw(_side1, x1, b), lw(_side1, x_m, b)
+    at_end = lw(_differs, end_side, side)
+    probe_side = lw(pick, at_end, end_side, turn_side)
+    probe_x = lw(pick, at_end, x1, x_m)
+    inside = bind(1.0 - side * side)
+    edge = bind((side + inside * probe_side) * b)
+    g0, gp = bind(x0 - edge), bind(probe_x - edge)
+    leaves = lw(_leaves1, turn, turn_side, side, at_end, gp, probe_x)
+    return leaves, lw(_fraction1, at_end, turn, g0, gp, x0, leaves), edge, bind(inside * probe_side)
+
+
+def _leaves_or_dips1(x0, v0, x1, v1, side, b, hh):
+    """1.0 where a coordinate leaves its region in the step (the end, or an
+    extremum estimated as in :func:`_probes`), for one lane: the plain
+    step's test, without the round-off tolerance (the split path applies it)."""
+    turn = rhs.bind(_turn1(v0, v1))
+    x_m = rhs.bind(x0 + 0.5 * v0 * hh * turn)
+    dips = ti.select(turn < 1.0, ti.select(_side1(x_m, b) != side, 1.0, 0.0), 0.0)
+    return ti.select(_side1(x1, b) != side, 1.0, dips)
 
 
 def _differs(a, b):
@@ -155,16 +219,13 @@ def crossing(start, end, sides, hh):
     the surface)."""
     lw = rhs.lanewise
     (x0, v0, bounds), (x1, v1, _) = start, end
-    ends = sides_of(x1, bounds)
     edges, fractions, beyond = [], [], []
     for k in range(N_SWITCHING):
-        side = sides[k]
-        inside = 1.0 - side * side
-        edge = rhs.bind((side + inside * ends[k]) * bounds[k])   # +-B: the edge the coordinate left by
+        _, fraction, edge, past = (_probes(x0[k], v0[k], x1[k], v1[k], sides[k], bounds[k], hh) if k == 0
+                                   else _end_probes(x0[k], x1[k], sides[k], bounds[k]))
         edges.append(edge)
-        beyond.append(rhs.bind(inside * ends[k]))               # out of the gap, or back into it
-        fractions.append(rhs.bind(lw(_first_fraction, x0[k] - edge, x1[k] - edge, x1[k],
-                                     lw(_differs, ends[k], side))))
+        fractions.append(fraction)
+        beyond.append(past)
     first, index = fractions[0], filled(rhs.n_lanes(hh) or 1, 0.0)
     for k in range(1, N_SWITCHING):
         earlier = rhs.bind(lw(_below, fractions[k], first))
@@ -206,12 +267,12 @@ def _assign(targets, values):
 
 def plain_step(tableau: ButcherTableau, s, d, c, h, table, n, n_steps, tangent: bool):
     """Step n (of ``n_steps`` per period) of a lane group with its regions
-    frozen at the step start (forcing from the table), and where it
-    crosses: the plan that :func:`advance` finishes. The state is not
-    changed here."""
+    frozen at the step start (forcing from the table), and whether its end
+    leaves them (``crossed``: 1.0 in such lanes): the plan that
+    :func:`advance` finishes. The state is not changed here."""
     C0, S0 = rhs.bind(subscript(None, table, n, 0, 0)), rhs.bind(subscript(None, table, n, 0, 1))
     n1 = rhs.bind((n + 1) % n_steps)
-    C1, S1 = rhs.bind(subscript(None, table, n1, 0, 0)), rhs.bind(subscript(None, table, n1, 0, 1))
+    C1, S1 = subscript(None, table, n1, 0, 0), subscript(None, table, n1, 0, 1)
     start = coordinates(s, c, C0, S0)
     sides = sides_of(start[0], start[2])
 
@@ -221,8 +282,12 @@ def plain_step(tableau: ButcherTableau, s, d, c, h, table, n, n_steps, tangent: 
     _, ks, _, kds = rk_stages(tableau, s, c, h, table_angle, d, tangent, sides=sides)
     end = [rhs.bind(v) for v in stage_state(s, ks, tableau.b, h)]
     end_d = [rhs.bind(v) for v in stage_state(d, kds, tableau.b, h)] if tangent else []
-    found = crossing(start, coordinates(end, c, C1, S1), sides, h)
-    return {"C0": C0, "S0": S0, "sides": sides, "end": end, "end_d": end_d, **found}
+    (x0, v0, bounds), (x1, v1, _) = start, coordinates(end, c, C1, S1)
+    left = rhs.lanewise(_leaves_or_dips1, x0[0], v0[0], x1[0], v1[0], sides[0], bounds[0], h)
+    for k in range(1, N_SWITCHING):
+        left = left + rhs.lanewise(_differs, rhs.lanewise(_side1, x1[k], bounds[k]), sides[k])
+    crossed = rhs.bind(rhs.lanewise(ti.min, left, 1.0))
+    return {"C0": C0, "S0": S0, "sides": sides, "end": end, "end_d": end_d, "crossed": crossed}
 
 
 def _is(mode, value: float):
@@ -230,13 +295,15 @@ def _is(mode, value: float):
 
 
 def split_state(plan, h):
-    """The loop variables of a split step, from its plan: lanes that cross
-    start refining their first crossing (mode 2), the others are done (0)."""
-    crossed = plan["crossed"]
-    return {"t": rhs.bind(0.0 * h), "mode": rhs.bind(2.0 * crossed), "hh": rhs.bind(crossed * plan["tau"]),
-            "it": rhs.bind(0.0 * h), "pick": [rhs.bind(p) for p in plan["pick"]],
-            "edge": rhs.bind(plan["edge"] * 1.0), "beyond": rhs.bind(plan["beyond"] * 1.0),
-            "active": rhs.bind(crossed * 1.0), "passes": rhs.bind(0.0)}
+    """The loop variables of a split step, from its plan: the lanes that
+    the plain step flagged start with a trial of the whole step (mode 1,
+    the plain step again, its crossing then estimated), the others are done
+    (mode 0)."""
+    crossed, zero = plan["crossed"], 0.0 * h
+    return {"t": rhs.bind(zero), "mode": rhs.bind(crossed * 1.0), "hh": rhs.bind(crossed * h),
+            "it": rhs.bind(zero), "pick": [rhs.bind(zero) for _ in range(N_SWITCHING)],
+            "edge": rhs.bind(zero), "beyond": rhs.bind(zero), "active": rhs.bind(crossed * 1.0),
+            "passes": rhs.bind(0.0)}
 
 
 def split_pass(tableau: ButcherTableau, s, d, c, h, plan, loop, tangent: bool):

@@ -5,9 +5,9 @@ and eps) swept up and down over 0.55-0.70 on its own grid step (0.005) and
 continued over the same range: the up sweep stays on the small impacting P1
 orbit and jumps at the end of its branch, the down sweep stays on the large
 P1 orbit down to that branch's end, and the continuation turns at both ends.
-Both folds are non-smooth (the critical multiplier jumps over +1 as the
-contact switches inside an RK step; they are labelled so). Short transients:
-a few seconds, not the baseline's minutes."""
+Both folds are smooth saddle-nodes of the located map, where the exact flow
+has them (an independent DOP853 shooting gives 0.570836 and 0.6472815).
+Short transients: a few seconds, not the baseline's minutes."""
 
 from __future__ import annotations
 
@@ -26,6 +26,10 @@ pytestmark = pytest.mark.slow   # whole studies, reports or long integrations: t
 
 BASELINE = Path(__file__).resolve().parents[2] / "studies" / "seed_baseline.yaml"
 UP_JUMP = 0.64729          # the calibrated up sweep's jump (studies/ci_check.yaml's expect)
+#: The folds of the exact flow (Newton shooting with DOP853 at rtol 1e-11).
+EXACT_FOLDS = (0.570836, 0.6472815)
+#: How far the stepped RK4 map at 128 steps per period (the sweeps') moves the lower fold.
+STEPPED_SHIFT = 1e-4
 
 
 def spec() -> dict:
@@ -89,19 +93,15 @@ def test_the_up_jump_lies_within_one_grid_step_inside_the_upper_fold(study, loop
 def test_the_down_jump_lies_at_the_lower_fold(study, loop_and_jumps, folds):
     step = float(np.diff(study.axes["omega"])[0])
     _, _, (down,) = loop_and_jumps
-    lower = [f for f in folds if f.p < 0.6]
-    assert lower and all(f.converged for f in lower)
-    # the lower end turns in a few non-smooth folds within 1e-3 of each other
-    assert max(f.p for f in lower) - min(f.p for f in lower) < 1e-3
-    # the last point the down sweep keeps on the large orbit lies within one grid step above them
-    assert min(f.p for f in lower) <= down["omega_hi"] < max(f.p for f in lower) + step
+    (lower,) = [f for f in folds if f.p < 0.6]               # one fold, no cluster
+    assert lower.converged and abs(lower.p - EXACT_FOLDS[0]) < 2e-4
+    # the last point the (stepped) down sweep keeps on the large orbit lies
+    # within one grid step above the fold, less the stepped map's shift of it
+    assert lower.p - STEPPED_SHIFT <= down["omega_hi"] < lower.p + step
 
 
-def test_the_folds_are_non_smooth(folds):
-    for fold in folds:
-        if fold.smooth:                                   # a smooth fold: multiplier +1
-            assert abs(fold.critical - 1) < special.SMOOTH_TOL
-        else:                                             # it jumped over +1
-            assert abs(fold.critical - 1) > 1e-3
-    assert not any(f.smooth for f in folds)
-    assert abs(folds[-1].critical - 1) > 1e-2             # 0.984 at the up jump's fold
+def test_the_folds_are_smooth_where_the_exact_flow_has_them(folds):
+    assert len(folds) == 2
+    for fold, exact in zip(folds, EXACT_FOLDS):
+        assert fold.smooth and abs(fold.critical - 1) < 1e-3 and special.SMOOTH_TOL <= 1e-3
+        assert abs(fold.p - exact) < 2e-5

@@ -10,7 +10,7 @@ import pytest
 from test_continue_command import SPEC, cli, write
 
 
-FOLDS = (0.720631, 0.772116)     # measured by `bevel-taichi continue` on SPEC
+FOLDS = (0.720652, 0.772088)     # measured by `bevel-taichi continue` on SPEC (located steps)
 
 
 def spec_with(points):
@@ -35,7 +35,7 @@ def test_check_compares_continuation_points(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_moved_and_unexpected_continuation_points_fail(tmp_path, capsys):
-    """One fold expected 8.7e-4 off (beyond its tolerance, within its capture
+    """One fold expected 8.5e-4 off (beyond its tolerance, within its capture
     distance): moved; the other fold, of a checked kind, stands for nothing."""
     out = tmp_path / "out"
     rc, stdout, _ = cli(capsys, "check", write(tmp_path, spec_with([fold(0.7215)])), "-o", out)

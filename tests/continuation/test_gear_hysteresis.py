@@ -1,8 +1,9 @@
 """The gear model's hysteresis loop near omega 0.72-0.77 (studies/hysteresis.yaml,
 the seed baseline swept up and down): the brute-force sweep's loop and its
 two jumps lie within one grid step inside the two folds the continuation
-finds, and both folds are non-smooth (the critical multiplier jumps over
-+1: they are labelled so); a jump at an end of the loop is typed fold."""
+finds, and both folds are smooth saddle-nodes of the located map (a real
+multiplier at +1, the square-root law in their evidence); a jump at an end
+of the loop is typed fold."""
 
 from __future__ import annotations
 
@@ -58,14 +59,20 @@ def test_jumps_lie_within_one_grid_step_inside_the_folds(sweep, folds):
     assert 0.72 < low.p < 0.722 and 0.771 < high.p < 0.774
 
 
-def test_both_folds_of_the_loop_are_non_smooth(folds):
+def test_both_folds_of_the_loop_are_smooth_saddle_nodes(folds):
     for fold in folds:
         assert fold.kind == "fold"                               # det(M - I) changes sign where omega turns
-        if fold.smooth:                                          # a smooth fold: multiplier +1
-            assert abs(fold.critical - 1) < special.SMOOTH_TOL
-        else:                                                    # it jumped over +1
-            assert abs(fold.critical - 1) > 1e-3
-    assert [f.smooth for f in folds] == [False, False]
+        assert fold.smooth and fold.evidence["reading"] == "smooth"
+        assert abs(fold.critical - 1) < 1e-3 and special.SMOOTH_TOL <= 1e-3
+        law = fold.evidence["sqrt_law"]                          # (1 - mu)^2 linear in the distance
+        assert len(law["points"]) == 6 and law["r2"] > 0.99
+        assert abs(law["intercept"]) < 1e-2 * max(y for _, y in law["points"])
+
+
+def test_both_folds_lie_within_2e_3_of_the_brute_force_jumps(sweep, folds):
+    (loop,) = sweep["hysteresis"]
+    low, high = folds
+    assert abs(low.p - loop["jump_down"]) < 2e-3 and abs(high.p - loop["jump_up"]) < 2e-3
 
 
 def test_the_down_jump_at_the_loop_end_is_typed_fold():

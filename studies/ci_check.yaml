@@ -52,7 +52,7 @@ expect:
     - {kind: period_doubling, omega: 0.87592, xi_p: 0.08}           # P1 -> P2 (0.8736)
     - {kind: chaos_onset, omega: 1.30002, tolerance: 5.0e-3, xi_p: 0.08}   # after P2 -> P4 -> P8 (1.3); a band edge
     - {kind: inverse_period_doubling, omega: 1.72158, xi_p: 0.08}   # the last P2 -> P1 (1.7195)
-    - {kind: fold, omega: 0.647279, source: continuation, xi_p: 0.08}   # the jump's fold, non-smooth
+    - {kind: fold, omega: 0.647281, source: continuation, xi_p: 0.08}   # the jump's fold, smooth
     # the damping lines: the jump unaffected, no chaos, the return to P1 earlier
     - {kind: grazing, omega: 0.54639, xi_p: 0.10}
     - {kind: jump, omega: 0.64830, xi_p: 0.10}
@@ -64,9 +64,9 @@ expect:
     - {kind: inverse_period_doubling, omega: 1.64, tolerance: 5.0e-3, xi_p: 0.12}   # the last P2 -> P1, through unresolved points
     # the continuation's folds there: the jump's, and the large orbit's end, which damping moves up
     - {kind: fold, omega: 0.64832, source: continuation, xi_p: 0.10}
-    - {kind: fold, omega: 0.59927, source: continuation, xi_p: 0.10}
+    - {kind: fold, omega: 0.59912, source: continuation, xi_p: 0.10}
     - {kind: fold, omega: 0.65000, source: continuation, xi_p: 0.12}
-    - {kind: fold, omega: 0.62190, source: continuation, xi_p: 0.12}
+    - {kind: fold, omega: 0.62189, source: continuation, xi_p: 0.12}
 continuation:   # the range of the fold checked above; bevel-taichi check runs it after the sweep
   parameter: omega
   range: [0.58, 0.66]

@@ -5,9 +5,9 @@
 # its fold near 0.772 and jumps; the down sweep stays on the large-amplitude
 # orbit (P1 to 0.742, above it unresolved but for a few P4 points) down to its
 # fold near 0.721 and jumps: summary.json "hysteresis" holds the loop, the
-# continuation both folds. Both folds are non-smooth: the critical multiplier
-# misses +1 there, on orbits that switch contact (docs/analysis.md,
-# "Hysteresis loops" and "Which folds are smooth").
+# continuation both folds, smooth saddle-nodes of the located map (a real
+# multiplier at +1, the square-root law; docs/analysis.md, "Hysteresis loops"
+# and "Which folds are smooth").
 # `bevel-taichi validate studies/hysteresis.yaml` prints its size and an estimate of its run time.
 name: hysteresis
 description: The seed baseline's hysteresis loop near omega 0.72-0.77, swept up and down and continued.

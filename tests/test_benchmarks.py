@@ -27,6 +27,7 @@ SMOKE = {
     "flops": (["--n", "256", "--repeats", "1"], "GFLOP/s"),
     "grid_shift": (["--quick"], "located points"),
     "sample_returns": (["--quick"], "period-1 points"),
+    "bench_switching": (["--quick"], "switching benchmark done"),
 }
 
 

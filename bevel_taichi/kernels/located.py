@@ -17,8 +17,12 @@ A located step (``integration.switching: located``):
    (:func:`.rhs.region_gap`), so the step is RK on a smooth field whatever
    its stage points do near an edge.
 2. A lane whose end state lies in the same regions keeps that step: the
-   plain step, cos/sin read from the forcing table.
-3. Otherwise the step is split at the first crossing. Its time is first
+   plain step, cos/sin read from the forcing table. For x_n the step is
+   also examined for a double crossing inside it (its rate v_n changes
+   sign and the extremum, estimated from a linear rate, lies past an edge),
+   as near a grazing; the bearing coordinates are examined at the end only.
+3. Otherwise the step is split at the first crossing (the lane group
+   redoes the step as a trial, then splits it). Its time is first
    estimated from the cubic Hermite interpolant of the crossing coordinate
    (values and rates at both ends: the state carries the rates, dx_n/dt =
    v_n and dq/dt = q'), then refined by Newton's method on the sub-step

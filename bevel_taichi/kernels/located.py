@@ -62,6 +62,11 @@ from .lanes import at_least, filled, lane_sum, pick
 from .stages import rk_stages, stage_state
 from .tableaus import ButcherTableau
 
+__all__ = [
+    "EDGE_TOL", "HERMITE_STEPS", "MAX_PASSES", "NEWTON_STEPS", "N_SWITCHING", "START_TOL", "advance", "coordinates",
+    "crossing", "plain_step", "sides_of", "split_pass", "split_state", "substep",
+]
+
 #: Newton corrections of a crossing's sub-step length after the Hermite estimate.
 NEWTON_STEPS = 2
 #: Newton corrections of the Hermite interpolant's root (no RK steps).
@@ -328,7 +333,7 @@ def split_pass(tableau: ButcherTableau, s, d, c, h, plan, loop, tangent: bool):
     at_end = coordinates(end, c, C1, S1)
     found = crossing(coordinates(s, c, Ct, St), at_end, sides, hh)
     trial, refine = _is(loop["mode"], 1.0), _is(loop["mode"], 2.0)
-    starts = rhs.bind(trial * found["crossed"])
+    starts = rhs.bind(trial * found["crossed"] * (1.0 - force))    # the forced last pass takes the rest whole
     kept = rhs.bind(trial - starts)
     located = rhs.bind(refine * lw(at_least, loop["it"], float(NEWTON_STEPS)))
     taken = rhs.bind(kept + located)

@@ -19,7 +19,7 @@ handed out two at a time: one thread for up to 16 rows at 8 lanes), the
 rest of the CPU time counted as it is (in a fresh process: Taichi takes its
 thread count when it starts). It leaves out what a real machine
 adds (memory bandwidth shared by the threads, their start-up); how near it
-comes to the wall clock: benchmarks/NOTES.md, section 31.
+comes to the wall clock: benchmarks/NOTES.md, section 32.
 """
 
 from __future__ import annotations

@@ -32,8 +32,10 @@ MONODROMY_BLOCK = 4096
 def monodromy(study, params_rows: np.ndarray, states: np.ndarray, periods: int) -> np.ndarray:
     """(m, 14, 14) monodromy matrices over ``periods`` periods, starting from
     ``states`` at a period start: column j is the image of e_j under the
-    linearised flow. Their eigenvalues are the Floquet multipliers. Points
-    run in blocks of :data:`MONODROMY_BLOCK`."""
+    linearised flow (with the study's ``integration.switching``: the
+    continuation's study copies ask for located steps). Their eigenvalues
+    are the Floquet multipliers. Points run in blocks of
+    :data:`MONODROMY_BLOCK`."""
     backend.ensure(study.arch)
     runner = Runner(study)
     m, k = len(params_rows), model.N_STATE

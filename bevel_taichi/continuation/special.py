@@ -46,7 +46,7 @@ from .shooting import multipliers
 __all__ = [
     "GRAZING_TOL",
     "SMOOTH_TOL",
-    "SQRT_LAW_STEPS",
+    "SQRT_LAW_OFFSETS",
     "SpecialPoint",
     "follow",
     "indicators",
@@ -67,9 +67,12 @@ SMOOTH_TOL = 1e-3
 #: starts are accurate to about (omega h)^2 / 8 of the amplitude, 3e-4 at 128
 #: steps per period.
 GRAZING_TOL = 1e-3
-#: Arclength offsets from a fold (in units of the continuation's ds) of the
-#: orbits its square-root law is fitted to, on each side.
-SQRT_LAW_STEPS = (1 / 128, 1 / 64, 1 / 32)
+#: Arclength offsets from a fold of the orbits its square-root law is fitted
+#: to, on each side. They are fixed, not a fraction of the continuation's ds:
+#: the parameter moves by about the square of the offset, and below about
+#: 1e-4 that is within the corrector's tolerance, so the predictor would be
+#: accepted uncorrected and every orbit would sit at the fold's parameter.
+SQRT_LAW_OFFSETS = (1.5625e-4, 3.125e-4, 6.25e-4)
 
 @dataclass
 class SpecialPoint:
@@ -261,14 +264,14 @@ def _point(item, u, mono, t, value, converged, event) -> SpecialPoint | None:
 
 def sqrt_law(problem, folds: list[SpecialPoint], settings: Settings) -> list[dict]:
     """The square-root law of each located fold: orbits corrected at
-    arclength +-s from the fold along its tangent (s = ds times
-    :data:`SQRT_LAW_STEPS`, both sides) have a real multiplier with
+    arclength +-s from the fold along its tangent (s in
+    :data:`SQRT_LAW_OFFSETS`, both sides) have a real multiplier with
     1 - mu = +-c sqrt|p - p_fold|, so (1 - mu)^2 is linear in |p - p_fold|
     with no intercept. Per fold: the [distance, (1 - mu)^2] pairs, the
     least-squares slope and intercept and r^2 (one corrector call for all)."""
     if not folds:
         return []
-    steps = settings.ds * np.concatenate([-np.array(SQRT_LAW_STEPS), SQRT_LAW_STEPS])
+    steps = np.concatenate([-np.array(SQRT_LAW_OFFSETS), SQRT_LAW_OFFSETS])
     m = len(steps)
     anchor = np.repeat([np.append(f.state, f.p) for f in folds], m, axis=0)
     t = np.repeat([f.tangent for f in folds], m, axis=0)
@@ -282,17 +285,20 @@ def sqrt_law(problem, folds: list[SpecialPoint], settings: Settings) -> list[dic
     for i, f in enumerate(folds):
         pairs = []
         for j in range(i * m, (i + 1) * m):
+            if status[j] != "converged" or not (np.isfinite(u[j]).all() and np.isfinite(mu[j]).all()):
+                continue
             real = mu[j][np.abs(mu[j].imag) <= 1e-8 * np.maximum(1.0, np.abs(mu[j]))].real
-            if status[j] == "converged" and real.size:
+            if real.size:
                 pairs.append((abs(u[j, -1] - f.p), float((1 - real[np.argmin(np.abs(real - 1))]) ** 2)))
         out.append(_linear_fit(pairs))
     return out
 
 
 def _linear_fit(pairs) -> dict:
-    """Least-squares line through (x, y) pairs: slope, intercept, r^2."""
+    """Least-squares line through (x, y) pairs: slope, intercept, r^2; no
+    line where fewer than three distinct x are given."""
     out = {"points": [[float(a), float(b)] for a, b in pairs]}
-    if len(pairs) < 3:
+    if len({a for a, _ in pairs}) < 3:
         return out
     x, y = np.array(pairs).T
     slope, icept = np.polyfit(x, y, 1)

@@ -21,7 +21,7 @@ STUDY = Path(__file__).resolve().parents[2] / "studies" / "continuation.yaml"
 
 @pytest.fixture(scope="module")
 def folds():
-    result = continue_study(bt.load_study(STUDY), report=False)
+    result = continue_study(bt.load_study(STUDY))
     return [p for line in result["lines"] for b in line.branches for p in b.special if p.kind == "fold"]
 
 

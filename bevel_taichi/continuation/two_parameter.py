@@ -44,6 +44,9 @@ turns, not kinks. The
 parameter derivatives of the flow are central differences (one flow call of
 4 rows per row). Every curve of a batch advances in the same flow calls.
 
+A step whose projection on the (omega, q) plane reverses the previous one
+(a cusp's turn) is retried at half the step until ``turn_ds``, so the turn is
+resolved on that scale for :mod:`.codim2` to locate the cusp.
 A curve stops at ``max_points``, when it leaves the omega or q range
 (``range``), at a cusp (``cusp``: :mod:`.codim2`), where its orbit grazes
 (``grazing``: the problem's event function changes sign), or when the step
@@ -92,6 +95,7 @@ class CurveSettings:
     reach: float = 10.0          # the root search looks for sigma's zero within reach * ds of the predictor
     divergence_bound: float = 1e6
     cusp_retreat: float = 0.05   # a cusp is confirmed this far behind its turn (fraction of the ranges' widths)
+    turn_ds: float = 1e-3        # a step over a turn of the (omega, q) projection is retried until ds is below this
 
 
 def sigma(mono: np.ndarray, kind, b: np.ndarray, c: np.ndarray) -> np.ndarray:
@@ -400,7 +404,8 @@ def _step(problem, curves: list[Curve], settings: CurveSettings, columns) -> Non
     secant /= np.linalg.norm(secant, axis=1, keepdims=True)
     turned = np.array([len(c) > 1 and not np.dot(secant[i], t[i]) >= settings.min_cos
                        for i, c in enumerate(curves)])
-    accept = (status == "converged") & ~turned
+    coarse = np.array([c.ds > settings.turn_ds and _reverses(c, u[i], settings) for i, c in enumerate(curves)])
+    accept = (status == "converged") & ~turned & ~coarse
     events = np.full(len(curves), np.nan)
     if accept.any():
         events[accept] = events_at(problem, u[accept], np.array([c.params for c in curves])[accept],
@@ -408,7 +413,7 @@ def _step(problem, curves: list[Curve], settings: CurveSettings, columns) -> Non
     for i, c in enumerate(curves):
         if not accept[i]:
             c.ds /= 2
-            if c.ds < settings.ds_min:
+            if c.ds < settings.ds_min and not coarse[i]:
                 c.status = "turned" if turned[i] else str(status[i])
             continue
         if not (settings.p_min <= u[i, -2] <= settings.p_max and settings.q_min <= u[i, -1] <= settings.q_max):
@@ -419,6 +424,20 @@ def _step(problem, curves: list[Curve], settings: CurveSettings, columns) -> Non
         if evals[i] <= settings.fast:
             c.ds = min(c.ds * settings.grow, settings.ds_max)
         c.status = stop_reason(c, settings) or ("max_points" if len(c) >= settings.max_points else "active")
+
+
+def _reverses(curve: Curve, u: np.ndarray, settings: CurveSettings) -> bool:
+    """Whether the step to ``u`` reverses the curve's projection on the
+    (omega, q) plane (scaled by the ranges' widths, as :mod:`.codim2` does):
+    a cusp's turn. Such a step is retried at half the step until ``turn_ds``,
+    so that the turn's neighbours, which locate the cusp, lie close to it."""
+    if len(curve) < 2:
+        return False
+    widths = np.array([settings.p_max - settings.p_min, settings.q_max - settings.q_min])
+    scale = np.where(np.isfinite(widths) & (widths > 0), widths, 1.0)
+    last = np.array([curve.omega[-1], curve.q[-1]])
+    before = np.array([curve.omega[-2], curve.q[-2]])
+    return float(np.dot((last - before) / scale, (u[-2:] - last) / scale)) < 0
 
 
 def advance(problem, curves: list[Curve], settings: CurveSettings) -> list[Curve]:

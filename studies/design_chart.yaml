@@ -2,14 +2,15 @@
 # continued in (omega, xi_p) (bevel-taichi continue studies/design_chart.yaml
 # --two-parameter). The physical block and eps are seed_baseline's; omega over
 # [0.55, 1.4] holds the up sweep's jump (the P1 folds near 0.571 and 0.647),
-# the P1 -> P2 doubling near 0.876 and the P2 -> P4 doubling of the cascade
+# the P1 -> P2 doubling near 0.886 and the P2 -> P4 doubling of the cascade
 # into chaos. Each is continued in the mesh damping xi_p over [0.04, 0.2]:
 # where the jump's fold curves meet at a cusp the loop closes; the doubling
 # curves show how the P1 -> P2 doubling and the cascade move with xi_p between
 # the article's 0.08, 0.10 and 0.12 (docs/analysis.md, "Design charts").
-# Measured (2026-12-24): the jump's loop closes at a cusp at xi_p 0.170,
-# omega 0.659; the P1 -> P2 doubling lies at omega 0.876, 0.930, 0.964 and
-# the P2 -> P4 doubling at 1.259, 1.308, 1.357 for xi_p 0.08, 0.10, 0.12.
+# Measured (2026-12-24, 2-core AMD EPYC, this command): the jump's loop
+# closes at a cusp at xi_p 0.170, omega 0.659; the P1 -> P2 doubling lies at
+# omega 0.886, 0.923, 0.968 and the P2 -> P4 doubling at 1.263, 1.309, 1.362
+# for xi_p 0.08, 0.10, 0.12.
 # `bevel-taichi validate studies/design_chart.yaml` prints its size and an estimate of its run time.
 name: design_chart
 description: Fold and period-doubling curves of the calibrated seed baseline in (omega, xi_p).

@@ -11,13 +11,14 @@ this module asks :mod:`bevel_taichi.engine` for them, in batches.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 
 from .. import engine, model
-from . import bands, classification, deep_point, kinds, switching
+from . import bands, classification, deep_point, kinds, scheduling, switching
 from ..analysis import bifurcations as bif
 from ..analysis import floquet, impact_regime
 from ..analysis.kinds import splitting
@@ -48,6 +49,10 @@ class Measurement:
         #: :meth:`settled` hands back instead of integrating it again, until
         #: :func:`locate_transitions` has located the points of those rows.
         self.first_windows: dict[bytes, tuple[np.ndarray, bool]] = {}
+        #: What integrates new rows and extends undecided ones: the engine,
+        #: or during a refinement the :class:`.scheduling.Concurrent` that
+        #: packs every bracket's rows into shared launches (the same results).
+        self.rows_engine = engine
 
     def remember(self, rows: np.ndarray, out: dict, starts: Sequence | None = None) -> None:
         """Keep the final states of ``out`` (an integration of ``rows``, not
@@ -84,7 +89,8 @@ class Measurement:
         of integrated rows (:func:`.classification.classify`:
         the decision rules, then undecided rows integrated further; their
         arrays in ``out`` become the deciding window's)."""
-        return classification.classify(self.study, params, out, lyapunov=out.get("lle") is not None)
+        return classification.classify(self.study, params, out, lyapunov=out.get("lle") is not None,
+                                       extend=self.rows_engine.extend_rows)
 
     def judge(self, params: np.ndarray, out: dict, decided: dict | None = None) -> dict:
         """Per-row judgements of an integration's raw output ``out``: motion
@@ -117,7 +123,7 @@ class Measurement:
         for k, start in enumerate(starts or ()):
             if start is not None:
                 states[k] = start
-        out = engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
+        out = self.rows_engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
         self.trajectories += len(rows)
         self.remember(rows, out, starts)
         points = self.points(rows, out, self.judge(rows, out))   # out holds the deciding windows now
@@ -138,22 +144,31 @@ class Measurement:
             return points
         return evaluate
 
-    def locate(self, groups: list[list[bif.Bracket]], evaluate: bif.Evaluate) -> list[bif.Bracket]:
+    def locate(self, groups: list[list[bif.Bracket]], evaluate: bif.Evaluate, rows: np.ndarray) -> list[bif.Bracket]:
         """Refine the brackets of each group, a group being what one run
         locates (a run, or one calibration candidate): ``max_brackets`` applies
         per group, the points per bracket and round are chosen from the group's
-        bracket count, and groups that choose alike are refined together, one
-        batch per round. Brackets come back sorted by line and omega."""
+        bracket count. Every bracket is refined on its own, all at once, their
+        rows packed into shared launches (:class:`.scheduling.Concurrent`;
+        ``rows``: the lines' parameter rows). Brackets come back sorted by line
+        and omega."""
         a = self.settings
-        by_points: dict[int, list[bif.Bracket]] = {}
+        chosen: list[tuple[int, bif.Bracket]] = []
         rest: list[bif.Bracket] = []
         for found in groups:
-            chosen = found[: a.max_brackets]
             rest += found[a.max_brackets:]
-            by_points.setdefault(a.refine_points or refine_points(len(chosen)), []).extend(chosen)
-        refined = [br for points, group in by_points.items() if group for br in
-                   (bif.refine(group, evaluate, tol=a.refine_tol, points=points, jump_threshold=a.jump_threshold)
-                    if a.refine else group)]
+            points = a.refine_points or refine_points(len(found[: a.max_brackets]))
+            chosen += [(points, br) for br in found[: a.max_brackets]]
+        if a.refine and chosen:
+            tasks = [functools.partial(bif.refine, [br], evaluate, tol=a.refine_tol, points=points,
+                                       jump_threshold=a.jump_threshold) for points, br in chosen]
+            self.rows_engine = scheduling.Concurrent(self.study, rows)
+            try:
+                refined = [br for got in self.rows_engine.run(tasks) for br in got]
+            finally:
+                self.rows_engine = engine
+        else:
+            refined = [br for _, br in chosen]
         return sorted([br for br in refined + rest if decided(br)],
                       key=lambda br: (br.line, min(br.a.omega, br.b.omega)))
 
@@ -248,7 +263,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
         groups.setdefault(group(key), []).extend(kept)
         names[key] = line_key
     detected = [br for group_ in groups.values() for br in group_]
-    located = m.locate(list(groups.values()), m.evaluator(base_row))
+    located = m.locate(list(groups.values()), m.evaluator(base_row), np.array([base_row(key) for key, _, _ in lines]))
     brackets, switches = switching.split_switches(study, m, located, base_row)
     records = [bif.as_record(br, names[br.line]) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:

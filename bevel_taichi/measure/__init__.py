@@ -18,7 +18,7 @@ from collections.abc import Callable, Hashable, Sequence
 import numpy as np
 
 from .. import engine, model
-from . import bands, classification, deep_point, kinds, scheduling, switching
+from . import ahead, bands, classification, deep_point, kinds, scheduling, switching
 from ..analysis import bifurcations as bif
 from ..analysis import floquet, impact_regime
 from ..analysis.kinds import splitting
@@ -119,6 +119,10 @@ class Measurement:
 
     def _integrated(self, rows: np.ndarray, starts: Sequence | None) -> tuple[list[bif.Point], np.ndarray]:
         """:meth:`integrate`'s points and each one's splitting (NaN unless P2n)."""
+        return self._measured_rows(rows, starts)[:2]
+
+    def _measured_rows(self, rows: np.ndarray, starts: Sequence | None) -> tuple[list, np.ndarray, np.ndarray]:
+        """:meth:`_integrated`'s points and splittings, and each point's extra periods."""
         states = engine.initial_states(self.study, rows)
         for k, start in enumerate(starts or ()):
             if start is not None:
@@ -126,23 +130,33 @@ class Measurement:
         out = self.rows_engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
         self.trajectories += len(rows)
         self.remember(rows, out, starts)
-        points = self.points(rows, out, self.judge(rows, out))   # out holds the deciding windows now
+        decided = self.classify(rows, out)
+        points = self.points(rows, out, self.judge(rows, out, decided))   # out holds the deciding windows now
         split = np.array([splitting(out["poincare"][k, 0], bif.period_of(p.motion))
                           for k, p in enumerate(points)])
-        return points, split
+        return points, split, decided["extra_periods"]
 
     def evaluator(self, base_row: Callable[[Hashable], np.ndarray]) -> bif.Evaluate:
         """The ``evaluate`` callback of :func:`bifurcations.refine`: requests
         (line key, omega, start) become rows ``base_row(line key)`` at that omega;
         every point is kept in :attr:`refined_points` with its splitting."""
         def evaluate(requests):
-            rows = np.array([base_row(line) for line, _, _ in requests])
-            rows[:, _OMEGA] = [omega for _, omega, _ in requests]
-            points, split = self._integrated(rows, [start for _, _, start in requests])
-            self.refined_points += [(line, p.omega, p.motion, float(x))
-                                    for (line, _, _), p, x in zip(requests, points, split)]
+            points, split, _ = self.measured(base_row, requests)
+            self.keep_refined(requests, points, split)
             return points
+        evaluate.base_row = base_row
         return evaluate
+
+    def measured(self, base_row: Callable[[Hashable], np.ndarray], requests) -> tuple[list, np.ndarray, np.ndarray]:
+        """(points, splittings, extra periods) of the (line key, omega, start) ``requests``."""
+        rows = np.array([base_row(line) for line, _, _ in requests])
+        rows[:, _OMEGA] = [omega for _, omega, _ in requests]
+        return self._measured_rows(rows, [start for _, _, start in requests])
+
+    def keep_refined(self, requests, points: list[bif.Point], split: np.ndarray) -> None:
+        """Add the refinement's points to :attr:`refined_points`."""
+        self.refined_points += [(line, p.omega, p.motion, float(x))
+                                for (line, _, _), p, x in zip(requests, points, split)]
 
     def locate(self, groups: list[list[bif.Bracket]], evaluate: bif.Evaluate, rows: np.ndarray) -> list[bif.Bracket]:
         """Refine the brackets of each group, a group being what one run
@@ -160,9 +174,9 @@ class Measurement:
             points = a.refine_points or refine_points(len(found[: a.max_brackets]))
             chosen += [(points, br) for br in found[: a.max_brackets]]
         if a.refine and chosen:
-            tasks = [functools.partial(bif.refine, [br], evaluate, tol=a.refine_tol, points=points,
-                                       jump_threshold=a.jump_threshold) for points, br in chosen]
-            self.rows_engine = scheduling.Concurrent(self.study, rows)
+            self.rows_engine = concurrent = scheduling.Concurrent(self.study, rows)
+            tasks = [functools.partial(bif.refine, [br], self._ahead(concurrent, evaluate, br), tol=a.refine_tol,
+                                       points=points, jump_threshold=a.jump_threshold) for points, br in chosen]
             try:
                 refined = [br for got in self.rows_engine.run(tasks) for br in got]
             finally:
@@ -171,6 +185,15 @@ class Measurement:
             refined = [br for _, br in chosen]
         return sorted([br for br in refined + rest if decided(br)],
                       key=lambda br: (br.line, min(br.a.omega, br.b.omega)))
+
+    def _ahead(self, concurrent, evaluate: bif.Evaluate, br: bif.Bracket) -> bif.Evaluate:
+        """``evaluate`` looking ahead in ``br``'s bisection (:mod:`.ahead`)
+        where it is this measurement's own, with its lines' rows."""
+        base_row = getattr(evaluate, "base_row", None)
+        if base_row is None or self.keep_states:
+            return evaluate
+        return ahead.Ahead(concurrent, functools.partial(self.measured, base_row), self.keep_refined, br,
+                           self.settings.refine_tol)
 
     def detect(self, key: Hashable, points: list[bif.Point]) -> list[bif.Bracket]:
         """Brackets between neighbours of one line's points (sweep order),

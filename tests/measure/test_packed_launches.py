@@ -16,7 +16,7 @@ from conftest import run
 import bevel_taichi as bt
 from bevel_taichi import engine, model
 from bevel_taichi.engine.packed import Packed
-from bevel_taichi.measure import scheduling
+from bevel_taichi.measure import Measurement, scheduling
 
 FIELDS = ("final_state", "poincare", "stats", "status", "lle", "lyap_blocks")
 
@@ -121,6 +121,7 @@ def test_packed_refinement_locates_what_each_bracket_alone_locates(monkeypatch):
 
     packed = run(spec)
     monkeypatch.setattr(scheduling, "Concurrent", _OneAtATime)
+    monkeypatch.setattr(Measurement, "_ahead", lambda self, concurrent, evaluate, br: evaluate)
     alone = run(spec)
     assert located(packed) == located(alone)
     assert len(json.loads(located(packed))["bifurcations"]) >= 5

@@ -207,14 +207,11 @@ class Runner:
         kernel(*head, period0, n_periods, *tail)
 
     def advance(self, b: Batch, period0: int, n_periods: int, transient: int, *,
-                tangent: bool = False, lyap_from: int = NEVER, renormalize: bool = True,
-                structure: tuple | None = None) -> None:
-        """Integrate periods [period0, period0 + n_periods) of batch ``b``,
-        with the kernel for ``structure`` (:meth:`structure`; by default
-        ``b``'s own)."""
+                tangent: bool = False, lyap_from: int = NEVER, renormalize: bool = True) -> None:
+        """Integrate periods [period0, period0 + n_periods) of batch ``b``."""
         if n_periods <= 0:
             return
-        shared, constants = self.structure(b) if structure is None else structure
+        shared, constants = self.structure(b)
         key = (tangent, constants, shared)
         kernel = self._kernels.get(key)
         if kernel is None:  # a zero-period launch compiles without doing work

@@ -11,14 +11,13 @@ this module asks :mod:`bevel_taichi.engine` for them, in batches.
 
 from __future__ import annotations
 
-import functools
 import time
 from collections.abc import Callable, Hashable, Sequence
 
 import numpy as np
 
 from .. import engine, model
-from . import ahead, bands, classification, deep_point, kinds, scheduling, switching
+from . import bands, classification, deep_point, kinds, switching
 from ..analysis import bifurcations as bif
 from ..analysis import floquet, impact_regime
 from ..analysis.kinds import splitting
@@ -49,10 +48,6 @@ class Measurement:
         #: :meth:`settled` hands back instead of integrating it again, until
         #: :func:`locate_transitions` has located the points of those rows.
         self.first_windows: dict[bytes, tuple[np.ndarray, bool]] = {}
-        #: What integrates new rows and extends undecided ones: the engine,
-        #: or during a refinement the :class:`.scheduling.Concurrent` that
-        #: packs every bracket's rows into shared launches (the same results).
-        self.rows_engine = engine
 
     def remember(self, rows: np.ndarray, out: dict, starts: Sequence | None = None) -> None:
         """Keep the final states of ``out`` (an integration of ``rows``, not
@@ -89,8 +84,7 @@ class Measurement:
         of integrated rows (:func:`.classification.classify`:
         the decision rules, then undecided rows integrated further; their
         arrays in ``out`` become the deciding window's)."""
-        return classification.classify(self.study, params, out, lyapunov=out.get("lle") is not None,
-                                       extend=self.rows_engine.extend_rows)
+        return classification.classify(self.study, params, out, lyapunov=out.get("lle") is not None)
 
     def judge(self, params: np.ndarray, out: dict, decided: dict | None = None) -> dict:
         """Per-row judgements of an integration's raw output ``out``: motion
@@ -119,81 +113,49 @@ class Measurement:
 
     def _integrated(self, rows: np.ndarray, starts: Sequence | None) -> tuple[list[bif.Point], np.ndarray]:
         """:meth:`integrate`'s points and each one's splitting (NaN unless P2n)."""
-        return self._measured_rows(rows, starts)[:2]
-
-    def _measured_rows(self, rows: np.ndarray, starts: Sequence | None) -> tuple[list, np.ndarray, np.ndarray]:
-        """:meth:`_integrated`'s points and splittings, and each point's extra periods."""
         states = engine.initial_states(self.study, rows)
         for k, start in enumerate(starts or ()):
             if start is not None:
                 states[k] = start
-        out = self.rows_engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
+        out = engine.integrate_rows(self.study, rows, states, lyapunov=self.settings.lyapunov)
         self.trajectories += len(rows)
         self.remember(rows, out, starts)
-        decided = self.classify(rows, out)
-        points = self.points(rows, out, self.judge(rows, out, decided))   # out holds the deciding windows now
+        points = self.points(rows, out, self.judge(rows, out))   # out holds the deciding windows now
         split = np.array([splitting(out["poincare"][k, 0], bif.period_of(p.motion))
                           for k, p in enumerate(points)])
-        return points, split, decided["extra_periods"]
+        return points, split
 
     def evaluator(self, base_row: Callable[[Hashable], np.ndarray]) -> bif.Evaluate:
         """The ``evaluate`` callback of :func:`bifurcations.refine`: requests
         (line key, omega, start) become rows ``base_row(line key)`` at that omega;
         every point is kept in :attr:`refined_points` with its splitting."""
         def evaluate(requests):
-            points, split, _ = self.measured(base_row, requests)
-            self.keep_refined(requests, points, split)
+            rows = np.array([base_row(line) for line, _, _ in requests])
+            rows[:, _OMEGA] = [omega for _, omega, _ in requests]
+            points, split = self._integrated(rows, [start for _, _, start in requests])
+            self.refined_points += [(line, p.omega, p.motion, float(x))
+                                    for (line, _, _), p, x in zip(requests, points, split)]
             return points
-        evaluate.base_row = base_row
         return evaluate
 
-    def measured(self, base_row: Callable[[Hashable], np.ndarray], requests) -> tuple[list, np.ndarray, np.ndarray]:
-        """(points, splittings, extra periods) of the (line key, omega, start) ``requests``."""
-        rows = np.array([base_row(line) for line, _, _ in requests])
-        rows[:, _OMEGA] = [omega for _, omega, _ in requests]
-        return self._measured_rows(rows, [start for _, _, start in requests])
-
-    def keep_refined(self, requests, points: list[bif.Point], split: np.ndarray) -> None:
-        """Add the refinement's points to :attr:`refined_points`."""
-        self.refined_points += [(line, p.omega, p.motion, float(x))
-                                for (line, _, _), p, x in zip(requests, points, split)]
-
-    def locate(self, groups: list[list[bif.Bracket]], evaluate: bif.Evaluate, rows: np.ndarray) -> list[bif.Bracket]:
+    def locate(self, groups: list[list[bif.Bracket]], evaluate: bif.Evaluate) -> list[bif.Bracket]:
         """Refine the brackets of each group, a group being what one run
         locates (a run, or one calibration candidate): ``max_brackets`` applies
         per group, the points per bracket and round are chosen from the group's
-        bracket count. Every bracket is refined on its own, all at once, their
-        rows packed into shared launches (:class:`.scheduling.Concurrent`;
-        ``rows``: the lines' parameter rows). Brackets come back sorted by line
-        and omega."""
+        bracket count, and groups that choose alike are refined together, one
+        batch per round. Brackets come back sorted by line and omega."""
         a = self.settings
-        chosen: list[tuple[int, bif.Bracket]] = []
+        by_points: dict[int, list[bif.Bracket]] = {}
         rest: list[bif.Bracket] = []
         for found in groups:
+            chosen = found[: a.max_brackets]
             rest += found[a.max_brackets:]
-            points = a.refine_points or refine_points(len(found[: a.max_brackets]))
-            chosen += [(points, br) for br in found[: a.max_brackets]]
-        if a.refine and chosen:
-            self.rows_engine = concurrent = scheduling.Concurrent(self.study, rows)
-            tasks = [functools.partial(bif.refine, [br], self._ahead(concurrent, evaluate, br), tol=a.refine_tol,
-                                       points=points, jump_threshold=a.jump_threshold) for points, br in chosen]
-            try:
-                refined = [br for got in self.rows_engine.run(tasks) for br in got]
-            finally:
-                self.rows_engine = engine
-        else:
-            refined = [br for _, br in chosen]
+            by_points.setdefault(a.refine_points or refine_points(len(chosen)), []).extend(chosen)
+        refined = [br for points, group in by_points.items() if group for br in
+                   (bif.refine(group, evaluate, tol=a.refine_tol, points=points, jump_threshold=a.jump_threshold)
+                    if a.refine else group)]
         return sorted([br for br in refined + rest if decided(br)],
                       key=lambda br: (br.line, min(br.a.omega, br.b.omega)))
-
-    def _ahead(self, concurrent, evaluate: bif.Evaluate, br: bif.Bracket) -> bif.Evaluate:
-        """``evaluate`` looking ahead in ``br``'s bisection (:mod:`.ahead`)
-        where it is this measurement's own, with its lines' rows."""
-        base_row = getattr(evaluate, "base_row", None)
-        if base_row is None or self.keep_states:
-            return evaluate
-        return ahead.Ahead(concurrent, functools.partial(self.measured, base_row), self.keep_refined, br,
-                           self.settings.refine_tol)
 
     def detect(self, key: Hashable, points: list[bif.Point]) -> list[bif.Bracket]:
         """Brackets between neighbours of one line's points (sweep order),
@@ -286,7 +248,7 @@ def locate_transitions(study, m: "Measurement", lines: list[tuple[Hashable, dict
         groups.setdefault(group(key), []).extend(kept)
         names[key] = line_key
     detected = [br for group_ in groups.values() for br in group_]
-    located = m.locate(list(groups.values()), m.evaluator(base_row), np.array([base_row(key) for key, _, _ in lines]))
+    located = m.locate(list(groups.values()), m.evaluator(base_row))
     brackets, switches = switching.split_switches(study, m, located, base_row)
     records = [bif.as_record(br, names[br.line]) for br in brackets]
     if study.analysis.floquet and study.analysis.refine:

@@ -164,19 +164,17 @@ def near_divisor(poincare: np.ndarray, period: np.ndarray, atol, rtol: float,
     return out
 
 
-def classify(study, params: np.ndarray, out: dict, *, lyapunov: bool,
-             extend=engine.extend_rows) -> dict[str, np.ndarray]:
+def classify(study, params: np.ndarray, out: dict, *, lyapunov: bool) -> dict[str, np.ndarray]:
     """Classify the rows of ``out`` (an integration's raw dict), extending
-    the undecided ones (module docs) with ``extend`` (:func:`engine.extend_rows`
-    or one that computes the same: :mod:`.scheduling`). ``out``'s arrays of
-    extended rows are overwritten in place with the deciding window (``lle``
-    pooled). Returns motion, period, reason, lle_se, converged, extra_periods, k01."""
+    the undecided ones (module docs). ``out``'s arrays of extended rows are
+    overwritten in place with the deciding window (``lle`` pooled).
+    Returns motion, period, reason, lle_se, converged, extra_periods, k01."""
     se = exponent(study, params, out.get("lyap_blocks"), out.get("lle"))[1]
     lle = out.get("lle")   # the window's running sum, as the kernels give it
     got = verdict(study, out["poincare"], np.nan if lle is None else lle, se, out["status"])
     extra = np.zeros(len(params), dtype=np.int64)
     reasons = extendable(lyapunov)
-    _extend(study, params, out, got, se, extra, lyapunov, reasons, extend)
+    _extend(study, params, out, got, se, extra, lyapunov, reasons)
     got["lle_se"] = se
     got["extra_periods"] = extra
     got["converged"] = ~((got["motion"] == "UN") & np.isin(got["reason"], reasons))
@@ -190,7 +188,7 @@ def extendable(lyapunov: bool) -> tuple[str, ...]:
     return EXTENDABLE if lyapunov else tuple(r for r in EXTENDABLE if r != "exponent_uncertain")
 
 
-def _extend(study, params, out, got, se, extra, lyapunov: bool, reasons, extend) -> None:
+def _extend(study, params, out, got, se, extra, lyapunov: bool, reasons) -> None:
     """The extension loop of :func:`classify` (module docs), in place. Round
     k integrates 2^k windows (bounded by the budget left), of which the
     last is recorded and judged and all add their log growth to the
@@ -210,8 +208,8 @@ def _extend(study, params, out, got, se, extra, lyapunov: bool, reasons, extend)
         windows = min(windows, (budget - extra[active[0]] - align) // record)
         if windows < 1:
             break
-        ext = extend(study, params[active], out["final_state"][active], tangents, lyapunov=lyapunov,
-                     windows=windows)
+        ext = engine.extend_rows(study, params[active], out["final_state"][active], tangents,
+                                 lyapunov=lyapunov, windows=windows)
         extra[active] += ext["periods"]
         for key in _WINDOW:
             out[key][active] = ext[key]

@@ -2,7 +2,7 @@
 benchmarks/NOTES.md give the budget and each measurement).
 
     python benchmarks/bench_analysis.py [--num 800] [--transient 400] [--record 64] [--repeats 3]
-                                        [--quick] [--modelled]
+                                        [--quick] [--modelled] [--launches]
 
 Runs the article's baseline sweep (omega 0.1..2.5, default parameters, rk4
 at 256 steps per period) three ways, interleaved, median of ``--repeats``:
@@ -20,6 +20,14 @@ rest of the CPU time counted as it is (in a fresh process: Taichi takes its
 thread count when it starts). It leaves out what a real machine
 adds (memory bandwidth shared by the threads, their start-up); how near it
 comes to the wall clock: benchmarks/NOTES.md, section 32.
+
+``--launches``: instead of timing, one full analysis with every kernel
+launch logged (rows, padded to whole lane groups, periods, plain or tangent
+variant), summed as lane-group periods by variant and batch size, and as
+one figure of work that does not move with the machine's load: a lane
+group's period weighted 1 plain and :data:`TANGENT_WEIGHT` tangent, divided
+by the threads the launch gets (as ``--modelled``), plus
+:data:`LAUNCH_WEIGHT` per launch (benchmarks/NOTES.md, section 36).
 """
 
 from __future__ import annotations
@@ -32,10 +40,19 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import bevel_taichi as bt  # noqa: E402
 from bevel_taichi.engine import runner  # noqa: E402
+
+
+#: A tangent lane-group period in plain ones (section 32: about twice).
+TANGENT_WEIGHT = 2.0
+#: A launch's fixed cost in plain lane-group periods (about 150 us against
+#: 18 us, fitted from a launch log: section 36).
+LAUNCH_WEIGHT = 8.0
 
 
 class Modelled:
@@ -61,6 +78,39 @@ class Modelled:
     def close(self) -> None:
         """Launches are timed no more."""
         runner.Runner._launch = self.launch
+
+
+class Launches:
+    """Every kernel launch's (rows, periods, tangent) while it is open."""
+
+    def __init__(self):
+        self.log: list[tuple[int, int, bool]] = []
+        self.launch = launch = runner.Runner._launch
+
+        def logged(r, kernel, b, period0, n_periods, *args):
+            tangent = any(k[0] for k, v in r._kernels.items() if v is kernel)
+            self.log.append((b.state.shape[0], n_periods, tangent))
+            launch(r, kernel, b, period0, n_periods, *args)
+        runner.Runner._launch = logged
+
+    def close(self) -> None:
+        runner.Runner._launch = self.launch
+
+    def summary(self, lanes: int, threads: int) -> list[str]:
+        """Lines of lane-group periods by variant and batch size, and the work figure."""
+        log = np.array(self.log, dtype=float).reshape(-1, 3)
+        groups, periods, tangent = np.ceil(log[:, 0] / lanes), log[:, 1], log[:, 2] > 0
+        lines = []
+        for variant, mask in (("plain", ~tangent), ("tangent", tangent)):
+            for lo, hi in ((1, 8), (9, 16), (17, 64), (65, np.inf)):
+                sel = mask & (log[:, 0] >= lo) & (log[:, 0] <= hi)
+                lines.append(f"  {variant:8} {lo:>3}-{hi:<4} rows: {int(sel.sum()):5} launches, "
+                             f"{int((groups[sel] * periods[sel]).sum()):7} lane-group periods")
+        weight = np.where(tangent, TANGENT_WEIGHT, 1.0)
+        work = (groups * periods * weight / np.minimum(threads, np.ceil(groups / 2))).sum()
+        lines.append(f"  work {work + LAUNCH_WEIGHT * len(log):.0f} plain lane-group periods "
+                     f"({work:.0f} in {len(log)} launches + {LAUNCH_WEIGHT:g} per launch)")
+        return lines
 
 
 def spec(num: int, transient: int, record: int, lyapunov: bool) -> dict:
@@ -101,9 +151,12 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="a smoke run: 40 points, 40 + 16 periods, 1 repeat")
     ap.add_argument("--modelled", action="store_true", help="model a quiet machine's wall time (module docs)")
     ap.add_argument("--threads", type=int, default=2, help="cores of the modelled machine")
+    ap.add_argument("--launches", action="store_true", help="log one full analysis's launches (module docs)")
     args = ap.parse_args(argv)
     if args.quick:
         args.num, args.transient, args.record, args.repeats = 40, 40, 16, 1
+    if args.launches:
+        return _launches(args)
     bt.init("cpu", threads=1 if args.modelled else None)
     model = Modelled(args.threads) if args.modelled else None
     try:
@@ -119,6 +172,21 @@ def main(argv=None) -> int:
         print(f"  {k:14} {med[k]:8.2f} s   x{med[k] / med['plain']:.2f} of plain")
     if args.json:
         Path(args.json).write_text(json.dumps({"median_s": med, "args": vars(args), **extra}, indent=2))
+    return 0
+
+
+def _launches(args) -> int:
+    """``--launches`` (module docs)."""
+    bt.init("cpu")
+    bt.run_study(bt.load_study(spec(4, 2, 2, True)), analysis=True)      # compile first
+    study = bt.load_study(spec(args.num, args.transient, args.record, True))
+    log = Launches()
+    try:
+        bt.run_study(study, analysis=True)
+    finally:
+        log.close()
+    print(f"omega points {args.num}, {args.transient} + {args.record} periods, full analysis: its kernel launches")
+    print("\n".join(log.summary(bt.engine.lanes(), args.threads)))
     return 0
 
 

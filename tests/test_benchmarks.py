@@ -25,6 +25,7 @@ SMOKE = {
     "bench_engine --parameters": (["--quick", "--parameters", "all", "shared"], "shared/all"),
     "bench_analysis": (["--quick"], "full analysis"),
     "bench_analysis --modelled": (["--quick", "--modelled"], "modelled on 2 quiet cores"),
+    "bench_analysis --launches": (["--quick", "--launches"], "plain lane-group periods"),
     "bench_attractors": (["--quick"], "basin plane"),
     "bench_executor": (["--quick"], "executor overhead"),
     "bench_report": (["--quick"], "render: median"),

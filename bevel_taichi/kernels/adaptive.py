@@ -22,11 +22,13 @@ from . import rhs
 from .lanes import (TWO_PI, above, arr1, arr2, arr3, at_least, at_most, below, f64, filled,
                     gather1, iarr1, lane_sum, live_lanes, load_group, observe_into, pick,
                     quiet_compile, scatter1, store_group)
+from .source import pin
 from .stages import end_of_period, recordables, record, rk_stages, stage_state
 from .tableaus import STEP_CONTROL, ButcherTableau, StepControl
 
 __all__ = ["ROOT_NEWTON_STEPS", "adaptive_kernel", "cos_sin_small", "error_norm", "error_weights", "inverse_root",
            "series_terms"]
+pin(__file__)   # Taichi reads this text when a kernel compiles (.source)
 
 #: Bit pattern of 1.0 as an integer (IEEE 754 binary64), for the first
 #: guess of :func:`inverse_root`.

@@ -21,10 +21,12 @@ from . import located as located_steps
 from . import rhs
 from .lanes import (TWO_PI, arr1, arr2, arr3, f64, gather, iarr1, live_lanes, load_group, load_params,
                     observe_into, quiet_compile, scatter, store_group)
+from .source import pin
 from .stages import end_of_period, recordables, record, rk_stages, stage_state
 from .tableaus import ButcherTableau
 
 __all__ = ["WINDOW_COLUMNS", "fixed_step_kernel", "trace_kernel", "window_kernel"]
+pin(__file__)   # Taichi reads this text when a kernel compiles (.source)
 
 
 def _table_pair(table, n, st):

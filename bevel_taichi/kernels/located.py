@@ -59,6 +59,7 @@ from taichi.lang.impl import subscript
 from . import rhs
 from .adaptive import cos_sin_small
 from .lanes import at_least, filled, lane_sum, pick
+from .source import pin
 from .stages import rk_stages, stage_state
 from .tableaus import ButcherTableau
 
@@ -66,6 +67,7 @@ __all__ = [
     "EDGE_TOL", "HERMITE_STEPS", "MAX_PASSES", "NEWTON_STEPS", "N_SWITCHING", "START_TOL", "advance", "coordinates",
     "crossing", "plain_step", "sides_of", "split_pass", "split_state", "substep",
 ]
+pin(__file__)   # Taichi reads this text when a kernel compiles (.source)
 
 #: Newton corrections of a crossing's sub-step length after the Hermite estimate.
 NEWTON_STEPS = 2

@@ -17,9 +17,11 @@ import taichi as ti
 from ..model import N_STATE
 from . import rhs
 from .lanes import above, l1_norm, l2_norm, pick
+from .source import pin
 from .tableaus import ButcherTableau
 
 __all__ = ["end_of_period", "record", "recordables", "rk_stages", "stage_state"]
+pin(__file__)   # Taichi reads this text when a kernel compiles (.source)
 
 
 def stage_state(s, ks, weights, h):

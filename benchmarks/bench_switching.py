@@ -19,7 +19,10 @@ tangent variant (one tangent vector, as for the Lyapunov exponent) on
 states after the transient), stepped and located timed alternately in each
 of ``--repeats`` rounds at 128 steps per period; median kernel seconds and
 trajectory steps per second (a located step counts as one step however it
-is split), and the ratio located / stepped.
+is split), and the ratio located / stepped. Floquet: the monodromy runs of
+the Floquet multipliers (``engine.monodromy``, 14 tangent copies per orbit
+over one and four periods) on the same orbits, stepped against located,
+wall time.
 """
 
 from __future__ import annotations
@@ -122,6 +125,25 @@ def cost(n: int, repeats: int, steps: int, periods: int) -> list[dict]:
     return out
 
 
+def floquet_cost(n: int, repeats: int, steps: int, periods: int = 1) -> list[dict]:
+    """Wall seconds of the Floquet multipliers' monodromy runs (14 tangent
+    copies of each orbit over ``periods`` periods, as the analysis makes
+    them for orbits of that period) on ``n`` impacting orbits, stepped and
+    located alternately, median of ``repeats`` (compile in a warm-up call)."""
+    params, states = orbits(np.linspace(0.55, 1.05, n))
+    base = study("stepped", steps, 1)
+    times = {s: [] for s in ("stepped", "located")}
+    for s in times:
+        engine.monodromy(base, params[:2], states[:2], 1, switching=s)
+    for k in range(repeats):
+        for s in (list(times) if k % 2 == 0 else list(times)[::-1]):
+            t0 = time.perf_counter()
+            engine.monodromy(base, params, states, periods, switching=s)
+            times[s].append(time.perf_counter() - t0)
+    med = {s: statistics.median(v) for s, v in times.items()}
+    return [{"switching": s, "seconds": med[s], "ratio": med[s] / med["stepped"]} for s in times]
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=5)
@@ -147,6 +169,11 @@ def main(argv=None) -> int:
     for row in cost(n, repeats, 128, periods):
         print(f"{row['kernel']:8s} {row['switching']:8s} {row['seconds']:.3f} s  "
               f"{row['steps_per_s'] / 1e6:.2f} M steps/s  x{row['ratio']:.2f}")
+    for p in (1, 4):
+        print(f"== Floquet: monodromy of {n} impacting orbits (14 tangent copies, {p} period(s) at 128 steps), "
+              f"wall seconds, median of {repeats}")
+        for row in floquet_cost(n, repeats, 128, p):
+            print(f"monodromy {row['switching']:8s} {row['seconds']:.3f} s  x{row['ratio']:.2f}")
     print(f"switching benchmark done in {time.perf_counter() - t0:.0f} s")
     return 0
 

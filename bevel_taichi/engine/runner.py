@@ -121,7 +121,10 @@ class Runner:
     """Launches one study's kernels (plain and tangent variants), chunked,
     timing kernel time and compile time separately."""
 
-    def __init__(self, study, progress=None):
+    def __init__(self, study, progress=None, switching: str | None = None):
+        """``switching`` overrides the study's ``integration.switching``
+        (stepped or located) for a fixed-step method; an adaptive one keeps
+        its own steps."""
         from ..kernels import lanes, sweep, tableaus
 
         self.integ = study.integration
@@ -137,7 +140,7 @@ class Runner:
         self.lanes = backend.lanes()
         self._compile = backend.compile_options()
         self._factory = sweep.kernel_family(self.tableau)
-        self.located = self.fixed and self.integ.switching == "located"   # the spec refuses rk45
+        self.located = self.fixed and (switching or self.integ.switching) == "located"
         if self.fixed:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
         # parameters a batch may share: off the sweep axes (omega sets the

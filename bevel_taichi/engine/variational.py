@@ -29,15 +29,24 @@ def _tangent_copies(study, params_rows: np.ndarray, states: np.ndarray, runner: 
 MONODROMY_BLOCK = 4096
 
 
-def monodromy(study, params_rows: np.ndarray, states: np.ndarray, periods: int) -> np.ndarray:
+#: The switching of the monodromy runs: located, so that the multipliers are
+#: those of a map as smooth as the exact one (a stepped RK4 map has kinks
+#: where stage points straddle a switching surface, which move a multiplier
+#: near +1 by about the square root of their size; docs/analysis.md, "Which
+#: folds are smooth"). A fixed-step method only; rk45 keeps its own steps.
+MONODROMY_SWITCHING = "located"
+
+
+def monodromy(study, params_rows: np.ndarray, states: np.ndarray, periods: int,
+              switching: str = MONODROMY_SWITCHING) -> np.ndarray:
     """(m, 14, 14) monodromy matrices over ``periods`` periods, starting from
     ``states`` at a period start: column j is the image of e_j under the
-    linearised flow (with the study's ``integration.switching``: the
-    continuation's study copies ask for located steps). Their eigenvalues
-    are the Floquet multipliers. Points run in blocks of
+    linearised flow (``switching`` steps, default
+    :data:`MONODROMY_SWITCHING`; the benchmark compares the two). Their
+    eigenvalues are the Floquet multipliers. Points run in blocks of
     :data:`MONODROMY_BLOCK`."""
     backend.ensure(study.arch)
-    runner = Runner(study)
+    runner = Runner(study, switching=switching)
     m, k = len(params_rows), model.N_STATE
     out = np.empty((m, k, k))
     for a in range(0, m, MONODROMY_BLOCK):

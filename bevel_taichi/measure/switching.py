@@ -39,11 +39,16 @@ from ..analysis import bifurcations as bif
 __all__ = ["FLIP_MARGIN", "candidates", "flips", "persists", "split_switches"]
 
 _OMEGA = model.PARAM_INDEX["omega"]
-#: Distance of a multiplier from -1 that marks a flip at a doubling bracket:
-#: the fixed-step map's kinks at contact crossings move an impacting orbit's
-#: multiplier by several hundredths near its flip (-1.052 to -0.974 over
-#: 1e-4 of omega at the earlier calibration's flip near 0.3957).
-FLIP_MARGIN = 0.1
+#: Distance of a multiplier from -1 that marks a flip at a doubling bracket.
+#: The multipliers are the located map's (``engine.monodromy``), free of the
+#: stepped map's kinks, which had moved them by several hundredths (-1.052
+#: to -0.974 over 1e-4 of omega near the earlier calibration's flip at
+#: 0.3957). Measured at refined bracket ends (1e-4 wide) of the earlier
+#: calibration: that flip's P1 end 0.0022 from -1, the discontinuous period
+#: change near 1.667 0.024, the P1 end of the attractor switch near 0.362
+#: (a P1 orbit still stable beside the P2 the static start settles on)
+#: 0.055.
+FLIP_MARGIN = 0.04
 
 
 def candidates(study, brackets: list[bif.Bracket]) -> list[int]:

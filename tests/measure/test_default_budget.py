@@ -59,8 +59,11 @@ def test_a_fine_grid_with_default_settings_is_decided_and_its_doublings_located(
 def test_the_independent_points_flip_is_the_flip_of_their_own_orbit():
     """The fine grid's P1 -> P2 at 0.8842 is the period doubling of the P1
     orbit that starts from the static state settle on: continued by
-    shooting from that orbit at 0.86, it flips (a multiplier through -1) at
-    0.88434, within the sweep's refined bracket tolerance."""
+    shooting from that orbit at 0.86 (on the located map), it flips (a
+    multiplier through -1) at 0.88585, where DOP853 on the exact equations
+    puts it (0.88583). The sweep's plain RK4 steps at 128 per period, whose
+    map has kinks where stage points straddle a contact edge, place the same
+    flip 0.0016 lower."""
     from bevel_taichi.continuation.run import continue_study
 
     study = bt.load_study({"name": "fine_flip", **CALIBRATED, "sweep": {"omega": [0.86, 0.895]},
@@ -68,4 +71,4 @@ def test_the_independent_points_flip_is_the_flip_of_their_own_orbit():
                                             "ds": 0.005, "ds_max": 0.01, "max_period": 1}})
     found = continue_study(study)
     flips = [p["omega"] for p in found["special_points"] if p["kind"] == "period_doubling" and p["period"] == 1]
-    assert flips and min(abs(w - 0.8842) for w in flips) < 5e-4
+    assert flips and min(abs(w - 0.88583) for w in flips) < 2e-4

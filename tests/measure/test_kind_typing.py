@@ -1,6 +1,8 @@
-"""Kinds typed by Floquet multipliers: the baseline's P2 -> P1 near omega
-1.667 is a smooth flip (the P1 orbit's real multiplier reaches -1 at the
-point, the doubled orbit's is born near +1). Doublings carry the growth of
+"""Kinds typed by Floquet multipliers: the earlier baseline's P2 -> P1 near
+omega 1.667 is no smooth flip on the located map (the P1 orbit's real
+multiplier stays 0.024 from -1 and the P2 orbit's splitting does not vanish
+there: a discontinuous period change; the stepped map's kinks had carried
+that multiplier to within 0.05 of -1). Doublings carry the growth of
 the doubled orbit's splitting: the square-root law on the logistic map's
 flip refined as a sweep refines, and on the gear model the splittings the
 refinement measured near that flip."""
@@ -33,17 +35,19 @@ def located():
     return run(spec).attrs["summary"]["bifurcations"]
 
 
-def test_smooth_flip_of_the_gear_model_is_typed_with_its_multipliers(located):
+def test_the_period_change_near_1_667_is_typed_non_smooth_with_its_multipliers(located):
     flips = [r for r in located if r["kind"] == "inverse_period_doubling"]
     assert len(flips) == 1
     rec = flips[0]
     assert 1.666 < rec["omega"] < 1.668 and (rec["from"], rec["to"]) == ("P2", "P1")
     ev = rec["evidence"]
-    assert ev["smooth"] is True and ev["distance"] < 0.05
-    before = np.array([complex(*m) for m in ev["multipliers_before"]])   # the P1 side
-    assert np.min(np.abs(before + 1)) < 0.05 and np.abs(before).max() <= 1.0
+    assert ev["smooth"] is False and 0.01 < ev["distance"] < 0.05
+    before = np.array([complex(*m) for m in ev["multipliers_before"]])   # the P1 side, stable
+    assert np.min(np.abs(before + 1)) > 0.01 and np.abs(before).max() <= 1.0
     after = np.array([complex(*m) for m in ev["multipliers_after"]])     # the doubled orbit
     assert np.min(np.abs(after - 1)) < 0.1
+    # the P2 orbit's splitting does not vanish at the point: no square-root law
+    assert ev["splitting"]["exponent"] < 0.3 and not ev["splitting"]["supercritical"]
 
 
 def test_only_brackets_with_periodic_ends_are_typed():

@@ -29,22 +29,65 @@ multiplier +1 (an autonomous flow's would have to be removed first).
 For a flip, :func:`splitting_exponent` fits the growth of the doubled
 orbit's splitting, ``split ~ |mu - mu_c|^beta``: beta = 1/2 for a
 supercritical (soft) flip. Pure numpy; the dicts JSON-serialise.
+
+A crossing the multipliers do not show smooth is read ``non-smooth`` only
+with a grazing witness (:func:`typing`): the orbit's distance to a
+switching surface (:func:`switching_distance`) below :data:`GRAZING_TOL`.
+The vector field is continuous and only its Jacobian jumps on the
+surfaces, so where the orbit crosses them transversally the exact
+stroboscopic map is C^1, and at a grazing its correction is of order
+delta^(3/2) in the distance delta (di Bernardo, Budd & Champneys,
+"Piecewise-smooth Dynamical Systems", 2008): the multipliers can only jump
+where that distance tends to zero. A large miss without a witness is
+``unresolved`` (docs/analysis.md, "Which folds are smooth").
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from ..layout import stat
 from ..vocabulary import MULTIPLIER_KINDS
 from .floquet import REAL_TOL
 
-__all__ = ["KINDS", "MIN_GROWTH_POINTS", "TOL", "as_pairs", "splitting", "splitting_exponent", "splitting_growth",
-           "type_bifurcation"]
+__all__ = ["GRAZING_TOL", "KINDS", "MIN_GROWTH_POINTS", "TOL", "as_pairs", "splitting", "splitting_exponent",
+           "splitting_growth", "switching_distance", "type_bifurcation", "typing"]
 
 #: The kinds the multipliers tell apart.
 KINDS = MULTIPLIER_KINDS
 #: Distance of the critical multiplier to its crossing point that counts as "at" it.
 TOL = 0.1
+#: An orbit whose distance to a switching surface (:func:`switching_distance`)
+#: is below this grazes it: the witness a ``non-smooth`` reading needs. The
+#: extremes are sampled at the RK step starts, accurate to about
+#: (omega h)^2 / 8 of the amplitude (3e-4 at 128 steps per period); a
+#: refined bracket (1e-4 wide) ends that close to a grazing orbit.
+GRAZING_TOL = 1e-3
+
+
+def switching_distance(stats: np.ndarray, b) -> np.ndarray:
+    """(n,) distance of each orbit to the nearest switching surface over
+    its window, from the window statistics ``stats`` (n, STATS_FIELDS) and
+    the backlash ``b`` (n,): of its x_n extremes to x_n = +-b and of each
+    bearing coordinate's min |q| - b_j to 0. Zero where the orbit grazes a
+    surface (an extremum on it); an orbit that crosses the surfaces
+    transversally keeps its extremes away from them. NaN rows stay NaN."""
+    b = np.asarray(b, dtype=float).reshape(-1, 1)
+    x_n = np.stack([stat(stats, "x_n_min"), stat(stats, "x_n_max")], axis=1)
+    mesh = np.abs(np.concatenate([x_n - b, x_n + b], axis=1)).min(axis=1)
+    bearings = np.abs(stat(stats, "bearing_gap_min")).min(axis=1)
+    return np.minimum(mesh, bearings)
+
+
+def typing(smooth: bool, distance: float | None) -> str:
+    """``smooth`` where the multipliers show a smooth crossing; otherwise
+    ``non-smooth`` with a grazing witness (``distance`` to a switching
+    surface below :data:`GRAZING_TOL`), ``unresolved`` without one (or
+    without a distance)."""
+    if smooth:
+        return "smooth"
+    grazes = distance is not None and bool(np.isfinite(distance)) and distance < GRAZING_TOL
+    return "non-smooth" if grazes else "unresolved"
 
 
 def _real(mu: np.ndarray) -> np.ndarray:
@@ -179,7 +222,7 @@ def splitting_growth(omegas, split, located: float, bracket: tuple[float, float]
 
 def type_bifurcation(before, after=None, *, period_before: int | None = None,
                      period_after: int | None = None, splitting=None, critical=None,
-                     tol: float = TOL, fallback: str | None = None) -> dict:
+                     tol: float = TOL, fallback: str | None = None, witness: float | None = None) -> dict:
     """The kind of the bifurcation between two sides of a bracket.
 
     ``before``: the stable orbit's multipliers, one (m,) array or a
@@ -196,10 +239,13 @@ def type_bifurcation(before, after=None, *, period_before: int | None = None,
     crossing point (distance shrinking, last within ``tol``) and the after
     side, where given, agrees: the same orbit's multiplier outside the
     circle, or the doubled orbit's near +1. Without an after side the
-    approach alone decides.
+    approach alone decides. ``witness``: the orbits' distance to a
+    switching surface at the bracket (:func:`switching_distance`), which
+    decides ``typing`` (:func:`typing`) where the crossing is not smooth.
 
-    Returns {"kind", "smooth", "multipliers_before", "multipliers_after",
-    "evidence", "distance"} (+ "splitting_exponent", "supercritical").
+    Returns {"kind", "smooth", "typing", "switching_distance",
+    "multipliers_before", "multipliers_after", "evidence", "distance"}
+    (+ "splitting_exponent", "supercritical").
     """
     seq_b, seq_a = _as_sequence(before), _as_sequence(after)
     if not seq_b:
@@ -228,7 +274,15 @@ def type_bifurcation(before, after=None, *, period_before: int | None = None,
                 f"{target.get(kind, 'the circle')} {dist[-1]:.3g} "
                 f"({'shrinking' if approach else 'not approaching'} over {len(dist)} "
                 f"point{'s' * (len(dist) > 1)}){beyond}")
-    out = {"kind": kind, "smooth": smooth, "multipliers_before": as_pairs(seq_b[-1]),
+    label = typing(smooth, witness)
+    finite = witness is not None and bool(np.isfinite(witness))
+    if not smooth:
+        evidence += (f"; distance to a switching surface {witness:.3g}" if finite
+                     else "; no distance to a switching surface")
+        evidence += " (grazing)" if label == "non-smooth" else ""
+    out = {"kind": kind, "smooth": smooth, "typing": label,
+           "switching_distance": float(witness) if finite else None,
+           "multipliers_before": as_pairs(seq_b[-1]),
            "multipliers_after": as_pairs(seq_a[0]) if seq_a else [], "evidence": evidence,
            "distance": float(dist[-1]) if np.isfinite(dist[-1]) else None}
     if splitting is not None and kind == "period_doubling":

@@ -20,7 +20,11 @@ farther on each side, so the critical multiplier's approach is seen. Then
 
 Each typed record gets ``evidence``: the multipliers before and after (as
 [re, im] pairs), ``smooth``, the distance of the critical multiplier to its
-crossing point, and the reading in words. Band edges and impact kinds are
+crossing point, the orbits' distance to a switching surface at the
+bracket's two ends (``switching_distance``, the smaller: the grazing
+witness), ``typing`` (smooth; non-smooth only with that witness below
+``GRAZING_TOL``; else unresolved: :func:`bevel_taichi.analysis.kinds.typing`)
+and the reading in words. Band edges and impact kinds are
 not typed (no periodic orbit on one side, or not a stability change).
 
 Every refined doubling (either direction, with or without ``floquet``)
@@ -37,11 +41,12 @@ import numpy as np
 from .. import engine, model
 from ..analysis import bifurcations as bif
 from ..analysis import floquet
-from ..analysis.kinds import splitting_growth, type_bifurcation
+from ..analysis.kinds import splitting_growth, switching_distance, type_bifurcation
 
-__all__ = ["FAR", "RESOLVED", "doubling_growth", "multipliers_at", "type_kinds", "typeable"]
+__all__ = ["FAR", "RESOLVED", "doubling_growth", "multipliers_at", "switching_distances", "type_kinds", "typeable"]
 
 _OMEGA = model.PARAM_INDEX["omega"]
+_B = model.PARAM_INDEX["b"]
 #: Where the second point of each side lies, in bracket widths beyond its end.
 FAR = 10.0
 
@@ -86,16 +91,29 @@ def multipliers_at(study, rows: np.ndarray, starts: list, periods: np.ndarray, s
     return out
 
 
-def _typed(br: bif.Bracket, mu: np.ndarray) -> dict:
-    """type_bifurcation of one bracket from its four sides' multipliers."""
+def switching_distances(study, rows: np.ndarray, states: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """(n,) distance to a switching surface of the orbit through each
+    settled state (:func:`~bevel_taichi.analysis.kinds.switching_distance`
+    over one window of the study from it); NaN where not ``ok`` or failed."""
+    out = np.full(len(rows), np.nan)
+    idx = np.nonzero(ok)[0]
+    if idx.size:
+        run = engine.extend_rows(study, rows[idx], states[idx])
+        out[idx] = np.where(run["status"] == 0, switching_distance(run["stats"], rows[idx, _B]), np.nan)
+    return out
+
+
+def _typed(br: bif.Bracket, mu: np.ndarray, witness: float) -> dict:
+    """type_bifurcation of one bracket from its four sides' multipliers and
+    its ends' distance to a switching surface."""
     far_a, at_a, at_b, far_b = mu
     pa, pb = bif.period_of(br.a.motion), bif.period_of(br.b.motion)
     if pa == 2 * pb:     # the lower period is the one that flips
         return type_bifurcation([far_b, at_b], at_a, period_before=pb, period_after=pa,
-                                fallback=br.kind)
+                                fallback=br.kind, witness=witness)
     after = at_b if pb == 2 * pa else None
     return type_bifurcation([far_a, at_a], after, period_before=pa, period_after=pb,
-                            fallback=br.kind)
+                            fallback=br.kind, witness=witness)
 
 
 def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict], settled=None) -> None:
@@ -107,13 +125,17 @@ def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict]
     requests = [(k, *req) for k in idx for req in _side_requests(brackets[k])]
     rows = np.array([base_row(brackets[k].line) for k, *_ in requests])
     rows[:, _OMEGA] = [omega for _, omega, _, _ in requests]
-    mu = multipliers_at(study, rows, [s for _, _, s, _ in requests],
-                        np.array([p for *_, p in requests]), settled)
+    starts = [s for _, _, s, _ in requests]
+    states, ok = settled(rows, starts) if settled is not None else settle(study, rows, starts)
+    mu = multipliers_at(study, rows, starts, np.array([p for *_, p in requests]), lambda *_: (states, ok))
+    ends = np.array([4 * pos + j for pos in range(len(idx)) for j in (1, 2)])   # a and b of each bracket
+    near = switching_distances(study, rows[ends], states[ends], ok[ends]).reshape(-1, 2)
+    witness = np.fmin(near[:, 0], near[:, 1])
     for pos, k in enumerate(idx):
         br, sides = brackets[k], mu[4 * pos: 4 * pos + 4]
         if not np.isfinite(sides[1:3]).all():
             continue
-        typed = _typed(br, sides)
+        typed = _typed(br, sides, float(witness[pos]))
         kind = typed["kind"] or br.kind
         if kind == "period_doubling" and br.kind == "inverse_period_doubling":
             kind = br.kind
@@ -121,6 +143,8 @@ def type_kinds(study, brackets: list[bif.Bracket], base_row, records: list[dict]
         records[k]["evidence"] = {"multipliers_before": typed["multipliers_before"],
                                   "multipliers_after": typed["multipliers_after"],
                                   "smooth": typed["smooth"], "distance": typed["distance"],
+                                  "typing": typed["typing"],
+                                  "switching_distance": typed["switching_distance"],
                                   "reading": typed["evidence"]}
 
 

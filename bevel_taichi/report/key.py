@@ -34,9 +34,10 @@ PAGE_TERMS = (
     ("label change", r"\blabel change\b",
      "a located point known only by the change of motion class on either side of it (no multiplier or "
      "amplitude evidence)"),
-    ("smooth / non-smooth", r"\b(?:non-)?smooth\)",
+    ("smooth / non-smooth / unresolved", r"\b(?:(?:non-)?smooth|unresolved)\)",
      "whether the Floquet multipliers vary continuously across the point (smooth) or the orbit changed its "
-     "contact pattern there (non-smooth)"),
+     "contact pattern there, grazing a contact edge (non-smooth); unresolved: the multipliers miss their "
+     "crossing point but the orbit touches no contact edge, so the kind is not settled"),
     ("splitting ~ |ω − ω_c|^p", r"splitting",
      "after a period doubling the doubled orbit's samples split apart as a power p of the distance from "
      "the critical ω_c: p = 1/2 for a smooth (supercritical) flip; a p far from 1/2 points to a "

@@ -113,12 +113,16 @@ def evidence_text(evidence: dict | None) -> str:
     """The evidence column of a located point: its reading with each
     sentence once (:func:`~bevel_taichi.analysis.bifurcations.join_readings`,
     so results that repeated one read right too), then whether the
-    multipliers show it smooth; "label change" without evidence."""
+    multipliers show it smooth, non-smooth (with a grazing witness) or leave
+    it unresolved (``typing``; results without it: smooth or non-smooth by
+    ``smooth``); "label change" without evidence."""
     if not isinstance(evidence, dict):
         return LABEL_CHANGE
     text = join_readings(evidence.get("reading")) or LABEL_CHANGE
     smooth = evidence.get("smooth")
-    return text if smooth is None else f"{text} ({'smooth' if smooth else 'non-smooth'})"
+    if smooth is None:
+        return text
+    return f"{text} ({evidence.get('typing') or ('smooth' if smooth else 'non-smooth')})"
 
 
 def by_line(marks: list[dict], others: list[str]) -> list[dict]:

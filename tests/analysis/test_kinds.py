@@ -1,7 +1,8 @@
 """Bifurcation kinds from Floquet multipliers on maps with known answers:
 the logistic map's flips and period-3 fold, the delayed logistic map's
-Neimark-Sacker point, a doubling without a smooth crossing, the
-supercritical splitting exponent, and JSON output."""
+Neimark-Sacker point, a doubling without a smooth crossing (non-smooth
+only with a grazing witness), the supercritical splitting exponent, the
+orbit's distance to a switching surface, and JSON output."""
 
 from __future__ import annotations
 
@@ -12,7 +13,8 @@ import numpy as np
 import pytest
 from known_maps import delayed_logistic_multipliers, logistic_cycle, logistic_orbit
 
-from bevel_taichi.analysis.kinds import splitting_exponent, type_bifurcation
+from bevel_taichi.analysis.kinds import GRAZING_TOL, splitting_exponent, switching_distance, type_bifurcation, typing
+from bevel_taichi.layout import BEARING_COORDS, STATS_FIELDS, STATS_INDEX
 
 FOLD3 = 1 + math.sqrt(8)
 
@@ -111,3 +113,42 @@ def test_splitting_growth_of_the_logistic_flip():
     few = splitting_growth(rs[:2], split[:2], 3.00005, (2.9999, 3.0001))
     assert few["fit"] == "not enough points" and len(few["points"]) == 2
     json.dumps(got, allow_nan=False)
+
+
+def test_a_crossing_that_is_not_smooth_is_non_smooth_only_with_a_grazing_witness():
+    far = [np.array([-0.5 + 0j])]            # the multiplier jumps from -0.5: no smooth flip
+    after = logistic_cycle(3.2, 2)
+    grazing = type_bifurcation(far, after, period_before=1, period_after=2, witness=2e-4)
+    assert not grazing["smooth"] and grazing["typing"] == "non-smooth"
+    assert grazing["switching_distance"] == pytest.approx(2e-4) and "(grazing)" in grazing["evidence"]
+    transversal = type_bifurcation(far, after, period_before=1, period_after=2, witness=0.05)
+    assert transversal["typing"] == "unresolved" and "(grazing)" not in transversal["evidence"]
+    assert type_bifurcation(far, after, period_before=1, period_after=2)["typing"] == "unresolved"
+    # a smooth flip stays smooth whatever the orbit's distance to a surface
+    smooth = type_bifurcation([logistic_cycle(r, 1) for r in (2.95, 2.99)], logistic_cycle(3.01, 1), witness=1e-5)
+    assert smooth["typing"] == "smooth"
+    json.dumps(grazing, allow_nan=False)
+    assert typing(False, GRAZING_TOL / 2) == "non-smooth" and typing(False, 2 * GRAZING_TOL) == "unresolved"
+    assert typing(False, float("nan")) == "unresolved"
+
+
+def _stats(x_n_min, x_n_max, gap_min):
+    """One row of window statistics with the given x_n extremes and every
+    bearing coordinate's min |q| - b_j at ``gap_min``."""
+    row = np.zeros(len(STATS_FIELDS))
+    row[STATS_INDEX["x_n_min"]], row[STATS_INDEX["x_n_max"]] = x_n_min, x_n_max
+    for q in BEARING_COORDS:
+        row[STATS_INDEX[f"{q}_gap_min"]] = gap_min
+    return row
+
+
+def test_switching_distance_is_that_of_the_extremes_nearest_a_surface():
+    b = 1.0
+    stats = np.array([_stats(0.8, 1.3, 0.02),      # crosses x_n = b twice a period, bearings in contact
+                      _stats(1.00001, 1.4, 0.02),  # its minimum grazes the front flanks' edge from above
+                      _stats(-0.99995, 0.5, 0.3),  # its minimum grazes the back flanks' edge from inside
+                      _stats(0.8, 1.3, -1e-5),     # a bearing coordinate just leaves its contact
+                      _stats(np.nan, np.nan, np.nan)])
+    got = switching_distance(stats, np.full(len(stats), b))
+    assert got[:4] == pytest.approx([0.02, 1e-5, 5e-5, 1e-5])
+    assert np.isnan(got[4])

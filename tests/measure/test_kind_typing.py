@@ -2,7 +2,11 @@
 omega 1.667 is no smooth flip on the located map (the P1 orbit's real
 multiplier stays 0.024 from -1 and the P2 orbit's splitting does not vanish
 there: a discontinuous period change; the stepped map's kinks had carried
-that multiplier to within 0.05 of -1). Doublings carry the growth of
+that multiplier to within 0.05 of -1). Its orbits stay 0.024 from every
+switching surface (a bearing coordinate's contact), so no grazing explains
+it: typed ``unresolved``, not ``non-smooth``; the orbit at the grazing the
+sweep locates near 0.5426 is its witness's counterpart, within
+GRAZING_TOL of the front flanks' edge. Doublings carry the growth of
 the doubled orbit's splitting: the square-root law on the logistic map's
 flip refined as a sweep refines, and on the gear model the splittings the
 refinement measured near that flip."""
@@ -14,8 +18,11 @@ import pytest
 from conftest import run
 from earlier_model import earlier_study
 
-from bevel_taichi.measure import kinds as kind_typing
+from bevel_taichi import load_study, model
 from bevel_taichi.analysis import bifurcations as bif
+from bevel_taichi.analysis.kinds import GRAZING_TOL
+from bevel_taichi.grid import Grid
+from bevel_taichi.measure import kinds as kind_typing
 
 
 
@@ -42,12 +49,31 @@ def test_the_period_change_near_1_667_is_typed_non_smooth_with_its_multipliers(l
     assert 1.666 < rec["omega"] < 1.668 and (rec["from"], rec["to"]) == ("P2", "P1")
     ev = rec["evidence"]
     assert ev["smooth"] is False and 0.01 < ev["distance"] < 0.05
+    # transversal crossings only: a kinked multiplier without a grazing witness is unresolved
+    assert ev["typing"] == "unresolved" and 0.01 < ev["switching_distance"] < 0.05
     before = np.array([complex(*m) for m in ev["multipliers_before"]])   # the P1 side, stable
     assert np.min(np.abs(before + 1)) > 0.01 and np.abs(before).max() <= 1.0
     after = np.array([complex(*m) for m in ev["multipliers_after"]])     # the doubled orbit
     assert np.min(np.abs(after - 1)) < 0.1
     # the P2 orbit's splitting does not vanish at the point: no square-root law
     assert ev["splitting"]["exponent"] < 0.3 and not ev["splitting"]["supercritical"]
+
+
+def test_the_orbit_at_a_located_grazing_is_within_the_grazing_tolerance_of_a_surface():
+    """The sweep's grazing near 0.5426 (single-sided impacts end): the
+    orbits at its bracket's ends are the grazing witness's true case; a
+    point 0.04 away crosses transversally."""
+    spec = earlier_study("ci_check")
+    spec["sweep"] = {"omega": {"start": 0.53, "stop": 0.56, "num": 4}}
+    spec["integration"].update(transient_periods=400, record_periods=64)
+    study = load_study(spec)
+    (graze,) = [r for r in run(spec).attrs["summary"]["bifurcations"] if r["kind"] == "grazing"]
+    omegas = [graze["omega"] - 5e-5, graze["omega"] + 5e-5, graze["omega"] - 0.04]
+    rows = np.tile(Grid.from_study(study).parameters()[:1], (3, 1))
+    rows[:, model.PARAM_INDEX["omega"]] = omegas
+    states, ok = kind_typing.settle(study, rows, [None] * 3)
+    near, at_end, away = kind_typing.switching_distances(study, rows, states, ok)
+    assert max(near, at_end) < GRAZING_TOL < away
 
 
 def test_only_brackets_with_periodic_ends_are_typed():

@@ -40,10 +40,10 @@ def test_a_hopeless_exponent_is_one_whose_error_bar_cannot_narrow_enough_in_the_
 def test_a_fine_grid_with_default_settings_is_decided_and_its_doublings_located():
     """189 independent omegas over 0.83-1.77 across the doubling, the
     cascade and the inverse doublings. Started from the static state, the
-    points sit on the P1 orbit whose flip is at 0.8842 (its multiplier
-    -0.957 at 0.88); the up-sweep's larger P1 doubles at 0.8763
-    (studies/continuation.yaml). The last P2 -> P1 is the one the up-sweep
-    and the continuation find near 1.7216."""
+    points sit on the P1 orbit whose flip the located map puts at 0.88585
+    (studies/continuation.yaml's doubling); the sweep's plain steps place
+    it at 0.8842. The last P2 -> P1 is the one the up-sweep and the
+    continuation find near 1.7216."""
     ds = run({"name": "fine", **CALIBRATED, "sweep": {"omega": {"start": 0.83, "stop": 1.77, "num": 189}}})
     s = ds.attrs["summary"]
     assert np.mean(ds.motion.values == "UN") <= 0.03

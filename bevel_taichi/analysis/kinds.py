@@ -50,7 +50,7 @@ from ..layout import stat
 from ..vocabulary import MULTIPLIER_KINDS
 from .floquet import REAL_TOL
 
-__all__ = ["GRAZING_TOL", "KINDS", "MIN_GROWTH_POINTS", "TOL", "as_pairs", "splitting", "splitting_exponent",
+__all__ = ["GRAZING_TOL", "KINDS", "grazes", "MIN_GROWTH_POINTS", "TOL", "as_pairs", "splitting", "splitting_exponent",
            "splitting_growth", "switching_distance", "type_bifurcation", "typing"]
 
 #: The kinds the multipliers tell apart.
@@ -79,6 +79,12 @@ def switching_distance(stats: np.ndarray, b) -> np.ndarray:
     return np.minimum(mesh, bearings)
 
 
+def grazes(distance: float | None) -> bool:
+    """Whether an orbit ``distance`` from a switching surface grazes it
+    (below :data:`GRAZING_TOL`); False without a finite distance."""
+    return distance is not None and bool(np.isfinite(distance)) and distance < GRAZING_TOL
+
+
 def typing(smooth: bool, distance: float | None) -> str:
     """``smooth`` where the multipliers show a smooth crossing; otherwise
     ``non-smooth`` with a grazing witness (``distance`` to a switching
@@ -86,8 +92,7 @@ def typing(smooth: bool, distance: float | None) -> str:
     without a distance)."""
     if smooth:
         return "smooth"
-    grazes = distance is not None and bool(np.isfinite(distance)) and distance < GRAZING_TOL
-    return "non-smooth" if grazes else "unresolved"
+    return "non-smooth" if grazes(distance) else "unresolved"
 
 
 def _real(mu: np.ndarray) -> np.ndarray:

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from .. import engine, model
+from ..analysis.kinds import switching_distance
 from ..layout import stat
 from ..spec import load_study
 from .problem import Problem
@@ -94,12 +95,8 @@ class GearProblem(Problem):
         statistics, taken at the RK step starts). Zero where the orbit grazes
         a surface; a transversal crossing keeps its extremes away from it."""
         out = self._run(states, params, periods)
-        p = np.asarray(params, float)
-        b = p[:, model.PARAM_INDEX["b"]][:, None]
-        x_n = np.stack([stat(out["stats"], "x_n_min"), stat(out["stats"], "x_n_max")], axis=1)
-        mesh = np.abs(np.concatenate([x_n - b, x_n + b], axis=1)).min(axis=1)
-        bearings = np.abs(stat(out["stats"], "bearing_gap_min")).min(axis=1)
-        return np.where(out["status"] == 0, np.minimum(mesh, bearings), np.nan)
+        b = np.asarray(params, float)[:, model.PARAM_INDEX["b"]]
+        return np.where(out["status"] == 0, switching_distance(out["stats"], b), np.nan)
 
     def event(self, states, params, periods):
         """``min x_n - b`` over the ``periods`` periods from each state."""

@@ -40,11 +40,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..analysis.kinds import grazes, typing
 from .arclength import Branch, Settings, advance, correct, tangents
 from .shooting import multipliers
 
 __all__ = [
-    "GRAZING_TOL",
     "SMOOTH_TOL",
     "SQRT_LAW_OFFSETS",
     "SpecialPoint",
@@ -61,12 +61,6 @@ __all__ = [
 #: kinks made them miss by up to 8e-2 (docs/analysis.md, "Which folds are
 #: smooth").
 SMOOTH_TOL = 1e-3
-#: An orbit whose distance to a switching surface (the problem's
-#: ``switching_distance``) is below this at a located point grazes there: the
-#: witness a ``non-smooth`` reading needs. Extrema sampled at the step
-#: starts are accurate to about (omega h)^2 / 8 of the amplitude, 3e-4 at 128
-#: steps per period.
-GRAZING_TOL = 1e-3
 #: Arclength offsets from a fold of the orbits its square-root law is fitted
 #: to, on each side. They are fixed, not a fraction of the continuation's ds:
 #: the parameter moves by about the square of the offset, and below about
@@ -312,14 +306,14 @@ def evidence(point: SpecialPoint, distance: float, law: dict | None = None) -> d
     of its target, the orbit's distance to a switching surface and, for a
     fold, the square-root law; ``reading`` smooth (miss within
     :data:`SMOOTH_TOL`), non-smooth (a larger miss with a grazing witness:
-    distance below :data:`GRAZING_TOL`) or unresolved (a larger miss
+    distance below :data:`bevel_taichi.analysis.kinds.GRAZING_TOL`) or unresolved (a larger miss
     without one). ``law``: the fold's :func:`sqrt_law`."""
     target = {"fold": 1.0, "branch_point": 1.0, "period_doubling": -1.0}.get(point.kind)
     miss = (abs(point.critical - target) if target is not None
             else abs(abs(point.critical) - 1) if point.kind == "neimark_sacker" else 0.0)
-    grazes = bool(np.isfinite(distance) and distance < GRAZING_TOL)
-    reading = "smooth" if miss <= SMOOTH_TOL else "non-smooth" if grazes else "unresolved"
-    out = {"reading": reading, "miss": float(miss), "switching_distance": float(distance), "grazing": grazes}
+    reading = typing(miss <= SMOOTH_TOL, distance)
+    out = {"reading": reading, "miss": float(miss), "switching_distance": float(distance),
+           "grazing": grazes(distance)}
     if law is not None:
         out["sqrt_law"] = law
     return out

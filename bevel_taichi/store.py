@@ -296,7 +296,7 @@ def read(out: str | os.PathLike) -> tuple[xr.Dataset, dict]:
     """(Dataset, summary) of a results directory, loaded into memory; the
     Dataset carries the summary as ``attrs["summary"]`` too."""
     out = Path(out)
-    ds = xr.open_zarr(out / RESULTS, consolidated=True).load()
+    ds = xr.open_zarr(out / RESULTS, consolidated=True, chunks=None).load()   # into numpy arrays, no Dask graph
     summary_ = json.loads((out / SUMMARY).read_text())
     ds.attrs["summary"] = summary_
     return ds, summary_

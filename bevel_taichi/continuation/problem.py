@@ -21,7 +21,6 @@ from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 __all__ = ["ODEProblem", "Problem"]
 
@@ -84,6 +83,8 @@ class ODEProblem(Problem):
     event: Callable | None = None
 
     def _integrate(self, states, params, periods, variational: bool):
+        from scipy.integrate import solve_ivp   # scipy.integrate loads most of scipy: only where used
+
         m, n = states.shape
         omega = params[:, self.omega_index]
 

@@ -190,7 +190,7 @@ def run_study(study, out: str | os.PathLike | None = None, *, arch: str | None =
     out = Path(out) if out is not None else None
     if out is not None:
         outdir.check_out(out)
-    with outdir.writing(out):
+    with outdir.writing(out), store.without_dask_probe():
         if out is not None and resume and complete(out, study):
             if render is not None and not (out / "report.html").exists():
                 render(out)

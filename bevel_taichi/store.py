@@ -28,9 +28,11 @@ for the whole command.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import shutil
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -45,7 +47,7 @@ from .model import DESCRIPTIONS, RECORDABLE, STATE_NAMES
 
 __all__ = ["MANIFEST", "RESULTS", "SUMMARY", "UNITS", "VARIABLES", "WORK", "ZARR_FORMAT", "ChunkStore", "describe",
            "existing_hash", "impact_variables", "read", "summary", "summary_mapping", "summary_text", "to_dataset",
-           "write"]
+           "without_dask_probe", "write"]
 
 RESULTS = "results.zarr"
 SUMMARY = "summary.json"
@@ -114,6 +116,59 @@ def to_dataset(study, grid, run, arch: str, extra: dict | None = None,
         "compile_seconds": run.compile_seconds,
     })
     return ds
+
+
+class _DaskIfLoaded:
+    """xarray's duck-array registry entry for Dask (module, version, array
+    type, available) that imports nothing: Dask's as it is when dask.array
+    is loaded, else none (no array can be a Dask array then)."""
+
+    @property
+    def module(self):
+        return sys.modules["dask"] if "dask.array" in sys.modules else None
+
+    @property
+    def version(self):
+        from packaging.version import Version
+
+        return Version(self.module.__version__ if self.module is not None else "0")
+
+    @property
+    def type(self) -> tuple:
+        return (sys.modules["dask.array"].Array,) if "dask.array" in sys.modules else ()
+
+    @property
+    def available(self) -> bool:
+        return self.module is not None
+
+
+@contextlib.contextmanager
+def without_dask_probe():
+    """Run a block without xarray importing dask.array.
+
+    xarray asks of every array it wraps (building a Dataset, any arithmetic
+    on one) whether it is a Dask array, and to ask it imports dask.array
+    (with scipy.sparse: a third of a second or more) wherever Dask is
+    installed. While dask.array is not imported no array can be one, so for
+    the block xarray's registry entry for Dask says so (:class:`_DaskIfLoaded`,
+    Dask's own type once something loads dask.array); the entry is removed
+    after, and the first question outside the block imports dask.array as
+    before. Nothing is changed when xarray has asked already, or where it
+    keeps no such registry."""
+    try:
+        from xarray.namedarray import pycompat
+        cache = pycompat._cached_duck_array_modules
+    except (ImportError, AttributeError):
+        cache = None
+    if not isinstance(cache, dict) or "dask" in cache:
+        yield
+        return
+    entry = cache["dask"] = _DaskIfLoaded()
+    try:
+        yield
+    finally:
+        if cache.get("dask") is entry:
+            del cache["dask"]
 
 
 def impact_variables(st: np.ndarray) -> dict[str, np.ndarray]:

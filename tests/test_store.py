@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -265,3 +267,32 @@ def test_failed_rename_keeps_previous_results(tmp_path, monkeypatch):
     assert summary["spec_hash"] == first.hash
     xr.testing.assert_equal(back, ds1)
     assert leftovers(tmp_path) == []
+
+
+_PROBE = """
+import sys
+import numpy as np
+import xarray as xr
+from xarray.namedarray import pycompat
+from bevel_taichi.store import without_dask_probe
+
+with without_dask_probe():
+    ds = xr.Dataset({"a": (("x",), np.arange(3.0))})
+    ds = ds * 2 + ds
+    loaded_inside = "dask.array" in sys.modules
+    import dask.array as da
+    wrapped = type(xr.DataArray(da.zeros(3)).data).__name__
+print(loaded_inside, wrapped, "dask" in pycompat._cached_duck_array_modules,
+      type(xr.DataArray(da.zeros(3)).data).__name__)
+"""
+
+
+def test_without_dask_probe_builds_datasets_without_dask_array_and_still_knows_dask_arrays():
+    """Inside the block xarray wraps and computes numpy arrays without
+    importing dask.array, a Dask array made there is still one, and the
+    registry entry is gone after (a fresh process: this one may hold
+    dask.array already)."""
+    pytest.importorskip("dask.array")
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[1])}
+    out = subprocess.run([sys.executable, "-c", _PROBE], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.split() == ["False", "Array", "False", "Array"]

@@ -412,7 +412,7 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     basins_alone = bool(missing) and not alone and (out / attractors.BASINS).is_dir()
     if missing and not alone and not basins_alone:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
-    with outdir.writing(out):
+    with outdir.writing(out), store.without_dask_probe():
         if basins_alone:
             return attractors.render_alone(out)
         return branches.render_alone(out) if alone else _render_locked(out)

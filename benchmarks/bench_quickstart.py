@@ -1,7 +1,7 @@
 """Wall time of the quick start, ``bevel-taichi run studies/quickstart.yaml``,
 with a warm kernel cache, and where it goes.
 
-    python benchmarks/bench_quickstart.py [--repeats 3] [--tree DIR ...] [--stages] [--quick]
+    python benchmarks/bench_quickstart.py [--repeats 3] [--tree DIR ...] [--stages [--stages-tree DIR]] [--quick]
 
 Wall: the command run as a fresh process (``--quiet --force``, report
 included) ``--repeats`` times after one warm-up run, the trees of
@@ -11,8 +11,10 @@ under 6 s on 2 quiet cores.
 
 ``--stages``: one more run in this process with a timer around each stage
 (imports, Taichi start, the sweep, the analysis, the dense windows, the
-Dataset, the store, the report and its figures); the sum of the stages
-falls short of the wall time by process start and exit.
+Dataset, the store, the report and its figures), wall and CPU seconds (the
+CPU of the report's worker process included); the sum of the stages falls
+short of the wall time by process start and exit. ``--stages-tree DIR``
+times DIR's package instead (``--repeats 0``: the stages alone).
 
 ``--quick``: a smoke run (the quick start's sweep cut to 12 points, no
 warm-up, one run, stages included; its figures say only that it ran).
@@ -52,23 +54,33 @@ def wall(tree: Path, spec: Path, out: Path) -> float:
     return time.perf_counter() - t0
 
 
+def _cpu() -> float:
+    """CPU seconds of this process and of its reaped children (the report's worker)."""
+    t = os.times()
+    return t.user + t.system + t.children_user + t.children_system
+
+
 class Stages:
-    """Seconds per stage, by wrapping module attributes for one run."""
+    """(wall, CPU) seconds per stage, by wrapping module attributes for one
+    run; an attribute a tree lacks is skipped."""
 
     def __init__(self):
-        self.seconds: dict[str, float] = {}
+        self.seconds: dict[str, tuple[float, float]] = {}
         self._undo = []
 
     def wrap(self, owner, attr: str, label: str) -> None:
-        original = getattr(owner, attr)
+        original = getattr(owner, attr, None)
+        if original is None:
+            return
 
         @functools.wraps(original)
         def timed(*args, **kwargs):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), _cpu()
             try:
                 return original(*args, **kwargs)
             finally:
-                self.seconds[label] = self.seconds.get(label, 0.0) + time.perf_counter() - t0
+                wall, cpu = self.seconds.get(label, (0.0, 0.0))
+                self.seconds[label] = (wall + time.perf_counter() - t0, cpu + _cpu() - c0)
 
         setattr(owner, attr, timed)
         self._undo.append((owner, attr, original))
@@ -80,11 +92,11 @@ class Stages:
 
 def stages(spec: Path, out: Path) -> dict[str, float]:
     """One run in this process, timed per stage (this tree's package)."""
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), _cpu()
     from bevel_taichi import cli, executors, pipeline, store
     from bevel_taichi.report import render, figures
     from bevel_taichi.workflows import studies
-    seconds = {"imports (command line and report)": time.perf_counter() - t0}
+    seconds = {"imports (command line and report)": (time.perf_counter() - t0, _cpu() - c0)}
     s = Stages()
     s.wrap(pipeline.engine, "init", "Taichi import and init")
     s.wrap(executors, "run_chunk", "sweep (kernel loading included)")
@@ -97,18 +109,18 @@ def stages(spec: Path, out: Path) -> dict[str, float]:
     s.wrap(render.FigureSet, "finish", "report: waiting for and drawing the handed-over figures")
     s.wrap(figures, "png", "report: PNG draws (in this process)")
     s.wrap(figures, "svg", "report: SVG draws (in this process)")
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), _cpu()
     try:
         with contextlib.redirect_stdout(open(os.devnull, "w")):
             cli.main(["run", str(spec), "-o", str(out), "--quiet", "--force"])
     finally:
         s.restore()
     seconds.update(s.seconds)
-    seconds["the run in this process"] = time.perf_counter() - t1
+    seconds["the run in this process"] = (time.perf_counter() - t1, _cpu() - c1)
     import json
     summary = json.loads((out / "summary.json").read_text())
-    seconds["of the sweep: loading cached kernels (compile_seconds)"] = summary["compile_seconds"]
-    seconds["of the sweep: kernel time"] = summary["kernel_seconds"]
+    seconds["of the sweep: loading cached kernels (compile_seconds)"] = (summary["compile_seconds"], float("nan"))
+    seconds["of the sweep: kernel time"] = (summary["kernel_seconds"], float("nan"))
     return seconds
 
 
@@ -129,8 +141,12 @@ def main(argv=None) -> int:
     parser.add_argument("--tree", action="append", type=Path,
                         help="a source tree whose package runs the command (repeatable; default: this one)")
     parser.add_argument("--stages", action="store_true", help="also one in-process run timed per stage")
+    parser.add_argument("--stages-tree", type=Path,
+                        help="the source tree whose package the stages run (default: this one)")
     parser.add_argument("--quick", action="store_true", help="a smoke run: 12 points, one run, stages")
     args = parser.parse_args(argv)
+    if args.stages_tree:
+        sys.path.insert(0, str(args.stages_tree.resolve()))
     trees = args.tree or [ROOT]
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
@@ -143,13 +159,14 @@ def main(argv=None) -> int:
             for tree in trees:
                 times[tree].append(wall(tree, spec, tmp / "out"))
                 print(f"  {tree}: {times[tree][-1]:.2f} s (load {_load()})")
-        for tree in trees:
+        for tree in trees if repeats else []:
             med = statistics.median(times[tree])
             print(f"quickstart wall: median {med:.2f} s of {repeats} ({', '.join(f'{t:.2f}' for t in times[tree])})"
                   f" by {tree}; target < {TARGET_S:.0f} s: {'ok' if med < TARGET_S else 'MISSED'}")
         if args.stages or args.quick:
-            for label, sec in stages(spec, tmp / "stages").items():
-                print(f"  {label:55s} {sec:6.2f} s")
+            print(f"  {'stage (this process: ' + str(args.stages_tree or ROOT) + ')':55s}   wall     CPU")
+            for label, (sec, cpu) in stages(spec, tmp / "stages").items():
+                print(f"  {label:55s} {sec:6.2f} s {cpu:6.2f} s")
             print(f"stages done (load {_load()})")
     return 0
 

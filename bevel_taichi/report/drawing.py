@@ -8,8 +8,8 @@ inherits every loaded module (no imports to pay) and draws the figures
 handed to it (:func:`drawn`: PNG, SVG and the number links, the same bytes
 wherever it runs); figures it has not started when this process is done
 with its own are taken back and drawn here. Without ``fork`` (not Linux),
-with one core, or for fewer than two figures to hand over, there is no
-worker and every figure is drawn here, as before.
+with one core, with no core idle (load average), or for fewer than two
+figures to hand over, there is no worker and every figure is drawn here.
 """
 
 from __future__ import annotations
@@ -40,12 +40,23 @@ def _cores() -> int:
         return os.cpu_count() or 1
 
 
+def _idle_cores() -> float:
+    """Cores the last minute's load average leaves idle (this process's own
+    work counted busy)."""
+    try:
+        return _cores() - os.getloadavg()[0]
+    except OSError:
+        return _cores() - 1.0
+
+
 @contextlib.contextmanager
 def pool(n_figures: int):
     """A one-worker process pool for ``n_figures`` figures to hand over, or
-    None where a second process would not help (see the module docs)."""
+    None where a second process would not help (see the module docs): a
+    worker on a busy machine finds no idle core and only adds the CPU of its
+    own caches (10-25 % of the figures' time)."""
     usable = sys.platform == "linux" and "fork" in multiprocessing.get_all_start_methods()
-    if n_figures < 2 or _cores() < 2 or not usable:
+    if n_figures < 2 or _cores() < 2 or _idle_cores() < 0.5 or not usable:
         yield None
         return
     executor = ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("fork"))

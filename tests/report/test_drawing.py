@@ -28,13 +28,25 @@ def _dies_in_the_worker(k: float) -> Figure:
     return _curve(k)
 
 
-def test_no_worker_for_fewer_than_two_figures():
+@pytest.fixture
+def idle(monkeypatch):
+    """A machine with a core to spare, whatever the load of this one."""
+    monkeypatch.setattr(drawing, "_idle_cores", lambda: 1.0)
+
+
+def test_no_worker_for_fewer_than_two_figures(idle):
     with drawing.pool(1) as executor:
         assert executor is None
 
 
+def test_no_worker_on_a_busy_machine(monkeypatch):
+    monkeypatch.setattr(drawing, "_idle_cores", lambda: 0.2)
+    with drawing.pool(6) as executor:
+        assert executor is None
+
+
 @pytest.mark.skipif(not hasattr(os, "fork") or len(os.sched_getaffinity(0)) < 2, reason="needs fork and 2 cores")
-def test_the_worker_draws_the_same_bytes_and_the_entries_keep_their_order():
+def test_the_worker_draws_the_same_bytes_and_the_entries_keep_their_order(idle):
     here = [drawing.drawn(_curve, (k,)) for k in (1.0, 2.0, 3.0, 4.0)]
     with drawing.pool(4) as executor:
         assert executor is not None
@@ -50,7 +62,7 @@ def test_the_worker_draws_the_same_bytes_and_the_entries_keep_their_order():
 
 
 @pytest.mark.skipif(not hasattr(os, "fork") or len(os.sched_getaffinity(0)) < 2, reason="needs fork and 2 cores")
-def test_a_worker_that_dies_leaves_its_figures_to_this_process():
+def test_a_worker_that_dies_leaves_its_figures_to_this_process(idle):
     with drawing.pool(2) as executor:
         pending = [drawing.Pending(executor, _dies_in_the_worker, (k,)) for k in (1.0, 2.0)]
         results = [p.result() for p in pending]

@@ -30,7 +30,8 @@ def drawn(draw, args: tuple) -> tuple[bytes, bytes, list[dict]]:
     """(PNG bytes, SVG bytes, number links) of the figure ``draw(*args)``."""
     fig = draw(*args)
     png = figures.png(fig)
-    return png, figures.svg(fig), figures.mark_links(fig)
+    links = figures.mark_links(fig)     # on the PNG's canvas, as FigureSet.add takes them
+    return png, figures.svg(fig), links
 
 
 def _cores() -> int:

@@ -11,8 +11,7 @@ under 6 s on 2 quiet cores.
 
 ``--stages``: one more run in this process with a timer around each stage
 (imports, Taichi start, the sweep, the analysis, the dense windows, the
-Dataset, the store, the report and its figures), wall and CPU seconds (the
-CPU of the report's worker process included); the sum of the stages falls
+Dataset, the store, the report and its figures), wall and CPU seconds; the sum of the stages falls
 short of the wall time by process start and exit. ``--stages-tree DIR``
 times DIR's package instead (``--repeats 0``: the stages alone).
 
@@ -55,7 +54,7 @@ def wall(tree: Path, spec: Path, out: Path) -> float:
 
 
 def _cpu() -> float:
-    """CPU seconds of this process and of its reaped children (the report's worker)."""
+    """CPU seconds of this process and of its reaped children."""
     t = os.times()
     return t.user + t.system + t.children_user + t.children_system
 
@@ -94,7 +93,7 @@ def stages(spec: Path, out: Path) -> dict[str, float]:
     """One run in this process, timed per stage (this tree's package)."""
     t0, c0 = time.perf_counter(), _cpu()
     from bevel_taichi import cli, executors, pipeline, store
-    from bevel_taichi.report import render, figures
+    from bevel_taichi.report import figures
     from bevel_taichi.workflows import studies
     seconds = {"imports (command line and report)": (time.perf_counter() - t0, _cpu() - c0)}
     s = Stages()
@@ -106,7 +105,6 @@ def stages(spec: Path, out: Path) -> dict[str, float]:
     s.wrap(store, "write", "store write")
     s.wrap(studies, "render_report", "report")
     s.wrap(store, "read", "report: reading the store")
-    s.wrap(render.FigureSet, "finish", "report: waiting for and drawing the handed-over figures")
     s.wrap(figures, "png", "report: PNG draws (in this process)")
     s.wrap(figures, "svg", "report: SVG draws (in this process)")
     t1, c1 = time.perf_counter(), _cpu()

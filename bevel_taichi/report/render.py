@@ -66,7 +66,7 @@ from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS, PhysicalData, units as physical_units
 from ..analysis.spectra import amplitude_spectrum
 from ..spec import load_study
-from . import attractors, branches, diagram, drawing, figures, hazards, impacts, key, spectrum, tables
+from . import attractors, branches, diagram, figures, hazards, impacts, key, spectrum, tables
 from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
@@ -168,10 +168,8 @@ class FigureSet:
     """Figures of one render: the bytes of every file (``<name>.png`` and
     ``<name>.svg``) by file name, and the context entry of each figure."""
 
-    def __init__(self, executor=None):
-        self.files: dict[str, bytes | None] = {}
-        self.executor = executor
-        self._pending: list[tuple[dict, drawing.Pending]] = []
+    def __init__(self):
+        self.files: dict[str, bytes] = {}
 
     @property
     def png(self) -> dict[str, bytes]:
@@ -184,33 +182,6 @@ class FigureSet:
         self.files[f"{name}.png"], self.files[f"{name}.svg"] = png, figures.svg(fig)
         return {"name": name, "file": f"{FIGURES}/{name}.png", "svg": f"{FIGURES}/{name}.svg", "src": png,
                 "caption": caption, "alt": alt, "links": links}
-
-    def add_later(self, name: str, draw, args: tuple, caption: str, alt: str) -> dict:
-        """:meth:`add` for the figure ``draw(*args)``, drawn by ``executor``
-        (a :func:`.drawing.pool`) while this process draws the others; its
-        entry and files are complete once :meth:`finish` returns."""
-        self.files[f"{name}.png"] = self.files[f"{name}.svg"] = None    # the files keep the order of the adds
-        entry = {"name": name, "file": f"{FIGURES}/{name}.png", "svg": f"{FIGURES}/{name}.svg", "src": None,
-                 "caption": caption, "alt": alt, "links": []}
-        self._pending.append((entry, drawing.Pending(self.executor, draw, args)))
-        return entry
-
-    def finish(self) -> None:
-        """Draw here, the last first, the figures the worker has not
-        started, then collect the worker's (it takes them in order)."""
-        for entry, pending in reversed(self._pending):
-            if not pending.take_back():
-                break
-            self._fill(entry, pending.result())
-        for entry, pending in self._pending:
-            if entry["src"] is None:
-                self._fill(entry, pending.result())
-        self._pending.clear()
-
-    def _fill(self, entry: dict, result: tuple[bytes, bytes, list[dict]]) -> None:
-        png, svg, links = result
-        self.files[f"{entry['name']}.png"], self.files[f"{entry['name']}.svg"] = png, svg
-        entry.update(src=png, links=links)
 
 
 def _maps(ds, x: str, others: list[str], figs: FigureSet) -> list[dict]:
@@ -243,9 +214,9 @@ def _points(out: Path, summary: dict, figs: FigureSet, b: float) -> list[dict]:
             data = point_data(arrays, float(p["omega"] if "omega" in p else arrays["omega"]))
         facts = "; ".join(fmt.format(p[k] if isinstance(p[k], str) else num(p[k]))
                           for k, fmt in _POINT_FACTS if p.get(k) is not None)
-        fig = figs.add_later(f"point_{i + 1}", figures.point, (data, title, float(p.get("b", b))),
-                             f"Trajectory at {title}{' (' + facts + ')' if facts else ''}: time history, phase "
-                             f"portrait, Poincaré map, amplitude spectrum", f"trajectory at {title}")
+        fig = figs.add(f"point_{i + 1}", figures.point(data, title, b=float(p.get("b", b))),
+                       f"Trajectory at {title}{' (' + facts + ')' if facts else ''}: time history, phase "
+                       f"portrait, Poincaré map, amplitude spectrum", f"trajectory at {title}")
         points.append({"title": title, "figure": fig, "missing": None})
     return points
 
@@ -277,10 +248,9 @@ def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet, sc
     return out
 
 
-def context(out: Path, ds, summary: dict, executor=None) -> tuple[dict, dict[str, bytes]]:
+def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     """The template's context and the bytes of every figure file (PNG and
-    SVG), by file name; the trajectory figures are handed to ``executor``
-    (a :func:`.drawing.pool`) first, to be drawn while the others are."""
+    SVG), by file name."""
     try:
         study = load_study(json.loads(ds.attrs["spec"]))
     except (KeyError, ValueError) as exc:
@@ -303,8 +273,7 @@ def context(out: Path, ds, summary: dict, executor=None) -> tuple[dict, dict[str
         scale = figures.physical_first(scale)
     for m in marks:
         m["rpm"] = float(scale.rpm(m["omega"])) if m.get("omega") is not None else None
-    figs = FigureSet(executor)
-    points = _points(out, summary, figs, base_b)
+    figs = FigureSet()
     diagrams = _diagram_figures(ds, study, x, shown, thinned, figs, scale)
     maps = _maps(ds, x, others, figs) if dense else []
     loads = [line.values.get("f_g", base_fg) for line in shown]
@@ -328,7 +297,7 @@ def context(out: Path, ds, summary: dict, executor=None) -> tuple[dict, dict[str
         "spec": json.loads(ds.attrs["spec"]),
         "parameters": tables.parameters(study),
         "x": x,
-        "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": points,
+        "diagrams": diagrams, "maps": maps, "amplitude": amplitude, "points": _points(out, summary, figs, base_b),
         "effects": tables.axis_effects(ds, x, others, f_g),
         "peak_dlf": peak_dlf, "f_g": None if "f_g" in ds.dims else base_fg,
         "bifurcations": tables.fold(tables.by_line(marks, others)), "n_bifurcations": len(marks),
@@ -347,7 +316,6 @@ def context(out: Path, ds, summary: dict, executor=None) -> tuple[dict, dict[str
         "spectrum_map": spectrum.section(ds, summary, figs.add, scale),
         "impact_stats": impacts.section(ds, figs.add, scale),
     }
-    figs.finish()
     return ctx, figs.files
 
 
@@ -421,8 +389,7 @@ def render_report(out_dir: str | os.PathLike) -> Path:
 def _render_locked(out: Path) -> Path:
     """:func:`render_report` once ``out`` holds results and is locked."""
     ds, summary = store.read(out)
-    with drawing.pool(len(_point_entries(out, summary))) as executor:
-        ctx, files = context(out, ds, summary, executor)
+    ctx, files = context(out, ds, summary)
     env = environment()
     html = with_contents(key.with_key(env.get_template(TEMPLATE).render(ctx), env))
     return write_page(out, html, files)

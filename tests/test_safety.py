@@ -6,8 +6,11 @@ studies (a few trajectories, a few periods)."""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import json
 import os
+import shutil
 import textwrap
 from pathlib import Path
 
@@ -56,6 +59,27 @@ def tiny(tmp_path) -> Path:
     return write_spec(tmp_path / "specs")
 
 
+@pytest.fixture(scope="module")
+def completed(tmp_path_factory) -> tuple[Path, str]:
+    """One finished ``run`` of TINY (results, summary, report, the marker)
+    and its stdout, for the tests that start from a finished folder: each
+    copies it (:func:`finished`) and never writes here."""
+    folder = tmp_path_factory.mktemp("completed")
+    out, stdout, stderr = folder / "out", io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+        rc = main(["run", str(write_spec(folder / "specs")), "-o", str(out), "--quiet"])
+    assert rc == 0, stderr.getvalue()
+    return out, stdout.getvalue()
+
+
+def finished(completed, tmp_path) -> Path:
+    """TMP_PATH/out: a copy of the finished run of TINY (the same folder a
+    ``run tiny -o out`` leaves)."""
+    out = tmp_path / "out"
+    shutil.copytree(completed[0], out)
+    return out
+
+
 # --- nothing of the user's is touched ----------------------------------------------
 
 def _users_folder(out: Path) -> None:
@@ -87,9 +111,8 @@ def test_directory_of_someone_elses_files_is_refused_untouched(capsys, tiny, tmp
 
 
 @pytest.mark.slow
-def test_foreign_figure_next_to_real_results_is_refused(capsys, tiny, tmp_path):
-    out = tmp_path / "out"
-    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
+def test_foreign_figure_next_to_real_results_is_refused(capsys, tiny, tmp_path, completed):
+    out = finished(completed, tmp_path)
     (out / "figures" / "my_plot.png").write_bytes(b"user's plot")
     before = snapshot(out)
     rc, _, err = run_cli(capsys, "run", tiny, "-o", out, "--quiet")
@@ -98,9 +121,8 @@ def test_foreign_figure_next_to_real_results_is_refused(capsys, tiny, tmp_path):
 
 
 @pytest.mark.slow
-def test_users_figure_survives_a_rerender(capsys, tiny, tmp_path):
-    out = tmp_path / "out"
-    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
+def test_users_figure_survives_a_rerender(capsys, tmp_path, completed):
+    out = finished(completed, tmp_path)
     (out / "figures" / "my_plot.png").write_bytes(b"user's plot")
     (out / "figures" / "stale.png").write_bytes(b"an earlier report's figure")
     outdir.claim(out, "figures/stale.png", by="report")
@@ -205,9 +227,8 @@ def test_failed_dask_start_leaves_no_work(capsys, tiny, tmp_path, monkeypatch, e
 # --- the tool's own directory -----------------------------------------------------------
 
 @pytest.mark.slow
-def test_edited_study_replaces_its_results_and_keep_previous_keeps_them(capsys, tiny, tmp_path):
-    out = tmp_path / "out"
-    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
+def test_edited_study_replaces_its_results_and_keep_previous_keeps_them(capsys, tiny, tmp_path, completed):
+    out = finished(completed, tmp_path)
     old, old_summary = load_study(tiny).hash, (out / store.SUMMARY).read_bytes()
     edited = write_spec(tmp_path / "specs", TINY.replace("xi_p: 0.08", "xi_p: 0.09"), "edited.yaml")
     new = load_study(edited).hash
@@ -227,9 +248,8 @@ def test_edited_study_replaces_its_results_and_keep_previous_keeps_them(capsys, 
 
 
 @pytest.mark.slow
-def test_replaced_results_without_a_report_leave_no_stale_report(capsys, tiny, tmp_path):
-    out = tmp_path / "out"
-    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
+def test_replaced_results_without_a_report_leave_no_stale_report(capsys, tiny, tmp_path, completed):
+    out = finished(completed, tmp_path)
     edited = write_spec(tmp_path / "specs", TINY.replace("xi_p: 0.08", "xi_p: 0.09"), "edited.yaml")
     rc, _, err = run_cli(capsys, "run", edited, "-o", out, "--quiet", "--no-report")
     assert rc == 0, err
@@ -246,10 +266,9 @@ def test_scheduler_without_dask_is_refused(capsys, tiny, tmp_path):
 
 
 @pytest.mark.slow
-def test_resume_over_complete_results_says_nothing_was_run(capsys, tiny, tmp_path):
-    out = tmp_path / "out"
-    rc, stdout, _ = run_cli(capsys, "run", tiny, "-o", out, "--quiet")
-    assert rc == 0 and "nothing was run" not in stdout
+def test_resume_over_complete_results_says_nothing_was_run(capsys, tiny, tmp_path, completed):
+    out = finished(completed, tmp_path)
+    assert "nothing was run" not in completed[1]
     before = snapshot(out)
     rc, stdout, err = run_cli(capsys, "run", tiny, "-o", out, "--quiet", "--resume")
     assert rc == 0, err
@@ -258,9 +277,8 @@ def test_resume_over_complete_results_says_nothing_was_run(capsys, tiny, tmp_pat
 
 
 @pytest.mark.slow
-def test_a_points_figure_survives_a_rerender_of_the_report(capsys, tiny, tmp_path):
-    out = tmp_path / "out"
-    assert run_cli(capsys, "run", tiny, "-o", out, "--quiet")[0] == 0
+def test_a_points_figure_survives_a_rerender_of_the_report(capsys, tiny, tmp_path, completed):
+    out = finished(completed, tmp_path)
     rc, _, err = run_cli(capsys, "point", tiny, "--omega", "0.9", "-o", out)
     assert rc == 0, err
     figure = next(rel for rel in outdir.owned(out, by="point") if rel.startswith("figures/"))

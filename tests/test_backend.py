@@ -23,28 +23,39 @@ REPO = Path(__file__).resolve().parents[1]
 NO_GPU = pytest.mark.skipif(shutil.which("nvidia-smi") is not None,
                             reason="this machine has an NVIDIA GPU")
 
+#: The arrays compared bitwise, from the kernels of both methods.
+OUTPUTS = ("poincare", "stats", "status", "fail_time", "final_state", "lle")
+
 SCRIPT = """
 import json, sys
 import numpy as np
 import bevel_taichi as bt
 from bevel_taichi import engine
+sys.path.insert(0, sys.argv[4])
+from test_backend import arch_outputs
 used = bt.init(sys.argv[1])
-out = {}
-for method in ("rk4", "rk45"):
-    study = bt.load_study({"name": "arch", "sweep": {"omega": [0.4, 0.9, 1.3, 1.9, 2.2]},
-                           "integration": {"method": method, "steps_per_period": 32,
-                                           "transient_periods": 12, "record_periods": 6}})
-    run = engine.integrate(study, lyapunov=True)
-    for key in ("poincare", "stats", "status", "fail_time", "final_state", "lle"):
-        out[method + "_" + key] = getattr(run, key)
-np.savez(sys.argv[2], **out)
+np.savez(sys.argv[2], **arch_outputs())
 open(sys.argv[3], "w").write(json.dumps({"used": used, "info": engine.backend_info()}))
 """
 
 
+def arch_outputs() -> dict:
+    """The raw kernel outputs of a small rk4 and rk45 sweep with tangents,
+    on whatever runtime is initialised."""
+    out = {}
+    for method in ("rk4", "rk45"):
+        study = bt.load_study({"name": "arch", "sweep": {"omega": [0.4, 0.9, 1.3, 1.9, 2.2]},
+                               "integration": {"method": method, "steps_per_period": 32,
+                                               "transient_periods": 12, "record_periods": 6}})
+        run = engine.integrate(study, lyapunov=True)
+        for key in OUTPUTS:
+            out[method + "_" + key] = getattr(run, key)
+    return out
+
+
 def _fresh_run(arch: str, tmp_path: Path) -> tuple[dict, dict]:
     arrays, info = tmp_path / f"{arch}.npz", tmp_path / f"{arch}.json"
-    proc = subprocess.run([sys.executable, "-c", SCRIPT, arch, str(arrays), str(info)],
+    proc = subprocess.run([sys.executable, "-c", SCRIPT, arch, str(arrays), str(info), str(Path(__file__).parent)],
                           capture_output=True, text=True, timeout=600, cwd=REPO,
                           env={**os.environ, "PYTHONPATH": str(REPO)})
     assert proc.returncode == 0, proc.stderr
@@ -56,10 +67,12 @@ def _fresh_run(arch: str, tmp_path: Path) -> tuple[dict, dict]:
 @pytest.mark.slow
 def test_auto_fallback_runs_the_cpu_kernels_bitwise(tmp_path):
     """--arch auto without a GPU falls back to the CPU with the CPU tuning
-    (SIMD lanes, scheduling, compile options): fresh processes, so Taichi
-    really initialises each time; the raw outputs are bitwise those of cpu."""
-    cpu, cpu_info = _fresh_run("cpu", tmp_path)
+    (SIMD lanes, scheduling, compile options): a fresh process, so Taichi
+    really chooses (this session's runtime is already on cpu, through the
+    same :func:`bevel_taichi.init`); the raw outputs are bitwise those of
+    cpu in this session."""
     auto, auto_info = _fresh_run("auto", tmp_path)
+    cpu, cpu_info = arch_outputs(), {"used": engine.backend_info()["arch"], "info": engine.backend_info()}
     assert cpu_info["used"] == auto_info["used"] == "cpu"
     for key in cpu:
         assert np.array_equal(cpu[key], auto[key], equal_nan=True), key

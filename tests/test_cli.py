@@ -192,7 +192,7 @@ def test_run_default_output_is_runs_name_in_cwd(capsys, tiny, tmp_path, monkeypa
     cwd = tmp_path / "cwd"
     cwd.mkdir()
     monkeypatch.chdir(cwd)
-    rc, stdout, err = run_cli(capsys, "run", tiny, "--quiet")
+    rc, stdout, err = run_cli(capsys, "run", tiny, "--quiet", "--no-report")
     assert rc == 0, err
     assert (cwd / "runs" / "tiny_cli" / "results.zarr").is_dir()
     assert (cwd / "runs" / "tiny_cli" / "summary.json").is_file()
@@ -205,7 +205,7 @@ def test_run_output_key_is_relative_to_the_spec_folder(capsys, tmp_path, monkeyp
     cwd = tmp_path / "cwd"
     cwd.mkdir()
     monkeypatch.chdir(cwd)
-    rc, stdout, err = run_cli(capsys, "run", spec, "--quiet")
+    rc, stdout, err = run_cli(capsys, "run", spec, "--quiet", "--no-report")
     assert rc == 0, err
     target = tmp_path / "specs" / "results" / "here"
     assert (target / "results.zarr").is_dir()
@@ -217,7 +217,7 @@ def test_run_output_key_is_relative_to_the_spec_folder(capsys, tmp_path, monkeyp
 def test_run_explicit_out_overrides_output_key(capsys, tmp_path):
     spec = write_spec(tmp_path / "specs", TINY + "output: results/here\n")
     out = tmp_path / "explicit"
-    rc, _, err = run_cli(capsys, "run", spec, "-o", out, "--quiet")
+    rc, _, err = run_cli(capsys, "run", spec, "-o", out, "--quiet", "--no-report")
     assert rc == 0, err
     assert (out / "summary.json").is_file()
     assert not (tmp_path / "specs" / "results").exists()
@@ -237,7 +237,7 @@ def test_run_arch_cuda_without_gpu(capsys, tiny, tmp_path, forget_taichi_arch):
 @pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
 @pytest.mark.slow
 def test_cpu_run_after_failed_cuda_request(capsys, tiny, tmp_path, forget_taichi_arch):
-    assert run_cli(capsys, "run", tiny, "-o", tmp_path / "a", "--quiet")[0] == 0   # Taichi now on cpu
+    assert run_cli(capsys, "run", tiny, "-o", tmp_path / "a", "--quiet", "--no-report")[0] == 0   # Taichi on cpu
     assert run_cli(capsys, "run", tiny, "-o", tmp_path / "b", "--arch", "cuda", "--quiet")[0] == 2
     bevel_taichi.run_study(load_study(tiny), tmp_path / "c")
     assert (tmp_path / "c" / "summary.json").is_file()

@@ -87,7 +87,10 @@ def body(table: dict) -> list[dict]:
 
 
 def make_run(out: Path, sweep: dict) -> Path:
-    spec = {"name": "edges", "sweep": sweep, "integration": INTEGRATION, "record": ["x_n"]}
+    """A run without representative points: no test here reads them, and
+    their figures are most of a render's time."""
+    spec = {"name": "edges", "sweep": sweep, "integration": INTEGRATION, "record": ["x_n"],
+            "report": {"auto_points": False}}
     bt.run_study(bt.load_study(spec), out)
     return out
 

@@ -28,6 +28,7 @@ model: {{a1: 0.0, a2: 0.0, a3: 0.0, eps: 0.0, xi_p: {xi_p}, f_g: 0.1, e_m: 0.2}}
 sweep: {{omega: {{start: 0.4, stop: 0.7, num: 16}}}}
 integration: {{steps_per_period: 128, transient_periods: 200, record_periods: 32}}
 analysis: {{refine_tol: 1.0e-4, floquet: false}}
+report: {{auto_points: false}}
 """
 
 

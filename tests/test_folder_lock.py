@@ -133,11 +133,14 @@ sweep:
   omega: {start: 0.5, stop: 1.5, num: 16}
 integration: {steps_per_period: 64, transient_periods: 100000, record_periods: 16}
 analysis: {lyapunov: false, floquet: false, refine: false}
+report: {auto_points: false}
 """
 
 
 @pytest.mark.slow
-def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tmp_path):
+def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tmp_path, capsys):
+    """The first run is a process of its own; the second and the rerun run
+    in this one (the lock is the operating system's, whoever holds it)."""
     spec = tmp_path / "race.yaml"
     spec.write_text(RACE)
     out = tmp_path / "out"
@@ -148,12 +151,11 @@ def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tm
         while not ((out / outdir.LOCK).exists() and (out / outdir.LOCK).read_text()):
             assert first.poll() is None and time.monotonic() < deadline, "the first run never took the lock"
             time.sleep(0.05)
-        second = subprocess.run(CLI + ["run", str(spec), "-o", str(out), "--quiet"],
-                                check=False, capture_output=True, text=True, timeout=120)
+        rc, _, err = cli(capsys, "run", spec, "-o", out, "--quiet")
         assert first.poll() is None                      # refused while the first was still running
-        assert second.returncode == 2 and "Traceback" not in second.stderr
-        assert second.stderr.count("\n") == 1
-        assert f"{out} is being written by another bevel-taichi process (pid {first.pid}" in second.stderr
+        assert rc == 2 and "Traceback" not in err
+        assert err.count("\n") == 1
+        assert f"{out} is being written by another bevel-taichi process (pid {first.pid}" in err
         _, stderr = first.communicate(timeout=300)
     finally:
         if first.poll() is None:
@@ -167,6 +169,5 @@ def test_a_second_run_into_the_same_folder_is_refused_and_the_first_completes(tm
         assert not ds.poincare_x_n.isnull().any()
     assert (out / "report.html").exists() and not (out / store.WORK).exists()
     assert not (out / outdir.LOCK).exists() and outdir.foreign(out) == []
-    rerun = subprocess.run(CLI + ["run", str(spec), "-o", str(out), "--quiet", "--resume"],
-                           check=False, capture_output=True, text=True, timeout=300)
-    assert rerun.returncode == 0 and "nothing was run" in rerun.stdout
+    rc, stdout, _ = cli(capsys, "run", spec, "-o", out, "--quiet", "--resume")
+    assert rc == 0 and "nothing was run" in stdout

@@ -65,11 +65,28 @@ def _kernel_asm(tmp_path: Path, method: str, identity: bool) -> str:
     return body[0]
 
 
+@pytest.fixture(scope="module")
+def listing(tmp_path_factory):
+    """The kernel listing of (method, identity), each compiled once. LLVM
+    compiles every kernel of a process for the same target, so rk4's listing
+    settles the premise (wide vectors) for all of them: on a CPU without it
+    one kernel is compiled, not three."""
+    built = {}
+
+    def get(method: str, identity: bool) -> str:
+        if (method, identity) not in built:
+            built[method, identity] = _kernel_asm(tmp_path_factory.mktemp("asm"), method, identity)
+        return built[method, identity]
+
+    _needs_avx(get("rk4", False))
+    return get
+
+
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
 @pytest.mark.parametrize("method", ["rk4", "rk45"])
 @pytest.mark.slow
-def test_kernel_frame_is_realigned_and_spills_are_aligned(tmp_path, method):
-    asm = _kernel_asm(tmp_path, method, identity=False)
+def test_kernel_frame_is_realigned_and_spills_are_aligned(listing, method):
+    asm = listing(method, False)
     _needs_avx(asm)
     assert re.search(r"andq\s+\$-(32|64), %rsp", asm), "the kernel's frame is not realigned"
     moves = [m.group(0) for m in _SPILL.finditer(asm)]
@@ -81,10 +98,10 @@ def test_kernel_frame_is_realigned_and_spills_are_aligned(tmp_path, method):
 
 @pytest.mark.skipif(platform.machine() not in ("x86_64", "AMD64"), reason="x86-64 machine code")
 @pytest.mark.slow
-def test_without_the_helper_the_frame_keeps_its_entry_alignment(tmp_path):
+def test_without_the_helper_the_frame_keeps_its_entry_alignment(listing):
     """The reason for the helper: if this starts failing, Taichi/LLVM
     realign on their own and _aligned_frame can go."""
-    asm = _kernel_asm(tmp_path, "rk45", identity=True)
+    asm = listing("rk45", True)
     _needs_avx(asm)
     assert not re.search(r"andq\s+\$-(32|64), %rsp", asm)
     moves = [m.group(0) for m in _SPILL.finditer(asm)]

@@ -46,7 +46,8 @@ import numpy as np
 from .shooting import multipliers
 from .curve import TARGETS, Curve
 
-__all__ = ["CUSP_RETREAT", "Codim2Point", "arclength", "cusp_location", "detect", "stop_reason", "test_functions"]
+__all__ = ["CUSP_RETREAT", "Codim2Point", "arclength", "cusp_location", "detect", "plane_scale", "stop_reason",
+           "test_functions"]
 
 
 @dataclass
@@ -92,6 +93,12 @@ def cusp_location(s, omega, q) -> tuple[float, float, float]:
 CUSP_RETREAT = 0.2
 
 
+def plane_scale(settings) -> np.ndarray:
+    """Units of the (omega, q) plane: the ranges' widths where finite, else 1."""
+    widths = np.array([settings.p_max - settings.p_min, settings.q_max - settings.q_min])
+    return np.where(np.isfinite(widths) & (widths > 0), widths, 1.0)
+
+
 def _plane(curve: Curve, k: int, scale) -> np.ndarray:
     return np.array([curve.omega[k], curve.q[k]]) / scale
 
@@ -103,8 +110,7 @@ def _cusp(curve: Curve, settings) -> Codim2Point | None:
     k = len(curve) - 1
     if curve.kind != "fold" or k < 2:
         return None
-    widths = np.array([settings.p_max - settings.p_min, settings.q_max - settings.q_min])
-    scale = np.where(np.isfinite(widths) & (widths > 0), widths, 1.0)
+    scale = plane_scale(settings)
     j = curve.turn
     if j is not None:
         way = _plane(curve, j, scale) - _plane(curve, 0, scale)

@@ -63,7 +63,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .codim2 import stop_reason
+from .codim2 import plane_scale, stop_reason
 from .curve import TARGETS, Curve, critical_matrix, null_vectors
 from .shooting import solve_batch
 
@@ -433,8 +433,7 @@ def _reverses(curve: Curve, u: np.ndarray, settings: CurveSettings) -> bool:
     so that the turn's neighbours, which locate the cusp, lie close to it."""
     if len(curve) < 2:
         return False
-    widths = np.array([settings.p_max - settings.p_min, settings.q_max - settings.q_min])
-    scale = np.where(np.isfinite(widths) & (widths > 0), widths, 1.0)
+    scale = plane_scale(settings)
     last = np.array([curve.omega[-1], curve.q[-1]])
     before = np.array([curve.omega[-2], curve.q[-2]])
     return float(np.dot((last - before) / scale, (u[-2:] - last) / scale)) < 0

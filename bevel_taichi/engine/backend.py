@@ -35,6 +35,16 @@ _CPU_COMPILE = {"advanced_optimization": False}
 #: so each arithmetic operation acts on all lanes in one SIMD instruction.
 _CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,
                    default_cpu_block_dim=2, real_matrix_scalarize=False)
+#: Taichi options on every arch: IEEE float semantics (Taichi's default is
+#: fast math). Under fast math LLVM may reassociate sums, contract a
+#: multiply and an add into one FMA where the CPU has it, and fold NaN
+#: tests away, so a trajectory's last bits depended on the code's shape
+#: (8 lanes against 1: a row's result on how many rows shared its batch)
+#: and on the CPU (FMA on one machine, none on another). With strict
+#: semantics every lane computes the same correctly rounded operations in
+#: the same order whatever the lane count, and the divergence tests
+#: (x != x) stay in the code.
+_STRICT_FLOAT = dict(fast_math=False)
 
 
 def _ti_init(ti, target, threads: int) -> str:
@@ -43,7 +53,7 @@ def _ti_init(ti, target, threads: int) -> str:
     a GPU is missing, without the CPU tuning)."""
     names = {ti.x64: "cpu", ti.arm64: "cpu", ti.cuda: "cuda", ti.vulkan: "vulkan"}
     with contextlib.redirect_stdout(io.StringIO()):  # ti.init prints "Starting on arch=..."
-        ti.init(arch=target, default_fp=ti.f64, default_ip=ti.i32, cpu_max_num_threads=threads,
+        ti.init(arch=target, default_fp=ti.f64, default_ip=ti.i32, cpu_max_num_threads=threads, **_STRICT_FLOAT,
                 **(_CPU_TUNING if target == ti.cpu else {}))
     return names.get(ti.lang.impl.current_cfg().arch, "cpu")
 
@@ -130,7 +140,7 @@ def backend_info() -> dict:
     init_options = {}
     if arch is not None:
         cfg = ti.lang.impl.current_cfg()
-        keys = _CPU_TUNING if arch == "cpu" else ("real_matrix_scalarize",)
+        keys = [*_STRICT_FLOAT, *(_CPU_TUNING if arch == "cpu" else ("real_matrix_scalarize",))]
         init_options = {k: getattr(cfg, k) for k in keys}
     return {"arch": arch, "arch_requested": _state["asked"], "arch_source": _state["source"],
             "lanes": lanes() if arch else None, "threads": _state["threads"],

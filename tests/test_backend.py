@@ -88,7 +88,8 @@ def test_backend_info_describes_the_session_runtime():
     info = engine.backend_info()
     assert info["arch"] == "cpu" and info["lanes"] == engine.lanes()
     assert info["threads"] >= 1
-    assert info["init_options"] == {k: v for k, v in engine.backend._CPU_TUNING.items()}
+    assert info["init_options"] == {**engine.backend._STRICT_FLOAT, **engine.backend._CPU_TUNING}
+    assert info["init_options"]["fast_math"] is False
     json.dumps(info)   # recorded in the dataset attributes and the summary
 
 

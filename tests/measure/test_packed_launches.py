@@ -1,6 +1,7 @@
 """A row's result does not depend on the rows beside it: the 8-lane kernels
 give a row the same bits alone as in a batch (so a refinement or ``point``
-reproduces a grid point whatever shares its lane group), and with stepped
+reproduces a grid point whatever shares its lane group), kernels of any lane
+count give it the same bits (IEEE arithmetic, no fast math), and with stepped
 switching the tangent variant integrates the state bit for bit as the plain
 kernel does (so a plain segment may run in a tangent batch)."""
 
@@ -41,6 +42,17 @@ def test_a_row_gets_the_same_bits_alone_as_in_a_batch(switching):
     for k in (0, 6, 12):
         alone = engine.integrate_rows(study, rows[k:k + 1], lyapunov=True)
         assert differing({f: alone[f][0] for f in fields}, {f: packed[f][k] for f in fields}, fields) == []
+
+
+@pytest.mark.parametrize("switching", ["stepped", pytest.param("located", marks=pytest.mark.slow)])
+def test_a_row_gets_the_same_bits_at_any_lane_count(switching, monkeypatch):
+    study = small_study(switching)
+    rows = rows_at(study, np.linspace(0.3, 2.4, 5))
+    fields = ("final_state", "poincare", "stats", "lle", "lyap_blocks", "final_tangent")
+    eight = engine.integrate_rows(study, rows, lyapunov=True)
+    monkeypatch.setenv("BEVEL_TAICHI_LANES", "1")
+    one = engine.integrate_rows(study, rows, lyapunov=True)
+    assert differing(one, eight, fields) == []
 
 
 def test_the_tangent_kernel_integrates_the_state_as_the_plain_one_with_stepped_steps():

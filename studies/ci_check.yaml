@@ -5,8 +5,10 @@
 # damping lines read as 0.10 and 0.12 (studies/seed_damping.yaml). The expected
 # points are what this grid measures (`bevel-taichi check --update` rewrites
 # them): on 0.08 the article's sequence, the grazing, the jump, the P1 -> P2,
-# the chaos onset (a band edge: 5e-3) and the last P2 -> P1; on 0.10 and 0.12
-# the grazing, the jump (unaffected), the P1 -> P2 and the last P2 -> P1
+# the chaos onset (a band edge: 5e-3) and the last P2 -> P1, and a narrow
+# chaotic band at 1.241 inside the torus window 1.18-1.25 (exponent +0.006;
+# the finer seed_baseline reads that window QP, P14, P28, QP); on 0.10 and
+# 0.12 the grazing, the jump (unaffected), the P1 -> P2 and the last P2 -> P1
 # (earlier), with any chaos onset there failing (chaos suppressed); and on
 # every line the folds the continuation finds over 0.58-0.66 (docs/analysis.md,
 # "Which folds are smooth"). Not checked: the P2 -> P2 jumps near 1.04-1.06
@@ -50,7 +52,8 @@ expect:
     - {kind: grazing, omega: 0.52104, xi_p: 0.08}                   # no_impact -> single_sided (0.5089)
     - {kind: jump, omega: 0.64729, xi_p: 0.08}                      # P1 -> P1 (0.5673)
     - {kind: period_doubling, omega: 0.87592, xi_p: 0.08}           # P1 -> P2 (0.8736)
-    - {kind: chaos_onset, omega: 1.30002, tolerance: 5.0e-3, xi_p: 0.08}   # after P2 -> P4 -> P8 (1.3); a band edge
+    - {kind: chaos_onset, omega: 1.24141, tolerance: 5.0e-3, xi_p: 0.08}   # a narrow band in the torus window, before the P2 returns at 1.25
+    - {kind: chaos_onset, omega: 1.30029, tolerance: 5.0e-3, xi_p: 0.08}   # after P2 -> P4 -> P8 (1.3); a band edge
     - {kind: inverse_period_doubling, omega: 1.72158, xi_p: 0.08}   # the last P2 -> P1 (1.7195)
     - {kind: fold, omega: 0.647281, source: continuation, xi_p: 0.08}   # the jump's fold, smooth
     # the damping lines: the jump unaffected, no chaos, the return to P1 earlier

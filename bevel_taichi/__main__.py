@@ -1,7 +1,5 @@
 """``python -m bevel_taichi`` runs the CLI."""
 
-import sys
+from .cli import console
 
-from .cli import main
-
-sys.exit(main())
+console()

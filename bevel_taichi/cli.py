@@ -10,7 +10,9 @@ line, no traceback.
 from __future__ import annotations
 
 import argparse
+import atexit
 import importlib
+import os
 import re
 import sys
 
@@ -18,7 +20,7 @@ from ._version import __version__
 from .commands import COMMANDS
 from .errors import BevelError, SpecError
 
-__all__ = ["HELP", "build_parser", "main"]
+__all__ = ["HELP", "build_parser", "console", "main"]
 
 
 HELP = """\
@@ -77,5 +79,27 @@ def main(argv: list[str] | None = None) -> int:
         return 130
 
 
+def console() -> None:
+    """The ``bevel-taichi`` console script: :func:`main`, then a quick exit.
+
+    When the command returns, everything it writes is written and closed.
+    Tearing down the interpreter would then spend about a second unloading
+    xarray, zarr (and its I/O threads), matplotlib and Taichi's compiled
+    kernels, which the process no longer needs. So the console script
+    flushes its output, lets Taichi write the kernels this process compiled
+    to its offline cache (``ti.reset``), runs the ``atexit`` handlers, and
+    ends the process with the command's exit code.
+    """
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    if "taichi" in sys.modules:
+        from .engine import backend
+
+        backend.release()
+    atexit._run_exitfuncs()
+    os._exit(int(code or 0))
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    console()

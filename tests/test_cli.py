@@ -146,6 +146,29 @@ def test_python_dash_m_validate(tiny):
     assert "valid study 'tiny_cli'" in proc.stdout
 
 
+def test_python_dash_m_exits_with_the_command_exit_code(tmp_path):
+    env = dict(os.environ, PYTHONPATH=str(REPO))
+    proc = subprocess.run([sys.executable, "-m", "bevel_taichi", "validate", str(tmp_path / "missing.yaml")],
+                          capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 2
+    assert "missing.yaml" in proc.stderr and "Traceback" not in proc.stderr
+
+
+@pytest.mark.slow
+def test_the_console_exit_keeps_the_results_and_caches_the_kernels(tiny, tmp_path):
+    """The console script ends the process without tearing the interpreter
+    down: what the run wrote is complete, and the kernels it compiled are in
+    Taichi's offline cache (a fresh cache folder), so the next run loads them."""
+    cache, out = tmp_path / "kernel_cache", tmp_path / "out"
+    env = dict(os.environ, PYTHONPATH=str(REPO), TI_OFFLINE_CACHE_FILE_PATH=str(cache))
+    proc = subprocess.run([sys.executable, "-m", "bevel_taichi", "run", str(tiny), "-o", str(out), "--quiet"],
+                          capture_output=True, text=True, env=env, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads((out / "summary.json").read_text())["trajectories"] > 0
+    assert (out / "report.html").read_text().rstrip().endswith("</html>")
+    assert list(cache.rglob("*.tic")), "no compiled kernel reached the offline cache"
+
+
 @pytest.mark.skipif(shutil.which("nvidia-smi") is not None, reason="this machine has an NVIDIA GPU")
 @pytest.mark.slow
 def test_arch_auto_falls_back_to_cpu_in_a_fresh_process(tiny, tmp_path):

@@ -12,7 +12,7 @@ import os
 from ..errors import InputError
 
 __all__ = ["ARCHS", "LANES", "backend_info", "compile_options", "compile_options_set", "ensure", "init", "lanes",
-           "taichi_version"]
+           "release", "taichi_version"]
 
 ARCHS = ("cpu", "cuda", "vulkan", "auto")
 _state = {"arch": None, "asked": None, "threads": None, "source": None}
@@ -111,6 +111,16 @@ def _unavailable(arch: str, source: str) -> str:
            if source == "spec key arch" else
            "use --arch cpu, or --arch auto, which falls back to the CPU")
     return f"{where}: Taichi found no usable {arch} backend on this machine ({fix})"
+
+
+def release() -> None:
+    """Reset Taichi if it was initialised: it writes the kernels compiled in
+    this process to its offline cache and frees them."""
+    if _state["arch"] is not None:
+        import taichi as ti
+
+        ti.reset()
+        _state["arch"] = None
 
 
 def ensure(arch: str, source: str = "spec key arch") -> str:

@@ -35,6 +35,7 @@ SMOKE = {
     "grid_shift": (["--quick"], "located points"),
     "sample_returns": (["--quick"], "period-1 points"),
     "bench_switching": (["--quick"], "switching benchmark done"),
+    "bench_kernel_cpu": (["--quick"], "kernel CPU benchmark done"),
 }
 
 

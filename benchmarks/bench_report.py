@@ -66,8 +66,10 @@ def measure(out: Path, repeats: int) -> tuple[list[float], float]:
     return times, report.stat().st_size / 1e6
 
 
-#: The figure functions whose time is a figure's build time: (module, name).
-BUILDERS = [("figures", "point"), ("figures", "amplitudes"), ("figures", "parameter_maps"), ("diagram", "bifurcation"),
+#: The figure functions whose time is a figure's build time: (module, name
+#: in it, dotted for a class's method).
+BUILDERS = [("figures", "point"), ("figures", "PointFigure.__init__"), ("figures", "PointFigure.show"),
+            ("figures", "amplitudes"), ("figures", "parameter_maps"), ("diagram", "bifurcation"),
             ("spectrum", "spectrum_map"), ("impacts", "impacts"), ("branches", "diagram"), ("attractors", "strip"),
             ("attractors", "overlay"), ("attractors", "basin"), ("design_chart", "chart")]
 
@@ -87,20 +89,27 @@ class FigureTimes:
         self.rows: dict[str, dict] = defaultdict(dict)
         self._pending = 0.0
         self._current = None
+        self._depth = 0
         self._undo = []
 
     def _wrap(self, owner, attr: str, record) -> None:
+        *path, attr = attr.split(".")
+        for part in path:
+            owner = getattr(owner, part, None)
         original = getattr(owner, attr, None)
         if original is None:
             return
 
         @functools.wraps(original)
         def timed(*args, **kwargs):
+            self._depth += 1
             t0 = time.process_time()
             try:
                 return original(*args, **kwargs)
             finally:
-                record(time.process_time() - t0, args)
+                self._depth -= 1
+                if self._depth == 0:        # a wrapped function inside another counts once
+                    record(time.process_time() - t0, args)
 
         setattr(owner, attr, timed)
         self._undo.append((owner, attr, original))

@@ -1,7 +1,7 @@
 """The HTML design report of a results directory.
 
 ``render_report(OUT)`` writes ``OUT/report.html`` (one self-contained file)
-and ``OUT/figures/*.png`` and ``*.svg`` from ``OUT/results.zarr`` and
+and its figures (``OUT/figures/*.png``, ``*.svg``) from ``OUT/results.zarr`` and
 ``OUT/summary.json``; figures live in :mod:`.figures` (the bifurcation
 diagram in :mod:`.diagram`), the tables in :mod:`.tables`, the one
 Jinja environment and its filters in :mod:`.environment`, the context and the

@@ -79,7 +79,9 @@ def to_yaml(value) -> str:
 
 
 def data_uri(data: bytes) -> str:
-    return "data:image/png;base64," + base64.b64encode(data).decode("ascii")
+    """A data URI of image bytes: PNG by its signature, else SVG."""
+    kind = "png" if data.startswith(b"\x89PNG") else "svg+xml"
+    return f"data:image/{kind};base64," + base64.b64encode(data).decode("ascii")
 
 
 @functools.cache

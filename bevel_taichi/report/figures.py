@@ -26,6 +26,7 @@ import matplotlib as mpl
 import numpy as np
 from matplotlib import image as mpl_image
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.colors import BoundaryNorm, ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -41,7 +42,7 @@ __all__ = ["BAND_ALPHA", "BAND_COLOUR", "DEFAULT_KIND_MARKER", "DIRECTION_STYLES
            "LABEL_GAP", "MARK_LABEL_SIZE", "MARK_STRIP", "MOTION_PALETTE", "OUTLIER_SPREADS", "POINT_MARGINS",
            "SPEED_AXIS", "STYLE", "WIDTH", "Line", "amplitudes", "directions", "fitted_legend", "group_label", "label",
            "mark_links", "motion_group", "motion_groups", "motion_handles", "new_figure", "parameter_maps", "png",
-           "padded", "PhysicalFirst", "physical_first", "point", "span", "speed_axis", "styled", "svg"]
+           "padded", "PhysicalFirst", "PointFigure", "physical_first", "point", "span", "speed_axis", "styled", "svg"]
 
 #: The motion-class palette of every figure, in legend order: one colour per
 #: group of classes (:func:`motion_group`), colour-vision-deficiency safe
@@ -193,18 +194,11 @@ def styled(fn):
 
 def png(fig: Figure) -> bytes:
     """PNG bytes of ``fig`` (no software tag, so no URL hides in the image),
-    from one draw of the Agg canvas.
-
-    That draw solves the figure's constrained layout, which is most of its
-    drawing time; the solved layout is then kept (the layout engine is
-    removed), so the SVG saved after it has exactly the PNG's layout and is
-    drawn once, without solving it again. (``savefig`` would draw a figure
-    with a layout engine twice per format: once to solve the layout, once
-    to paint.)"""
+    from one draw of the Agg canvas (its constrained layout, if any, solved
+    inside that draw; ``savefig`` would draw such a figure twice: once to
+    solve the layout, once to paint)."""
     canvas = FigureCanvasAgg(fig)
     canvas.draw()
-    with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
-        fig.set_layout_engine(None)
     buf = io.BytesIO()
     mpl_image.imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=fig.dpi,
                      metadata={"Software": None})
@@ -212,42 +206,50 @@ def png(fig: Figure) -> bytes:
 
 
 def svg(fig: Figure) -> bytes:
-    """SVG bytes of ``fig``: text as paths (no font needed to view it), dense
-    point clouds embedded as raster images (see ``rasterized`` in the figure
-    functions), no date and no URL in the metadata, so one figure gives one file."""
+    """SVG bytes of ``fig`` from one draw (its constrained layout solved
+    inside it, as in :func:`png`): text as paths (no font needed to view
+    it), rasterized artists embedded as images at the figure's DPI, no date
+    and no URL in the metadata, so one figure gives one file."""
     buf = io.BytesIO()
-    with mpl.rc_context({"svg.hashsalt": STYLE["svg.hashsalt"]}):
-        fig.savefig(buf, format="svg", metadata={"Creator": "bevel-taichi", "Date": None, "Format": None,
-                                                 "Type": None})
+    dpi = fig.dpi
+    try:
+        with mpl.rc_context({"svg.hashsalt": STYLE["svg.hashsalt"]}):
+            FigureCanvasSVG(fig).print_svg(buf, metadata={"Creator": "bevel-taichi", "Date": None, "Format": None,
+                                                          "Type": None})
+    finally:
+        fig.dpi = dpi           # the SVG canvas draws at 72 dpi and leaves the figure there
     return buf.getvalue()
 
 
 def mark_links(fig: Figure, pad: float = 3.0) -> list[dict]:
     """Where the located points' numbers sit on a drawn ``fig`` (call after
-    :func:`png`): per number on a MARK_STRIP axis, {"n", "left", "top",
-    "width", "height"} in percent of the figure's width and height, the box
-    grown by ``pad`` pixels, so the page can lay a link over each number;
-    in the order of the numbers."""
-    renderer = fig.canvas.get_renderer()
+    :func:`png` or :func:`svg`): per number on a MARK_STRIP axis, {"n",
+    "left", "top", "width", "height"} in percent of the figure's width and
+    height, the box grown by ``pad`` pixels at the figure's DPI, so the page
+    can lay a link over each number; in the order of the numbers."""
+    strips = [c for ax in fig.axes for c in ax.child_axes if c.get_gid() == MARK_STRIP]
+    if not strips:
+        return []
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    renderer = canvas.get_renderer()
     width, height = fig.bbox.width, fig.bbox.height
     links = []
-    for ax in fig.axes:
-        for strip in (c for c in ax.child_axes if c.get_gid() == MARK_STRIP):
-            for text in strip.get_xticklabels():
-                label = text.get_text()
-                parts = label.split(",")
-                if not all(p.isdigit() for p in parts):
-                    continue
-                box = text.get_window_extent(renderer)
-                start = 0       # a grouped label "4,5": each number its share of the box, by characters
-                for part in parts:
-                    x0 = box.x0 + box.width * start / len(label)
-                    w = box.width * len(part) / len(label)
-                    start += len(part) + 1
-                    links.append({"n": int(part),
-                                  "left": 100 * (x0 - pad) / width, "top": 100 * (1 - (box.y1 + pad) / height),
-                                  "width": 100 * (w + 2 * pad) / width,
-                                  "height": 100 * (box.height + 2 * pad) / height})
+    for strip in strips:
+        for text in strip.get_xticklabels():
+            label = text.get_text()
+            parts = label.split(",")
+            if not all(p.isdigit() for p in parts):
+                continue
+            box = text.get_window_extent(renderer)
+            start = 0       # a grouped label "4,5": each number its share of the box, by characters
+            for part in parts:
+                x0 = box.x0 + box.width * start / len(label)
+                w = box.width * len(part) / len(label)
+                start += len(part) + 1
+                links.append({"n": int(part),
+                              "left": 100 * (x0 - pad) / width, "top": 100 * (1 - (box.y1 + pad) / height),
+                              "width": 100 * (w + 2 * pad) / width,
+                              "height": 100 * (box.height + 2 * pad) / height})
     return sorted(links, key=lambda link: link["n"])
 
 
@@ -426,27 +428,29 @@ def padded(*arrays) -> tuple[float, float]:
     return lo - pad, hi + pad
 
 
-def _backlash_lines(ax, b: float) -> None:
+def _backlash_lines(ax, b: float) -> list:
     """The backlash edges x_n = ±b where they fall inside the panel's x
-    range; the edges outside are named at the side they lie beyond."""
+    range; the edges outside are named at the side they lie beyond. Returns
+    the artists drawn (a redraw of the panel removes them)."""
     lo, hi = ax.get_xlim()
     beyond: dict[bool, list[str]] = {True: [], False: []}      # left of the panel?
+    artists = []
     for edge, sign in ((-b, "−"), (b, "+")):
         if lo <= edge <= hi:
-            ax.axvline(edge, color=OKABE_ITO[7], ls=":", lw=0.8)
-            ax.annotate(f"{sign}{SYMBOLS['b']}", (edge, 1.0), xycoords=("data", "axes fraction"), xytext=(2, -2),
-                        textcoords="offset points", ha="left", va="top", fontsize=7)
+            artists.append(ax.axvline(edge, color=OKABE_ITO[7], ls=":", lw=0.8))
+            artists.append(ax.annotate(f"{sign}{SYMBOLS['b']}", (edge, 1.0), xycoords=("data", "axes fraction"),
+                                       xytext=(2, -2), textcoords="offset points", ha="left", va="top", fontsize=7))
         else:
             beyond[edge < lo].append(f"{sign}{SYMBOLS['b']} = {sign}{b:g}")
     for left, names in beyond.items():
         if names:
-            ax.annotate(("← " if left else "") + ", ".join(names) + ("" if left else " →"),
-                        (0.0 if left else 1.0, 1.0), xycoords="axes fraction", xytext=(3 if left else -3, -2),
-                        textcoords="offset points", ha="left" if left else "right", va="top", fontsize=7,
-                        color="#555555")
+            artists.append(ax.annotate(("← " if left else "") + ", ".join(names) + ("" if left else " →"),
+                                       (0.0 if left else 1.0, 1.0), xycoords="axes fraction",
+                                       xytext=(3 if left else -3, -2), textcoords="offset points",
+                                       ha="left" if left else "right", va="top", fontsize=7, color="#555555"))
+    return artists
 
 
-@styled
 def point(data: dict, title: str, b: float | None = None) -> Figure:
     """One trajectory in a 2x2 grid: time history (x_n, and F on a second
     axis when given), phase portrait (x_n, dx_n/dt) with the backlash lines
@@ -454,36 +458,79 @@ def point(data: dict, title: str, b: float | None = None) -> Figure:
     it named at the side), Poincaré map and the amplitude spectrum of
     x_n against frequency in multiples of the mesh frequency (orders).
     ``data`` as prepared by render.point_data."""
-    fig = Figure(figsize=(WIDTH, 5.6))
-    with mpl.rc_context({"axes.titley": 1.0}):   # titles at a fixed height: no top ticks to clear
-        (th, ph), (pm, sp) = fig.subplots(2, 2, gridspec_kw=POINT_MARGINS)
-    pm.sharex(ph)   # the section's points lie on the orbit: same scales, orbit shown faintly
-    pm.sharey(ph)
-    xn, vn = SYMBOLS["x_n"], SYMBOLS["v_n"]
-    th.plot(data["t"], data["x_n"], color=OKABE_ITO[0], lw=0.8)
-    th.set(xlabel=label("t", " (dimensionless time)"), ylabel=xn, title="time history")
-    th.yaxis.label.set_color(OKABE_ITO[0])
-    if "F" in data:
-        tf = th.twinx()
-        tf.plot(data["t"], data["F"], color=OKABE_ITO[1], lw=0.6, alpha=0.8)
-        tf.set_ylabel(SYMBOLS["F"], color=OKABE_ITO[1])
-        tf.grid(False)
-        tf.spines["right"].set_visible(True)
-    ph.plot(data["x_n"], data["v_n"], color=OKABE_ITO[0], lw=0.5)
-    ph.set(xlabel=xn, ylabel=vn, title="phase portrait", xlim=padded(data["x_n"], data["poincare_x_n"]),
-           ylim=padded(data["v_n"], data["poincare_v_n"]))
-    if b is not None:
-        _backlash_lines(ph, b)
-    pm.plot(data["x_n"], data["v_n"], color="#cccccc", lw=0.4)
-    pm.plot(data["poincare_x_n"], data["poincare_v_n"], ls="none", marker="o", ms=3,
-            color=OKABE_ITO[1], rasterized=True)
-    pm.set(xlabel=xn, ylabel=vn, title="Poincaré map (t = kT)")
-    sp.semilogy(data["order"], data["amplitude"], color=OKABE_ITO[2], lw=0.8)
-    sp.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=True))   # "1e-05": plain text, no mathtext to lay out
-    sp.set(xlabel="order: frequency / mesh frequency ω/2π", ylabel=f"|{xn}| amplitude",
-           title="amplitude spectrum", xlim=(0, min(8.0, data["order"][-1])))
-    top = float(np.nanmax(data["amplitude"][1:])) if data["amplitude"].size > 1 else 1.0
-    if top > 0:
-        sp.set_ylim(top * 1e-6, top * 2.0)   # six decades: harmonics show, leakage floor does not
-    fig.suptitle(title, x=0.01, ha="left", fontweight="bold")
-    return fig
+    return PointFigure("F" in data).show(data, title, b)
+
+
+class PointFigure:
+    """The trajectory figure of :func:`point`, kept to draw the next
+    trajectory on: the report's trajectories share one shape, so their axes,
+    ticks and texts are made once (most of a figure's drawing time is
+    making its ticks at the first draw) and :meth:`show` only sets the new
+    data, limits, backlash lines and title. A trajectory shown on a kept
+    figure is the picture a new figure gives, pixel for pixel
+    (tests/report/test_point_figure.py)."""
+
+    @styled
+    def __init__(self, force: bool):
+        self.force = force
+        self.fig = fig = Figure(figsize=(WIDTH, 5.6))
+        with mpl.rc_context({"axes.titley": 1.0}):   # titles at a fixed height: no top ticks to clear
+            (th, ph), (pm, sp) = fig.subplots(2, 2, gridspec_kw=POINT_MARGINS)
+        pm.sharex(ph)   # the section's points lie on the orbit: same scales, orbit shown faintly
+        pm.sharey(ph)
+        self.axes = th, ph, pm, sp
+        xn, vn = SYMBOLS["x_n"], SYMBOLS["v_n"]
+        self.history, = th.plot([], [], color=OKABE_ITO[0], lw=0.8)
+        th.set(xlabel=label("t", " (dimensionless time)"), ylabel=xn, title="time history")
+        th.yaxis.label.set_color(OKABE_ITO[0])
+        self.twin = self.force_line = None
+        if force:
+            self.twin = tf = th.twinx()
+            self.force_line, = tf.plot([], [], color=OKABE_ITO[1], lw=0.6, alpha=0.8)
+            tf.set_ylabel(SYMBOLS["F"], color=OKABE_ITO[1])
+            tf.grid(False)
+            tf.spines["right"].set_visible(True)
+        self.phase, = ph.plot([], [], color=OKABE_ITO[0], lw=0.5)
+        ph.set(xlabel=xn, ylabel=vn, title="phase portrait")
+        self.orbit, = pm.plot([], [], color="#cccccc", lw=0.4)
+        self.section, = pm.plot([], [], ls="none", marker="o", ms=3, color=OKABE_ITO[1], rasterized=True)
+        pm.set(xlabel=xn, ylabel=vn, title="Poincaré map (t = kT)")
+        self.spectrum, = sp.semilogy([], [], color=OKABE_ITO[2], lw=0.8)
+        sp.yaxis.set_major_formatter(LogFormatter(labelOnlyBase=True))   # "1e-05": plain text, no mathtext
+        sp.set(xlabel="order: frequency / mesh frequency ω/2π", ylabel=f"|{xn}| amplitude",
+               title="amplitude spectrum")
+        self.edges: list = []
+
+    @styled
+    def show(self, data: dict, title: str, b: float | None = None) -> Figure:
+        """The figure showing ``data`` (as :func:`point`), on this figure."""
+        if ("F" in data) != self.force:
+            raise ValueError("a trajectory with a force history on a figure without its axis, or the reverse")
+        th, ph, pm, sp = self.axes
+        self.history.set_data(data["t"], data["x_n"])
+        _rescale(th)
+        if self.force:
+            self.force_line.set_data(data["t"], data["F"])
+            _rescale(self.twin)
+        self.phase.set_data(data["x_n"], data["v_n"])
+        ph.set(xlim=padded(data["x_n"], data["poincare_x_n"]), ylim=padded(data["v_n"], data["poincare_v_n"]))
+        for artist in self.edges:
+            artist.remove()
+        self.edges = _backlash_lines(ph, b) if b is not None else []
+        self.orbit.set_data(data["x_n"], data["v_n"])
+        self.section.set_data(data["poincare_x_n"], data["poincare_v_n"])
+        self.spectrum.set_data(data["order"], data["amplitude"])
+        sp.set_autoscaley_on(True)
+        _rescale(sp)
+        sp.set_xlim(0, min(8.0, data["order"][-1]))
+        top = float(np.nanmax(data["amplitude"][1:])) if data["amplitude"].size > 1 else 1.0
+        if top > 0:
+            sp.set_ylim(top * 1e-6, top * 2.0)   # six decades: harmonics show, leakage floor does not
+        self.fig.suptitle(title, x=0.01, ha="left", fontweight="bold")
+        return self.fig
+
+
+def _rescale(ax) -> None:
+    """``ax``'s limits from its data again, as a new plot would set them."""
+    ax.relim()
+    ax.autoscale_view()

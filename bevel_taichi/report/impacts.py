@@ -68,7 +68,8 @@ def section(ds, add, units=None) -> dict | None:
         return None
     x = "omega" if "omega" in ds["impacts_front"].dims else ds["impacts_front"].dims[0]
     fig = add("impacts", impacts(ds, x, units), f"Impact statistics against {SYMBOLS.get(x, x)}: entries into "
-              f"contact per mesh period, back-contact share and impact velocity", f"impact statistics against {x}")
+              f"contact per mesh period, back-contact share and impact velocity", f"impact statistics against {x}",
+              vector=True)
     front, back = ds["impacts_front"].values, ds["impacts_back"].values
     return {"figure": fig, "points": int(np.isfinite(front).sum()),
             "front": int((front > 0).sum()), "back": int((back > 0).sum()),

@@ -6,8 +6,9 @@ one context dict, renders ``report.html.j2`` with the one Jinja environment
 and writes a self-contained page: figures embedded as base64 PNG, CSS inline,
 equations as MathML, no external fetches; a summary box at the top and a
 table of contents built from the sections present (:func:`with_contents`).
-Each figure is also written as ``OUT/figures/<name>.png`` and
-``OUT/figures/<name>.svg`` for slides and papers.
+Each figure is also written to ``OUT/figures/`` for slides and papers, in
+the one format it is drawn in (:class:`FigureSet`): ``<name>.svg`` for the
+line plots, ``<name>.png`` for the others.
 
 The report shows what the results contain. Optional inputs, used when present:
 
@@ -165,23 +166,24 @@ def _point_entries(out: Path, summary: dict) -> list[dict]:
 
 
 class FigureSet:
-    """Figures of one render: the bytes of every file (``<name>.png`` and
-    ``<name>.svg``) by file name, and the context entry of each figure."""
+    """Figures of one render: the bytes of every file by file name, and the
+    context entry of each figure.
+
+    Each figure is drawn once, in one format, which the page embeds and
+    ``OUT/figures/`` holds: SVG (``vector=True``) for a figure of lines and
+    text, which stays small and sharp at any zoom and can be edited for a
+    paper; PNG for one whose bulk is point clouds, colour maps or curves of
+    thousands of vertices (inside an SVG those are rasters or heavy paths)."""
 
     def __init__(self):
         self.files: dict[str, bytes] = {}
 
-    @property
-    def png(self) -> dict[str, bytes]:
-        """PNG bytes by figure name."""
-        return {name[:-4]: data for name, data in self.files.items() if name.endswith(".png")}
-
-    def add(self, name: str, fig, caption: str, alt: str) -> dict:
-        png = figures.png(fig)
-        links = figures.mark_links(fig)
-        self.files[f"{name}.png"], self.files[f"{name}.svg"] = png, figures.svg(fig)
-        return {"name": name, "file": f"{FIGURES}/{name}.png", "svg": f"{FIGURES}/{name}.svg", "src": png,
-                "caption": caption, "alt": alt, "links": links}
+    def add(self, name: str, fig, caption: str, alt: str, vector: bool = False) -> dict:
+        file = f"{name}.svg" if vector else f"{name}.png"
+        data = figures.svg(fig) if vector else figures.png(fig)
+        self.files[file] = data
+        return {"name": name, "file": f"{FIGURES}/{file}", "src": data, "caption": caption, "alt": alt,
+                "links": figures.mark_links(fig)}
 
 
 def _maps(ds, x: str, others: list[str], figs: FigureSet) -> list[dict]:
@@ -202,8 +204,10 @@ def _maps(ds, x: str, others: list[str], figs: FigureSet) -> list[dict]:
 
 def _points(out: Path, summary: dict, figs: FigureSet, b: float) -> list[dict]:
     """One 2x2 figure per stored trajectory (backlash lines at the point's b,
-    else the study's ``b``); a note for a missing data file."""
-    points = []
+    else the study's ``b``); a note for a missing data file. The figures
+    are drawn one after the other on kept figures of one shape
+    (:class:`.figures.PointFigure`: one with a force axis, one without)."""
+    points, kept = [], {}
     for i, p in enumerate(_point_entries(out, summary)):
         values = {k: p[k] for k in sorted((k for k in PARAM_NAMES if k in p), key=lambda k: k != "omega")}
         title, path = tables.values_label(values), out / p["data"]
@@ -214,7 +218,10 @@ def _points(out: Path, summary: dict, figs: FigureSet, b: float) -> list[dict]:
             data = point_data(arrays, float(p["omega"] if "omega" in p else arrays["omega"]))
         facts = "; ".join(fmt.format(p[k] if isinstance(p[k], str) else num(p[k]))
                           for k, fmt in _POINT_FACTS if p.get(k) is not None)
-        fig = figs.add(f"point_{i + 1}", figures.point(data, title, b=float(p.get("b", b))),
+        force = "F" in data
+        if force not in kept:
+            kept[force] = figures.PointFigure(force)
+        fig = figs.add(f"point_{i + 1}", kept[force].show(data, title, b=float(p.get("b", b))),
                        f"Trajectory at {title}{' (' + facts + ')' if facts else ''}: time history, phase "
                        f"portrait, Poincaré map, amplitude spectrum", f"trajectory at {title}")
         points.append({"title": title, "figure": fig, "missing": None})
@@ -249,7 +256,7 @@ def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet, sc
 
 
 def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
-    """The template's context and the bytes of every figure file (PNG and
+    """The template's context and the bytes of every figure file (PNG or
     SVG), by file name."""
     try:
         study = load_study(json.loads(ds.attrs["spec"]))
@@ -280,7 +287,7 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
     amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, loads, scale),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
                          f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}; {SYMBOLS['x_n']} also in µm and "
-                         f"{SYMBOLS['F']} in N on the right", "amplitudes against omega")
+                         f"{SYMBOLS['F']} in N on the right", "amplitudes against omega", vector=True)
     peak_dlf = _peak_dlf(ds, axes, f_g)
     sweep = study.integration.direction if study.integration.mode == "continuation" else "up"
     hazard = hazards.table(ds, summary, base_fg, scale if x == "omega" else None,
@@ -326,7 +333,7 @@ def figure_paths(files) -> list[str]:
 
 def write_figures(out: Path, files: dict[str, bytes]) -> None:
     """Write ``out/figures/<file>`` for ``files`` ({"name.png": bytes,
-    "name.svg": bytes, ...}) and remove the figures an earlier report wrote
+    "other.svg": bytes, ...}) and remove the figures an earlier report wrote
     that this one does not: only files the marker lists are replaced or
     removed, so figures a user put there stay."""
     folder = out / FIGURES
@@ -368,7 +375,7 @@ def with_contents(html: str) -> str:
 
 
 def render_report(out_dir: str | os.PathLike) -> Path:
-    """Write ``out_dir/report.html`` (and ``out_dir/figures/*.png``) from the
+    """Write ``out_dir/report.html`` (and its figures in ``out_dir/figures/``) from the
     stored results; return the report's path. InputError when ``out_dir``
     holds no results, or when a report or figure to be written is there
     already and the directory's marker does not list it (a user's file is

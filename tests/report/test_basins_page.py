@@ -64,7 +64,7 @@ def test_a_basins_folder_renders_its_page(tmp_path, capsys):
     text = " ".join(" ".join(page.text).split())
     assert {"basins", "basin-attractors"} <= page.ids
     assert any(src.startswith("data:image/png;base64,") for src in page.srcs)
-    assert (out / "figures" / "basins.png").is_file() and (out / "figures" / "basins.svg").is_file()
+    assert (out / "figures" / "basins.png").is_file() and not (out / "figures" / "basins.svg").exists()
     assert "62.5 %" in text and "31.2 %" in text and "P1" in text and "P2" in text
     assert "family" in text and "double sided" in text and "2.1 % of the initial states failed" in text
     assert "ω = 1.75" in text and "48 initial states" in text

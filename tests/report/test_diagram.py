@@ -219,10 +219,8 @@ def test_lle_strip_shows_two_standard_errors_and_k01_has_its_own(out):
 def test_svg_of_a_figure_is_reproducible_and_names_no_date(out):
     ds = handmade(store.read(out)[0])
     files = []
-    for _ in range(2):                      # as the report writes them: the PNG first, then the SVG
-        fig = draw(ds)
-        figures.png(fig)
-        files.append(figures.svg(fig))
+    for _ in range(2):
+        files.append(figures.svg(draw(ds)))
     first, second = files
     assert first == second and first.lstrip().startswith(b"<?xml") and b"<svg" in first
     assert b"<dc:date>" not in first and b"matplotlib.org" not in first
@@ -308,12 +306,13 @@ def test_figure_numbers_link_to_the_located_rows(page):
     assert "grazing at ω = 0.6" in p.marks[0]["title"]
 
 
-def test_every_figure_is_also_an_svg_claimed_by_the_report(page):
+def test_every_figure_is_one_file_in_one_format_claimed_by_the_report(page):
     out, _ = page
     pngs = {f.stem for f in (out / "figures").glob("*.png")}
     svgs = {f.stem for f in (out / "figures").glob("*.svg")}
-    assert pngs == svgs and "bifurcation_x_n" in svgs
-    assert {f"figures/{name}.svg" for name in svgs} <= outdir.owned(out, by="report")
+    assert not pngs & svgs                          # drawn once: the format the page embeds
+    assert "bifurcation_x_n" in pngs and "amplitude" in svgs   # a dense cloud as PNG, line plots as SVG
+    assert {f"figures/{f.name}" for f in (out / "figures").iterdir()} <= outdir.owned(out, by="report")
 
 
 def test_a_users_svg_is_never_replaced(page, capsys):

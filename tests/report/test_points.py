@@ -74,8 +74,8 @@ def test_side_table_has_one_row_per_representative_point(rendered):
 
 
 def test_spectrum_map_and_impact_figures_are_written(rendered):
-    names = {f.name for f in (rendered / "figures").glob("*.png")}
-    assert {"spectrum_map.png", "impacts.png"} <= names
+    names = {f.name for f in (rendered / "figures").iterdir()}
+    assert {"spectrum_map.png", "impacts.svg"} <= names      # a colour map as PNG, a line plot as SVG
 
 
 def test_row_formats_multipliers_and_exponents():

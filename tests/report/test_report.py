@@ -15,6 +15,7 @@ import io
 import json
 import re
 from html.parser import HTMLParser
+from xml.etree import ElementTree
 from pathlib import Path
 
 import matplotlib.image
@@ -153,11 +154,13 @@ def page(out: Path) -> tuple[str, Page]:
     return html, Page(html)
 
 
-def images(p: Page) -> list[bytes]:
+def images(p: Page, kind: str = "png") -> list[bytes]:
+    """The page's embedded images of ``kind`` (png, svg+xml); every image is one of the two."""
     out = []
     for src in p.srcs:
-        assert src.startswith("data:image/png;base64,"), src[:60]
-        out.append(base64.b64decode(src.split(",", 1)[1], validate=True))
+        assert re.match(r"data:image/(png|svg\+xml);base64,", src), src[:60]
+        if src.startswith(f"data:image/{kind};"):
+            out.append(base64.b64decode(src.split(",", 1)[1], validate=True))
     return out
 
 
@@ -192,19 +195,27 @@ def test_self_contained(request, fixture):
 
 
 @pytest.mark.parametrize("fixture, n_images", [("plain", 5), ("both", 7), ("dense", 6)])
-def test_images_are_valid_png_and_saved_for_slides(request, fixture, n_images):
+def test_images_are_valid_and_saved_for_slides(request, fixture, n_images):
+    """Every figure is embedded once, as PNG or as SVG, and the same bytes
+    are in OUT/figures; the amplitudes (a line plot) are SVG."""
     out = request.getfixturevalue(fixture)
     _, p = page(out)
-    pngs = images(p)
-    assert len(pngs) == n_images
+    pngs, svgs = images(p, "png"), images(p, "svg+xml")
+    assert len(pngs) + len(svgs) == len(p.srcs) == n_images and svgs
     saved = sorted((out / "figures").glob("*.png"))
-    assert len(saved) == n_images
-    assert {f.read_bytes() for f in saved} == set(pngs)
+    assert {f.read_bytes() for f in saved} == set(pngs) and len(saved) == len(pngs)
+    saved_svg = sorted((out / "figures").glob("*.svg"))
+    assert {f.read_bytes() for f in saved_svg} == set(svgs) and "amplitude.svg" in {f.name for f in saved_svg}
     for data in pngs:
         assert data.startswith(PNG_SIGNATURE)
         pixels = matplotlib.image.imread(io.BytesIO(data), format="png")
         assert pixels.ndim == 3 and pixels.shape[0] > 200 and pixels.shape[1] > 600
         assert pixels.std() > 0.01          # not blank
+    for data in svgs:
+        root = ElementTree.fromstring(data)
+        assert root.tag == "{http://www.w3.org/2000/svg}svg"
+        assert float(root.get("width").removesuffix("pt")) > 400 and float(root.get("height").removesuffix("pt")) > 150
+        assert len(root.findall(".//{http://www.w3.org/2000/svg}path")) > 20     # lines and glyphs, not blank
 
 
 def test_description_is_escaped(plain):

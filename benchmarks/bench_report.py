@@ -96,7 +96,7 @@ class FigureTimes:
         *path, attr = attr.split(".")
         for part in path:
             owner = getattr(owner, part, None)
-        original = getattr(owner, attr, None)
+        original = getattr(owner, attr, None) if owner is not None else None
         if original is None:
             return
 

@@ -29,6 +29,7 @@ SMOKE = {
     "bench_attractors": (["--quick"], "basin plane"),
     "bench_executor": (["--quick"], "executor overhead"),
     "bench_report": (["--quick"], "render: median"),
+    "bench_report --figures": (["--quick", "--figures"], "per figure"),
     "bench_quickstart": (["--quick"], "stages done"),
     "bench_estimate": (["--quick"], "continuation kernel time"),
     "flops": (["--n", "256", "--repeats", "1"], "GFLOP/s"),

@@ -47,7 +47,7 @@ KINDS = {
     "sweep": ({"name": "browser_sweep", "description": "headless <b>Chromium</b> check",
                "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 16}}, "integration": TINY}, set()),
     "map": ({"name": "browser_map", "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 10},
-                                              "b": [0.4, 0.6, 0.8, 1.0, 1.2, 1.4, 1.6]},
+                                              "xi_p": [0.04, 0.06, 0.08, 0.1, 0.12, 0.14, 0.16]},
              "integration": TINY}, {"maps"}),
     "multistart": ({"name": "browser_multistart", "sweep": {"omega": {"start": 0.3, "stop": 2.2, "num": 8}},
                     "integration": TINY, "analysis": {"starts": 4}}, {"attractors"}),

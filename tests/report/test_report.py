@@ -140,8 +140,8 @@ def both(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def dense(tmp_path_factory) -> Path:
-    """omega x b (8 values): parameter maps, no representative points."""
-    out = make_run(tmp_path_factory.mktemp("dense"), {"omega": OMEGA, "b": list(np.linspace(0.4, 1.6, 8))},
+    """omega x xi_p (8 values): parameter maps, no representative points."""
+    out = make_run(tmp_path_factory.mktemp("dense"), {"omega": OMEGA, "xi_p": list(np.linspace(0.04, 0.18, 8))},
                    auto_points=False)
     enrich(out, with_points=False)
     render_report(out)
@@ -269,7 +269,7 @@ def test_optional_inputs_are_shown(both):
 
 def test_dense_axis_gives_maps(dense):
     _, p = page(dense)
-    assert "fig-map_b" in p.ids
+    assert "fig-map_xi_p" in p.ids
     assert "3 of 8 lines, evenly spaced" in p.plain
 
 

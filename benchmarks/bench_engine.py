@@ -21,6 +21,10 @@ kernel per structure), ``zeros`` shared plus the parameters at 0 of the
 default model (f_a, phi, psi1, phi_a) as numbers, ``generic`` every
 parameter per trajectory. Reported: median kernel seconds per mode, the
 ratio to ``all``, and the compile time of each variant.
+
+``--quick``: a smoke run (200 trajectories, 2 periods, 2 repeats; with
+``--parameters`` and no ``--cases``, the cases rk4-tangent and rk45-rec
+only: both methods and both tangent flags, half the kernels to compile).
 """
 
 from __future__ import annotations
@@ -110,6 +114,8 @@ def mode_runner(mode: str, method: str, periods: int):
 PARAMETER_CASES = {"rk4": ("rk4", 8, 10**6, False), "rk4-rec": ("rk4", 8, 0, False),
                    "rk4-6+1": ("rk4", 7, 6, False), "rk4-tangent": ("rk4", 8, 0, True),
                    "rk45-rec": ("rk45", 2, 0, False), "rk45-tangent": ("rk45", 2, 0, True)}
+#: --parameters --quick: one case per method, one of them with the tangent
+QUICK_CASES = ["rk4-tangent", "rk45-rec"]
 
 
 def compare_parameters(n: int, repeats: int, modes: list[str], cases: list[str]) -> list[dict]:
@@ -205,11 +211,13 @@ def main(argv=None) -> int:
     ap.add_argument("--parameters", nargs="*", choices=list(MODES), default=None,
                     help="compare how fixed parameters reach the kernels (default: all four modes)")
     ap.add_argument("--study", help="with --parameters: time this study's whole sweep instead")
-    ap.add_argument("--cases", nargs="+", choices=list(PARAMETER_CASES), default=list(PARAMETER_CASES),
-                    help="with --parameters: the kernels to time")
+    ap.add_argument("--cases", nargs="+", choices=list(PARAMETER_CASES), default=None,
+                    help="with --parameters: the kernels to time (default: all; --quick: rk4-tangent rk45-rec)")
     args = ap.parse_args(argv)
     if args.quick:
         args.trajectories, args.repeats, args.periods = [200], 2, 2
+    if args.cases is None:
+        args.cases = QUICK_CASES if args.quick else list(PARAMETER_CASES)
     bt.init("cpu", threads=args.threads)
     if args.parameters is not None:
         modes = args.parameters or ["all", "shared", "zeros", "generic"]

@@ -15,8 +15,9 @@ Dataset, the store, the report and its figures), wall and CPU seconds; the sum o
 short of the wall time by process start and exit. ``--stages-tree DIR``
 times DIR's package instead (``--repeats 0``: the stages alone).
 
-``--quick``: a smoke run (the quick start's sweep cut to 12 points, no
-warm-up, one run, stages included; its figures say only that it ran).
+``--quick``: a smoke run (the quick start's sweep cut to 8 points of 40 +
+16 periods, no warm-up, one run, stages included; its figures say only
+that it ran).
 """
 
 from __future__ import annotations
@@ -127,7 +128,8 @@ def _quick_spec(tmp: Path) -> Path:
 
     spec = yaml.safe_load(STUDY.read_text())
     spec = copy.deepcopy(spec)
-    spec["sweep"]["omega"]["num"] = 12
+    spec["sweep"]["omega"]["num"] = 8
+    spec["integration"].update(transient_periods=40, record_periods=16)
     path = tmp / "quickstart_small.yaml"
     path.write_text(yaml.safe_dump(spec))
     return path
@@ -141,7 +143,7 @@ def main(argv=None) -> int:
     parser.add_argument("--stages", action="store_true", help="also one in-process run timed per stage")
     parser.add_argument("--stages-tree", type=Path,
                         help="the source tree whose package the stages run (default: this one)")
-    parser.add_argument("--quick", action="store_true", help="a smoke run: 12 points, one run, stages")
+    parser.add_argument("--quick", action="store_true", help="a smoke run: 8 points, 40 + 16 periods, one run, stages")
     args = parser.parse_args(argv)
     if args.stages_tree:
         sys.path.insert(0, str(args.stages_tree.resolve()))

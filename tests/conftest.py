@@ -30,6 +30,19 @@ def taichi_cpu():
     bt.init("cpu")
 
 
+def write_kernel_cache() -> None:
+    """Write the kernels this session has compiled into Taichi's offline
+    cache, so that a fresh process started next loads them instead of
+    compiling them again. Taichi writes the cache only when its runtime is
+    finalised (``ti.reset``, which ``ti.init`` calls, or the process's exit),
+    and :func:`bevel_taichi.init` on the arch already in use does nothing:
+    so forget the arch and start the CPU runtime again."""
+    from bevel_taichi import engine
+
+    engine.backend._state["arch"] = None
+    bt.init("cpu")
+
+
 def study_dict(base: dict | None = None, **sections) -> dict:
     """A spec mapping: ``base`` (default TINY) with whole sections replaced
     or, for dict sections, updated."""

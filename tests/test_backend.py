@@ -70,9 +70,13 @@ def test_auto_fallback_runs_the_cpu_kernels_bitwise(tmp_path):
     (SIMD lanes, scheduling, compile options): a fresh process, so Taichi
     really chooses (this session's runtime is already on cpu, through the
     same :func:`bevel_taichi.init`); the raw outputs are bitwise those of
-    cpu in this session."""
-    auto, auto_info = _fresh_run("auto", tmp_path)
+    cpu in this session, which runs first and writes its kernels to the
+    cache, so that the fresh process loads them rather than compiling."""
+    from conftest import write_kernel_cache
+
     cpu, cpu_info = arch_outputs(), {"used": engine.backend_info()["arch"], "info": engine.backend_info()}
+    write_kernel_cache()
+    auto, auto_info = _fresh_run("auto", tmp_path)
     assert cpu_info["used"] == auto_info["used"] == "cpu"
     for key in cpu:
         assert np.array_equal(cpu[key], auto[key], equal_nan=True), key

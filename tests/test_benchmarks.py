@@ -13,6 +13,7 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import write_kernel_cache
 
 import bevel_taichi as bt
 
@@ -38,6 +39,11 @@ SMOKE = {
 }
 
 
+#: Smoke runs that start processes of their own (the quick start's run, Dask
+#: workers): they load the kernels this session has written to the cache.
+FRESH_PROCESSES = ("bench_quickstart", "bench_executor")
+
+
 def _load(name: str):
     spec = importlib.util.spec_from_file_location(f"benchmark_{name}", BENCHMARKS / f"{name}.py")
     module = importlib.util.module_from_spec(spec)
@@ -51,6 +57,8 @@ def test_benchmark_smoke_run_completes(case, tmp_path, capsys, monkeypatch):
     args, expected = SMOKE[case]
     if case == "bench_peers":
         args = args + ["--json", str(tmp_path / "peers.json")]
+    if case in FRESH_PROCESSES:
+        write_kernel_cache()
     monkeypatch.chdir(tmp_path)
     path = list(sys.path)
     try:

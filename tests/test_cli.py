@@ -150,7 +150,11 @@ def test_python_dash_m_validate(tiny):
 @pytest.mark.slow
 def test_arch_auto_falls_back_to_cpu_in_a_fresh_process(tiny, tmp_path):
     """--arch auto on a machine without a GPU runs on the CPU (a fresh process,
-    so Taichi really chooses: the test session's runtime is already on cpu)."""
+    so Taichi really chooses: the test session's runtime is already on cpu;
+    it loads the kernels this session wrote to the cache)."""
+    from conftest import write_kernel_cache
+
+    write_kernel_cache()
     env = dict(os.environ, PYTHONPATH=str(REPO))
     out = tmp_path / "auto"
     proc = subprocess.run([sys.executable, "-m", "bevel_taichi", "run", str(tiny), "-o", str(out),

@@ -11,7 +11,7 @@ import signal
 
 import pytest
 import xarray as xr
-from conftest import study_dict
+from conftest import study_dict, write_kernel_cache
 
 import bevel_taichi as bt
 from bevel_taichi import executors, store
@@ -127,6 +127,7 @@ def dask_executor():
 def test_dask_results_identical_to_local_and_survive_a_killed_worker(tmp_path, monkeypatch, dask_executor):
     study = bt.load_study(SPEC)
     local = bt.run_study(study, tmp_path / "local", report=False)
+    write_kernel_cache()              # the workers load the local run's kernels, compiling none
     ds = bt.run_study(study, tmp_path / "dask", executor=dask_executor, chunk_trajectories=3,
                       report=False)
     xr.testing.assert_identical(_data(ds), _data(local))

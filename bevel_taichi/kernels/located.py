@@ -46,7 +46,11 @@ the order of their local truncation error: no saltation matrix is needed.
 
 Lanes stay SIMD: a lane group enters the split path only when one of its
 lanes crosses in the step, and there the lanes that do not cross are masked
-(sub-steps of length 0).
+(sub-steps of length 0). The split path is one run-time loop of passes, so
+the kernel holds its RK sub-step once; each pass's crossing analysis (the
+comparisons of seven coordinates, which a lane vector cannot do in one
+operation) runs lane by lane in a run-time loop, so its scalar code is
+compiled once rather than once per lane.
 """
 
 # no "from __future__ import annotations": Taichi reads ti.func annotations as objects
@@ -58,14 +62,14 @@ from taichi.lang.impl import subscript
 
 from . import rhs
 from .adaptive import cos_sin_small
-from .lanes import at_least, filled, lane_sum, pick
+from .lanes import at_least, lane_sum, pick
 from .source import pin
 from .stages import rk_stages, stage_state
 from .tableaus import ButcherTableau
 
 __all__ = [
     "EDGE_TOL", "HERMITE_STEPS", "MAX_PASSES", "NEWTON_STEPS", "N_SWITCHING", "START_TOL", "advance", "coordinates",
-    "crossing", "plain_step", "sides_of", "split_pass", "split_state", "substep",
+    "crossing", "plain_step", "sides_of", "split_state", "substep",
 ]
 pin(__file__)   # Taichi reads this text when a kernel compiles (.source)
 
@@ -221,13 +225,15 @@ def _weighted(weights, values):
 
 def crossing(start, end, sides, hh):
     """The first crossing in a (sub-)step of length ``hh`` from ``start`` to
-    ``end`` ((X, X', B) of :func:`coordinates`), regions ``sides`` frozen.
+    ``end`` ((X, X', B) of :func:`coordinates`; the end's B is not read),
+    regions ``sides`` frozen: one lane's scalars (:func:`_first_crossings`
+    runs it lane by lane) or lane vectors.
 
-    Returns a dict of lane vectors: ``crossed`` (1.0 where a coordinate left
-    its region), ``tau`` (the Hermite estimate of the first crossing's time
-    from the sub-step start), ``pick`` (one-hot masks of the coordinate that
-    crosses first), ``edge`` (its surface, +-B) and ``beyond`` (its side past
-    the surface)."""
+    Returns a dict: ``crossed`` (1.0 where a coordinate left its region),
+    ``tau`` (the Hermite estimate of the first crossing's time from the
+    sub-step start), ``pick`` (one-hot masks of the coordinate that crosses
+    first), ``edge`` (its surface, +-B) and ``beyond`` (its side past the
+    surface)."""
     lw = rhs.lanewise
     (x0, v0, bounds), (x1, v1, _) = start, end
     edges, fractions, beyond = [], [], []
@@ -237,7 +243,7 @@ def crossing(start, end, sides, hh):
         edges.append(edge)
         fractions.append(fraction)
         beyond.append(past)
-    first, index = fractions[0], filled(rhs.n_lanes(hh) or 1, 0.0)
+    first, index = fractions[0], rhs.bind(0.0 * hh)
     for k in range(1, N_SWITCHING):
         earlier = rhs.bind(lw(_below, fractions[k], first))
         first = rhs.bind(lw(pick, earlier, fractions[k], first))
@@ -250,6 +256,36 @@ def crossing(start, end, sides, hh):
     theta = _hermite_root(theta, g0, hh * _weighted(picks, v0), g1, hh * _weighted(picks, v1))
     return {"crossed": crossed, "tau": rhs.bind(theta * hh), "pick": picks, "edge": edge,
             "beyond": _weighted(picks, beyond)}
+
+
+def _lane_values(values, l):
+    """Lane ``l`` (a run-time index) of each of ``values`` (lane vectors or scalars)."""
+    return [rhs.bind(rhs.lane(v, l)) for v in values]
+
+
+def _crossing_of_lane(trial, sides, hh, found, l):
+    """:func:`crossing` of lane ``l`` of a sub-step (``trial``: its
+    switching coordinates at both ends, :func:`_trial`), written into lane
+    l of ``found``'s vectors."""
+    def at(values):
+        return _lane_values(values, l)
+
+    got = crossing((at(trial["x0"]), at(trial["v0"]), at(trial["bounds"])), (at(trial["x1"]), at(trial["v1"]), None),
+                   at(sides), rhs.bind(rhs.lane(hh, l)))
+    for key in ("crossed", "tau", "edge", "beyond"):
+        subscript(None, found[key], l)._assign(got[key])
+    for target, value in zip(found["pick"], got["pick"]):
+        subscript(None, target, l)._assign(value)
+
+
+@ti.func
+def _first_crossings(trial: ti.template(), sides: ti.template(), hh: ti.template(), found: ti.template()):
+    """:func:`crossing` of every lane of a sub-step, one lane after another
+    in a run-time loop: its scalar code is compiled once, not once per lane
+    (the crossing analysis is most of the split path's code, and only the
+    lane groups that cross run it)."""
+    for l in range(rhs.n_lanes(hh)):
+        _crossing_of_lane(trial, sides, hh, found, l)
 
 
 def substep(tableau: ButcherTableau, s, d, c, t, hh, C0, S0, sides, tangent: bool):
@@ -274,6 +310,14 @@ def substep(tableau: ButcherTableau, s, d, c, t, hh, C0, S0, sides, tangent: boo
 def _assign(targets, values):
     for target, value in zip(targets, values):
         target._assign(value)
+
+
+def _blend(mask, a, b):
+    """a where the 0/1 lane mask is 1, b where it is 0: arithmetic, so one
+    SIMD operation for all lanes (a select goes lane by lane,
+    :func:`.rhs.lanewise`), and exact for finite a and b (1 a + 0 b = a);
+    a non-finite value in a lane stays in that lane."""
+    return rhs.bind(mask * a + (1.0 - mask) * b)
 
 
 def plain_step(tableau: ButcherTableau, s, d, c, h, table, n, n_steps, tangent: bool):
@@ -309,51 +353,65 @@ def split_state(plan, h):
     """The loop variables of a split step, from its plan: the lanes that
     the plain step flagged start with a trial of the whole step (mode 1,
     the plain step again, its crossing then estimated), the others are done
-    (mode 0)."""
+    (mode 0); and the slots of each pass's crossing (:func:`crossing`,
+    filled lane by lane)."""
     crossed, zero = plan["crossed"], 0.0 * h
-    return {"t": rhs.bind(zero), "mode": rhs.bind(crossed * 1.0), "hh": rhs.bind(crossed * h),
+    loop = {"t": rhs.bind(zero), "mode": rhs.bind(crossed * 1.0), "hh": rhs.bind(crossed * h),
             "it": rhs.bind(zero), "pick": [rhs.bind(zero) for _ in range(N_SWITCHING)],
             "edge": rhs.bind(zero), "beyond": rhs.bind(zero), "active": rhs.bind(crossed * 1.0),
             "passes": rhs.bind(0.0)}
+    found = {"crossed": rhs.bind(zero), "tau": rhs.bind(zero), "edge": rhs.bind(zero), "beyond": rhs.bind(zero),
+             "pick": [rhs.bind(zero) for _ in range(N_SWITCHING)]}
+    return loop, found
 
 
-def split_pass(tableau: ButcherTableau, s, d, c, h, plan, loop, tangent: bool):
-    """One sub-step of every lane of a split step (module docs): a trial of
-    the rest of the step (mode 1: kept when it crosses nothing, else its
-    first crossing is estimated), a refinement of a crossing's length (mode
-    2: Newton on it, taken after NEWTON_STEPS corrections, the coordinate
-    then changing side) or nothing (mode 0, length 0). On the last pass every
-    unfinished lane takes the rest of its step whole."""
-    lw, sides = rhs.lanewise, plan["sides"]
-    force = ti.select(loop["passes"] >= MAX_PASSES - 1, 1.0, 0.0)
-    left = h - loop["t"]
+def _trial(tableau: ButcherTableau, s, d, c, h, plan, loop, tangent: bool):
+    """The sub-step of one pass of a split step (module docs): its length
+    ``loop["hh"]`` is the rest of the step (mode 1, a trial), a Newton
+    estimate of a crossing's time (mode 2) or 0 (mode 0, done); on the last
+    pass every unfinished lane takes the rest of its step whole. Returns its
+    end state and tangent, the switching coordinates at both ends, and the
+    pass's ``force`` flag and time ``left``."""
+    force = rhs.bind(ti.select(loop["passes"] >= MAX_PASSES - 1, 1.0, 0.0))
+    left = rhs.bind(h - loop["t"])
     loop["mode"]._assign(force * loop["active"] + (1.0 - force) * loop["mode"])
     loop["hh"]._assign(force * loop["active"] * left + (1.0 - force) * loop["hh"])
-    hh = loop["hh"]
-    end, end_d, (Ct, St), (C1, S1) = substep(tableau, s, d, c, loop["t"], hh, plan["C0"], plan["S0"],
-                                            sides, tangent)
-    at_end = coordinates(end, c, C1, S1)
-    found = crossing(coordinates(s, c, Ct, St), at_end, sides, hh)
-    trial, refine = _is(loop["mode"], 1.0), _is(loop["mode"], 2.0)
-    starts = rhs.bind(trial * found["crossed"] * (1.0 - force))    # the forced last pass takes the rest whole
-    kept = rhs.bind(trial - starts)
+    end, end_d, (Ct, St), (C1, S1) = substep(tableau, s, d, c, loop["t"], loop["hh"], plan["C0"], plan["S0"],
+                                            plan["sides"], tangent)
+    (x0, v0, bounds), (x1, v1, _) = coordinates(s, c, Ct, St), coordinates(end, c, C1, S1)
+    return {"end": end, "end_d": end_d, "x0": x0, "v0": v0, "x1": x1, "v1": v1, "bounds": bounds,
+            "force": force, "left": left}
+
+
+def _take(s, d, h, plan, loop, trial, found, tangent: bool):
+    """The end of a pass: a trial that crosses nothing is kept (the lane is
+    done), one that crosses starts the refinement of its first crossing
+    (``found``, from :func:`_first_crossings`); a refinement takes a Newton
+    correction of its length, G(tau) = X(RK_tau(s)) - B with dG/dtau =
+    X'(RK_tau(s)), and after NEWTON_STEPS corrections the sub-step is taken
+    and the crossed coordinate changes side."""
+    lw, sides, hh = rhs.lanewise, plan["sides"], loop["hh"]
+    trial_mode, refine = _is(loop["mode"], 1.0), _is(loop["mode"], 2.0)
+    starts = rhs.bind(trial_mode * found["crossed"] * (1.0 - trial["force"]))   # the forced pass takes the rest
+    kept = rhs.bind(trial_mode - starts)
     located = rhs.bind(refine * lw(at_least, loop["it"], float(NEWTON_STEPS)))
     taken = rhs.bind(kept + located)
-    residual = _weighted(loop["pick"], at_end[0]) - loop["edge"]
-    corrected = lw(_clamp, hh - lw(_safe_quotient, residual, _weighted(loop["pick"], at_end[1])), 0.0, left)
-    _assign(s, [lw(pick, taken, e, x) for e, x in zip(end, s)])
+    residual = _weighted(loop["pick"], trial["x1"]) - loop["edge"]
+    slope = _weighted(loop["pick"], trial["v1"])
+    corrected = lw(_clamp, hh - lw(_safe_quotient, residual, slope), 0.0, trial["left"])
+    _assign(s, [_blend(taken, e, x) for e, x in zip(trial["end"], s)])
     if tangent:
-        _assign(d, [lw(pick, taken, e, x) for e, x in zip(end_d, d)])
-    _assign(sides, [lw(pick, located * p, loop["beyond"], x) for p, x in zip(loop["pick"], sides)])
+        _assign(d, [_blend(taken, e, x) for e, x in zip(trial["end_d"], d)])
+    _assign(sides, [_blend(located * p, loop["beyond"], x) for p, x in zip(loop["pick"], sides)])
     t_new = rhs.bind(loop["t"] + taken * hh)
     refining = rhs.bind(refine - located)
     loop["t"]._assign(t_new)
     loop["mode"]._assign(located + 2.0 * (starts + refining))
     loop["hh"]._assign(located * (h - t_new) + starts * found["tau"] + refining * corrected)
     loop["it"]._assign(refining * (loop["it"] + 1.0))
-    _assign(loop["pick"], [lw(pick, starts, q, p) for q, p in zip(found["pick"], loop["pick"])])
-    loop["edge"]._assign(lw(pick, starts, found["edge"], loop["edge"]))
-    loop["beyond"]._assign(lw(pick, starts, found["beyond"], loop["beyond"]))
+    _assign(loop["pick"], [_blend(starts, q, p) for q, p in zip(found["pick"], loop["pick"])])
+    loop["edge"]._assign(_blend(starts, found["edge"], loop["edge"]))
+    loop["beyond"]._assign(_blend(starts, found["beyond"], loop["beyond"]))
     loop["active"]._assign(located + starts + refining)
     loop["passes"]._assign(loop["passes"] + 1.0)
 
@@ -361,10 +419,15 @@ def split_pass(tableau: ButcherTableau, s, d, c, h, plan, loop, tangent: bool):
 @ti.func
 def _split_loop(tableau: ti.template(), s: ti.template(), d: ti.template(), c: ti.template(),
                 h: ti.template(), plan: ti.template(), tangent: ti.template()):
-    """The sub-steps of a split step until every lane has reached its end."""
-    loop = split_state(plan, h)
+    """The passes of a split step until every lane has reached its end:
+    each pass one RK sub-step (:func:`_trial`), the first crossing in it
+    lane by lane (:func:`_first_crossings`) and the state machine's step
+    (:func:`_take`), so the kernel holds each of them once."""
+    loop, found = split_state(plan, h)
     while lane_sum(loop["active"]) > 0.0:
-        split_pass(tableau, s, d, c, h, plan, loop, tangent)
+        trial = _trial(tableau, s, d, c, h, plan, loop, tangent)
+        _first_crossings(trial, plan["sides"], loop["hh"], found)
+        _take(s, d, h, plan, loop, trial, found, tangent)
 
 
 @ti.func
@@ -381,7 +444,7 @@ def advance(tableau: ti.template(), s: ti.template(), d: ti.template(), c: ti.te
 def _finish(s, d, plan, tangent: bool):
     """The lanes that did not cross take the plain step (the others have
     taken their split step in place)."""
-    lw, crossed = rhs.lanewise, plan["crossed"]
-    _assign(s, [lw(pick, crossed, x, e) for x, e in zip(s, plan["end"])])
+    crossed = plan["crossed"]
+    _assign(s, [_blend(crossed, x, e) for x, e in zip(s, plan["end"])])
     if tangent:
-        _assign(d, [lw(pick, crossed, x, e) for x, e in zip(d, plan["end_d"])])
+        _assign(d, [_blend(crossed, x, e) for x, e in zip(d, plan["end_d"])])

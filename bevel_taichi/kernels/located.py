@@ -47,10 +47,9 @@ the order of their local truncation error: no saltation matrix is needed.
 Lanes stay SIMD: a lane group enters the split path only when one of its
 lanes crosses in the step, and there the lanes that do not cross are masked
 (sub-steps of length 0). The split path is one run-time loop of passes, so
-the kernel holds its RK sub-step once; each pass's crossing analysis (the
-comparisons of seven coordinates, which a lane vector cannot do in one
-operation) runs lane by lane in a run-time loop, so its scalar code is
-compiled once rather than once per lane.
+the kernel holds its RK sub-step and crossing analysis once; its masks are
+arithmetic blends m a + (1 - m) b, one SIMD operation each, where a select
+goes lane by lane (:func:`.rhs.lanewise`).
 """
 
 # no "from __future__ import annotations": Taichi reads ti.func annotations as objects
@@ -226,8 +225,7 @@ def _weighted(weights, values):
 def crossing(start, end, sides, hh):
     """The first crossing in a (sub-)step of length ``hh`` from ``start`` to
     ``end`` ((X, X', B) of :func:`coordinates`; the end's B is not read),
-    regions ``sides`` frozen: one lane's scalars (:func:`_first_crossings`
-    runs it lane by lane) or lane vectors.
+    regions ``sides`` frozen.
 
     Returns a dict: ``crossed`` (1.0 where a coordinate left its region),
     ``tau`` (the Hermite estimate of the first crossing's time from the
@@ -258,34 +256,13 @@ def crossing(start, end, sides, hh):
             "beyond": _weighted(picks, beyond)}
 
 
-def _lane_values(values, l):
-    """Lane ``l`` (a run-time index) of each of ``values`` (lane vectors or scalars)."""
-    return [rhs.bind(rhs.lane(v, l)) for v in values]
-
-
-def _crossing_of_lane(trial, sides, hh, found, l):
-    """:func:`crossing` of lane ``l`` of a sub-step (``trial``: its
-    switching coordinates at both ends, :func:`_trial`), written into lane
-    l of ``found``'s vectors."""
-    def at(values):
-        return _lane_values(values, l)
-
-    got = crossing((at(trial["x0"]), at(trial["v0"]), at(trial["bounds"])), (at(trial["x1"]), at(trial["v1"]), None),
-                   at(sides), rhs.bind(rhs.lane(hh, l)))
+def _first_crossing(trial, sides, hh, found):
+    """:func:`crossing` in the sub-step ``trial`` (:func:`_trial`), written
+    into the loop variables ``found``."""
+    got = crossing((trial["x0"], trial["v0"], trial["bounds"]), (trial["x1"], trial["v1"], None), sides, hh)
     for key in ("crossed", "tau", "edge", "beyond"):
-        subscript(None, found[key], l)._assign(got[key])
-    for target, value in zip(found["pick"], got["pick"]):
-        subscript(None, target, l)._assign(value)
-
-
-@ti.func
-def _first_crossings(trial: ti.template(), sides: ti.template(), hh: ti.template(), found: ti.template()):
-    """:func:`crossing` of every lane of a sub-step, one lane after another
-    in a run-time loop: its scalar code is compiled once, not once per lane
-    (the crossing analysis is most of the split path's code, and only the
-    lane groups that cross run it)."""
-    for l in range(rhs.n_lanes(hh)):
-        _crossing_of_lane(trial, sides, hh, found, l)
+        found[key]._assign(got[key])
+    _assign(found["pick"], got["pick"])
 
 
 def substep(tableau: ButcherTableau, s, d, c, t, hh, C0, S0, sides, tangent: bool):
@@ -353,8 +330,7 @@ def split_state(plan, h):
     """The loop variables of a split step, from its plan: the lanes that
     the plain step flagged start with a trial of the whole step (mode 1,
     the plain step again, its crossing then estimated), the others are done
-    (mode 0); and the slots of each pass's crossing (:func:`crossing`,
-    filled lane by lane)."""
+    (mode 0); and the variables of each pass's crossing (:func:`crossing`)."""
     crossed, zero = plan["crossed"], 0.0 * h
     loop = {"t": rhs.bind(zero), "mode": rhs.bind(crossed * 1.0), "hh": rhs.bind(crossed * h),
             "it": rhs.bind(zero), "pick": [rhs.bind(zero) for _ in range(N_SWITCHING)],
@@ -386,7 +362,7 @@ def _trial(tableau: ButcherTableau, s, d, c, h, plan, loop, tangent: bool):
 def _take(s, d, h, plan, loop, trial, found, tangent: bool):
     """The end of a pass: a trial that crosses nothing is kept (the lane is
     done), one that crosses starts the refinement of its first crossing
-    (``found``, from :func:`_first_crossings`); a refinement takes a Newton
+    (``found``, from :func:`_first_crossing`); a refinement takes a Newton
     correction of its length, G(tau) = X(RK_tau(s)) - B with dG/dtau =
     X'(RK_tau(s)), and after NEWTON_STEPS corrections the sub-step is taken
     and the crossed coordinate changes side."""
@@ -421,12 +397,12 @@ def _split_loop(tableau: ti.template(), s: ti.template(), d: ti.template(), c: t
                 h: ti.template(), plan: ti.template(), tangent: ti.template()):
     """The passes of a split step until every lane has reached its end:
     each pass one RK sub-step (:func:`_trial`), the first crossing in it
-    lane by lane (:func:`_first_crossings`) and the state machine's step
-    (:func:`_take`), so the kernel holds each of them once."""
+    (:func:`_first_crossing`) and the state machine's step (:func:`_take`),
+    so the kernel holds each of them once."""
     loop, found = split_state(plan, h)
     while lane_sum(loop["active"]) > 0.0:
         trial = _trial(tableau, s, d, c, h, plan, loop, tangent)
-        _first_crossings(trial, plan["sides"], loop["hh"], found)
+        _first_crossing(trial, plan["sides"], loop["hh"], found)
         _take(s, d, h, plan, loop, trial, found, tangent)
 
 

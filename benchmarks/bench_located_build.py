@@ -18,6 +18,10 @@ stepped ones beside them for scale), in a fresh process per measurement:
 * ``ast``: of each, the seconds inside Taichi's ``transform_tree`` (the
   AST -> frontend-IR transform).
 
+All three in CPU seconds of the process (``time.process_time``; Taichi
+compiles a kernel on one thread), which a loaded machine inflates far less
+than wall seconds; the cold and warm wall seconds are printed beside them.
+
 Then the kernel time located / stepped (the sweep kernel with its
 observers and the tangent kernel, ``--trajectories`` impacting orbits of
 the calibrated baseline over omega 0.55-1.05, 64 periods at 128 steps,
@@ -83,11 +87,11 @@ def _timed_transform() -> list:
     total, inner = [0.0], kernel_impl.transform_tree
 
     def timed(tree, ctx):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         try:
             return inner(tree, ctx)
         finally:
-            total[0] += time.perf_counter() - t0
+            total[0] += time.process_time() - t0
 
     kernel_impl.transform_tree = timed
     return total
@@ -103,9 +107,12 @@ def worker_compile(switching: str, family: str) -> dict:
     params, states = _rows(8)
     tangent = family == "tangent"
     first, second = (engine.Runner(_study(switching, 128, 1)) for _ in range(2))
-    first.advance(first.batch(params, states), 0, 1, 0, tangent=tangent)
-    second.advance(second.batch(params, states), 0, 1, 0, tangent=tangent)   # the same kernel object
-    return {"first": first.compile_seconds, "second": second.compile_seconds, "ast": ast[0]}
+    cpu = []
+    for runner in (first, second):      # the second launches the same kernel object
+        t0 = time.process_time()
+        runner.advance(runner.batch(params, states), 0, 1, 0, tangent=tangent)
+        cpu.append(time.process_time() - t0)
+    return {"first": cpu[0], "second": cpu[1], "first_wall": first.compile_seconds, "ast": ast[0]}
 
 
 def worker_run(n: int, repeats: int, periods: int = 64) -> dict:
@@ -151,7 +158,7 @@ def _analysis_seconds(tree: Path, out: Path) -> float:
 
 
 def builds(trees: list[Path], rounds: int, switchings) -> None:
-    print(f"== Build cost: seconds of the first launch (cold: empty cache; warm: filled cache, less a second "
+    print(f"== Build cost: CPU seconds of the first launch (cold: empty cache; warm: filled cache, less a second "
           f"launch) and of Taichi's AST transform in it, median of {rounds} rounds, trees by turns")
     results = {}
     for k in range(rounds):
@@ -163,9 +170,11 @@ def builds(trees: list[Path], rounds: int, switchings) -> None:
                         warm = _in_tree(tree, ["compile", s, family], Path(cache))
                     row = results.setdefault((str(tree), s, family), [])
                     row.append((cold["first"], cold["ast"], warm["first"] - warm["second"], warm["ast"], _load()))
-                    print(f"  round {k + 1} {tree} {s} {family}: cold {cold['first']:.2f} s (ast {cold['ast']:.2f}), "
-                          f"warm {row[-1][2]:.2f} s (ast {warm['ast']:.2f}), load {_load()}", flush=True)
-    print("| tree | switching | family | cold s | of it AST s | warm s | of it AST s | load |")
+                    print(f"  round {k + 1} {tree} {s} {family}: cold {cold['first']:.2f} s CPU "
+                          f"(ast {cold['ast']:.2f}; "
+                          f"wall {cold['first_wall']:.2f}), warm {row[-1][2]:.2f} s CPU (ast {warm['ast']:.2f}; "
+                          f"wall {warm['first_wall']:.2f}), load {_load()}", flush=True)
+    print("| tree | switching | family | cold CPU s | of it AST | warm CPU s | of it AST | load |")
     print("|---|---|---|---:|---:|---:|---:|---|")
     for (tree, s, family), row in results.items():
         med = [statistics.median(r[i] for r in row) for i in range(4)]

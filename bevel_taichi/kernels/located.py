@@ -49,7 +49,9 @@ lanes crosses in the step, and there the lanes that do not cross are masked
 (sub-steps of length 0). The split path is one run-time loop of passes, so
 the kernel holds its RK sub-step and crossing analysis once; its masks are
 arithmetic blends m a + (1 - m) b, one SIMD operation each, where a select
-goes lane by lane (:func:`.rhs.lanewise`).
+goes lane by lane (:func:`.rhs.lanewise`). The tangent kernels run the
+crossing analysis in a run-time loop over the lanes (compiled once, not
+once per lane: a faster compile, a slower step).
 """
 
 # no "from __future__ import annotations": Taichi reads ti.func annotations as objects
@@ -225,7 +227,8 @@ def _weighted(weights, values):
 def crossing(start, end, sides, hh):
     """The first crossing in a (sub-)step of length ``hh`` from ``start`` to
     ``end`` ((X, X', B) of :func:`coordinates`; the end's B is not read),
-    regions ``sides`` frozen.
+    regions ``sides`` frozen: lane vectors, or one lane's scalars
+    (:func:`_first_crossings`).
 
     Returns a dict: ``crossed`` (1.0 where a coordinate left its region),
     ``tau`` (the Hermite estimate of the first crossing's time from the
@@ -263,6 +266,37 @@ def _first_crossing(trial, sides, hh, found):
     for key in ("crossed", "tau", "edge", "beyond"):
         found[key]._assign(got[key])
     _assign(found["pick"], got["pick"])
+
+
+def _lane_values(values, l):
+    """Lane ``l`` (a run-time index) of each of ``values`` (lane vectors or scalars)."""
+    return [rhs.bind(rhs.lane(v, l)) for v in values]
+
+
+def _crossing_of_lane(trial, sides, hh, found, l):
+    """:func:`crossing` of lane ``l`` of a sub-step (``trial``: its
+    switching coordinates at both ends, :func:`_trial`), written into lane
+    l of ``found``'s vectors."""
+    def at(values):
+        return _lane_values(values, l)
+
+    got = crossing((at(trial["x0"]), at(trial["v0"]), at(trial["bounds"])), (at(trial["x1"]), at(trial["v1"]), None),
+                   at(sides), rhs.bind(rhs.lane(hh, l)))
+    for key in ("crossed", "tau", "edge", "beyond"):
+        subscript(None, found[key], l)._assign(got[key])
+    for target, value in zip(found["pick"], got["pick"]):
+        subscript(None, target, l)._assign(value)
+
+
+@ti.func
+def _first_crossings(trial: ti.template(), sides: ti.template(), hh: ti.template(), found: ti.template()):
+    """:func:`crossing` of every lane of a sub-step, one lane after another
+    in a run-time loop: its scalar code (about 1,500 expressions a lane) is
+    compiled once, not once per lane, which halves the kernel's cold compile,
+    but the loop slows the step loop by about 20 % even where no lane
+    crosses (benchmarks/NOTES.md, "A smaller located kernel")."""
+    for l in range(rhs.n_lanes(hh)):
+        _crossing_of_lane(trial, sides, hh, found, l)
 
 
 def substep(tableau: ButcherTableau, s, d, c, t, hh, C0, S0, sides, tangent: bool):
@@ -397,12 +431,19 @@ def _split_loop(tableau: ti.template(), s: ti.template(), d: ti.template(), c: t
                 h: ti.template(), plan: ti.template(), tangent: ti.template()):
     """The passes of a split step until every lane has reached its end:
     each pass one RK sub-step (:func:`_trial`), the first crossing in it
-    (:func:`_first_crossing`) and the state machine's step (:func:`_take`),
-    so the kernel holds each of them once."""
+    and the state machine's step (:func:`_take`), so the kernel holds each
+    of them once. The tangent kernels find the crossing lane by lane
+    (:func:`_first_crossings`): they serve the monodromy matrices (Floquet
+    multipliers, shooting, continuation), launches of milliseconds after a
+    compile of seconds; the sweep kernels on lane vectors
+    (:func:`_first_crossing`), at full speed."""
     loop, found = split_state(plan, h)
     while lane_sum(loop["active"]) > 0.0:
         trial = _trial(tableau, s, d, c, h, plan, loop, tangent)
-        _first_crossing(trial, plan["sides"], loop["hh"], found)
+        if ti.static(tangent):      # the tangent kernels: compile time matters more than run time
+            _first_crossings(trial, plan["sides"], loop["hh"], found)
+        else:
+            _first_crossing(trial, plan["sides"], loop["hh"], found)
         _take(s, d, h, plan, loop, trial, found, tangent)
 
 

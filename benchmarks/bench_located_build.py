@@ -157,14 +157,14 @@ def _analysis_seconds(tree: Path, out: Path) -> float:
     return float(summary["timing"]["analysis_seconds"] if "timing" in summary else summary["analysis_seconds"])
 
 
-def builds(trees: list[Path], rounds: int, switchings) -> None:
+def builds(trees: list[Path], rounds: int, switchings, families=FAMILIES) -> None:
     print(f"== Build cost: CPU seconds of the first launch (cold: empty cache; warm: filled cache, less a second "
           f"launch) and of Taichi's AST transform in it, median of {rounds} rounds, trees by turns")
     results = {}
     for k in range(rounds):
         for tree in (trees if k % 2 == 0 else trees[::-1]):
             for s in switchings:
-                for family in FAMILIES:
+                for family in families:
                     with tempfile.TemporaryDirectory() as cache:
                         cold = _in_tree(tree, ["compile", s, family], Path(cache))
                         warm = _in_tree(tree, ["compile", s, family], Path(cache))
@@ -219,7 +219,8 @@ def main(argv=None) -> int:
     ap.add_argument("--trajectories", type=int, default=800)
     ap.add_argument("--located-only", action="store_true", help="build cost of the located kernels only")
     ap.add_argument("--quickstart", action="store_true", help="also the quick start's analysis_seconds")
-    ap.add_argument("--quick", action="store_true", help="smoke run: one round, located only, 16 orbits")
+    ap.add_argument("--quick", action="store_true",
+                    help="smoke run: one round, located only, the plain family's build, 16 orbits")
     ap.add_argument("--worker", nargs="+", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.worker:
@@ -230,7 +231,8 @@ def main(argv=None) -> int:
         return 0
     trees = [t.resolve() for t in (args.tree or [ROOT])]
     rounds = 1 if args.quick else args.rounds
-    builds(trees, rounds, ("located",) if args.quick or args.located_only else SWITCHINGS)
+    builds(trees, rounds, ("located",) if args.quick or args.located_only else SWITCHINGS,
+           FAMILIES[:1] if args.quick else FAMILIES)
     runs(trees, rounds, 16 if args.quick else args.trajectories, 1 if args.quick else 5)
     if args.quickstart and not args.quick:
         quickstart(trees, 3)

@@ -38,6 +38,7 @@ SMOKE = {
     "sample_returns": (["--quick"], "period-1 points"),
     "bench_switching": (["--quick"], "switching benchmark done"),
     "bench_kernel_cpu": (["--quick"], "kernel CPU benchmark done"),
+    "bench_located_build": (["--quick"], "| tree | switching | family |"),
 }
 
 

@@ -43,7 +43,7 @@ __all__ = ["ANALYSIS_SECONDS", "ANALYSIS_SHARE", "CACHED_COMPILE_SECONDS", "CLAS
            "LYAPUNOV_COST", "MAX_MEMORY_SHARE", "MAX_SECONDS", "REPORT_SECONDS", "RK45_STEP_COST", "STARTUP_SECONDS",
            "STEPS_PER_S_PER_CORE", "VALUES_PER_POINT", "cores", "estimate", "physical_memory", "size_problem", "stages",
            "trajectories", "LANE_GROUP_STEPS_PER_S", "LANES", "LAUNCH_SECONDS", "STEPS_PER_LAUNCH", "batch_kernel",
-           "continuation_kernel", "launches_per_step"]
+           "continuation_kernel", "launches_per_step", "COMPILED_VALUES_KERNEL_SECONDS", "compiles_values"]
 
 #: Trajectory RK4 steps per second and core (low, high) of the sweep kernel:
 #: 22-32 M per core for the 240-1443-point shipped studies with the tangent
@@ -165,6 +165,24 @@ def continuation_kernel(study, cores: int = 1) -> tuple[float, float]:
     work = n_omega * groups * _steps_per_trajectory(study) / min(groups, max(cores, 1))
     steps = _with_tangent(study, (work / LANE_GROUP_STEPS_PER_S[1], work / LANE_GROUP_STEPS_PER_S[0]))
     return (launches * LAUNCH_SECONDS[0] + steps[0], launches * LAUNCH_SECONDS[1] + steps[1])
+
+
+#: A sweep whose kernel time is estimated (the range's low end) at this many
+#: seconds or more compiles the values its study fixes into the kernels;
+#: below it they are run-time values, so an edited rerun reuses the compiled
+#: kernels. Compiled in, the rk4 kernels ran 4-12 % faster (the recorded
+#: window most), the tangent and rk45 ones 0-9 %; the results are the same
+#: bits either way (IEEE arithmetic). A new set of values costs one cold
+#: compile of the sweep's kernel families, 2-6 s on 2 cores, so the gain
+#: pays for it from about 60 s of kernel time (benchmarks/NOTES.md section 47).
+COMPILED_VALUES_KERNEL_SECONDS = 60.0
+
+
+def compiles_values(study, cores: int = 1) -> bool:
+    """Whether a run of ``study`` compiles its fixed values into the sweep's
+    kernels (:data:`COMPILED_VALUES_KERNEL_SECONDS`)."""
+    kernel = continuation_kernel if study.integration.mode == "continuation" else batch_kernel
+    return kernel(study, cores)[0] >= COMPILED_VALUES_KERNEL_SECONDS
 
 
 def stages(study, cores: int = 1) -> dict:

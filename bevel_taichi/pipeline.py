@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from . import dense_windows, engine, executors, outdir, regression, representative, store
+from . import dense_windows, engine, estimate, executors, outdir, regression, representative, store
 from .errors import InputError
 from .progress import progress_bar
 from .grid import Grid
@@ -268,8 +268,10 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     if isinstance(ex, executors.LocalExecutor):
         ex.progress = bar
     spec = study.to_dict()
+    compiled = estimate.compiles_values(study, estimate.cores())
     payloads = [{"id": cid, "spec": spec, "spec_hash": study.hash, "arch": used, "lyapunov": lyapunov,
-                 "slots": [a, b]} for cid, (a, b) in enumerate(chunks) if cid not in done]
+                 "compiled_values": compiled, "slots": [a, b]}
+                for cid, (a, b) in enumerate(chunks) if cid not in done]
     t0 = time.perf_counter()
     try:
         for payload, result in ex.map(payloads):

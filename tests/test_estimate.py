@@ -7,6 +7,7 @@ never here."""
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 import pytest
 
@@ -97,3 +98,28 @@ def test_the_runner_makes_the_launches_the_estimate_counts(tmp_path, monkeypatch
     s = study(tmp_path, num=3, spp=16, transient=6, record=8)
     runner.integrate(s, lyapunov=True)
     assert len(calls) == 3 * est.launches_per_step(s, 1)
+
+
+def test_long_sweeps_compile_their_fixed_values_in_and_short_ones_do_not():
+    root = Path(__file__).resolve().parents[1]
+    assert not est.compiles_values(bt.load_study(root / "studies" / "quickstart.yaml"), 2)
+    big = bt.load_study(root / "benchmarks" / "map_1e5.yaml")
+    assert est.batch_kernel(big, 2)[0] >= est.COMPILED_VALUES_KERNEL_SECONDS
+    assert est.compiles_values(big, 2)
+
+
+def test_the_run_passes_the_choice_to_the_kernels(monkeypatch, tmp_path):
+    from conftest import TINY
+
+    seen = []
+    integrate = bt.engine.integrate
+
+    def spy(*args, **kwargs):
+        seen.append(kwargs["compiled_values"])
+        return integrate(*args, **kwargs)
+
+    monkeypatch.setattr(bt.engine, "integrate", spy)
+    bt.run_study(bt.load_study(TINY), report=False, quiet=True)
+    monkeypatch.setattr(est, "COMPILED_VALUES_KERNEL_SECONDS", 0.0)
+    bt.run_study(bt.load_study(TINY), report=False, quiet=True)
+    assert seen[0] is False and seen[-1] is True

@@ -121,10 +121,13 @@ class Runner:
     """Launches one study's kernels (plain and tangent variants), chunked,
     timing kernel time and compile time separately."""
 
-    def __init__(self, study, progress=None, switching: str | None = None):
+    def __init__(self, study, progress=None, switching: str | None = None, compiled_values: bool = False):
         """``switching`` overrides the study's ``integration.switching``
         (stepped or located) for a fixed-step method; an adaptive one keeps
-        its own steps."""
+        its own steps. ``compiled_values``: every shared parameter is a
+        compile-time number (:meth:`constants`; a long sweep's choice,
+        :func:`bevel_taichi.estimate.compiles_values`), the same bits as
+        run-time values."""
         from ..kernels import lanes, sweep, tableaus
 
         self.integ = study.integration
@@ -145,7 +148,7 @@ class Runner:
             self.table = sweep.forcing_table(self.integ.steps_per_period, self.tableau)
         # parameters a batch may share: off the sweep axes (omega sets the
         # step and the table, so it always stays a per-trajectory value)
-        self._mode = os.environ.get("BEVEL_TAICHI_CONSTANTS", "")
+        self._mode = os.environ.get("BEVEL_TAICHI_CONSTANTS", "all" if compiled_values else "")
         self._scalars = lanes.BATCH_SCALARS
         self._fixed_values = ({} if self._mode == "0" else
                               {name: float(v) for name, v in study.base_parameters.items()
@@ -171,9 +174,10 @@ class Runner:
         ``shared`` when given) that the kernel for ``b`` takes as
         compile-time numbers: those of :data:`FOLDED_ZEROS` at +0.0, which
         remove terms from the right-hand side; with
-        ``BEVEL_TAICHI_CONSTANTS=all``, every shared parameter at its value
-        (a kernel per set of values, for comparison). The result never
-        depends on this choice beyond rounding."""
+        ``BEVEL_TAICHI_CONSTANTS=all`` or ``compiled_values``, every shared
+        parameter at its value (a kernel per set of values). The results are
+        the same bits either way (IEEE arithmetic: constant folding rounds as
+        the run-time operation does)."""
         values = b.params[0]
         every = self._mode == "all"
         return tuple((name, float(values[model.PARAM_INDEX[name]]))
@@ -395,15 +399,16 @@ def extend_rows(study, params: np.ndarray, states: np.ndarray, tangents: np.ndar
 
 
 def integrate(study, grid: Grid | None = None, *, progress=None, lyapunov: bool = False,
-              slots: tuple[int, int] | None = None) -> Integration:
+              slots: tuple[int, int] | None = None, compiled_values: bool = False) -> Integration:
     """Integrate the trajectories of the study's grid (all of them, or the
     slot range ``slots`` of :meth:`Grid.slot_order`: one chunk of a chunked
-    run); arrays come back in slot order. See module docs."""
+    run); arrays come back in slot order. ``compiled_values``: the fixed
+    values compiled into the kernels (:class:`Runner`). See module docs."""
     backend.ensure(study.arch)
     grid = grid or Grid.from_study(study)
     params = grid.parameters()
     a, b = slots or (0, grid.size)
-    runner = Runner(study, progress)
+    runner = Runner(study, progress, compiled_values=compiled_values)
     t0 = time.perf_counter()
     extra = {}
     if study.integration.mode == "continuation":

@@ -53,6 +53,31 @@ def test_every_fixed_parameter_is_a_number_with_constants_all(monkeypatch):
     assert runner.structure(runner.batch(_rows(study), np.zeros((3, model.N_STATE))))[0] == ()
 
 
+def test_a_runner_with_compiled_values_takes_every_fixed_parameter_as_a_number(monkeypatch):
+    monkeypatch.delenv("BEVEL_TAICHI_CONSTANTS", raising=False)
+    study = _study("rk4")
+    b = engine.Runner(study).batch(_rows(study), np.zeros((3, model.N_STATE)))
+    assert engine.Runner(study).constants(b) == ()
+    names = dict(engine.Runner(study, compiled_values=True).constants(b))
+    assert set(names) == set(model.PARAM_NAMES) - {"omega", "xi_p"}
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("switching", ["stepped", "located"])
+def test_compiled_values_give_the_run_time_values_bits(switching, monkeypatch):
+    """A long sweep compiles its fixed values in (estimate.compiles_values);
+    with IEEE arithmetic that changes no bit of any result, so ``point`` and
+    a refinement (run-time values) reproduce such a sweep's grid points."""
+    monkeypatch.delenv("BEVEL_TAICHI_CONSTANTS", raising=False)
+    study = bt.load_study(study_dict(sweep={"omega": [0.5, 1.0]}, integration=dict(
+        steps_per_period=64, transient_periods=20, record_periods=8, switching=switching)))
+    rows = _rows(study, 5)
+    out = [engine.integrate_rows(study, rows, lyapunov=True, runner=engine.Runner(study, compiled_values=c))
+           for c in (False, True)]
+    for key in ("final_state", "poincare", "stats", "lle", "final_tangent"):
+        assert np.array_equal(out[0][key], out[1][key], equal_nan=True), key
+
+
 def test_an_edited_value_reuses_the_kernel_and_is_read_at_run_time():
     """Two studies that differ in the values of fixed parameters (b, k1x)
     build the same kernel (one structure), and that kernel computes each

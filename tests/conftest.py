@@ -5,6 +5,7 @@ study builders."""
 from __future__ import annotations
 
 import copy
+import os
 import sys
 from pathlib import Path
 
@@ -13,6 +14,14 @@ import pytest
 sys.path.insert(0, str(Path(__file__).parent))  # tests/reference.py
 
 import bevel_taichi as bt  # noqa: E402
+
+# Under pytest-xdist (the README's test command runs two workers) each worker
+# is one process per core: a kernel thread pool per worker would put two
+# threads on each core, and a launch split over a preempted pair waits for
+# the slower half. One Taichi thread per worker, inherited by the commands
+# the tests start; a row's bits do not depend on the thread count.
+if os.environ.get("PYTEST_XDIST_WORKER"):
+    os.environ.setdefault("BEVEL_TAICHI_THREADS", "1")
 
 TINY = {
     "name": "tiny",

@@ -63,18 +63,20 @@ def test_a_runner_with_compiled_values_takes_every_fixed_parameter_as_a_number(m
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("switching", ["stepped", "located"])
-def test_compiled_values_give_the_run_time_values_bits(switching, monkeypatch):
+@pytest.mark.parametrize("switching, lyapunov", [("stepped", True), ("located", False)])
+def test_compiled_values_give_the_run_time_values_bits(switching, lyapunov, monkeypatch):
     """A long sweep compiles its fixed values in (estimate.compiles_values);
     with IEEE arithmetic that changes no bit of any result, so ``point`` and
-    a refinement (run-time values) reproduce such a sweep's grid points."""
+    a refinement (run-time values) reproduce such a sweep's grid points.
+    The located kernel runs without its tangent (the largest kernel to
+    compile); the tangent's parameter terms are the stepped case's."""
     monkeypatch.delenv("BEVEL_TAICHI_CONSTANTS", raising=False)
     study = bt.load_study(study_dict(sweep={"omega": [0.5, 1.0]}, integration=dict(
         steps_per_period=64, transient_periods=20, record_periods=8, switching=switching)))
     rows = _rows(study, 5)
-    out = [engine.integrate_rows(study, rows, lyapunov=True, runner=engine.Runner(study, compiled_values=c))
+    out = [engine.integrate_rows(study, rows, lyapunov=lyapunov, runner=engine.Runner(study, compiled_values=c))
            for c in (False, True)]
-    for key in ("final_state", "poincare", "stats", "lle", "final_tangent"):
+    for key in ("final_state", "poincare", "stats") + (("lle", "final_tangent") if lyapunov else ()):
         assert np.array_equal(out[0][key], out[1][key], equal_nan=True), key
 
 
@@ -102,16 +104,18 @@ def test_an_edited_value_reuses_the_kernel_and_is_read_at_run_time():
                                rtol=1e-12, atol=1e-12)
 
 
-@pytest.mark.parametrize("method, rtol", [("rk4", 1e-12), ("rk45", 1e-7)])
+@pytest.mark.parametrize("method, lyapunov", [("rk4", True), ("rk45", False)])
 @pytest.mark.slow
 @pytest.mark.parametrize("variant", ["shared", "all"])
-def test_kernels_with_shared_or_folded_values_match_the_generic_ones(method, rtol, variant, monkeypatch):
+def test_kernels_with_shared_or_folded_values_match_the_generic_ones(method, lyapunov, variant, monkeypatch):
     """The same trajectories through kernels with the fixed parameters as
     shared run-time scalars or as compile-time numbers, and through the
-    generic kernels: rk4 to rounding, rk45 (rtol 1e-11) as two valid
-    integrations agree (a last-bit difference changes its step sequence, as
-    in test_lanes; its exponent to 1e-3 or 1e-5: measured 1.5e-6 on an
-    exponent of -7e-4)."""
+    generic kernels (every parameter per trajectory): the same bits, rk4
+    with its tangent and the adaptive rk45 (whose step sequence a last-bit
+    difference would change). IEEE arithmetic makes it so: constant folding
+    rounds as the run-time operation does, and nothing is fused. rk45 runs
+    without the tangent, whose parameter terms the rk4 case covers: its
+    tangent kernels are the suite's slowest to compile."""
     study = _study(method)
     outputs = {}
     for mode in ("generic", variant):
@@ -120,9 +124,6 @@ def test_kernels_with_shared_or_folded_values_match_the_generic_ones(method, rto
         rows = bt.grid.Grid.from_study(study).parameters()
         b = runner.batch(rows, model.static_equilibrium(model.DEFAULTS)[None].repeat(len(rows), 0))
         assert (runner.structure(b) == ((), ())) == (mode == "generic")
-        outputs[mode] = engine.integrate_rows(study, rows, lyapunov=True, runner=runner)
-    for key in ("poincare", "final_state"):
-        np.testing.assert_allclose(outputs[variant][key], outputs["generic"][key],
-                                   rtol=rtol, atol=rtol, err_msg=key)
-    lle_tol = dict(rtol=rtol, atol=rtol) if method == "rk4" else dict(rtol=1e-3, atol=1e-5)
-    np.testing.assert_allclose(outputs[variant]["lle"], outputs["generic"]["lle"], **lle_tol)
+        outputs[mode] = engine.integrate_rows(study, rows, lyapunov=lyapunov, runner=runner)
+    for key in ("poincare", "final_state", "stats") + (("lle", "final_tangent") if lyapunov else ()):
+        assert np.array_equal(outputs[variant][key], outputs["generic"][key], equal_nan=True), key

@@ -1,13 +1,16 @@
 """Wall time of the quick start, ``bevel-taichi run studies/quickstart.yaml``,
 with a warm kernel cache, and where it goes.
 
-    python benchmarks/bench_quickstart.py [--repeats 3] [--tree DIR ...] [--stages [--stages-tree DIR]] [--quick]
+    python benchmarks/bench_quickstart.py [--repeats 3] [--tree DIR ...] [--own-study] [--stages [--stages-tree DIR]]
+                                          [--quick]
 
 Wall: the command run as a fresh process (``--quiet --force``, report
 included) ``--repeats`` times after one warm-up run, the trees of
 ``--tree`` (default: this one) by turns, so that load drifts hit them
 alike; the median per tree and the load average beside it. Target:
-under 6 s on 2 quiet cores.
+under 6 s on 2 quiet cores. Every tree runs this tree's study, so that
+only the code differs; with ``--own-study`` each runs its own
+``studies/quickstart.yaml``, the command a user of that tree runs.
 
 ``--stages``: one more run in this process with a timer around each stage
 (imports, Taichi start, the sweep, the analysis, the dense windows, the
@@ -143,6 +146,8 @@ def main(argv=None) -> int:
     parser.add_argument("--stages", action="store_true", help="also one in-process run timed per stage")
     parser.add_argument("--stages-tree", type=Path,
                         help="the source tree whose package the stages run (default: this one)")
+    parser.add_argument("--own-study", action="store_true",
+                        help="each tree runs its own studies/quickstart.yaml instead of this tree's")
     parser.add_argument("--quick", action="store_true", help="a smoke run: 8 points, 40 + 16 periods, one run, stages")
     args = parser.parse_args(argv)
     if args.stages_tree:
@@ -153,11 +158,13 @@ def main(argv=None) -> int:
         spec = _quick_spec(tmp) if args.quick else STUDY
         repeats = 1 if args.quick else args.repeats
         times: dict[Path, list[float]] = {tree: [] for tree in trees}
+        specs = {tree: tree / "studies" / "quickstart.yaml" if args.own_study and not args.quick else spec
+                 for tree in trees}
         for tree in trees if not args.quick else []:     # warm-up: the kernel cache and the page cache
-            wall(tree, spec, tmp / "warm")
+            wall(tree, specs[tree], tmp / "warm")
         for _ in range(repeats):
             for tree in trees:
-                times[tree].append(wall(tree, spec, tmp / "out"))
+                times[tree].append(wall(tree, specs[tree], tmp / "out"))
                 print(f"  {tree}: {times[tree][-1]:.2f} s (load {_load()})")
         for tree in trees if repeats else []:
             med = statistics.median(times[tree])

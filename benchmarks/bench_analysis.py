@@ -15,15 +15,15 @@ refinement). Wall time of run_study, compile excluded by a warm-up run.
 (default 2) would take, for a machine shared with other work, where wall
 times scatter: the runs use one thread, and each kernel launch's CPU time
 is divided by the parallelism the threads would get on it (lane groups
-handed out two at a time: one thread for up to 16 rows at 8 lanes), the
+handed out one at a time: one thread for one lane group), the
 rest of the CPU time counted as it is (in a fresh process: Taichi takes its
 thread count when it starts). It leaves out what a real machine
 adds (memory bandwidth shared by the threads, their start-up); how near it
 comes to the wall clock: benchmarks/NOTES.md, section 32.
 
 ``--launches``: instead of timing, one full analysis with every kernel
-launch logged (rows, padded to whole lane groups, periods, plain or tangent
-variant), summed as lane-group periods by variant and batch size, and as
+launch logged (rows, padded to whole lane groups, its lanes, periods, plain
+or tangent variant), summed as lane-group periods by variant and batch size, and as
 one figure of work that does not move with the machine's load: a lane
 group's period weighted 1 plain and :data:`TANGENT_WEIGHT` tangent, divided
 by the threads the launch gets (as ``--modelled``), plus
@@ -67,9 +67,8 @@ class Modelled:
             t0 = time.process_time()
             launch(r, kernel, b, *args)
             spent = time.process_time() - t0
-            groups = -(-b.state.shape[0] // r.lanes)
-            blocks = -(-groups // 2)                     # lane groups are handed out two at a time
-            self.saved += spent - spent / min(self.threads, blocks)
+            groups = -(-b.state.shape[0] // b.lanes)     # handed out one at a time
+            self.saved += spent - spent / min(self.threads, groups)
         runner.Runner._launch = timed
 
     def clock(self) -> float:
@@ -81,25 +80,25 @@ class Modelled:
 
 
 class Launches:
-    """Every kernel launch's (rows, periods, tangent) while it is open."""
+    """Every kernel launch's (rows, lanes, periods, tangent) while it is open."""
 
     def __init__(self):
-        self.log: list[tuple[int, int, bool]] = []
+        self.log: list[tuple[int, int, int, bool]] = []
         self.launch = launch = runner.Runner._launch
 
         def logged(r, kernel, b, period0, n_periods, *args):
             tangent = any(k[0] for k, v in r._kernels.items() if v is kernel)
-            self.log.append((b.state.shape[0], n_periods, tangent))
+            self.log.append((b.state.shape[0], b.lanes, n_periods, tangent))
             launch(r, kernel, b, period0, n_periods, *args)
         runner.Runner._launch = logged
 
     def close(self) -> None:
         runner.Runner._launch = self.launch
 
-    def summary(self, lanes: int, threads: int) -> list[str]:
+    def summary(self, threads: int) -> list[str]:
         """Lines of lane-group periods by variant and batch size, and the work figure."""
-        log = np.array(self.log, dtype=float).reshape(-1, 3)
-        groups, periods, tangent = np.ceil(log[:, 0] / lanes), log[:, 1], log[:, 2] > 0
+        log = np.array(self.log, dtype=float).reshape(-1, 4)
+        groups, periods, tangent = np.ceil(log[:, 0] / log[:, 1]), log[:, 2], log[:, 3] > 0
         lines = []
         for variant, mask in (("plain", ~tangent), ("tangent", tangent)):
             for lo, hi in ((1, 8), (9, 16), (17, 64), (65, np.inf)):
@@ -107,7 +106,7 @@ class Launches:
                 lines.append(f"  {variant:8} {lo:>3}-{hi:<4} rows: {int(sel.sum()):5} launches, "
                              f"{int((groups[sel] * periods[sel]).sum()):7} lane-group periods")
         weight = np.where(tangent, TANGENT_WEIGHT, 1.0)
-        work = (groups * periods * weight / np.minimum(threads, np.ceil(groups / 2))).sum()
+        work = (groups * periods * weight / np.minimum(threads, groups)).sum()
         lines.append(f"  work {work + LAUNCH_WEIGHT * len(log):.0f} plain lane-group periods "
                      f"({work:.0f} in {len(log)} launches + {LAUNCH_WEIGHT:g} per launch)")
         return lines
@@ -186,7 +185,7 @@ def _launches(args) -> int:
     finally:
         log.close()
     print(f"omega points {args.num}, {args.transient} + {args.record} periods, full analysis: its kernel launches")
-    print("\n".join(log.summary(bt.engine.lanes(), args.threads)))
+    print("\n".join(log.summary(args.threads)))
     return 0
 
 

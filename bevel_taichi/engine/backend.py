@@ -26,15 +26,17 @@ LANES = {"cpu": 8, "cuda": 1, "vulkan": 1}
 #: same job afterwards, so without it the 8-lane kernels compile several
 #: times faster and run about as fast.
 _CPU_COMPILE = {"advanced_optimization": False}
-#: Taichi CPU scheduling: hand out blocks of 2 iterations (lane groups: 16
-#: trajectories at 8 lanes) to the threads dynamically. The default cuts the
-#: loop into fixed blocks of >= 512 per thread, so a small batch (a
-#: refinement round of ~45 trajectories) would run on one core; blocks of 1
-#: make threads write neighbouring rows of the statistics array (false
-#: sharing). real_matrix_scalarize=False keeps lane vectors as LLVM vectors,
-#: so each arithmetic operation acts on all lanes in one SIMD instruction.
+#: Taichi CPU scheduling: hand out the loop's iterations (lane groups) to
+#: the threads one at a time, dynamically. The default cuts the loop into
+#: fixed blocks of >= 512 per thread, so a small batch (a refinement round
+#: of ~45 trajectories) would run on one core; blocks of 2 left a batch of
+#: two lane groups (9-16 rows at 8 lanes) on one core. A lane group writes
+#: whole cache lines of its rows, so threads on neighbouring groups share
+#: none worth measuring (benchmarks/NOTES.md, "The analysis's tails").
+#: real_matrix_scalarize=False keeps lane vectors as LLVM vectors, so each
+#: arithmetic operation acts on all lanes in one SIMD instruction.
 _CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,
-                   default_cpu_block_dim=2, real_matrix_scalarize=False)
+                   default_cpu_block_dim=1, real_matrix_scalarize=False)
 #: Taichi options on every arch: IEEE float semantics (Taichi's default is
 #: fast math). Under fast math LLVM may reassociate sums, contract a
 #: multiply and an add into one FMA where the CPU has it, and fold NaN

@@ -30,9 +30,10 @@ _CPU_COMPILE = {"advanced_optimization": False}
 #: the threads one at a time, dynamically. The default cuts the loop into
 #: fixed blocks of >= 512 per thread, so a small batch (a refinement round
 #: of ~45 trajectories) would run on one core; blocks of 2 left a batch of
-#: two lane groups (9-16 rows at 8 lanes) on one core. A lane group writes
-#: whole cache lines of its rows, so threads on neighbouring groups share
-#: none worth measuring (benchmarks/NOTES.md, "The analysis's tails").
+#: two lane groups (9-16 rows at 8 lanes) on one core, and the false sharing
+#: of neighbouring rows that they were chosen against did not show at 8
+#: lanes (an 800-row launch took no more CPU time at blocks of 1:
+#: benchmarks/NOTES.md, "The analysis's tails").
 #: real_matrix_scalarize=False keeps lane vectors as LLVM vectors, so each
 #: arithmetic operation acts on all lanes in one SIMD instruction.
 _CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,

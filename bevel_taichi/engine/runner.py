@@ -32,9 +32,9 @@ from ..grid import Grid
 from ..layout import RECORD_CODES, RawResult, init_outputs, lyap_block_periods
 from . import backend
 
-__all__ = ["FOLDED_ZEROS", "NEVER", "SMALL_BATCH_ROWS", "SMALL_LANES", "START_FIELDS", "Batch", "Integration", "Runner",
-           "extend_rows", "finish_batch", "guarded", "initial_states", "integrate", "integrate_line", "integrate_rows",
-           "pad_rows", "reporting", "run_continuation", "split_starts", "start_rows"]
+__all__ = ["FOLDED_ZEROS", "NEVER", "START_FIELDS", "Batch", "Integration", "Runner", "extend_rows", "finish_batch",
+           "guarded", "initial_states", "integrate", "integrate_line", "integrate_rows", "pad_rows", "reporting",
+           "run_continuation", "split_starts", "start_rows"]
 
 #: Aim for kernel launches of about this many trajectory-steps, so progress
 #: updates roughly every half second on 2 cores.
@@ -49,17 +49,6 @@ NEVER = 2**30  # a period index no run reaches
 #: noise, so no value is compiled in (benchmarks/NOTES.md, "Fixed
 #: parameters as run-time values"; ``bench_engine.py --parameters``).
 FOLDED_ZEROS: tuple = ()
-#: Lanes of the kernels for a batch of at most :data:`SMALL_BATCH_ROWS` rows
-#: on the CPU: a lane group costs about the same time per period at 4 lanes
-#: as at 8 (the per-step chain of operations sets it, not the lanes), so a
-#: small batch's rows finish sooner in groups of 4 spread over two threads
-#: than in one group of 8 on one. A row gets the same bits at any lane count
-#: (IEEE arithmetic: tests/measure/test_packed_launches.py), so the choice
-#: is speed alone (benchmarks/NOTES.md, "The analysis's tails").
-SMALL_LANES = 4
-#: Largest batch run at :data:`SMALL_LANES` lanes (two groups: one per thread
-#: of a 2-core machine); 0 runs every batch at the arch's lanes.
-SMALL_BATCH_ROWS = 8
 
 
 def _positive_zero(x: float) -> bool:
@@ -153,9 +142,6 @@ class Runner:
         self._kernels: dict = {}   # (tangent, constants, shared names, lanes) -> compiled kernel
         self.fixed = not self.tableau.adaptive
         self.lanes = backend.lanes()
-        # BEVEL_TAICHI_LANES (benchmarks, tests) runs every batch at its lanes
-        forced = "BEVEL_TAICHI_LANES" in os.environ
-        self._small_lanes = SMALL_LANES if SMALL_LANES < self.lanes and not forced else self.lanes
         self._compile = backend.compile_options()
         self._factory = sweep.kernel_family(self.tableau)
         self.located = self.fixed and (switching or self.integ.switching) == "located"
@@ -208,14 +194,8 @@ class Runner:
         folded = {name for name, _ in constants}
         return tuple(n for n in shared if n not in folded), constants
 
-    def lanes_for(self, rows: int) -> int:
-        """Lanes of the kernel that runs a batch of ``rows`` trajectories:
-        :data:`SMALL_LANES` up to :data:`SMALL_BATCH_ROWS` rows on the CPU,
-        the arch's lanes (:attr:`lanes`) above."""
-        return self._small_lanes if rows <= SMALL_BATCH_ROWS else self.lanes
-
     def batch(self, params: np.ndarray, states: np.ndarray) -> Batch:
-        return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes_for(params.shape[0]))
+        return Batch.new(params, states, self.n_record, self.integ.record_periods, self.lanes)
 
     def _chunk(self, n: int) -> int:
         if self.integ.periods_per_launch:

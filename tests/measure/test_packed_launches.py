@@ -1,8 +1,7 @@
 """A row's result does not depend on the rows beside it: the 8-lane kernels
 give a row the same bits alone as in a batch (so a refinement or ``point``
 reproduces a grid point whatever shares its lane group), kernels of any lane
-count give it the same bits (IEEE arithmetic, no fast math; so a small batch
-may run at fewer lanes than a large one), and with stepped
+count give it the same bits (IEEE arithmetic, no fast math), and with stepped
 switching the tangent variant integrates the state bit for bit as the plain
 kernel does (so a plain segment may run in a tangent batch)."""
 
@@ -13,7 +12,6 @@ import pytest
 
 import bevel_taichi as bt
 from bevel_taichi import engine, model
-from bevel_taichi.engine import runner as lane_choice
 
 
 def small_study(switching: str = "stepped"):
@@ -51,35 +49,10 @@ def test_a_row_gets_the_same_bits_at_any_lane_count(switching, monkeypatch):
     study = small_study(switching)
     rows = rows_at(study, np.linspace(0.3, 2.4, 5))
     fields = ("final_state", "poincare", "stats", "lle", "lyap_blocks", "final_tangent")
-    small = engine.integrate_rows(study, rows, lyapunov=True)       # a small batch: SMALL_LANES
-    got = {}
-    for lanes in (1, 8):
-        monkeypatch.setenv("BEVEL_TAICHI_LANES", str(lanes))
-        got[lanes] = engine.integrate_rows(study, rows, lyapunov=True)
-    assert differing(got[1], got[8], fields) == []
-    assert differing(small, got[8], fields) == []
-
-
-def test_a_small_batch_runs_at_fewer_lanes_and_a_forced_lane_count_everywhere(monkeypatch):
-    """Up to SMALL_BATCH_ROWS rows run in lane groups of SMALL_LANES (two
-    groups, one per thread), more in groups of the arch's 8; each batch is
-    padded to whole groups of its own lanes and its kernel is keyed by them.
-    BEVEL_TAICHI_LANES runs every batch at the lanes it names."""
-    monkeypatch.delenv("BEVEL_TAICHI_LANES", raising=False)
-    study = small_study()
-    runner = engine.Runner(study)
-    assert runner.lanes == engine.LANES["cpu"] == 8
-    limit = lane_choice.SMALL_BATCH_ROWS
-    assert lane_choice.SMALL_LANES < 8 and limit >= 1
-    assert runner.lanes_for(1) == runner.lanes_for(limit) == lane_choice.SMALL_LANES
-    assert runner.lanes_for(limit + 1) == 8
-    for n in (1, limit, limit + 1):
-        b = runner.batch(rows_at(study, np.linspace(0.5, 1.5, n)), np.zeros((n, model.N_STATE)))
-        assert b.lanes == runner.lanes_for(n) and b.state.shape[0] % b.lanes == 0 and b.rows == n
-        runner.advance(b, 0, 1, lane_choice.NEVER)
-    assert sorted(key[-1] for key in runner._kernels) == [lane_choice.SMALL_LANES, 8]
-    monkeypatch.setenv("BEVEL_TAICHI_LANES", "8")
-    assert engine.Runner(study).lanes_for(1) == 8
+    eight = engine.integrate_rows(study, rows, lyapunov=True)
+    monkeypatch.setenv("BEVEL_TAICHI_LANES", "1")
+    one = engine.integrate_rows(study, rows, lyapunov=True)
+    assert differing(one, eight, fields) == []
 
 
 def test_the_tangent_kernel_integrates_the_state_as_the_plain_one_with_stepped_steps():

@@ -29,11 +29,10 @@ _CPU_COMPILE = {"advanced_optimization": False}
 #: Taichi CPU scheduling: hand out the loop's iterations (lane groups) to
 #: the threads one at a time, dynamically. The default cuts the loop into
 #: fixed blocks of >= 512 per thread, so a small batch (a refinement round
-#: of ~45 trajectories) would run on one core; blocks of 2 left a batch of
-#: two lane groups (9-16 rows at 8 lanes) on one core, and the false sharing
-#: of neighbouring rows that they were chosen against did not show at 8
-#: lanes (an 800-row launch took no more CPU time at blocks of 1:
-#: benchmarks/NOTES.md, "The analysis's tails").
+#: of ~45 trajectories) would run on one core, and blocks of 2 would leave
+#: a batch of two lane groups (9-16 rows at 8 lanes) on one; threads on
+#: neighbouring groups (false sharing of their rows) cost no measurable CPU
+#: time at 8 lanes (benchmarks/NOTES.md, "The analysis's tails").
 #: real_matrix_scalarize=False keeps lane vectors as LLVM vectors, so each
 #: arithmetic operation acts on all lanes in one SIMD instruction.
 _CPU_TUNING = dict(make_cpu_multithreading_loop=False, cpu_block_dim_adaptive=False,

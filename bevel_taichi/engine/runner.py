@@ -70,6 +70,7 @@ class Batch:
     step: np.ndarray
     steps: np.ndarray
     rows: int  # trajectories asked for; the arrays are padded to full lanes
+    lanes: int = 1  # trajectories per lane group of the kernel that runs the batch
     blocks: np.ndarray | None = None  # (n, n_blocks) log growth per window block (Lyapunov runs)
 
     @classmethod
@@ -78,7 +79,7 @@ class Batch:
         n = -(-params.shape[0] // lanes) * lanes
         out = init_outputs(n, n_record, record_periods)
         return cls(pad_rows(states, n), pad_rows(params, n), *out, np.tile(_TANGENT0, (n, 1)),
-                   np.zeros(n), np.zeros(n), np.zeros(n), params.shape[0])
+                   np.zeros(n), np.zeros(n), np.zeros(n), params.shape[0], lanes)
 
 
 def pad_rows(a: np.ndarray, n: int) -> np.ndarray:
@@ -138,7 +139,7 @@ class Runner:
         self.kernel_seconds = 0.0
         self.compile_seconds = 0.0
         self.rk_steps = 0.0
-        self._kernels: dict = {}   # (tangent, constants, shared names) -> compiled kernel
+        self._kernels: dict = {}   # (tangent, constants, shared names, lanes) -> compiled kernel
         self.fixed = not self.tableau.adaptive
         self.lanes = backend.lanes()
         self._compile = backend.compile_options()
@@ -219,11 +220,11 @@ class Runner:
         if n_periods <= 0:
             return
         shared, constants = self.structure(b)
-        key = (tangent, constants, shared)
+        key = (tangent, constants, shared, b.lanes)
         kernel = self._kernels.get(key)
         if kernel is None:  # a zero-period launch compiles without doing work
             options = {"located": True} if self.located else {}
-            kernel = self._factory(self.tableau, self.lanes, tangent, constants, shared, **options)
+            kernel = self._factory(self.tableau, b.lanes, tangent, constants, shared, **options)
             t0 = time.perf_counter()
             with backend.compile_options_set(self._compile):
                 self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)

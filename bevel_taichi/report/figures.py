@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 
 import matplotlib as mpl
 import numpy as np
-from matplotlib import image as mpl_image
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.colors import BoundaryNorm, ListedColormap
@@ -32,6 +31,7 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import FuncFormatter, Locator, LogFormatter, MaxNLocator
+from PIL import Image
 
 from .. import vocabulary
 from ..model import SYMBOLS, Units
@@ -39,10 +39,11 @@ from ..vocabulary import MAX_COLOURED_PERIOD, OKABE_ITO, period_of
 
 __all__ = ["BAND_ALPHA", "BAND_COLOUR", "DEFAULT_KIND_MARKER", "DIRECTION_STYLES", "DIVERGED_COLOUR", "DPI",
            "HYSTERESIS_COLOUR", "HYSTERESIS_HATCH", "IMPACT_LABELS", "IMPACT_PALETTE", "KIND_GLYPHS", "KIND_MARKERS",
-           "LABEL_GAP", "MARK_LABEL_SIZE", "MARK_STRIP", "MOTION_PALETTE", "OUTLIER_SPREADS", "POINT_MARGINS",
-           "SPEED_AXIS", "STYLE", "WIDTH", "Line", "amplitudes", "directions", "fitted_legend", "group_label", "label",
-           "mark_links", "motion_group", "motion_groups", "motion_handles", "new_figure", "parameter_maps", "png",
-           "padded", "PhysicalFirst", "PointFigure", "physical_first", "point", "span", "speed_axis", "styled", "svg"]
+           "LABEL_GAP", "MARK_LABEL_SIZE", "MARK_STRIP", "MOTION_PALETTE", "OUTLIER_SPREADS", "PNG_COMPRESS_LEVEL",
+           "POINT_MARGINS", "SPEED_AXIS", "STYLE", "WIDTH", "Line", "amplitudes", "directions", "fitted_legend",
+           "group_label", "label", "mark_links", "motion_group", "motion_groups", "motion_handles", "new_figure",
+           "parameter_maps", "png", "padded", "PhysicalFirst", "PointFigure", "physical_first", "point", "span",
+           "speed_axis", "styled", "svg"]
 
 #: The motion-class palette of every figure, in legend order: one colour per
 #: group of classes (:func:`motion_group`), colour-vision-deficiency safe
@@ -192,16 +193,27 @@ def styled(fn):
     return wrapper
 
 
+#: zlib level of the PNGs: 3 encodes an opaque report figure in about half
+#: the time of zlib's default 6 and, with the alpha channel left out, in
+#: fewer bytes than level 6 on RGBA.
+PNG_COMPRESS_LEVEL = 3
+
+
 def png(fig: Figure) -> bytes:
     """PNG bytes of ``fig`` (no software tag, so no URL hides in the image),
-    from one draw of the Agg canvas (its constrained layout, if any, solved
+    from one draw of its Agg canvas (its constrained layout, if any, solved
     inside that draw; ``savefig`` would draw such a figure twice: once to
-    solve the layout, once to paint)."""
-    canvas = FigureCanvasAgg(fig)
+    solve the layout, once to paint). A figure drawn again keeps its canvas,
+    so matplotlib's text extents, cached per renderer, are measured once.
+    An opaque canvas is written as RGB (the alpha channel would say 255 at
+    every pixel), at zlib level PNG_COMPRESS_LEVEL."""
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
     canvas.draw()
+    rgba = np.asarray(canvas.buffer_rgba())
+    opaque = bool((rgba[..., 3] == 255).all())
     buf = io.BytesIO()
-    mpl_image.imsave(buf, canvas.buffer_rgba(), format="png", origin="upper", dpi=fig.dpi,
-                     metadata={"Software": None})
+    Image.fromarray(rgba[..., :3] if opaque else rgba).save(buf, format="png", compress_level=PNG_COMPRESS_LEVEL,
+                                                            dpi=(fig.dpi, fig.dpi))
     return buf.getvalue()
 
 

@@ -53,6 +53,8 @@ The report shows what the results contain. Optional inputs, used when present:
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import itertools
 import json
 import os
@@ -72,8 +74,8 @@ from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
 __all__ = ["CONTENTS_SLOT", "FIGURES", "MAX_MAPS", "MAX_STACKED", "MAX_STACKED_WITH_MAPS", "REPORT", "FigureSet",
-           "context", "figure_paths", "numbered", "point_data", "render_report", "with_contents", "write_figures",
-           "write_page"]
+           "context", "figure_paths", "frozen_heap", "numbered", "point_data", "render_report", "with_contents",
+           "write_figures", "write_page"]
 
 REPORT = "report.html"
 FIGURES = "figures"
@@ -387,10 +389,32 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     basins_alone = bool(missing) and not alone and (out / attractors.BASINS).is_dir()
     if missing and not alone and not basins_alone:
         raise InputError(f"{out}: no {' or '.join(missing)} here; run `bevel-taichi run STUDY.yaml -o {out}` first")
-    with outdir.writing(out), store.without_dask_probe():
+    with outdir.writing(out), store.without_dask_probe(), frozen_heap():
         if basins_alone:
             return attractors.render_alone(out)
         return branches.render_alone(out) if alone else _render_locked(out)
+
+
+@contextlib.contextmanager
+def frozen_heap():
+    """Run a block with the objects that exist before it out of the cyclic
+    garbage collector's reach (``gc.freeze``), so that its collections walk
+    only what the block allocates.
+
+    A figure allocates many short-lived reference cycles, which set the
+    collector off every few hundred objects, and each full collection walks
+    every module, class and function the process has loaded (Taichi, xarray,
+    matplotlib: about 300 000 objects, 0.3-0.5 s of a report's render).
+    Afterwards the objects are handed back (``gc.unfreeze``), so nothing
+    that dies later stays uncollected, unless the process had frozen
+    objects itself before the block: then it keeps them frozen, as it chose."""
+    frozen_before = gc.get_freeze_count()
+    gc.freeze()
+    try:
+        yield
+    finally:
+        if not frozen_before:
+            gc.unfreeze()
 
 
 def _render_locked(out: Path) -> Path:

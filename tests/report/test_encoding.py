@@ -1,5 +1,6 @@
 """The report's PNG encoding (figures.png): lossless, opaque figures as RGB,
-a figure with transparency keeps its alpha channel."""
+a figure with transparency keeps its alpha channel; the render's frozen
+heap (render.frozen_heap) leaves nothing frozen."""
 
 from __future__ import annotations
 
@@ -37,3 +38,25 @@ def test_transparent_figure_keeps_alpha():
     assert image.mode == "RGBA"
     assert np.array_equal(np.asarray(image), np.asarray(fig.canvas.buffer_rgba()))
     assert np.asarray(image)[..., 3].min() == 0
+
+
+def test_frozen_heap_hands_everything_back():
+    """Inside the block the objects made before it are frozen; after it
+    nothing stays frozen, so a cycle that dies later is collected."""
+    import gc
+    import weakref
+
+    from bevel_taichi.report.render import frozen_heap
+
+    class Node:
+        pass
+
+    node = Node()
+    node.self = node                      # a reference cycle made before the block
+    alive = weakref.ref(node)
+    with frozen_heap():
+        assert gc.get_freeze_count() > 0
+    assert gc.get_freeze_count() == 0
+    del node
+    gc.collect()
+    assert alive() is None

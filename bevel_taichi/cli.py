@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import atexit
+import gc
 import importlib
 import os
 import re
@@ -43,13 +44,17 @@ def _plain(doc: str) -> str:
     return doc.replace("``", "")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The command line's parser: every command, or only the command
+    ``only`` when it names one (its module alone is imported: a command's
+    module imports the workflow it calls, and a run needs none of the
+    others)."""
     parser = argparse.ArgumentParser(prog="bevel-taichi", description=HELP,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--version", action="version", version=f"bevel-taichi {__version__}",
                         help="print the version and exit")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for name in COMMANDS:
+    for name in [only] if only in COMMANDS else COMMANDS:
         module = importlib.import_module(f".commands.{name}", __package__)
         text = getattr(module, "HELP", None) or _plain(module.__doc__)
         p = sub.add_parser(name, help=text.strip().splitlines()[0].rstrip("."), description=text,
@@ -59,8 +64,15 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _command(argv: list[str]) -> str | None:
+    """The command ``argv`` names, when its first word is one (top-level
+    options such as --help or --version come before it: then None)."""
+    return argv[0] if argv and argv[0] in COMMANDS else None
+
+
 def main(argv: list[str] | None = None) -> int:
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    parser = build_parser(_command(argv))
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: 2 for usage errors, 0 for --help
@@ -82,6 +94,11 @@ def main(argv: list[str] | None = None) -> int:
 def console() -> None:
     """The ``bevel-taichi`` console script: :func:`main`, then a quick exit.
 
+    What the imports made before the command starts (the package, numpy,
+    xarray) lives until the process ends, so it is frozen out of the
+    cyclic garbage collector's walks (``gc.freeze``) instead of being walked
+    by every full collection of the command.
+
     When the command returns, everything it writes is written and closed.
     Tearing down the interpreter would then spend about a second unloading
     xarray, zarr (and its I/O threads), matplotlib and Taichi's compiled
@@ -90,6 +107,7 @@ def console() -> None:
     to its offline cache (``ti.reset``), runs the ``atexit`` handlers, and
     ends the process with the command's exit code.
     """
+    gc.freeze()
     code = main()
     sys.stdout.flush()
     sys.stderr.flush()

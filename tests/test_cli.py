@@ -154,6 +154,31 @@ def test_python_dash_m_exits_with_the_command_exit_code(tmp_path):
     assert "missing.yaml" in proc.stderr and "Traceback" not in proc.stderr
 
 
+def test_a_command_line_imports_only_the_command_it_runs():
+    """The parser of `bevel-taichi run ...` is built from the run command's
+    module alone (the other commands' workflows are not imported); the full
+    parser, for `bevel-taichi --help`, has every command."""
+    code = ("import sys; from bevel_taichi import cli, commands; cli.build_parser('run'); "
+            "print(sorted(m for m in sys.modules if m.startswith('bevel_taichi.commands.'))); "
+            "print('matplotlib' in sys.modules); cli.build_parser(); "
+            "print(all(f'bevel_taichi.commands.{c}' in sys.modules for c in commands.COMMANDS))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                          env=dict(os.environ, PYTHONPATH=str(REPO)))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split("\n")[:3] == ["['bevel_taichi.commands.run']", "False", "True"]
+
+
+@pytest.mark.slow
+def test_a_run_without_its_report_imports_no_matplotlib(tiny, tmp_path):
+    code = ("import sys; from bevel_taichi import cli; "
+            f"rc = cli.main(['run', {str(tiny)!r}, '-o', {str(tmp_path / 'out')!r}, '--quiet', '--no-report']); "
+            "print(rc, 'matplotlib' in sys.modules, 'PIL' in sys.modules)")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                          env=dict(os.environ, PYTHONPATH=str(REPO)))
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines()[-1] == "0 False False"
+
+
 @pytest.mark.slow
 def test_the_console_exit_keeps_the_results_and_caches_the_kernels(tiny, tmp_path):
     """The console script ends the process without tearing the interpreter

@@ -1,7 +1,7 @@
 """Time to render the HTML report, and its size.
 
     python benchmarks/bench_report.py [--study SPEC.yaml | --results DIR] [--repeats 5] [--out DIR]
-                                      [--figures] [--tree DIR] [--quick]
+                                      [--figures] [--tree DIR] [--quick] [--turns DIR ...]
 
 Without ``--study`` it runs an omega x xi_p sweep of 800 x 3 points (rk4,
 64 steps per period, 20 transient + 64 recorded periods: few periods, so the
@@ -21,15 +21,23 @@ of each file. ``--tree DIR``: render with DIR's package instead of this
 tree's (to compare two trees on the same stored results).
 ``--quick``: the built-in sweep at 40 x 3 points, one render (a smoke run;
 the exit status then says only that it ran).
+``--turns DIR [DIR ...]`` (with ``--results``): render by turns with each
+tree's package, one long-lived worker process per tree with a run's modules
+loaded (Taichi, zarr, the pipeline: the heap a report is rendered in at the
+end of ``bevel-taichi run``), ``--repeats`` renders each after a warm-up,
+A, B, A, B, ...; the CPU and wall seconds of each render, and the median
+per tree (load drifts hit the trees alike).
 """
 
 from __future__ import annotations
 
 import argparse
 import functools
+import json
 import os
 import shutil
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
@@ -176,6 +184,49 @@ def figure_table(renders: list[dict]) -> str:
     return "\n".join(lines)
 
 
+#: The worker of ``--turns``: argv TREE RESULTS COPY; renders COPY on each line of its stdin.
+WORKER = """
+import json, shutil, sys, time
+from pathlib import Path
+sys.path.insert(0, sys.argv[1])
+import taichi, zarr, bevel_taichi.pipeline
+from bevel_taichi.report import render_report
+out = Path(sys.argv[3])
+shutil.copytree(sys.argv[2], out, ignore=shutil.ignore_patterns("report.html", "figures"))
+render_report(out)
+print("ready", flush=True)
+for _ in sys.stdin:
+    c0, w0 = time.process_time(), time.perf_counter()
+    render_report(out)
+    print(json.dumps([time.process_time() - c0, time.perf_counter() - w0]), flush=True)
+"""
+
+
+def turns(trees: list[Path], results: Path, repeats: int, tmp: Path) -> None:
+    """Render ``results`` by turns with each tree's package (``--turns``) and print the medians."""
+    env = {**os.environ, "ENABLE_TAICHI_HEADER_PRINT": "False"}
+    env.pop("PYTHONPATH", None)
+    workers = [subprocess.Popen([sys.executable, "-c", WORKER, str(tree.resolve()), str(results), str(tmp / f"w{i}")],
+                                stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True, env=env)
+               for i, tree in enumerate(trees)]
+    for w in workers:
+        assert w.stdout.readline().strip() == "ready"
+    seconds: dict[Path, list] = {tree: [] for tree in trees}
+    for _ in range(repeats):
+        for tree, w in zip(trees, workers):
+            w.stdin.write("render\n")
+            w.stdin.flush()
+            seconds[tree].append(json.loads(w.stdout.readline()))
+    for w in workers:
+        w.stdin.close()
+        w.wait()
+    load = " ".join(f"{x:.2f}" for x in os.getloadavg())
+    for tree, pairs in seconds.items():
+        cpu, wall = [c for c, _ in pairs], [s for _, s in pairs]
+        print(f"{tree}: render CPU median {statistics.median(cpu):.2f} s, wall median {statistics.median(wall):.2f} s "
+              f"of {repeats} by turns (CPU {', '.join(f'{c:.2f}' for c in cpu)}; load {load})")
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--study", help="spec to run (default: the built-in 800 x 3 sweep)")
@@ -185,7 +236,15 @@ def main(argv=None) -> int:
     parser.add_argument("--figures", action="store_true", help="also a table of time and bytes per figure")
     parser.add_argument("--tree", type=Path, help="the source tree whose package renders (default: this one)")
     parser.add_argument("--quick", action="store_true", help="a smoke run: 40 x 3 points, one render")
+    parser.add_argument("--turns", nargs="+", type=Path, metavar="DIR",
+                        help="with --results: render by turns with these trees' packages (one worker each)")
     args = parser.parse_args(argv)
+    if args.turns:
+        if not args.results:
+            parser.error("--turns needs --results")
+        with tempfile.TemporaryDirectory() as tmp:
+            turns(args.turns, args.results.resolve(), args.repeats, Path(tmp))
+        return 0
     spec = STUDY
     if args.quick:
         args.repeats = 1

@@ -74,13 +74,16 @@ def test_lle_at_a_periodic_point_is_its_floquet_exponent():
     ln 10 / (n T); the rest of the error, the fixed-step map's own
     multipliers, is far below it. A test of the same estimate against a
     second finite-time estimate would compare two such factors, and these
-    depend on the last bits of the tangent's start."""
+    depend on the last bits of the tangent's start. The reference settles
+    onto its own orbit by 70 DOP853 periods from the kernel's final state (a
+    point at the period's phase 0, near the orbit; from the static state it
+    takes 300), and its residual says it got there."""
     w, record = 0.2, 200
     ds = bt.run_study(bt.load_study(study_dict(
         sweep={"omega": [w]}, integration=dict(steps_per_period=256, transient_periods=300,
                                               record_periods=record))), analysis=False)
     p = dict(model.DEFAULTS, omega=w)
-    mu, residual = ref.floquet_multipliers(p, model.static_equilibrium(p), settle=300)
+    mu, residual = ref.floquet_multipliers(p, np.asarray(ds.final_state[0]), settle=70)
     assert residual < 1e-9      # the reference sits on the orbit
     T = 2 * np.pi / w
     want = np.log(np.abs(mu).max()) / T

@@ -27,40 +27,35 @@ def _rows(omegas, **overrides) -> np.ndarray:
     return rows
 
 
-def _integrate(method: str, rows: np.ndarray, lanes: int, monkeypatch, **integration) -> dict:
+def _integrate(method: str, rows: np.ndarray, lanes: int, monkeypatch, lyapunov: bool = True,
+               **integration) -> dict:
     monkeypatch.setenv("BEVEL_TAICHI_LANES", str(lanes))
     study = bt.load_study(study_dict(integration=dict(method=method, steps_per_period=64,
                                                       transient_periods=20, record_periods=8,
                                                       divergence_bound=1e4, **integration)))
     runner = engine.Runner(study)
     assert runner.lanes == lanes
-    return engine.integrate_rows(study, rows, lyapunov=True, runner=runner)
+    return engine.integrate_rows(study, rows, lyapunov=lyapunov, runner=runner)
 
 
-@pytest.mark.parametrize("method, rtol", [("rk4", 1e-12), ("rk45", 1e-7)])
+@pytest.mark.parametrize("method, lyapunov", [("rk4", True), ("rk45", False)])
 @pytest.mark.slow
-def test_simd_lanes_match_one_trajectory_per_thread(method, rtol, monkeypatch):
-    """rk4: the same arithmetic per lane (only the contraction of multiply-adds
-    may differ: agreement to rounding); rk45: the same, but a last-bit
-    difference changes the step sequence, so the two agree as two valid
-    integrations at rtol 1e-11 do (measured 1.2e-9 at 1e-12, 6e-7 at 1e-9);
-    its window statistics are sums and extremes over the steps taken, whose
-    sampling error is O(h) (1e-4 here), so they are compared for rk4 only,
-    and the tangent vector crosses the kinks of the piecewise-linear field
-    with an O(h) error per crossing, so its exponent agrees to 1e-3
-    (measured 5e-4)."""
+def test_simd_lanes_match_one_trajectory_per_thread(method, lyapunov, monkeypatch):
+    """The same bits at the CPU's lanes and at one lane per thread: IEEE
+    arithmetic, nothing fused, every lane its own operations, so even the
+    adaptive rk45, whose step sequence a last-bit difference would change,
+    takes the same steps. rk45 runs without its tangent (the suite's slowest
+    kernel to compile); the tangent's lanes are the rk4 case's."""
     lanes = engine.LANES["cpu"]
     if lanes == 1:
         pytest.skip("the CPU runs one trajectory per thread")
     rows = _rows(OMEGAS)
     tol = dict(rtol=1e-11, atol=1e-14) if method == "rk45" else {}
-    simd = _integrate(method, rows, lanes, monkeypatch, **tol)
-    single = _integrate(method, rows, 1, monkeypatch, **tol)
+    simd = _integrate(method, rows, lanes, monkeypatch, lyapunov, **tol)
+    single = _integrate(method, rows, 1, monkeypatch, lyapunov, **tol)
     assert (simd["status"] == 0).all() and (single["status"] == 0).all()
-    keys = ("poincare", "final_state") + (("stats", "lle") if method == "rk4" else ())
-    for key in keys:
-        np.testing.assert_allclose(simd[key], single[key], rtol=rtol, atol=rtol, err_msg=key)
-    np.testing.assert_allclose(simd["lle"], single["lle"], rtol=1e-3 if method == "rk45" else rtol)
+    for key in ("poincare", "final_state", "stats") + (("lle", "final_tangent") if lyapunov else ()):
+        assert np.array_equal(simd[key], single[key], equal_nan=True), key
 
 
 @pytest.mark.parametrize("method", ["rk4", "rk45"])

@@ -510,6 +510,7 @@ def scaling(args, report: dict) -> None:
                      "loadavg": [r[3] for r in runs], "seconds": walls})
         print(f"  scaling n={n:>6}: {med:8.4f} s  {p.rk_steps / med / 1e6:7.2f} M steps/s", flush=True)
     report["scaling_n"] = rows
+    _write_kernel_cache()
     th = []
     for _ in range(args.thread_alternations):
         for t in (1, 2):
@@ -522,6 +523,17 @@ def scaling(args, report: dict) -> None:
                                  "best_steps_per_s": best,
                                  "speedup_2_over_1": statistics.median(by[2]) / statistics.median(by[1]),
                                  "speedup_best": best[2] / best[1]}
+
+
+def _write_kernel_cache() -> None:
+    """Write the kernels compiled so far to Taichi's offline cache (Taichi
+    writes it when its runtime is reset), so that the fresh worker processes
+    that follow load them instead of compiling them again."""
+    import bevel_taichi as bt
+    from bevel_taichi.engine import backend
+
+    backend.release()
+    bt.init("cpu")
 
 
 def memory(args, report: dict) -> None:

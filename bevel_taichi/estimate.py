@@ -43,7 +43,8 @@ __all__ = ["ANALYSIS_SECONDS", "ANALYSIS_SHARE", "CACHED_COMPILE_SECONDS", "CLAS
            "LYAPUNOV_COST", "MAX_MEMORY_SHARE", "MAX_SECONDS", "REPORT_SECONDS", "RK45_STEP_COST", "STARTUP_SECONDS",
            "STEPS_PER_S_PER_CORE", "VALUES_PER_POINT", "cores", "estimate", "physical_memory", "size_problem", "stages",
            "trajectories", "LANE_GROUP_STEPS_PER_S", "LANES", "LAUNCH_SECONDS", "STEPS_PER_LAUNCH", "batch_kernel",
-           "continuation_kernel", "launches_per_step", "COMPILED_VALUES_KERNEL_SECONDS", "compiles_values"]
+           "continuation_kernel", "launches_per_step", "COMPILED_VALUES_KERNEL_SECONDS", "compiles_values",
+           "SMALL_LANES", "run_lanes", "sweep_rows"]
 
 #: Trajectory RK4 steps per second and core (low, high) of the sweep kernel:
 #: 22-32 M per core for the 240-1443-point shipped studies with the tangent
@@ -183,6 +184,35 @@ def compiles_values(study, cores: int = 1) -> bool:
     kernels (:data:`COMPILED_VALUES_KERNEL_SECONDS`)."""
     kernel = continuation_kernel if study.integration.mode == "continuation" else batch_kernel
     return kernel(study, cores)[0] >= COMPILED_VALUES_KERNEL_SECONDS
+
+
+#: Lanes of a CPU run whose sweep launches hold at most this many
+#: trajectories each (a continuation of one to four lines): such a sweep runs
+#: one lane group per omega step whatever the lanes, a lane group's period
+#: costs no more at 4 lanes than at 8, and a 4-lane kernel family loads from
+#: Taichi's cache in about half the time (its AST transform scales with the
+#: lanes). Measured on the shipped continuation studies, the analysis's
+#: batches included: benchmarks/NOTES.md, section 52.
+SMALL_LANES = 4
+
+
+def sweep_rows(study) -> int:
+    """Trajectories in one launch of the sweep: a continuation's lines (a
+    direction of a sweep both ways is a line of its own), else every point
+    and start of the grid."""
+    grid = Grid.from_study(study)
+    if study.integration.mode == "continuation":
+        return grid.size // grid.line_order().shape[0]
+    return grid.size * study.analysis.starts
+
+
+def run_lanes(study, arch_lanes: int) -> int:
+    """The lanes of every kernel of a run of ``study`` on an arch of
+    ``arch_lanes``: :data:`SMALL_LANES` for a continuation whose launches
+    fit one such lane group (the case measured), else the arch's. The
+    results are the same bits at any lanes."""
+    small = study.integration.mode == "continuation" and sweep_rows(study) <= SMALL_LANES
+    return SMALL_LANES if small and SMALL_LANES < arch_lanes else arch_lanes
 
 
 def stages(study, cores: int = 1) -> dict:

@@ -38,8 +38,9 @@ def run_chunk(payload: dict, progress=None) -> dict:
     study = load_study(payload["spec"])
     engine.init(payload["arch"])
     grid = Grid.from_study(study)
-    run = engine.integrate(study, grid, lyapunov=payload["lyapunov"], slots=tuple(payload["slots"]),
-                           progress=progress, compiled_values=payload.get("compiled_values", False))
+    with engine.lanes_set(payload.get("lanes")):
+        run = engine.integrate(study, grid, lyapunov=payload["lyapunov"], slots=tuple(payload["slots"]),
+                               progress=progress, compiled_values=payload.get("compiled_values", False))
     return {
         "poincare": run.poincare, "stats": run.stats, "status": run.status,
         "fail_time": run.fail_time, "final_state": run.final_state, "lle": run.lle,

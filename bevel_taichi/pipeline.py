@@ -210,8 +210,9 @@ def _run_locked(study, out, arch, kind, *, quiet, analysis, executor, scheduler,
     ex, owned = _make_executor(executor, kind, scheduler or study.executor.scheduler)
     state = {"cs": None, "written": False}
     try:
-        ds = _run(study, out, used, ex, kind, state, quiet=quiet, analysis=analysis,
-                  keep_previous=keep_previous, chunk_trajectories=chunk_trajectories)
+        with engine.lanes_set(estimate.run_lanes(study, engine.LANES.get(used, 1))):
+            ds = _run(study, out, used, ex, kind, state, quiet=quiet, analysis=analysis,
+                      keep_previous=keep_previous, chunk_trajectories=chunk_trajectories)
         if out is not None and render is not None:
             render(out)
         elif state.get("replaced"):
@@ -270,7 +271,7 @@ def _run(study, out, used, ex, kind, state, *, quiet, analysis, keep_previous,
     spec = study.to_dict()
     compiled = estimate.compiles_values(study, estimate.cores())
     payloads = [{"id": cid, "spec": spec, "spec_hash": study.hash, "arch": used, "lyapunov": lyapunov,
-                 "compiled_values": compiled, "slots": [a, b]}
+                 "compiled_values": compiled, "lanes": engine.lanes(), "slots": [a, b]}
                 for cid, (a, b) in enumerate(chunks) if cid not in done]
     t0 = time.perf_counter()
     try:

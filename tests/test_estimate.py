@@ -123,3 +123,24 @@ def test_the_run_passes_the_choice_to_the_kernels(monkeypatch, tmp_path):
     monkeypatch.setattr(est, "COMPILED_VALUES_KERNEL_SECONDS", 0.0)
     bt.run_study(bt.load_study(TINY), report=False, quiet=True)
     assert seen[0] is False and seen[-1] is True
+
+
+def test_continuations_of_few_lines_run_at_four_lanes_and_the_rest_at_the_archs():
+    root = Path(__file__).resolve().parents[1]
+    quickstart, backlash = (bt.load_study(root / "studies" / f"{name}.yaml") for name in ("quickstart", "backlash"))
+    assert est.sweep_rows(quickstart) == 1 and est.run_lanes(quickstart, 8) == est.SMALL_LANES == 4
+    assert est.sweep_rows(backlash) == 6 and est.run_lanes(backlash, 8) == 8
+    assert est.run_lanes(quickstart, 1) == 1                      # a GPU's one lane stays
+    grid = bt.load_study(root / "studies" / "basins.yaml")
+    assert grid.integration.mode != "continuation" and est.run_lanes(grid, 8) == 8
+
+
+def test_a_run_at_its_chosen_lanes_gives_the_bits_of_eight_lanes(tmp_path, monkeypatch):
+    s = study(tmp_path, num=6, lyapunov="false")
+    assert est.run_lanes(s, 8) == 4
+    chosen = bt.run_study(s, report=False, quiet=True)
+    monkeypatch.setenv("BEVEL_TAICHI_LANES", "8")
+    eight = bt.run_study(s, report=False, quiet=True)
+    assert chosen.attrs["summary"]["backend"]["lanes"] == 4 and eight.attrs["summary"]["backend"]["lanes"] == 8
+    assert "poincare_x_n" in eight and set(chosen.data_vars) == set(eight.data_vars)
+    assert [name for name in eight.data_vars if not chosen[name].equals(eight[name])] == []

@@ -13,13 +13,13 @@ all from here.
 """
 
 from .backend import (ARCHS, LANES, backend_info, compile_options, compile_options_set, ensure, init, lanes,
-                      taichi_version)
+                      lanes_set, taichi_version)
 from .runner import (Batch, Integration, Runner, extend_rows, finish_batch, initial_states, integrate, integrate_line,
                      integrate_rows, reporting)
 from .variational import MONODROMY_BLOCK, lyapunov_spectra, lyapunov_spectrum, monodromy, trace
 
 __all__ = ["ARCHS", "LANES", "MONODROMY_BLOCK", "Batch", "Integration", "Runner", "backend_info",
            "compile_options", "compile_options_set", "ensure", "extend_rows", "finish_batch", "init",
-           "initial_states", "integrate", "integrate_line", "integrate_rows", "lanes", "lyapunov_spectra",
+           "initial_states", "integrate", "integrate_line", "integrate_rows", "lanes", "lanes_set", "lyapunov_spectra",
            "lyapunov_spectrum",
            "monodromy", "reporting", "taichi_version", "trace"]

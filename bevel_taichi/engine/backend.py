@@ -12,10 +12,10 @@ import os
 from ..errors import InputError
 
 __all__ = ["ARCHS", "LANES", "backend_info", "compile_options", "compile_options_set", "ensure", "init", "lanes",
-           "release", "taichi_version"]
+           "lanes_set", "release", "taichi_version"]
 
 ARCHS = ("cpu", "cuda", "vulkan", "auto")
-_state = {"arch": None, "asked": None, "threads": None, "source": None}
+_state = {"arch": None, "asked": None, "threads": None, "source": None, "lanes": None}
 
 #: Trajectories per thread in the sweep kernels, by arch: on the CPU they are
 #: the lanes of real SIMD vectors (8 lanes of float64 fill an AVX-512
@@ -131,9 +131,27 @@ def ensure(arch: str, source: str = "spec key arch") -> str:
 
 
 def lanes() -> int:
-    """Trajectories per thread of the sweep kernels for the arch in use
-    (``BEVEL_TAICHI_LANES`` overrides it, for benchmarks and tests)."""
-    return int(os.environ.get("BEVEL_TAICHI_LANES", LANES.get(_state["arch"] or "cpu", 1)))
+    """Trajectories per thread of the sweep kernels: the arch's
+    :data:`LANES`, or what :func:`lanes_set` chose for the block running now
+    (``BEVEL_TAICHI_LANES`` overrides both, for benchmarks and tests)."""
+    if os.environ.get("BEVEL_TAICHI_LANES"):
+        return int(os.environ["BEVEL_TAICHI_LANES"])
+    return _state["lanes"] or LANES.get(_state["arch"] or "cpu", 1)
+
+
+@contextlib.contextmanager
+def lanes_set(n: int | None):
+    """Kernels launched inside the block run at ``n`` lanes (None: the
+    arch's). A run chooses its lanes once for all its kernels
+    (:func:`bevel_taichi.estimate.run_lanes`); every lane count gives the
+    same bits (IEEE arithmetic, :data:`_STRICT_FLOAT`), so the choice moves
+    only the time."""
+    before = _state["lanes"]
+    _state["lanes"] = n
+    try:
+        yield
+    finally:
+        _state["lanes"] = before
 
 
 def compile_options() -> dict:

@@ -8,6 +8,12 @@ Jinja environment and its filters in :mod:`.environment`, the context and the
 writing in :mod:`.render`, the templates in the package's ``templates`` folder.
 """
 
-from .render import render_report
-
 __all__ = ["render_report"]
+
+
+def render_report(out_dir, helper=None):
+    """:func:`.render.render_report`, its modules (matplotlib, jinja2)
+    imported on the first call, so that :mod:`.drawing` imports without them."""
+    from .render import render_report as render
+
+    return render(out_dir, helper)

@@ -16,6 +16,7 @@ Dataset) or ``OUT/basins.zarr`` holds basins of the same spec:
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -146,13 +147,14 @@ MAX_TABLE_POINTS = 60
 def _multi_start(add, ds, summary: dict, units=None) -> dict:
     """The multi-start part of the section: strip, overlays (at most 4 lines), table."""
     starts = summary.get("starts")
-    figs = [add("attractors_strip", strip(ds, units), f"Number of coexisting attractors the {starts} starts "
-                "found at each grid point", "attractors against omega")]
+    figs = [add("attractors_strip", functools.partial(strip, ds, units),
+                f"Number of coexisting attractors the {starts} starts found at each grid point",
+                "attractors against omega")]
     var = next(v.removeprefix("start_poincare_") for v in ds.data_vars if v.startswith("start_poincare_"))
     for i, (label, sel) in enumerate(_line_selections(ds)[:4]):
         caption = (f"Poincaré samples of {SYMBOLS.get(var, var)} of every start, coloured by attractor"
                    + (f" at {label}" if label else ""))
-        figs.append(add(f"attractors_overlay_{i}", overlay(ds, var, sel, label, units), caption,
+        figs.append(add(f"attractors_overlay_{i}", functools.partial(overlay, ds, var, sel, label, units), caption,
                         "every attractor against omega"))
     listed = summary.get("attractors", [])
     return {"figures": figs, "points": listed[:MAX_TABLE_POINTS], "n_points": len(listed),
@@ -174,7 +176,7 @@ def section(out: Path, add, ds, summary: dict, units=None) -> dict | None:
     if bds is not None:
         at, plane = json.loads(bds.attrs["at"]), ", ".join(json.loads(bds.attrs["plane"]))
         caption = f"Basins of attraction at {SYMBOLS['omega']} = {at['omega']:g} over ({plane})"
-        ctx["basins"] = {"figure": add("basins", basin(bds), caption, "basins of attraction"),
+        ctx["basins"] = {"figure": add("basins", functools.partial(basin, bds), caption, "basins of attraction"),
                          "attractors": json.loads(bds.attrs["attractors"])}
     return ctx
 

@@ -14,6 +14,7 @@ from the same spec and the parameter is omega. :func:`render_alone` writes
 from __future__ import annotations
 
 import datetime as dt
+import functools
 import json
 from pathlib import Path
 
@@ -154,7 +155,7 @@ def section(out: Path, add_figure, sweep=None, units=None) -> dict | None:
     par = body["parameter"]
     if units is None:
         units = _units_of(bds)
-    fig = add_figure("continuation", diagram(bds, body, sweep, units),
+    fig = add_figure("continuation", functools.partial(diagram, bds, body, sweep, units),
                      f"Branches of periodic orbits against {SYMBOLS.get(par, par)}: {SYMBOLS['x_n']} at the "
                      f"orbit's period starts, stable solid, unstable dashed, special points marked by kind"
                      + ("; the sweep's Poincaré samples in grey" if sweep is not None else ""),

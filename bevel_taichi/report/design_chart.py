@@ -13,6 +13,7 @@ folds), where two coexisting orbits make the response jump. A second omega axis 
 
 from __future__ import annotations
 
+import functools
 import json
 from pathlib import Path
 
@@ -159,7 +160,7 @@ def section(out: Path, add_figure) -> dict | None:
         return None
     name = body["two_parameter"]["parameter"]
     sym = SYMBOLS.get(name, name)
-    fig = add_figure("design-chart", chart(body, _units(Path(out), body)),
+    fig = add_figure("design-chart", functools.partial(chart, body, _units(Path(out), body)),
                      f"Design chart in ({SYMBOLS['omega']}, {sym}): fold and period-doubling curves of the "
                      f"continuation's special points, codimension-2 points marked, each hysteresis loop shaded "
                      f"between the two fold curves that meet at its cusp; pinion speed in rpm below",

@@ -7,6 +7,8 @@ statistics), against ω, one colour per line (at most :data:`MAX_LINES`)."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
@@ -67,9 +69,9 @@ def section(ds, add, units=None) -> dict | None:
     if not all(v in ds for v in VARIABLES):
         return None
     x = "omega" if "omega" in ds["impacts_front"].dims else ds["impacts_front"].dims[0]
-    fig = add("impacts", impacts(ds, x, units), f"Impact statistics against {SYMBOLS.get(x, x)}: entries into "
-              f"contact per mesh period, back-contact share and impact velocity", f"impact statistics against {x}",
-              vector=True)
+    fig = add("impacts", functools.partial(impacts, ds, x, units),
+              f"Impact statistics against {SYMBOLS.get(x, x)}: entries into contact per mesh period, back-contact "
+              f"share and impact velocity", f"impact statistics against {x}", vector=True)
     front, back = ds["impacts_front"].values, ds["impacts_back"].values
     return {"figure": fig, "points": int(np.isfinite(front).sum()),
             "front": int((front > 0).sum()), "back": int((back > 0).sum()),

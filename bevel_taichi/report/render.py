@@ -54,6 +54,7 @@ The report shows what the results contain. Optional inputs, used when present:
 from __future__ import annotations
 
 import contextlib
+import functools
 import gc
 import itertools
 import json
@@ -69,13 +70,13 @@ from ..files import write_atomic
 from ..model import PARAM_NAMES, SYMBOLS, PhysicalData, units as physical_units
 from ..analysis.spectra import amplitude_spectrum
 from ..spec import load_study
-from . import attractors, branches, diagram, figures, hazards, impacts, key, spectrum, tables
+from . import attractors, branches, diagram, drawing, figures, hazards, impacts, key, spectrum, tables
 from . import points as point_tables
 from .environment import MAP_THRESHOLD, TEMPLATE, environment, num
 
 __all__ = ["CONTENTS_SLOT", "FIGURES", "MAX_MAPS", "MAX_STACKED", "MAX_STACKED_WITH_MAPS", "REPORT", "FigureSet",
-           "context", "figure_paths", "frozen_heap", "numbered", "point_data", "render_report", "with_contents",
-           "write_figures", "write_page"]
+           "context", "draw_share", "figure_paths", "frozen_heap", "numbered", "point_data", "render_report",
+           "with_contents", "write_figures", "write_page"]
 
 REPORT = "report.html"
 FIGURES = "figures"
@@ -175,17 +176,60 @@ class FigureSet:
     ``OUT/figures/`` holds: SVG (``vector=True``) for a figure of lines and
     text, which stays small and sharp at any zoom and can be edited for a
     paper; PNG for one whose bulk is point clouds, colour maps or curves of
-    thousands of vertices (inside an SVG those are rasters or heavy paths)."""
+    thousands of vertices (inside an SVG those are rasters or heavy paths).
 
-    def __init__(self):
-        self.files: dict[str, bytes] = {}
+    A figure comes as a Figure or as a function that makes one, called only
+    where the figure is drawn. ``handed`` (figure number -> bool, counting
+    the figures that may be handed over, in the order they are added)
+    splits a render between this process and a helper that renders the same
+    results (:mod:`.drawing`): here, the figures it names wait as their
+    functions until :meth:`finish` fills them from the helper's drawings (or
+    draws them here); in the helper (``helper=True``) only those are drawn,
+    into :attr:`drawn`. A figure added with ``here=True`` (one whose entry
+    the caller edits after the draw) is always drawn here."""
 
-    def add(self, name: str, fig, caption: str, alt: str, vector: bool = False) -> dict:
+    def __init__(self, handed=None, helper: bool = False):
+        self.files: dict[str, bytes | None] = {}
+        self.drawn: dict[str, tuple[bytes, list[dict]]] = {}
+        self._handed, self._helper = handed, helper
+        self._count = 0
+        self._waiting: list[tuple[dict, str, object, bool]] = []
+
+    def add(self, name: str, fig, caption: str, alt: str, vector: bool = False, here: bool = False) -> dict:
         file = f"{name}.svg" if vector else f"{name}.png"
+        entry = {"name": name, "file": f"{FIGURES}/{file}", "src": None, "caption": caption, "alt": alt,
+                 "links": []}
+        self.files[file] = None                  # the files keep the order of the adds
+        handed = not here and self._handed is not None and bool(self._handed(self._count))
+        self._count += not here
+        if self._helper:
+            if handed:
+                self._draw(entry, file, fig, vector)
+        elif handed:
+            self._waiting.append((entry, file, fig, vector))
+        else:
+            self._draw(entry, file, fig, vector)
+        return entry
+
+    def finish(self, drawn: dict[str, tuple[bytes, list[dict]]] | None) -> None:
+        """Fill the waiting figures from a helper's :attr:`drawn` (by file
+        name); draw here those it does not hold."""
+        for entry, file, fig, vector in self._waiting:
+            got = (drawn or {}).get(file)
+            if got is None:
+                self._draw(entry, file, fig, vector)
+            else:
+                self.files[file] = got[0]
+                entry.update(src=got[0], links=got[1])
+        self._waiting.clear()
+
+    def _draw(self, entry: dict, file: str, fig, vector: bool) -> None:
+        fig = fig() if callable(fig) else fig
         data = figures.svg(fig) if vector else figures.png(fig)
+        links = figures.mark_links(fig)
         self.files[file] = data
-        return {"name": name, "file": f"{FIGURES}/{file}", "src": data, "caption": caption, "alt": alt,
-                "links": figures.mark_links(fig)}
+        self.drawn[file] = (data, links)
+        entry.update(src=data, links=links)
 
 
 def _maps(ds, x: str, others: list[str], figs: FigureSet) -> list[dict]:
@@ -198,7 +242,7 @@ def _maps(ds, x: str, others: list[str], figs: FigureSet) -> list[dict]:
         fixed = dict(zip(rest, index))
         title = tables.values_label({a: float(ds[a].values[i]) for a, i in fixed.items()})
         name = "map_" + "_".join([y] + [f"{a}{i}" for a, i in fixed.items()])
-        maps.append(figs.add(name, figures.parameter_maps(ds, x, y, fixed, title),
+        maps.append(figs.add(name, functools.partial(figures.parameter_maps, ds, x, y, fixed, title),
                              f"Two-parameter map over ({SYMBOLS.get(x, x)}, {SYMBOLS.get(y, y)})"
                              f"{' at ' + title if title else ''}", f"map over {x} and {y}"))
     return maps
@@ -220,14 +264,20 @@ def _points(out: Path, summary: dict, figs: FigureSet, b: float) -> list[dict]:
             data = point_data(arrays, float(p["omega"] if "omega" in p else arrays["omega"]))
         facts = "; ".join(fmt.format(p[k] if isinstance(p[k], str) else num(p[k]))
                           for k, fmt in _POINT_FACTS if p.get(k) is not None)
-        force = "F" in data
-        if force not in kept:
-            kept[force] = figures.PointFigure(force)
-        fig = figs.add(f"point_{i + 1}", kept[force].show(data, title, b=float(p.get("b", b))),
+        fig = figs.add(f"point_{i + 1}", functools.partial(_show_point, kept, data, title, float(p.get("b", b))),
                        f"Trajectory at {title}{' (' + facts + ')' if facts else ''}: time history, phase "
                        f"portrait, Poincaré map, amplitude spectrum", f"trajectory at {title}")
         points.append({"title": title, "figure": fig, "missing": None})
     return points
+
+
+def _show_point(kept: dict, data: dict, title: str, b: float):
+    """The trajectory figure of ``data``, drawn on the kept figure of its
+    shape (with a force axis or without), made on first use."""
+    force = "F" in data
+    if force not in kept:
+        kept[force] = figures.PointFigure(force)
+    return kept[force].show(data, title, b=b)
 
 
 def _peak_dlf(ds, axes: list[str], f_g) -> dict | None:
@@ -246,9 +296,9 @@ def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet, sc
     caption = ("; under each: " + ", ".join(below)) if below else ""
     marks = {m["n"]: m for line in shown for m in line.marks}
     for v in (v for v in study.record if f"poincare_{v}" in ds):
-        f = figs.add(f"bifurcation_{v}", diagram.bifurcation(ds, v, x, shown, scale),
+        f = figs.add(f"bifurcation_{v}", functools.partial(diagram.bifurcation, ds, v, x, shown, scale),
                      f"Bifurcation diagram: Poincaré samples of {SYMBOLS.get(v, v)} against {xsym}{thinned}, "
-                     f"coloured by motion class{caption}.", f"bifurcation diagram of {v} against {x}")
+                     f"coloured by motion class{caption}.", f"bifurcation diagram of {v} against {x}", here=True)
         for link in f["links"]:
             m = marks.get(link["n"], {})
             link["title"] = f"{link['n']}: {(m.get('kind') or 'located point').replace('_', ' ')} at " \
@@ -257,9 +307,10 @@ def _diagram_figures(ds, study, x: str, shown, thinned: str, figs: FigureSet, sc
     return out
 
 
-def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
+def context(out: Path, ds, summary: dict, figs: FigureSet | None = None) -> tuple[dict, dict[str, bytes]]:
     """The template's context and the bytes of every figure file (PNG or
-    SVG), by file name."""
+    SVG), by file name, drawn into ``figs`` (default: a new
+    :class:`FigureSet` that draws them all here)."""
     try:
         study = load_study(json.loads(ds.attrs["spec"]))
     except (KeyError, ValueError) as exc:
@@ -282,11 +333,11 @@ def context(out: Path, ds, summary: dict) -> tuple[dict, dict[str, bytes]]:
         scale = figures.physical_first(scale)
     for m in marks:
         m["rpm"] = float(scale.rpm(m["omega"])) if m.get("omega") is not None else None
-    figs = FigureSet()
+    figs = figs if figs is not None else FigureSet()
     diagrams = _diagram_figures(ds, study, x, shown, thinned, figs, scale)
     maps = _maps(ds, x, others, figs) if dense else []
     loads = [line.values.get("f_g", base_fg) for line in shown]
-    amplitude = figs.add("amplitude", figures.amplitudes(ds, x, shown, loads, scale),
+    amplitude = figs.add("amplitude", functools.partial(figures.amplitudes, ds, x, shown, loads, scale),
                          f"RMS and peak of {SYMBOLS['x_n']} and {SYMBOLS['F']} against {xsym}, and the dynamic load "
                          f"factor max {SYMBOLS['F']}/{SYMBOLS['f_g']}{thinned}; {SYMBOLS['x_n']} also in µm and "
                          f"{SYMBOLS['F']} in N on the right", "amplitudes against omega", vector=True)
@@ -376,13 +427,14 @@ def with_contents(html: str) -> str:
                                        f'<ol>{entries}</ol></nav>', 1)
 
 
-def render_report(out_dir: str | os.PathLike) -> Path:
+def render_report(out_dir: str | os.PathLike, helper=None) -> Path:
     """Write ``out_dir/report.html`` (and its figures in ``out_dir/figures/``) from the
     stored results; return the report's path. InputError when ``out_dir``
     holds no results, or when a report or figure to be written is there
     already and the directory's marker does not list it (a user's file is
     never replaced). ``out_dir`` is locked while the report is written
-    (:func:`bevel_taichi.outdir.writing`)."""
+    (:func:`bevel_taichi.outdir.writing`). ``helper`` (a
+    :class:`.drawing.Helper`) draws a share of the figures meanwhile."""
     out = Path(out_dir)
     missing = [name for name in (store.RESULTS, store.SUMMARY) if not (out / name).exists()]
     alone = bool(missing) and branches.read(out) is not None    # a continuation without a sweep
@@ -392,7 +444,7 @@ def render_report(out_dir: str | os.PathLike) -> Path:
     with outdir.writing(out), store.without_dask_probe(), frozen_heap():
         if basins_alone:
             return attractors.render_alone(out)
-        return branches.render_alone(out) if alone else _render_locked(out)
+        return branches.render_alone(out) if alone else _render_locked(out, helper)
 
 
 @contextlib.contextmanager
@@ -417,13 +469,24 @@ def frozen_heap():
             gc.unfreeze()
 
 
-def _render_locked(out: Path) -> Path:
+def _render_locked(out: Path, helper=None) -> Path:
     """:func:`render_report` once ``out`` holds results and is locked."""
     ds, summary = store.read(out)
-    ctx, files = context(out, ds, summary)
+    figs = FigureSet(drawing.handed if helper is not None and helper.ask(out) else None)  # asked once
+    ctx, files = context(out, ds, summary, figs)
+    figs.finish(helper.answer() if helper is not None else None)
     env = environment()
     html = with_contents(key.with_key(env.get_template(TEMPLATE).render(ctx), env))
     return write_page(out, html, files)
+
+
+def draw_share(out: Path) -> dict[str, tuple[bytes, list[dict]]]:
+    """The figures a helper draws of the report on the results in ``out``
+    (:data:`.drawing.handed`), by file name: (bytes, number links)."""
+    ds, summary = store.read(out)
+    figs = FigureSet(drawing.handed, helper=True)
+    context(out, ds, summary, figs)
+    return figs.drawn
 
 
 def write_page(out: Path, html: str, files: dict[str, bytes]) -> Path:

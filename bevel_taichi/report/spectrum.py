@@ -7,6 +7,7 @@ bands at multiples of 1/n, quasi-periodic and chaotic motion a spread."""
 
 from __future__ import annotations
 
+import functools
 import itertools
 
 import numpy as np
@@ -78,7 +79,7 @@ def section(ds, summary: dict, add, units=None) -> dict | None:
         return None
     x = "omega" if "omega" in ds["spectrum_x_n"].dims else ds["spectrum_x_n"].dims[0]
     window = summary.get("spectrum_map") or {}
-    fig = add("spectrum_map", spectrum_map(ds, x, units),
+    fig = add("spectrum_map", functools.partial(spectrum_map, ds, x, units),
               f"Spectrum map: amplitude spectrum of {SYMBOLS['x_n']} (Hann window) against {SYMBOLS.get(x, x)} "
               f"and the frequency order, log colour scale ({DECADES} decades)", f"spectrum map over {x}")
     return {"figure": fig, "periods": window.get("periods"), "samples": window.get("samples_per_period"),

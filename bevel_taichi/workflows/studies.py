@@ -4,21 +4,27 @@ then the report rendered from what was written."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import xarray as xr
 
 from .. import pipeline
+from ..report import drawing
 from ..spec import load_study
 
 __all__ = ["render_report", "run", "run_study"]
 
 
-def render_report(out: Path) -> Path:
-    """Write ``out/report.html`` from the results in ``out``."""
+def render_report(out: Path, helper=None) -> Path:
+    """Write ``out/report.html`` from the results in ``out`` (``helper``: a
+    :class:`bevel_taichi.report.drawing.Helper` that draws a share of the
+    figures)."""
+    if helper is not None:
+        helper.ask(out)     # before the imports below: the helper has them already
     from ..report import render_report as render   # matplotlib and jinja2 load only when a report is made
 
-    return render(out)
+    return render(out, helper)
 
 
 def run_study(study, out=None, *, report: bool = True, **options) -> xr.Dataset:
@@ -32,7 +38,9 @@ def run_study(study, out=None, *, report: bool = True, **options) -> xr.Dataset:
 def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report: bool = True,
         **options) -> tuple[Path, bool]:
     """Run the study at ``path`` into ``out`` (default: ``study.results_dir``),
-    writing ``out/report.html`` unless ``report`` is false; return the
+    writing ``out/report.html`` unless ``report`` is false (a forked helper
+    draws a share of its figures where a core is idle:
+    :mod:`bevel_taichi.report.drawing`); return the
     results directory and whether anything was run (``--resume`` over
     complete results runs nothing). ``options`` go to
     :func:`~bevel_taichi.pipeline.run_study` (resume, force, keep_previous,
@@ -40,5 +48,11 @@ def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report:
     study = load_study(path)
     out = Path(out) if out is not None else study.results_dir
     ran = not (options.get("resume") and pipeline.complete(out, study))
-    run_study(study, out, arch=arch, quiet=quiet, report=report, **options)
+    helper = drawing.start() if report and ran else None     # forked before Taichi starts its threads
+    try:
+        pipeline.run_study(study, out, arch=arch, quiet=quiet, **options,
+                           render=functools.partial(render_report, helper=helper) if report else None)
+    finally:
+        if helper is not None:
+            helper.close()
     return out, ran

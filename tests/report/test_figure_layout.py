@@ -123,7 +123,11 @@ def all_figures():
 
 @pytest.fixture(scope="module")
 def drawn():
-    return all_figures()
+    """Every figure, drawn once (its layout solved), whichever test asks first."""
+    made = all_figures()
+    for fig in made.values():
+        figures.png(fig)
+    return made
 
 
 @pytest.mark.parametrize("name", ["diagram", "amplitudes", "impacts", "spectrum", "point", "branches"])

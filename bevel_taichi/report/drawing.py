@@ -42,12 +42,12 @@ IDLE_CORES = 0.5
 
 def handed(number: int) -> bool:
     """Whether the helper draws figure ``number`` (counted in the order the
-    render adds the figures it may hand over): three of every four, the
-    fourth drawn here. The helper is asked before this process imports the
+    render adds the figures it may hand over): two of every three, the
+    third drawn here. The helper is asked before this process imports the
     report's modules (:func:`bevel_taichi.workflows.studies.render_report`),
     and this process also fills the page and writes it, so the helper takes
     the larger share (benchmarks/NOTES.md, section 52)."""
-    return number % 4 != 3
+    return number % 3 != 2
 
 
 def _cores() -> int:

@@ -22,6 +22,14 @@ import bevel_taichi as bt  # noqa: E402
 # the tests start; a row's bits do not depend on the thread count.
 if os.environ.get("PYTEST_XDIST_WORKER"):
     os.environ.setdefault("BEVEL_TAICHI_THREADS", "1")
+# Every kernel at 8 lanes, the commands the tests start included: a
+# continuation of at most four lines would run at 4 (estimate.run_lanes), and
+# each kernel structure would then compile at both lane counts on the empty
+# cache of a CI run. A row's bits do not depend on the lanes; the rule and
+# the equality of a run's results at its chosen lanes and at 8 are tested
+# in tests/test_estimate.py, and the regression check after the suite runs
+# at the rule's lanes.
+os.environ.setdefault("BEVEL_TAICHI_LANES", "8")
 
 TINY = {
     "name": "tiny",

@@ -136,11 +136,12 @@ def test_continuations_of_few_lines_run_at_four_lanes_and_the_rest_at_the_archs(
 
 
 def test_a_run_at_its_chosen_lanes_gives_the_bits_of_eight_lanes(tmp_path, monkeypatch):
-    s = study(tmp_path, num=6, lyapunov="false")
+    s = study(tmp_path, num=6)
     assert est.run_lanes(s, 8) == 4
+    monkeypatch.delenv("BEVEL_TAICHI_LANES", raising=False)      # the suite's 8 (conftest)
     chosen = bt.run_study(s, report=False, quiet=True)
     monkeypatch.setenv("BEVEL_TAICHI_LANES", "8")
     eight = bt.run_study(s, report=False, quiet=True)
     assert chosen.attrs["summary"]["backend"]["lanes"] == 4 and eight.attrs["summary"]["backend"]["lanes"] == 8
-    assert "poincare_x_n" in eight and set(chosen.data_vars) == set(eight.data_vars)
+    assert {"poincare_x_n", "lle", "lle_se"} <= set(eight.data_vars) and set(chosen.data_vars) == set(eight.data_vars)
     assert [name for name in eight.data_vars if not chosen[name].equals(eight[name])] == []

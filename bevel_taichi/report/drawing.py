@@ -29,6 +29,7 @@ import pickle
 import select
 import signal
 import time
+import warnings
 from pathlib import Path
 
 __all__ = ["IDLE_CORES", "WAIT_SECONDS", "Helper", "handed", "start"]
@@ -73,7 +74,12 @@ def start(always: bool = False) -> "Helper | None":
         return None
     jobs_r, jobs_w = os.pipe()
     answers_r, answers_w = os.pipe()
-    pid = os.fork()
+    with warnings.catch_warnings():
+        # Python 3.12+ warns of a fork beside other threads (here numpy's
+        # BLAS and allocator threads, idle): a child that then deadlocks
+        # costs the bounded wait, after which its figures are drawn here.
+        warnings.simplefilter("ignore", DeprecationWarning)
+        pid = os.fork()
     if pid == 0:                                    # the helper: never returns
         os.close(jobs_w)
         os.close(answers_r)

@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow   # a whole study and its reports
 
 @pytest.fixture(scope="module")
 def results(tmp_path_factory) -> Path:
-    out = make_run(tmp_path_factory.mktemp("drawing"), {"omega": OMEGA, "xi_p": [0.08, 1.0]})
+    out = make_run(tmp_path_factory.mktemp("drawing"), {"omega": OMEGA})
     enrich(out)
     return out
 

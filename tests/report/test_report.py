@@ -13,7 +13,10 @@ from __future__ import annotations
 import base64
 import io
 import json
+import os
 import re
+import shutil
+import signal
 from html.parser import HTMLParser
 from xml.etree import ElementTree
 from pathlib import Path
@@ -26,7 +29,7 @@ import bevel_taichi as bt
 from bevel_taichi import store
 from bevel_taichi.cli import main
 from bevel_taichi.model import PARAM_NAMES, SYMBOLS
-from bevel_taichi.report import render_report
+from bevel_taichi.report import drawing, render_report
 from bevel_taichi.report.environment import template_dir
 from bevel_taichi.report.render import point_data
 
@@ -333,3 +336,44 @@ def test_run_writes_the_report_unless_told_not_to(tmp_path, capsys):
     assert main(["run", str(spec), "-o", str(tmp_path / "b"), "--quiet", "--no-report"]) == 0
     assert not (tmp_path / "b" / "report.html").exists()
     capsys.readouterr()
+
+
+def _page_and_figures(out: Path) -> tuple[str, dict[str, bytes]]:
+    """The page (its render time taken out) and every figure file's bytes."""
+    html = re.sub(r"<tr><th>report rendered</th><td>[^<]*</td>", "", (out / "report.html").read_text())
+    return html, {p.name: p.read_bytes() for p in sorted((out / "figures").iterdir())}
+
+
+def _rendered_with(helper, results: Path, where: Path) -> tuple[str, dict[str, bytes]]:
+    shutil.copytree(results, where)
+    render_report(where, helper)
+    return _page_and_figures(where)
+
+
+def _answers(monkeypatch) -> list:
+    """What each helper's answer held (None: nothing usable)."""
+    seen, answer = [], drawing.Helper.answer
+
+    def spy(self, *args, **kwargs):
+        seen.append(answer(self, *args, **kwargs))
+        return seen[-1]
+
+    monkeypatch.setattr(drawing.Helper, "answer", spy)
+    return seen
+
+
+def test_a_report_helpers_share_gives_the_bytes_of_one_process(both, tmp_path, monkeypatch):
+    seen = _answers(monkeypatch)
+    alone = _page_and_figures(both)
+    assert _rendered_with(drawing.start(always=True), both, tmp_path / "out") == alone
+    others = [name for name in alone[1] if not name.startswith("bifurcation_")]   # diagrams: drawn here
+    assert len(seen) == 1 and seen[0] is not None
+    assert set(seen[0]) < set(others) and len(seen[0]) >= 2    # the helper drew most, this process the rest
+
+
+def test_a_dead_report_helpers_figures_are_drawn_here(both, tmp_path, monkeypatch):
+    seen = _answers(monkeypatch)
+    helper = drawing.start(always=True)
+    os.kill(helper.pid, signal.SIGKILL)
+    assert _rendered_with(helper, both, tmp_path / "out") == _page_and_figures(both)
+    assert seen == [None]

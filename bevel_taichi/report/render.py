@@ -185,7 +185,7 @@ class FigureSet:
     results (:mod:`.drawing`): here, the figures it names wait as their
     functions until :meth:`finish` fills them from the helper's drawings (or
     draws them here); in the helper (``helper=True``) only those are drawn,
-    into :attr:`drawn`. A figure added with ``here=True`` (one whose entry
+    into :attr:`drawn` (for the helper's answer). A figure added with ``here=True`` (one whose entry
     the caller edits after the draw) is always drawn here."""
 
     def __init__(self, handed=None, helper: bool = False):
@@ -228,7 +228,8 @@ class FigureSet:
         data = figures.svg(fig) if vector else figures.png(fig)
         links = figures.mark_links(fig)
         self.files[file] = data
-        self.drawn[file] = (data, links)
+        if self._helper:
+            self.drawn[file] = (data, links)
         entry.update(src=data, links=links)
 
 
@@ -472,7 +473,8 @@ def frozen_heap():
 def _render_locked(out: Path, helper=None) -> Path:
     """:func:`render_report` once ``out`` holds results and is locked."""
     ds, summary = store.read(out)
-    figs = FigureSet(drawing.handed if helper is not None and helper.ask(out) else None)  # asked once
+    asked = helper is not None and helper.ask(out)      # a no-op when the run asked it already
+    figs = FigureSet(drawing.handed if asked else None)
     ctx, files = context(out, ds, summary, figs)
     figs.finish(helper.answer() if helper is not None else None)
     env = environment()
@@ -482,7 +484,7 @@ def _render_locked(out: Path, helper=None) -> Path:
 
 def draw_share(out: Path) -> dict[str, tuple[bytes, list[dict]]]:
     """The figures a helper draws of the report on the results in ``out``
-    (:data:`.drawing.handed`), by file name: (bytes, number links)."""
+    (:func:`.drawing.handed`), by file name: (bytes, number links)."""
     ds, summary = store.read(out)
     figs = FigureSet(drawing.handed, helper=True)
     context(out, ds, summary, figs)

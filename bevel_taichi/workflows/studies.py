@@ -27,12 +27,15 @@ def render_report(out: Path, helper=None) -> Path:
     return render(out, helper)
 
 
-def run_study(study, out=None, *, report: bool = True, **options) -> xr.Dataset:
+def run_study(study, out=None, *, report: bool = True, helper=None, **options) -> xr.Dataset:
     """:func:`bevel_taichi.pipeline.run_study` (``options`` are its keywords),
     and with ``out`` the report ``out/report.html`` unless ``report`` is
-    false. The report is rendered inside the run's lock, after the results
-    are written, so an interrupt there keeps the results."""
-    return pipeline.run_study(study, out, render=render_report if report else None, **options)
+    false (``helper``: a :class:`bevel_taichi.report.drawing.Helper` that
+    draws a share of its figures). The report is rendered inside the run's
+    lock, after the results are written, so an interrupt there keeps the
+    results."""
+    render = functools.partial(render_report, helper=helper) if report else None
+    return pipeline.run_study(study, out, render=render, **options)
 
 
 def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report: bool = True,
@@ -50,8 +53,7 @@ def run(path, out=None, *, arch: str | None = None, quiet: bool = False, report:
     ran = not (options.get("resume") and pipeline.complete(out, study))
     helper = drawing.start() if report and ran else None     # forked before Taichi starts its threads
     try:
-        pipeline.run_study(study, out, arch=arch, quiet=quiet, **options,
-                           render=functools.partial(render_report, helper=helper) if report else None)
+        run_study(study, out, arch=arch, quiet=quiet, report=report, helper=helper, **options)
     finally:
         if helper is not None:
             helper.close()

@@ -3,6 +3,7 @@
     python benchmarks/bench_engine.py [--trajectories 1000 10000] [--repeats 5]
                                       [--lanes 4] [--json OUT.json] [--quick]
     python benchmarks/bench_engine.py --parameters [--trajectories 10000] [--repeats 7]
+    python benchmarks/bench_engine.py --launch [--repeats 7] [--lanes 4]
 
 Runs the omega sweep of the default model (0.1..2.5) from the static
 equilibrium, RK4 at 256 steps per period, through engine.Runner (the code
@@ -21,6 +22,12 @@ kernel per structure), ``zeros`` shared plus the parameters at 0 of the
 default model (f_a, phi, psi1, phi_a) as numbers, ``generic`` every
 parameter per trajectory. Reported: median kernel seconds per mode, the
 ratio to ``all``, and the compile time of each variant.
+
+``--launch``: the cost of one launch of the sweep kernel (one lane group,
+the rk4 kernel with observers), through Taichi's own call
+(``BEVEL_TAICHI_DIRECT_LAUNCH=0``) and directly (engine.launch), by turns:
+the median per launch of zero periods (the launch alone) and of one period
+of 256 steps, over ``--repeats`` rounds of 400 launches.
 
 ``--quick``: a smoke run (200 trajectories, 2 periods, 2 repeats; with
 ``--parameters`` and no ``--cases``, the cases rk4-tangent and rk45-rec
@@ -199,6 +206,40 @@ def compare_study(path: str, repeats: int, modes: list[str]) -> dict:
     return {"study": path, "median_s": med, "times": times, "compile_s": compile_s}
 
 
+def compare_launches(repeats: int, launches: int) -> dict:
+    """Median seconds per launch of one lane group's sweep kernel, through
+    Taichi's call and directly, zero and one period, the paths by turns."""
+    from bevel_taichi.engine.runner import NEVER
+
+    params, states = rows_for(1)
+    paths = {"taichi": "0", "direct": "1"}
+    runners = {}
+    for name, flag in paths.items():
+        os.environ["BEVEL_TAICHI_DIRECT_LAUNCH"] = flag
+        runner = make_runner("rk4", 256, 1)
+        b = runner.batch(params, states)
+        runner.advance(b, 0, 1, 0)
+        runners[name] = (runner, b, next(iter(runner._kernels.values())))
+    os.environ.pop("BEVEL_TAICHI_DIRECT_LAUNCH")
+    per = {(name, m): [] for name in paths for m in (0, 1)}
+    for k in range(repeats):
+        for name in (list(paths) if k % 2 == 0 else list(paths)[::-1]):
+            runner, b, kernel = runners[name]
+            for m in (0, 1):
+                t0 = time.perf_counter()
+                for _ in range(launches):
+                    runner._launch(kernel, b, 0, m, 0, NEVER, True)
+                per[(name, m)].append((time.perf_counter() - t0) / launches)
+    med = {f"{name}_{m}": statistics.median(t) for (name, m), t in per.items()}
+    print(f"seconds per launch, one lane group of {runners['direct'][0].lanes}, median of {repeats} x {launches} "
+          f"(load {os.getloadavg()[0]:.2f})")
+    for m in (0, 1):
+        taichi, direct = med[f"taichi_{m}"] * 1e3, med[f"direct_{m}"] * 1e3
+        print(f"  {m} period{'s' if m != 1 else ''}: Taichi's call {taichi:.3f} ms, direct {direct:.3f} ms, "
+              f"saved {taichi - direct:.3f} ms")
+    return med
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--trajectories", type=int, nargs="+", default=[1000, 10000])
@@ -210,6 +251,7 @@ def main(argv=None) -> int:
     ap.add_argument("--quick", action="store_true", help="a smoke run: 200 trajectories, 2 repeats")
     ap.add_argument("--parameters", nargs="*", choices=list(MODES), default=None,
                     help="compare how fixed parameters reach the kernels (default: all four modes)")
+    ap.add_argument("--launch", action="store_true", help="time one launch through Taichi's call and directly")
     ap.add_argument("--study", help="with --parameters: time this study's whole sweep instead")
     ap.add_argument("--cases", nargs="+", choices=list(PARAMETER_CASES), default=None,
                     help="with --parameters: the kernels to time (default: all; --quick: rk4-tangent rk45-rec)")
@@ -219,6 +261,12 @@ def main(argv=None) -> int:
     if args.cases is None:
         args.cases = QUICK_CASES if args.quick else list(PARAMETER_CASES)
     bt.init("cpu", threads=args.threads)
+    if args.launch:
+        os.environ["BEVEL_TAICHI_LANES"] = str(args.lanes[0])
+        out = compare_launches(args.repeats, 40 if args.quick else 400)
+        if args.json:
+            Path(args.json).write_text(json.dumps(out, indent=2))
+        return 0
     if args.parameters is not None:
         modes = args.parameters or ["all", "shared", "zeros", "generic"]
         if args.study:

@@ -24,6 +24,7 @@ SMOKE = {
     "bench_peers": (["--smoke"], "== Throughput"),
     "bench_engine": (["--quick"], "M steps/s"),
     "bench_engine --parameters": (["--quick", "--parameters", "all", "shared"], "shared/all"),
+    "bench_engine --launch": (["--quick", "--launch"], "direct"),
     "bench_analysis": (["--quick"], "full analysis"),
     "bench_analysis --modelled": (["--quick", "--modelled"], "modelled on 2 quiet cores"),
     "bench_analysis --launches": (["--quick", "--launches"], "plain lane-group periods"),

@@ -5,6 +5,8 @@
 * :mod:`.runner` -- :class:`Batch`, :class:`Runner`, :func:`integrate`,
   :func:`integrate_rows`, :func:`extend_rows` and continuation runs
   (:func:`integrate_line`: one line of them);
+* :mod:`.launch` -- :class:`~.launch.Launcher`, the Runner's kernel calls
+  after the first set directly, without Taichi's per-call argument walk;
 * :mod:`.variational` -- :func:`monodromy`, :func:`lyapunov_spectra` (and
   :func:`lyapunov_spectrum` of one trajectory) and :func:`trace`.
 

@@ -31,6 +31,7 @@ from ..errors import RunError
 from ..grid import Grid
 from ..layout import RECORD_CODES, RawResult, init_outputs, lyap_block_periods
 from . import backend
+from .launch import Launcher
 
 __all__ = ["FOLDED_ZEROS", "NEVER", "START_FIELDS", "Batch", "Integration", "Runner", "extend_rows", "finish_batch",
            "guarded", "initial_states", "integrate", "integrate_line", "integrate_rows", "pad_rows", "reporting",
@@ -224,7 +225,7 @@ class Runner:
         kernel = self._kernels.get(key)
         if kernel is None:  # a zero-period launch compiles without doing work
             options = {"located": True} if self.located else {}
-            kernel = self._factory(self.tableau, b.lanes, tangent, constants, shared, **options)
+            kernel = Launcher(self._factory(self.tableau, b.lanes, tangent, constants, shared, **options))
             t0 = time.perf_counter()
             with backend.compile_options_set(self._compile):
                 self._launch(kernel, b, period0, 0, transient, lyap_from, renormalize)

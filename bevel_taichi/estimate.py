@@ -140,8 +140,10 @@ def launches_per_step(study, rows: int) -> int:
     (``Runner.run_window``): the transient and window in launches of at
     most STEPS_PER_LAUNCH trajectory-steps (or
     ``integration.periods_per_launch`` periods); with the Lyapunov exponent,
-    the transient before the tangent's alignment, the alignment (at most the
-    window's length) and each of the window's blocks launched apart."""
+    the transient before the tangent's alignment, then the alignment (at
+    most the window's length) and the window in one run of the tangent
+    kernel, or for an adaptive method the alignment and each of the
+    window's blocks launched apart."""
     integ = study.integration
     padded = -(-max(rows, 1) // LANES) * LANES
     work = padded * integ.steps_per_period * (3 if METHODS[integ.method].adaptive else 1)
@@ -150,6 +152,8 @@ def launches_per_step(study, rows: int) -> int:
     if not study.analysis.lyapunov:
         return _launches(transient + record, chunk)
     align = min(transient, record)
+    if not METHODS[integ.method].adaptive:
+        return _launches(transient - align, chunk) + _launches(align + record, chunk)
     return (_launches(transient - align, chunk) + _launches(align, chunk)
             + sum(_launches(int(m), chunk) for m in lyap_block_periods(record)))
 

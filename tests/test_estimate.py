@@ -19,7 +19,7 @@ name: cont
 sweep:
   omega: {{start: 0.5, stop: 1.0, num: {num}}}
 {extra}integration:
-  method: rk4
+  method: {method}
   steps_per_period: {spp}
   transient_periods: {transient}
   record_periods: {record}
@@ -29,10 +29,11 @@ report: {{auto_points: false}}
 """
 
 
-def study(tmp_path, num=5, extra="", spp=32, transient=20, record=16, mode="continuation", lyapunov="true"):
+def study(tmp_path, num=5, extra="", spp=32, transient=20, record=16, mode="continuation", lyapunov="true",
+          method="rk4"):
     path = tmp_path / "cont.yaml"
     path.write_text(textwrap.dedent(SPEC.format(num=num, extra=extra, spp=spp, transient=transient,
-                                                record=record, mode=mode, lyapunov=lyapunov)))
+                                                record=record, mode=mode, lyapunov=lyapunov, method=method)))
     return bt.load_study(path)
 
 
@@ -44,10 +45,12 @@ def test_the_estimate_copies_the_runners_launch_constants():
 
 
 def test_launches_per_step_follow_the_runners_stages(tmp_path):
-    # lyapunov: the transient before alignment, the alignment, and 8 blocks of the window
-    assert est.launches_per_step(study(tmp_path), 1) == 1 + 1 + 8
+    # lyapunov: the transient before alignment, then the alignment and the window in one launch
+    assert est.launches_per_step(study(tmp_path), 1) == 1 + 1
     assert est.launches_per_step(study(tmp_path, lyapunov="false"), 1) == 1
-    assert est.launches_per_step(study(tmp_path, record=4), 1) == 1 + 1 + 4     # fewer blocks than 8
+    # adaptive: the transient before alignment, the alignment, and 8 blocks of the window
+    assert est.launches_per_step(study(tmp_path, method="rk45"), 1) == 1 + 1 + 8
+    assert est.launches_per_step(study(tmp_path, record=4, method="rk45"), 1) == 1 + 1 + 4   # fewer blocks than 8
     # a stage longer than a launch's steps allow is split: 1e7 / (8 lanes x 32 steps) = 39062 periods
     long = study(tmp_path, transient=100_000, lyapunov="false")
     assert est.launches_per_step(long, 1) == -(-100_016 // 39062)
@@ -58,7 +61,7 @@ def test_a_continuation_costs_its_launches_plus_its_lane_groups_steps(tmp_path):
     s = study(tmp_path, num=5)
     steps = (20 + 16) * 32
     low, high = est.continuation_kernel(s, cores=2)
-    launches = 5 * 10
+    launches = 5 * 2
     assert low == pytest.approx((launches * est.LAUNCH_SECONDS[0]
                                  + 5 * steps / est.LANE_GROUP_STEPS_PER_S[1] * est.LYAPUNOV_COST[0]))
     assert high == pytest.approx((launches * est.LAUNCH_SECONDS[1]
@@ -83,7 +86,11 @@ def test_a_continuation_is_dearer_than_its_points_side_by_side(tmp_path):
     assert cont["analysis"] == side["analysis"]        # the analysis runs batches either way
 
 
-def test_the_runner_makes_the_launches_the_estimate_counts(tmp_path, monkeypatch):
+@pytest.mark.parametrize("method, per_step", [("rk4", 1), ("rk45", 9)])
+def test_the_runner_makes_the_launches_the_estimate_counts(method, per_step, tmp_path, monkeypatch):
+    """rk4: the alignment and the window in one launch of the tangent
+    kernel (the transient is the alignment here); rk45: the alignment and
+    each of the 8 blocks apart."""
     from bevel_taichi.engine import runner
 
     calls = []
@@ -95,9 +102,10 @@ def test_the_runner_makes_the_launches_the_estimate_counts(tmp_path, monkeypatch
         return real(self, kernel, b, period0, n_periods, *args)
 
     monkeypatch.setattr(runner.Runner, "_launch", counting)
-    s = study(tmp_path, num=3, spp=16, transient=6, record=8)
+    s = study(tmp_path, num=3, spp=16, transient=6, record=8, method=method)
     runner.integrate(s, lyapunov=True)
-    assert len(calls) == 3 * est.launches_per_step(s, 1)
+    assert est.launches_per_step(s, 1) == per_step
+    assert len(calls) == 3 * per_step
 
 
 def test_long_sweeps_compile_their_fixed_values_in_and_short_ones_do_not():

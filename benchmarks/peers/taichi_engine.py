@@ -145,6 +145,6 @@ def fixed_dopri5(p: Problem) -> Out:
     t0 = time.perf_counter()
     kernel(b.state, b.params, sweep.forcing_table(p.steps_per_period, tab), 0, p.periods,
            p.transient, codes, b.poincare, b.stats, b.status, b.fail_time, p.bound, b.tangent,
-           b.lyap, 2**30, 1)
+           b.lyap, 2**30, 1, *engine.runner.NO_MARKS)
     return Out(b.poincare[:, 0, :].copy(), b.stats.copy(), b.status.copy(), p.rk_steps,
                {"seconds": time.perf_counter() - t0})

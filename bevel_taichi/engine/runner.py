@@ -10,11 +10,11 @@ With ``lyapunov`` on, the last ``align + record`` periods run the tangent
 variant of the kernel: the tangent vector aligns with the most expanding
 direction during ``align`` periods, then the log of its per-period growth is
 summed over the recorded window, lle = sum / (record_periods T) (Benettin et
-al. 1980). The window runs in blocks of whole periods
-(:func:`~bevel_taichi.layout.lyap_block_periods`, one launch family each) and
-the sum is read after each, so the result also holds the log growth of every
-block (``lyap_blocks``): the exponent's standard error comes from them, the
-exponent itself is still the one running sum.
+al. 1980). The window is cut into blocks of whole periods
+(:func:`~bevel_taichi.layout.lyap_block_periods`) and the kernel copies the
+running sum at each block's end, so the result also holds the log growth of
+every block (``lyap_blocks``): the exponent's standard error comes from
+them, the exponent itself is still the one running sum.
 """
 
 from __future__ import annotations
@@ -43,6 +43,8 @@ _STEPS_PER_LAUNCH = 1.0e7
 #: Initial tangent vector (unit, every direction excited).
 _TANGENT0 = np.full(model.N_STATE, 1.0 / np.sqrt(model.N_STATE))
 NEVER = 2**30  # a period index no run reaches
+#: (lyap_ends, lyap_marks) of a launch that marks no block ends.
+NO_MARKS = (np.full(1, -1, np.int32), np.zeros((1, 1)))
 #: Parameters whose value +0.0 the kernels take as a compile-time number
 #: when a batch shares it (:meth:`Runner.constants`); every other shared
 #: parameter is a run-time value. Empty: folding the default model's zeros
@@ -205,19 +207,23 @@ class Runner:
         return max(1, int(_STEPS_PER_LAUNCH / work))
 
     def _launch(self, kernel, b: Batch, period0: int, n_periods: int, transient: int,
-                lyap_from: int, renormalize: bool):
+                lyap_from: int, renormalize: bool, marks: tuple = NO_MARKS):
         integ = self.integ
         head = (b.state, b.params) + ((self.table,) if self.fixed else ())
         tail = (transient, self.codes, b.poincare, b.stats, b.status, b.fail_time,
-                integ.divergence_bound, b.tangent, b.lyap, lyap_from, int(renormalize))
+                integ.divergence_bound, b.tangent, b.lyap, lyap_from, int(renormalize), *marks)
         if not self.fixed:
             tail += (b.step, b.steps, float(integ.steps_per_period), integ.rtol, integ.atol,
                      float(integ.max_steps))
         kernel(*head, period0, n_periods, *tail)
 
     def advance(self, b: Batch, period0: int, n_periods: int, transient: int, *,
-                tangent: bool = False, lyap_from: int = NEVER, renormalize: bool = True) -> None:
-        """Integrate periods [period0, period0 + n_periods) of batch ``b``."""
+                tangent: bool = False, lyap_from: int = NEVER, renormalize: bool = True,
+                marks: tuple = NO_MARKS) -> None:
+        """Integrate periods [period0, period0 + n_periods) of batch ``b``;
+        ``marks``: (lyap_ends, lyap_marks) for the tangent kernel, the
+        running Lyapunov sum copied at the end of each period
+        ``lyap_ends[j] - 1`` into column j."""
         if n_periods <= 0:
             return
         shared, constants = self.structure(b)
@@ -237,7 +243,7 @@ class Runner:
         while q < period0 + n_periods:
             m = min(chunk, period0 + n_periods - q)
             t0 = time.perf_counter()
-            self._launch(kernel, b, q, m, transient, lyap_from, renormalize)
+            self._launch(kernel, b, q, m, transient, lyap_from, renormalize, marks)
             self.kernel_seconds += time.perf_counter() - t0
             q += m
             if self.progress is not None:
@@ -266,15 +272,19 @@ class Runner:
         align = min(transient, record if align is None else align)
         start = transient - align
         self.advance(b, 0, start, recorded)
-        self.advance(b, start, align, recorded, tangent=True, lyap_from=transient)
         sizes = windows * lyap_block_periods(record)
-        b.blocks = np.zeros((b.state.shape[0], len(sizes)))
-        q = transient
-        for i, m in enumerate(sizes):
-            before = b.lyap.copy()
-            self.advance(b, q, int(m), recorded, tangent=True, lyap_from=transient)
-            b.blocks[:, i] = b.lyap - before
-            q += int(m)
+        ends = (transient + np.cumsum(sizes)).astype(np.int32)
+        marks = (ends, np.zeros((b.state.shape[0], len(sizes))))
+        before = b.lyap.copy()
+        if self.fixed:
+            self.advance(b, start, align + span, recorded, tangent=True, lyap_from=transient, marks=marks)
+        else:
+            # The adaptive kernel starts its step size and first stage afresh
+            # at each launch: the blocks stay launches of their own.
+            self.advance(b, start, align, recorded, tangent=True, lyap_from=transient)
+            for q0, m in zip(ends - sizes, sizes):
+                self.advance(b, int(q0), int(m), recorded, tangent=True, lyap_from=transient, marks=marks)
+        b.blocks = np.diff(np.concatenate([before[:, None], marks[1]], axis=1), axis=1)
 
 
 @dataclass

@@ -210,7 +210,8 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
     def sweep(state: arr2, params: arr2, period0: ti.i32, n_periods: ti.i32, transient: ti.i32,
               rec_codes: iarr1, poincare: arr3, stats: arr2, status: iarr1, fail_time: arr1,
               bound: f64, tangent_vec: arr2, lyap: arr1, lyap_from: ti.i32, renormalize: ti.i32,
-              step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64, max_steps: f64):
+              lyap_ends: iarr1, lyap_marks: arr2, step: arr1, steps: arr1, h0_div: f64, rtol: f64, atol: f64,
+              max_steps: f64):
         for g in range(state.shape[0] // L):
             base = g * L
             s, d, acc, p = load_group(state, tangent_vec, stats, params, base, L, tangent, constants,
@@ -256,7 +257,7 @@ def adaptive_kernel(tableau: ButcherTableau, lanes: int = 1, tangent: bool = Fal
                     active = lanewise(pick, code, 0.0, lanewise(below, tau, period) * active)
                     n_active = lane_sum(active)
                 live = end_of_period(s, d, live, q, period, bound, base, status, fail_time, lyap,
-                                     lyap_from, renormalize, L, tangent, False)
+                                     lyap_from, renormalize, lyap_ends, lyap_marks, L, tangent, False)
             store_group(state, tangent_vec, stats, base, s, d, acc, tangent)
             scatter1(step, base, h)
             scatter1(steps, base, n_taken)

@@ -68,8 +68,9 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     Arguments: state (n, 14), params (n, len(PARAM_NAMES)), table (N, stages, 2),
     period0, n_periods, transient, rec_codes (r,), poincare (n, r, K),
     stats (n, len(STATS_FIELDS)), status (n,), fail_time (n,), bound, then
-    tangent (n, 14), lyap (n,), lyap_from, renormalize (ignored unless built
-    with ``tangent``). n is a multiple of ``lanes``. A trajectory that
+    tangent (n, 14), lyap (n,), lyap_from, renormalize, lyap_ends (blocks,)
+    and lyap_marks (n, blocks) (ignored unless built with ``tangent``; see
+    :func:`.stages.end_of_period`). n is a multiple of ``lanes``. A trajectory that
     diverges has its state reset to zero, so its lane keeps stepping harmlessly.
     """
     L = lanes
@@ -82,7 +83,8 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
     def sweep(state: arr2, params: arr2, table: arr3, period0: ti.i32, n_periods: ti.i32,
               transient: ti.i32, rec_codes: iarr1, poincare: arr3, stats: arr2,
               status: iarr1, fail_time: arr1, bound: f64,
-              tangent_vec: arr2, lyap: arr1, lyap_from: ti.i32, renormalize: ti.i32):
+              tangent_vec: arr2, lyap: arr1, lyap_from: ti.i32, renormalize: ti.i32,
+              lyap_ends: iarr1, lyap_marks: arr2):
         n_steps = table.shape[0]
         for g in range(state.shape[0] // L):
             base = g * L
@@ -107,7 +109,7 @@ def fixed_step_kernel(tableau: ButcherTableau, lanes: int, tangent: bool = False
                     else:
                         _advance(tableau, s, d, c, h, table, n, tangent)
                 live = end_of_period(s, d, live, q, period, bound, base, status, fail_time, lyap,
-                                     lyap_from, renormalize, L, tangent, True)
+                                     lyap_from, renormalize, lyap_ends, lyap_marks, L, tangent, True)
             store_group(state, tangent_vec, stats, base, s, d, acc, tangent)
 
     return quiet_compile(sweep)

@@ -90,14 +90,17 @@ def record(poincare: ti.template(), rec_codes: ti.template(), base, slot, values
 @ti.func
 def end_of_period(s: ti.template(), d: ti.template(), live, q, period, bound, base,
                   status: ti.template(), fail_time: ti.template(), lyap: ti.template(),
-                  lyap_from, renormalize, lanes: ti.template(), tangent: ti.template(),
-                  reset_failed: ti.template()):
+                  lyap_from, renormalize, lyap_ends: ti.template(), lyap_marks: ti.template(),
+                  lanes: ti.template(), tangent: ti.template(), reset_failed: ti.template()):
     """End of period q for the lanes ``live`` (1.0: not failed): a lane whose
     |s|_1 leaves ``bound`` or turns non-finite is marked diverged (status 1,
     fail_time at the period's end). The tangent vector, if carried and
     ``renormalize`` is set, is rescaled to unit length and, from period
     ``lyap_from`` on, the log of its growth added to ``lyap`` for the live
-    lanes. With ``reset_failed`` the failed lanes' state (and tangent) is set
+    lanes; where period q ends block j of the window (q + 1 ==
+    ``lyap_ends[j]``), every lane's running sum is copied to
+    ``lyap_marks[row, j]``, so one launch gives each block's sum without a
+    launch per block. With ``reset_failed`` the failed lanes' state (and tangent) is set
     to zero, so a lane that keeps stepping stays harmless. Returns the lanes
     still live."""
     bad = rhs.lanewise(above, l1_norm(s), bound)
@@ -114,6 +117,10 @@ def end_of_period(s: ti.template(), d: ti.template(), live, q, period, bound, ba
                 for l in ti.static(range(lanes)):
                     if rhs.lane(still, l) != 0.0:
                         lyap[base + l] += ti.log(rhs.lane(norm, l))
+            for j in range(lyap_ends.shape[0]):
+                if q + 1 == lyap_ends[j]:
+                    for l in ti.static(range(lanes)):
+                        lyap_marks[base + l, j] = lyap[base + l]
             for k in ti.static(range(N_STATE)):
                 d[k] = d[k] / norm
     if ti.static(reset_failed):

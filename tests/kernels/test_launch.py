@@ -50,7 +50,7 @@ def test_direct_launches_give_taichis_bits(switching, monkeypatch):
         assert np.array_equal(direct[key], taichi_path[key], equal_nan=True), key
     assert len(launchers) == 2
     assert [k.through_taichi for k in launchers] == [1, 1]  # the compiling, zero-period launch
-    assert [k.direct for k in launchers] == [1, 6]          # 2 transient periods; 4 + 4 in blocks of 2 or less
+    assert [k.direct for k in launchers] == [1, 4]          # 2 transient periods; 4 + 4 in launches of 2
     assert all(k.direct == 0 for k in plain)
 
 

@@ -43,6 +43,40 @@ def test_blocks_leave_the_exponent_unchanged_and_sum_to_it():
     assert plain["lyap_blocks"] is None
 
 
+def _blocks_launch_by_launch(study, rows) -> tuple[np.ndarray, np.ndarray]:
+    """(lle running sums, blocks) with a launch per block, each block the
+    difference of the running sum after and before its launch."""
+    integ = study.integration
+    runner = engine.Runner(study)
+    b = runner.batch(rows, engine.initial_states(study, rows))
+    transient, record = integ.transient_periods, integ.record_periods
+    runner.advance(b, 0, transient - record, transient)
+    runner.advance(b, transient - record, record, transient, tangent=True, lyap_from=transient)
+    blocks, q = [], transient
+    for m in lyap_block_periods(record):
+        before = b.lyap.copy()
+        runner.advance(b, q, int(m), transient, tangent=True, lyap_from=transient)
+        blocks.append(b.lyap - before)
+        q += int(m)
+    return b.lyap[:len(rows)], np.stack(blocks, axis=1)[:len(rows)]
+
+
+def test_the_kernels_block_marks_are_a_launch_per_block_bit_for_bit():
+    """The window runs in one launch of the fixed-step kernel (the adaptive
+    one keeps a launch per block), the kernel copying the running sum at
+    each block's end: the blocks are the differences that a launch per
+    block gives, to the last bit, for both kernel families."""
+    for method in ("rk4", "rk45"):
+        study = bt.load_study(study_dict(SPEC, integration={"method": method}))
+        rows = _rows(study)
+        out = engine.integrate_rows(study, rows, lyapunov=True)
+        sums, blocks = _blocks_launch_by_launch(study, rows)
+        T = 2 * np.pi / rows[:, model.PARAM_INDEX["omega"]]
+        assert np.array_equal(out["lle"], sums / (24 * T)), method
+        assert np.array_equal(out["lyap_blocks"], blocks), method
+        assert (np.abs(blocks) > 0).all()
+
+
 def test_dataset_has_the_standard_error_and_it_is_the_batch_means_error():
     spec = study_dict(SPEC, analysis={"max_extra_periods": 0})   # each point's own window only
     study = bt.load_study(spec)

@@ -90,7 +90,7 @@ def start(always: bool = False) -> "Helper | None":
 
 
 def _serve(jobs: int, answers: int) -> None:
-    """The helper's life: imports and a warm-up draw, one job (the results
+    """The helper's life: imports, a warm-up draw and store read, one job (the results
     folder whose report to share), its drawings written back, exit. Any
     failure ends it silently: this process then draws those figures and
     meets the error itself."""
@@ -98,6 +98,7 @@ def _serve(jobs: int, answers: int) -> None:
         from . import figures, render
 
         _warm(figures)
+        _warm_store()
         job = _read_all(jobs)
         if job:
             with render.frozen_heap():
@@ -121,6 +122,25 @@ def _warm(figures) -> None:
         ax.plot([0.0, 1.0], [0.0, 1.0])
         ax.set(xlabel="ω", ylabel="x_n", title="λ₁")
         figures.png(fig)
+
+
+def _warm_store() -> None:
+    """Write a tiny results store into a private temporary folder and read
+    it back as the report reads one (:func:`bevel_taichi.store.read`): zarr,
+    its codecs and xarray's zarr backend are then imported and set up
+    before the job comes, not on the way to the first figure."""
+    import tempfile
+
+    import numpy as np
+    import xarray as xr
+
+    from .. import store
+
+    with tempfile.TemporaryDirectory(prefix="bevel-taichi-helper-") as tmp, store.without_dask_probe():
+        path = Path(tmp) / store.RESULTS
+        xr.Dataset({"x": ("i", np.zeros(2))}).to_zarr(path, mode="w", consolidated=True,
+                                                       zarr_format=store.ZARR_FORMAT)
+        xr.open_zarr(path, consolidated=True, chunks=None).load()
 
 
 def _read_all(fd: int) -> bytes:

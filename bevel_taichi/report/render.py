@@ -485,9 +485,10 @@ def _render_locked(out: Path, helper=None) -> Path:
 def draw_share(out: Path) -> dict[str, tuple[bytes, list[dict]]]:
     """The figures a helper draws of the report on the results in ``out``
     (:func:`.drawing.handed`), by file name: (bytes, number links)."""
-    ds, summary = store.read(out)
-    figs = FigureSet(drawing.handed, helper=True)
-    context(out, ds, summary, figs)
+    with store.without_dask_probe():
+        ds, summary = store.read(out)
+        figs = FigureSet(drawing.handed, helper=True)
+        context(out, ds, summary, figs)
     return figs.drawn
 
 

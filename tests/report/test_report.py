@@ -17,6 +17,9 @@ import os
 import re
 import shutil
 import signal
+import subprocess
+import sys
+import textwrap
 from html.parser import HTMLParser
 from xml.etree import ElementTree
 from pathlib import Path
@@ -369,6 +372,26 @@ def test_a_report_helpers_share_gives_the_bytes_of_one_process(both, tmp_path, m
     others = [name for name in alone[1] if not name.startswith("bifurcation_")]   # diagrams: drawn here
     assert len(seen) == 1 and seen[0] is not None
     assert set(seen[0]) < set(others) and len(seen[0]) >= 2    # the helper drew most, this process the rest
+
+
+def test_the_helpers_share_imports_no_store_module_after_its_warm_up(both):
+    """A helper's warm-up (a figure drawn, a tiny store written and read back)
+    leaves its share of a report none of the store's modules to import: not
+    the zarr stack, and not dask.array (xarray's Dask probe is off, as in this
+    process's render). Run in a fresh process, whose modules are a helper's."""
+    code = textwrap.dedent(f"""
+        import sys
+        from pathlib import Path
+        from bevel_taichi.report import drawing, figures, render
+        drawing._warm(figures)
+        drawing._warm_store()
+        before = set(sys.modules)
+        assert render.draw_share(Path({str(both)!r}))
+        heavy = ("dask", "zarr", "numcodecs", "fsspec", "xarray.backends")
+        print(sorted(m for m in set(sys.modules) - before if m.startswith(heavy)))
+    """)
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert done.stdout.strip() == "[]"
 
 
 def test_a_dead_report_helpers_figures_are_drawn_here(both, tmp_path, monkeypatch):

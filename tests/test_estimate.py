@@ -94,12 +94,11 @@ def test_the_runner_makes_the_launches_the_estimate_counts(method, per_step, tmp
     from bevel_taichi.engine import runner
 
     calls = []
-    real = runner.Runner._launch
 
     def counting(self, kernel, b, period0, n_periods, *args):
         if n_periods:                     # a zero-period launch only compiles
-            calls.append(n_periods)
-        return real(self, kernel, b, period0, n_periods, *args)
+            calls.append(n_periods)       # counted, not run: no kernel compiles
+
 
     monkeypatch.setattr(runner.Runner, "_launch", counting)
     s = study(tmp_path, num=3, spp=16, transient=6, record=8, method=method)

@@ -27,12 +27,16 @@ def _rows(omegas, **overrides) -> np.ndarray:
     return rows
 
 
+def _study(method: str, **integration):
+    return bt.load_study(study_dict(integration=dict(method=method, steps_per_period=64,
+                                                     transient_periods=20, record_periods=8,
+                                                     divergence_bound=1e4, **integration)))
+
+
 def _integrate(method: str, rows: np.ndarray, lanes: int, monkeypatch, lyapunov: bool = True,
                **integration) -> dict:
     monkeypatch.setenv("BEVEL_TAICHI_LANES", str(lanes))
-    study = bt.load_study(study_dict(integration=dict(method=method, steps_per_period=64,
-                                                      transient_periods=20, record_periods=8,
-                                                      divergence_bound=1e4, **integration)))
+    study = _study(method, **integration)
     runner = engine.Runner(study)
     assert runner.lanes == lanes
     return engine.integrate_rows(study, rows, lyapunov=lyapunov, runner=runner)
@@ -73,6 +77,33 @@ def test_a_failing_lane_leaves_its_neighbours_bit_for_bit(method, monkeypatch):
     keep = [0, 2, 3]
     for key in ("poincare", "stats", "final_state", "lle"):
         np.testing.assert_array_equal(mixed[key][keep], healthy[key][keep], err_msg=key)
+
+
+@pytest.mark.slow
+def test_the_adaptive_kernels_block_marks_are_its_launches_differences(monkeypatch):
+    """rk45 runs each Lyapunov block as a launch of its own (its step size
+    and first stage restart at a launch), and its kernel marks the running
+    sum at each block's end: the blocks are the differences of the running
+    sum around each launch, bit for bit (the fixed-step case:
+    tests/measure/test_lyapunov_blocks.py). The tangent variant is the one
+    the failing-lane test compiles."""
+    from bevel_taichi.layout import lyap_block_periods
+
+    rows = _rows([0.5, 0.7, 1.1, 1.4])
+    out = _integrate("rk45", rows, engine.LANES["cpu"], monkeypatch)
+    study = _study("rk45")
+    runner = engine.Runner(study)
+    b = runner.batch(rows, engine.initial_states(study, rows))
+    runner.advance(b, 0, 12, 20)
+    runner.advance(b, 12, 8, 20, tangent=True, lyap_from=20)
+    blocks, q = [], 20
+    for m in lyap_block_periods(8):
+        before = b.lyap.copy()
+        runner.advance(b, q, int(m), 20, tangent=True, lyap_from=20)
+        blocks.append(b.lyap - before)
+        q += int(m)
+    assert np.array_equal(out["lyap_blocks"], np.stack(blocks, axis=1)[:4])
+    assert (out["lyap_blocks"] != 0).all()
 
 
 @pytest.mark.parametrize("node", [1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0])

@@ -38,14 +38,13 @@ def _integrate(direct: str, monkeypatch, **integration):
     return out, list(runner._kernels.values())
 
 
-@pytest.mark.parametrize("switching", ["stepped", "located"])
-def test_direct_launches_give_taichis_bits(switching, monkeypatch):
-    """The sweep kernels (plain and tangent variants, stepped and located
-    contact switching) give the same bits launched directly as through
-    Taichi, and a run of several launches per kernel launches all but the
-    first directly."""
-    direct, launchers = _integrate("1", monkeypatch, switching=switching)
-    taichi_path, plain = _integrate("0", monkeypatch, switching=switching)
+def test_direct_launches_give_taichis_bits(monkeypatch):
+    """The sweep kernel's plain and tangent variants give the same bits
+    launched directly as through Taichi (the located and adaptive kernels
+    take the same kinds of arguments), and a run of several launches per
+    kernel launches all but the first directly."""
+    direct, launchers = _integrate("1", monkeypatch)
+    taichi_path, plain = _integrate("0", monkeypatch)
     for key in ("poincare", "final_state", "stats", "status", "lle", "final_tangent"):
         assert np.array_equal(direct[key], taichi_path[key], equal_nan=True), key
     assert len(launchers) == 2

@@ -62,19 +62,20 @@ def _blocks_launch_by_launch(study, rows) -> tuple[np.ndarray, np.ndarray]:
 
 
 def test_the_kernels_block_marks_are_a_launch_per_block_bit_for_bit():
-    """The window runs in one launch of the fixed-step kernel (the adaptive
-    one keeps a launch per block), the kernel copying the running sum at
-    each block's end: the blocks are the differences that a launch per
-    block gives, to the last bit, for both kernel families."""
-    for method in ("rk4", "rk45"):
-        study = bt.load_study(study_dict(SPEC, integration={"method": method}))
-        rows = _rows(study)
-        out = engine.integrate_rows(study, rows, lyapunov=True)
-        sums, blocks = _blocks_launch_by_launch(study, rows)
-        T = 2 * np.pi / rows[:, model.PARAM_INDEX["omega"]]
-        assert np.array_equal(out["lle"], sums / (24 * T)), method
-        assert np.array_equal(out["lyap_blocks"], blocks), method
-        assert (np.abs(blocks) > 0).all()
+    """The window runs in one launch of the fixed-step kernel, the kernel
+    copying the running sum at each block's end: the blocks are the
+    differences that a launch per block gives, to the last bit. (The
+    adaptive kernel keeps a launch per block; its marks are tested in
+    tests/kernels/test_lanes.py, where its tangent variant is compiled
+    anyway.)"""
+    study = bt.load_study(SPEC)
+    rows = _rows(study)
+    out = engine.integrate_rows(study, rows, lyapunov=True)
+    sums, blocks = _blocks_launch_by_launch(study, rows)
+    T = 2 * np.pi / rows[:, model.PARAM_INDEX["omega"]]
+    assert np.array_equal(out["lle"], sums / (24 * T))
+    assert np.array_equal(out["lyap_blocks"], blocks)
+    assert (np.abs(blocks) > 0).all()
 
 
 def test_dataset_has_the_standard_error_and_it_is_the_batch_means_error():

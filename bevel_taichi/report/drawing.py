@@ -101,8 +101,7 @@ def _serve(jobs: int, answers: int) -> None:
         _warm_store()
         job = _read_all(jobs)
         if job:
-            with render.frozen_heap():
-                drawn = render.draw_share(Path(pickle.loads(job)))
+            drawn = render.draw_share(Path(pickle.loads(job)))
             _write_all(answers, pickle.dumps(drawn, protocol=pickle.HIGHEST_PROTOCOL))
     except BaseException:                           # noqa: BLE001 - the parent draws instead
         pass
@@ -137,10 +136,10 @@ def _warm_store() -> None:
     from .. import store
 
     with tempfile.TemporaryDirectory(prefix="bevel-taichi-helper-") as tmp, store.without_dask_probe():
-        path = Path(tmp) / store.RESULTS
-        xr.Dataset({"x": ("i", np.zeros(2))}).to_zarr(path, mode="w", consolidated=True,
+        xr.Dataset({"x": ("i", np.zeros(2))}).to_zarr(Path(tmp) / store.RESULTS, mode="w", consolidated=True,
                                                        zarr_format=store.ZARR_FORMAT)
-        xr.open_zarr(path, consolidated=True, chunks=None).load()
+        (Path(tmp) / store.SUMMARY).write_text("{}")
+        store.read(tmp)
 
 
 def _read_all(fd: int) -> bytes:

@@ -484,8 +484,10 @@ def _render_locked(out: Path, helper=None) -> Path:
 
 def draw_share(out: Path) -> dict[str, tuple[bytes, list[dict]]]:
     """The figures a helper draws of the report on the results in ``out``
-    (:func:`.drawing.handed`), by file name: (bytes, number links)."""
-    with store.without_dask_probe():
+    (:func:`.drawing.handed`), by file name: (bytes, number links); read
+    and drawn as :func:`render_report` does (no Dask probe, the heap
+    frozen)."""
+    with store.without_dask_probe(), frozen_heap():
         ds, summary = store.read(out)
         figs = FigureSet(drawing.handed, helper=True)
         context(out, ds, summary, figs)

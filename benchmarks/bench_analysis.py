@@ -2,13 +2,16 @@
 benchmarks/NOTES.md give the budget and each measurement).
 
     python benchmarks/bench_analysis.py [--num 800] [--transient 400] [--record 64] [--repeats 3]
-                                        [--quick] [--modelled] [--launches]
+                                        [--quick] [--modelled] [--launches] [--tails]
 
 Runs the article's baseline sweep (omega 0.1..2.5, default parameters, rk4
-at 256 steps per period) three ways, interleaved, median of ``--repeats``:
+at 256 steps per period) four ways, interleaved, median of ``--repeats``:
 plain (no Lyapunov, no analysis), + Lyapunov exponent, + full analysis
 (classification, Floquet multipliers, bifurcation detection and
-refinement). Wall time of run_study, compile excluded by a warm-up run.
+refinement), and the full analysis with the extension of undecided points
+switched off (``max_extra_periods: 0``: other conclusions, the reference
+that says what the extension costs). Wall time of run_study, compile
+excluded by a warm-up run.
 ``--quick``: 40 points, 40 + 16 periods, one repeat (a smoke run).
 
 ``--modelled``: the wall time a quiet machine with ``--threads`` cores
@@ -20,6 +23,14 @@ rest of the CPU time counted as it is (in a fresh process: Taichi takes its
 thread count when it starts). It leaves out what a real machine
 adds (memory bandwidth shared by the threads, their start-up); how near it
 comes to the wall clock: benchmarks/NOTES.md, section 32.
+
+``--tails``: instead of timing, one full analysis with every
+classification call logged (the stage that asked for it, its rows, the
+rows it extended, their extra periods): the extension's tails. A call
+returns when its slowest row is decided or out of budget, and every later
+stage needs its verdicts, so the sum of each call's longest extension is
+a number of periods that one row, on one thread, integrates in sequence
+whatever the lanes and cores (benchmarks/NOTES.md, section 54).
 
 ``--launches``: instead of timing, one full analysis with every kernel
 launch logged (rows, padded to whole lane groups, its lanes, periods, plain
@@ -38,6 +49,7 @@ import os
 import statistics
 import sys
 import time
+import traceback
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +57,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import bevel_taichi as bt  # noqa: E402
+from bevel_taichi import model  # noqa: E402
 from bevel_taichi.engine import runner  # noqa: E402
 
 
@@ -112,30 +125,70 @@ class Launches:
         return lines
 
 
-def spec(num: int, transient: int, record: int, lyapunov: bool) -> dict:
+class Tails:
+    """Every classification call's (stage, rows, extended rows, extra
+    periods of each) while it is open (module docs, ``--tails``)."""
+
+    STAGES = (("refine", "refinement"), ("split_switches", "switches"), ("measure_points", "representative points"),
+              ("_floquet_before", "from-side multipliers"), ("measure_run", "grid"))
+
+    def __init__(self):
+        from bevel_taichi.measure import classification
+        self.module, self.classify = classification, classification.classify
+        self.log: list[tuple[str, int, np.ndarray, np.ndarray]] = []
+        omega = model.PARAM_INDEX["omega"]
+
+        def logged(study, params, out, *, lyapunov):
+            got = self.classify(study, params, out, lyapunov=lyapunov)
+            names = {frame.name for frame in traceback.extract_stack()}
+            stage = next((label for name, label in self.STAGES if name in names), "other")
+            extended = got["extra_periods"] > 0
+            self.log.append((stage, len(params), got["extra_periods"][extended], params[extended, omega]))
+            return got
+        classification.classify = logged
+
+    def close(self) -> None:
+        self.module.classify = self.classify
+
+    def summary(self) -> list[str]:
+        """One line per call and the serial tail: the sum of each call's longest extension."""
+        lines, serial = [], 0
+        for k, (stage, rows, extra, omegas) in enumerate(self.log, 1):
+            longest = int(extra.max()) if extra.size else 0
+            serial += longest
+            at = f" at omega {omegas[np.argmax(extra)]:.5f}" if extra.size else ""
+            lines.append(f"  {k:3} {stage:22} {rows:4} rows, {extra.size:3} extended by {int(extra.sum()):7} periods, "
+                         f"the longest {longest:5}{at}")
+        lines.append(f"  serial tail: {serial} periods (the sum of each call's longest extension)")
+        return lines
+
+
+def spec(num: int, transient: int, record: int, lyapunov: bool, extend: bool = True) -> dict:
+    analysis = {"lyapunov": lyapunov} if extend else {"lyapunov": lyapunov, "max_extra_periods": 0}
     return {"name": "bench_analysis", "sweep": {"omega": {"start": 0.1, "stop": 2.5, "num": num}},
             "integration": {"steps_per_period": 256, "transient_periods": transient,
                             "record_periods": record},
-            "analysis": {"lyapunov": lyapunov}}
+            "analysis": analysis}
 
 
 def _measure(args, clock) -> tuple[dict, dict]:
     """Times per case (``clock`` around each run_study, interleaved) and
     the full analysis's motion counts."""
-    cases = {"plain": (False, False), "lyapunov": (True, False), "full analysis": (True, True)}
-    studies = {k: bt.load_study(spec(args.num, args.transient, args.record, lyap))
-               for k, (lyap, _) in cases.items()}
-    small = {k: bt.load_study(spec(4, 2, 2, lyap)) for k, (lyap, _) in cases.items()}
-    for k, (_, full) in cases.items():          # warm-up: compile every kernel variant
+    cases = {"plain": (False, False, True), "lyapunov": (True, False, True), "full analysis": (True, True, True),
+             "extension off": (True, True, False)}
+    studies = {k: bt.load_study(spec(args.num, args.transient, args.record, lyap, extend))
+               for k, (lyap, _, extend) in cases.items()}
+    small = {k: bt.load_study(spec(4, 2, 2, lyap, extend)) for k, (lyap, _, extend) in cases.items()}
+    for k, (_, full, _) in cases.items():       # warm-up: compile every kernel variant
         bt.run_study(small[k], analysis=full)
     times = {k: [] for k in cases}
     extra = {}
     for _ in range(args.repeats):
-        for k, (_, full) in cases.items():
+        for k, (_, full, extend) in cases.items():
             t0 = clock()
             ds = bt.run_study(studies[k], analysis=full)
             times[k].append(clock() - t0)
-            if full:
+            if full and extend:
                 extra["motion_counts"] = {str(m): int((ds.motion == m).sum()) for m in set(ds.motion.values.ravel())}
     return times, extra
 
@@ -151,11 +204,12 @@ def main(argv=None) -> int:
     ap.add_argument("--modelled", action="store_true", help="model a quiet machine's wall time (module docs)")
     ap.add_argument("--threads", type=int, default=2, help="cores of the modelled machine")
     ap.add_argument("--launches", action="store_true", help="log one full analysis's launches (module docs)")
+    ap.add_argument("--tails", action="store_true", help="log one full analysis's extension tails (module docs)")
     args = ap.parse_args(argv)
     if args.quick:
         args.num, args.transient, args.record, args.repeats = 40, 40, 16, 1
-    if args.launches:
-        return _launches(args)
+    if args.launches or args.tails:
+        return _logged(args)
     bt.init("cpu", threads=1 if args.modelled else None)
     model = Modelled(args.threads) if args.modelled else None
     try:
@@ -168,24 +222,26 @@ def main(argv=None) -> int:
     print(f"omega points {args.num}, {args.transient} + {args.record} periods, 256 steps/period; {how}; "
           f"load average {os.getloadavg()[0]:.2f}")
     for k in times:
-        print(f"  {k:14} {med[k]:8.2f} s   x{med[k] / med['plain']:.2f} of plain")
+        print(f"  {k:14} {med[k]:8.2f} s   x{med[k] / med['plain']:.2f} of plain"
+              + ("   (other conclusions: no undecided point extended)" if k == "extension off" else ""))
     if args.json:
         Path(args.json).write_text(json.dumps({"median_s": med, "args": vars(args), **extra}, indent=2))
     return 0
 
 
-def _launches(args) -> int:
-    """``--launches`` (module docs)."""
+def _logged(args) -> int:
+    """``--launches`` and ``--tails`` (module docs)."""
     bt.init("cpu")
     bt.run_study(bt.load_study(spec(4, 2, 2, True)), analysis=True)      # compile first
     study = bt.load_study(spec(args.num, args.transient, args.record, True))
-    log = Launches()
+    log = Launches() if args.launches else Tails()
     try:
         bt.run_study(study, analysis=True)
     finally:
         log.close()
-    print(f"omega points {args.num}, {args.transient} + {args.record} periods, full analysis: its kernel launches")
-    print("\n".join(log.summary(args.threads)))
+    what = "its kernel launches" if args.launches else "its classification calls"
+    print(f"omega points {args.num}, {args.transient} + {args.record} periods, full analysis: {what}")
+    print("\n".join(log.summary(args.threads) if args.launches else log.summary()))
     return 0
 
 

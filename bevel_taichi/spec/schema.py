@@ -193,7 +193,7 @@ class AnalysisSpec(_Strict):
     max_period: Annotated[Int, Field(ge=1)] = 32
     period_rtol: Positive = 1e-3                 # period tolerance, relative to the attractor's size
     period_atol: Positive = 2e-6                 # absolute accuracy of the samples (docs/analysis.md)
-    max_extra_periods: Annotated[Int, Field(ge=0)] | None = None   # extension budget; null: 4 x record_periods
+    max_extra_periods: Annotated[Int, Field(ge=0)] | None = None   # extension budget; null: automatic, <= 64 windows
     chaos_threshold: Annotated[Float, Field(ge=0)] = 1e-3   # lle above this (per unit t) is chaos
     floquet: bool = True                         # multipliers of every periodic point
     refine: bool = True                          # locate bifurcation points by parallel bisection

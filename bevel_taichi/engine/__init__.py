@@ -7,6 +7,8 @@
   (:func:`integrate_line`: one line of them);
 * :mod:`.launch` -- :class:`~.launch.Launcher`, the Runner's kernel calls
   after the first set directly, without Taichi's per-call argument walk;
+* :mod:`.positions` -- Taichi's source-position messages built once per
+  position (:func:`.positions.install`, called by :func:`init`);
 * :mod:`.variational` -- :func:`monodromy`, :func:`lyapunov_spectra` (and
   :func:`lyapunov_spectrum` of one trajectory) and :func:`trace`.
 

@@ -91,6 +91,8 @@ def init(arch: str = "cpu", *, threads: int | None = None, source: str = "--arch
     """
     import taichi as ti
 
+    from . import positions
+
     if arch not in ARCHS:
         raise InputError(f"unknown arch {arch!r}; choose one of {', '.join(ARCHS)}")
     if _state["arch"] is not None:
@@ -99,6 +101,7 @@ def init(arch: str = "cpu", *, threads: int | None = None, source: str = "--arch
         ti.reset()
         _state["arch"] = None
     threads = threads or int(os.environ.get("BEVEL_TAICHI_THREADS", os.cpu_count() or 1))
+    positions.install()     # Taichi's error-position messages built once each
     used = _start(ti, arch, threads)
     if used != arch and arch != "auto":
         raise InputError(_unavailable(arch, source))

@@ -37,13 +37,16 @@ def position_key(ctx, node) -> tuple:
 
 def install() -> None:
     """Replace ``ASTTransformerContext.get_pos_info`` by one that keeps its
-    messages (module docs); a second call does nothing. A context or node
-    without the expected fields goes to Taichi's own function."""
-    from taichi.lang.ast.ast_transformer_utils import ASTTransformerContext
-
-    if hasattr(ASTTransformerContext.get_pos_info, "taichi_get_pos_info"):
+    messages (module docs); a second call does nothing, and neither does a
+    Taichi without that function. A context or node without the expected
+    fields goes to Taichi's own function."""
+    try:
+        from taichi.lang.ast.ast_transformer_utils import ASTTransformerContext
+    except ImportError:
         return
-    built = ASTTransformerContext.get_pos_info
+    built = getattr(ASTTransformerContext, "get_pos_info", None)
+    if built is None or hasattr(built, "taichi_get_pos_info"):
+        return
     messages: dict[tuple, str] = {}
 
     def get_pos_info(self, node):

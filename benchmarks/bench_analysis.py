@@ -57,8 +57,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import bevel_taichi as bt  # noqa: E402
-from bevel_taichi import model  # noqa: E402
 from bevel_taichi.engine import runner  # noqa: E402
+from bevel_taichi.model import PARAM_INDEX  # noqa: E402
 
 
 #: A tangent lane-group period in plain ones (section 32: about twice).
@@ -136,7 +136,7 @@ class Tails:
         from bevel_taichi.measure import classification
         self.module, self.classify = classification, classification.classify
         self.log: list[tuple[str, int, np.ndarray, np.ndarray]] = []
-        omega = model.PARAM_INDEX["omega"]
+        omega = PARAM_INDEX["omega"]
 
         def logged(study, params, out, *, lyapunov):
             got = self.classify(study, params, out, lyapunov=lyapunov)

@@ -7,8 +7,8 @@ lines with a caret line under the node, each wrapped by a new
 ``textwrap.TextWrapper``), whether or not an error follows. The kernels
 here are variants over the same source, so the same messages are built
 over and over: the quick start asks for 8,889 of them, 695 distinct, and
-building them took a third of its kernel loading (benchmarks/NOTES.md,
-section 55).
+building them took a third of Taichi's AST transform of its kernels
+(benchmarks/NOTES.md, section 55).
 
 :func:`install` keeps each message Taichi builds, keyed by every input
 the message is made of, and hands back the kept one when the same inputs

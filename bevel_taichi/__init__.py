@@ -15,11 +15,21 @@ chooses the Taichi backend (default: the study's arch, cpu unless it says
 otherwise); nothing initialises Taichi at import time.
 """
 
+import inspect as _inspect
 import os as _os
 
 # Taichi prints a banner on import; a CLI tool's stdout is for its own output.
 _os.environ.setdefault("ENABLE_TAICHI_HEADER_PRINT", "False")
 _os.environ.setdefault("TI_LOG_LEVEL", "warn")
+# Taichi's import decorates about 130 of its own functions, and each
+# decoration reads the importing frame's source line (inspect.getframeinfo).
+# That frame is importlib's frozen bootstrap, a file inspect maps to no
+# module, so each lookup scans every loaded module: half of `import taichi`
+# once xarray and matplotlib are loaded (benchmarks/NOTES.md, section 56).
+# Naming the modules that frozen code belongs to ends the scans; inspect's
+# answers stay the same (that code has no source to read).
+for _name in ("importlib._bootstrap", "importlib._bootstrap_external"):
+    _inspect.modulesbyfile.setdefault(f"<frozen {_name}>", _name)
 
 from ._version import __version__  # noqa: E402
 from .engine import init  # noqa: E402

@@ -15,7 +15,9 @@ only the code differs; with ``--own-study`` each runs its own
 ``--stages``: one more run in this process with a timer around each stage
 (imports, Taichi start, the sweep, the analysis, the dense windows, the
 Dataset, the store, the report and its figures), wall and CPU seconds; the sum of the stages falls
-short of the wall time by process start and exit. ``--stages-tree DIR``
+short of the wall time by process start and exit. Of the sweep and the
+analysis, Taichi's Python AST transform of the kernels they load is timed
+too (``transform_tree``, part of ``compile_seconds``). ``--stages-tree DIR``
 times DIR's package instead (``--repeats 0``: the stages alone).
 
 ``--quick``: a smoke run (the quick start's sweep cut to 8 points of 40 +
@@ -65,25 +67,37 @@ def _cpu() -> float:
 
 class Stages:
     """(wall, CPU) seconds per stage, by wrapping module attributes for one
-    run; an attribute a tree lacks is skipped."""
+    run; an attribute a tree lacks is skipped. A call inside a call of the
+    same stage (recursion) is not counted twice."""
 
     def __init__(self):
         self.seconds: dict[str, tuple[float, float]] = {}
         self._undo = []
+        self._open: set[str] = set()
 
-    def wrap(self, owner, attr: str, label: str) -> None:
+    def wrap(self, owner, attr: str, label: str, then=None) -> None:
+        """Time ``owner.attr`` as ``label``; ``then()`` runs once, after its
+        first call returns (to wrap what that call imported)."""
         original = getattr(owner, attr, None)
         if original is None:
             return
 
         @functools.wraps(original)
         def timed(*args, **kwargs):
+            nonlocal then
+            if label in self._open:
+                return original(*args, **kwargs)
+            self._open.add(label)
             t0, c0 = time.perf_counter(), _cpu()
             try:
                 return original(*args, **kwargs)
             finally:
+                self._open.discard(label)
                 wall, cpu = self.seconds.get(label, (0.0, 0.0))
                 self.seconds[label] = (wall + time.perf_counter() - t0, cpu + _cpu() - c0)
+                if then is not None:
+                    then, after = None, then
+                    after()
 
         setattr(owner, attr, timed)
         self._undo.append((owner, attr, original))
@@ -101,7 +115,10 @@ def stages(spec: Path, out: Path) -> dict[str, float]:
     from bevel_taichi.workflows import studies
     seconds = {"imports (command line and report)": (time.perf_counter() - t0, _cpu() - c0)}
     s = Stages()
-    s.wrap(pipeline.engine, "init", "Taichi import and init")
+    def wrap_transform():          # once Taichi is imported: its Python AST transform of each kernel
+        from taichi.lang import kernel_impl
+        s.wrap(kernel_impl, "transform_tree", "of the sweep and analysis: Taichi's AST transform of the kernels")
+    s.wrap(pipeline.engine, "init", "Taichi import and init", then=wrap_transform)
     s.wrap(executors, "run_chunk", "sweep (kernel loading included)")
     s.wrap(pipeline, "measure_run", "analysis")
     s.wrap(pipeline, "_dense_windows", "spectrum map and representative points")

@@ -26,7 +26,7 @@ comes to the wall clock: benchmarks/NOTES.md, section 32.
 
 ``--tails``: instead of timing, one full analysis with every
 classification call logged (the stage that asked for it, its rows, the
-rows it extended, their extra periods): the extension's tails. A call
+rows it extended, their extra periods, its wall time): the extension's tails. A call
 returns when its slowest row is decided or out of budget, and every later
 stage needs its verdicts, so the sum of each call's longest extension is
 a number of periods that one row, on one thread, integrates in sequence
@@ -135,15 +135,17 @@ class Tails:
     def __init__(self):
         from bevel_taichi.measure import classification
         self.module, self.classify = classification, classification.classify
-        self.log: list[tuple[str, int, np.ndarray, np.ndarray]] = []
+        self.log: list[tuple[str, int, np.ndarray, np.ndarray, float]] = []
         omega = PARAM_INDEX["omega"]
 
         def logged(study, params, out, *, lyapunov):
+            t0 = time.perf_counter()
             got = self.classify(study, params, out, lyapunov=lyapunov)
+            seconds = time.perf_counter() - t0
             names = {frame.name for frame in traceback.extract_stack()}
             stage = next((label for name, label in self.STAGES if name in names), "other")
             extended = got["extra_periods"] > 0
-            self.log.append((stage, len(params), got["extra_periods"][extended], params[extended, omega]))
+            self.log.append((stage, len(params), got["extra_periods"][extended], params[extended, omega], seconds))
             return got
         classification.classify = logged
 
@@ -151,15 +153,18 @@ class Tails:
         self.module.classify = self.classify
 
     def summary(self) -> list[str]:
-        """One line per call and the serial tail: the sum of each call's longest extension."""
+        """One line per call (with its wall time: the judgements and the
+        extension's launches) and the serial tail: the sum of each call's
+        longest extension."""
         lines, serial = [], 0
-        for k, (stage, rows, extra, omegas) in enumerate(self.log, 1):
+        for k, (stage, rows, extra, omegas, seconds) in enumerate(self.log, 1):
             longest = int(extra.max()) if extra.size else 0
             serial += longest
             at = f" at omega {omegas[np.argmax(extra)]:.5f}" if extra.size else ""
             lines.append(f"  {k:3} {stage:22} {rows:4} rows, {extra.size:3} extended by {int(extra.sum()):7} periods, "
-                         f"the longest {longest:5}{at}")
-        lines.append(f"  serial tail: {serial} periods (the sum of each call's longest extension)")
+                         f"the longest {longest:5}{at}; {seconds:.3f} s")
+        lines.append(f"  serial tail: {serial} periods (the sum of each call's longest extension); the calls took "
+                     f"{sum(entry[-1] for entry in self.log):.2f} s")
         return lines
 
 
